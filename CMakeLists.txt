@@ -1,0 +1,78 @@
+cmake_minimum_required(VERSION 3.22)
+project(radmatch VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(RADMATCH_WERROR "Treat warnings as errors" OFF)
+option(RADMATCH_NATIVE "Optimise for this machine (-march=native)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(Ceres 2.1 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# Warnings for our own targets only.
+add_library(radmatch_warnings INTERFACE)
+target_compile_options(radmatch_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wno-deprecated-enum-enum-conversion)
+if(RADMATCH_WERROR)
+  target_compile_options(radmatch_warnings INTERFACE -Werror)
+endif()
+add_library(radmatch_opt INTERFACE)
+if(RADMATCH_NATIVE)
+  target_compile_options(radmatch_opt INTERFACE -march=native)
+endif()
+
+# The library: every .cpp under src/, one folder per concern.
+file(GLOB_RECURSE RADMATCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
+add_library(radmatch_lib STATIC ${RADMATCH_SOURCES})
+target_include_directories(radmatch_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(radmatch_lib
+  PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres nlohmann_json::nlohmann_json
+  PRIVATE radmatch_warnings radmatch_opt)
+target_compile_definitions(radmatch_lib PUBLIC RADMATCH_VERSION="${PROJECT_VERSION}")
+
+# Synthetic scenes with ground truth.
+file(GLOB RADMATCH_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data-synth/*.cpp)
+add_library(radmatch_synth STATIC ${RADMATCH_SYNTH_SOURCES})
+target_include_directories(radmatch_synth PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(radmatch_synth PUBLIC radmatch_lib PRIVATE radmatch_warnings radmatch_opt)
+
+# The command-line tool.
+file(GLOB RADMATCH_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
+add_executable(radmatch ${RADMATCH_APP_SOURCES})
+target_link_libraries(radmatch PRIVATE radmatch_lib radmatch_synth CLI11::CLI11 radmatch_warnings radmatch_opt)
+
+# Tests: one executable per tests/test_*.cpp, with the shared support code.
+enable_testing()
+include(GoogleTest)
+file(GLOB RADMATCH_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/support/*.cpp)
+add_library(radmatch_test_support STATIC ${RADMATCH_TEST_SUPPORT})
+target_include_directories(radmatch_test_support PUBLIC ${CMAKE_SOURCE_DIR}/tests)
+target_link_libraries(radmatch_test_support PUBLIC radmatch_synth GTest::gtest PRIVATE radmatch_warnings)
+file(GLOB RADMATCH_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+foreach(test_src ${RADMATCH_TESTS})
+  get_filename_component(test_name ${test_src} NAME_WE)
+  add_executable(${test_name} ${test_src})
+  target_link_libraries(${test_name} PRIVATE radmatch_test_support GTest::gtest_main radmatch_warnings radmatch_opt)
+  target_compile_definitions(${test_name} PRIVATE
+    RADMATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    RADMATCH_BINARY="$<TARGET_FILE:radmatch>")
+  add_dependencies(${test_name} radmatch)
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
+endforeach()
+
+# Benchmarks: bench/solvers/*.cpp make radmatch_bench_solvers; other bench/*.cpp one target each.
+file(GLOB RADMATCH_BENCH_SOLVERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/solvers/*.cpp)
+if(RADMATCH_BENCH_SOLVERS)
+  add_executable(radmatch_bench_solvers ${RADMATCH_BENCH_SOLVERS})
+  target_link_libraries(radmatch_bench_solvers PRIVATE radmatch_synth benchmark::benchmark benchmark::benchmark_main radmatch_warnings radmatch_opt)
+endif()
