@@ -58,6 +58,7 @@ file(GLOB RADMATCH_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/supp
 add_library(radmatch_test_support STATIC ${RADMATCH_TEST_SUPPORT})
 target_include_directories(radmatch_test_support PUBLIC ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(radmatch_test_support PUBLIC radmatch_synth GTest::gtest PRIVATE radmatch_warnings)
+target_compile_definitions(radmatch_test_support PRIVATE RADMATCH_BINARY="$<TARGET_FILE:radmatch>")
 file(GLOB RADMATCH_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
 foreach(test_src ${RADMATCH_TESTS})
   get_filename_component(test_name ${test_src} NAME_WE)
@@ -65,7 +66,7 @@ foreach(test_src ${RADMATCH_TESTS})
   target_link_libraries(${test_name} PRIVATE radmatch_test_support GTest::gtest_main radmatch_warnings radmatch_opt)
   target_compile_definitions(${test_name} PRIVATE
     RADMATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    RADMATCH_BINARY="$<TARGET_FILE:radmatch>")
+    RADMATCH_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
   add_dependencies(${test_name} radmatch)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()

@@ -1,9 +1,47 @@
-#include <CLI/CLI.hpp>
+// radmatch: the command-line front end. Parses arguments, calls the library, prints.
 #include <iostream>
+#include <stdexcept>
+
+#include "cli_common.h"
+#include "io/errors.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"radmatch: two-view matching with radial distortion"};
+  using namespace radmatch::cli;
+  CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  app.require_subcommand(1);
+  Action run_synth;
+  add_synth_command(app, run_synth);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "radmatch: " << e.what() << " (see radmatch --help)\n";
+    return kBadInput;
+  }
+
+  try {
+    for (auto* sub : app.get_subcommands()) {
+      if (sub->get_name() == "synth") return run_synth();
+    }
+    return kBadInput;
+  } catch (const radmatch::InputError& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    return kBadInput;
+  } catch (const radmatch::IoError& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    return kIoFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "radmatch: internal error: " << e.what() << "\n";
+    return kIoFailure;
+  }
 }

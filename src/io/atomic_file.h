@@ -2,15 +2,11 @@
 // reader never sees a half-written file and an interrupted run leaves nothing behind.
 #pragma once
 
-#include <stdexcept>
 #include <string>
 
-namespace radmatch {
+#include "io/errors.h"
 
-// An I/O failure; what() names the file and the problem. The CLI maps it to exit code 3.
-struct IoError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+namespace radmatch {
 
 // Throws IoError on failure (the temporary file is removed).
 void write_file_atomically(const std::string& path, const std::string& content);

@@ -1,0 +1,59 @@
+// The JSON report that `estimate`, `pair` and `rank --json` write (format in README.md).
+// Fields are filled by the pipeline; to_json() is the one place that defines their names.
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace radmatch {
+
+inline constexpr int kReportVersion = 1;
+
+struct ImageInfo {
+  std::string path;
+  int width = 0, height = 0;
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  double scale = 1.0;
+};
+
+struct ModelReport {
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // DEVELOPERS.md convention, unit norm
+  double lambda1 = 0.0, lambda2 = 0.0;               // normalised units
+  double lambda_px1 = 0.0, lambda_px2 = 0.0;         // λ / s²
+  std::string solver;
+  int inliers = 0;
+  double rms_px = 0.0;                    // RMS inlier error, distorted pixels
+  std::optional<double> rms_px_initial;   // before refinement, when refinement ran
+  std::optional<int> inliers_initial;
+  double threshold_px = 0.0;
+  int iterations = 0;
+  std::vector<int> inlier_indices;        // into the report's matches
+};
+
+struct MatchRecord {
+  Eigen::Vector2d x1, x2;  // pixels of the original images
+};
+
+struct Report {
+  std::string command;
+  std::vector<ImageInfo> images;
+  std::map<std::string, ModelReport> models;  // "F", "H"
+  std::optional<double> seed_score;
+  std::optional<std::string> selected_model;  // --model auto: which one and why
+  std::optional<std::string> selection_reason;
+  std::vector<MatchRecord> matches;           // every correspondence the estimate saw
+  std::vector<std::pair<std::string, double>> timing_ms;  // stage, ms; "total" last
+  nlohmann::json extra = nlohmann::json::object();         // stage-specific extras
+
+  nlohmann::json to_json() const;
+};
+
+nlohmann::json matrix_to_json(const Eigen::Matrix3d& M);
+
+}  // namespace radmatch
