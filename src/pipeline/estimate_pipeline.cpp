@@ -1,0 +1,256 @@
+#include "pipeline/estimate_pipeline.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "io/errors.h"
+#include "robust/kernel_voting.h"
+#include "robust/pixel_error.h"
+#include "robust/ransac.h"
+#include "robust/two_view_estimator.h"
+
+namespace radmatch {
+namespace {
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+double threshold_for(ModelKind kind, const EstimateOptions& o) {
+  return kind == ModelKind::F ? o.f_threshold_px : o.h_threshold_px;
+}
+
+EstimatorSettings settings_for(ModelKind kind, DistortionMode mode, const EstimateOptions& o) {
+  EstimatorSettings s;
+  s.kind = kind;
+  s.distortion = mode;
+  s.lambda_min = o.lambda_min;
+  s.lambda_max = o.lambda_max;
+  s.threshold_px = threshold_for(kind, o);
+  return s;
+}
+
+std::vector<int> inliers_of(const TwoViewEstimator& est, const Hypothesis& h, double threshold) {
+  std::vector<int> in;
+  const double t2 = threshold * threshold;
+  for (int i = 0; i < est.num_data(); ++i)
+    if (est.residual2(h, i) < t2) in.push_back(i);
+  return in;
+}
+
+double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vector<int>& idx) {
+  if (idx.empty()) return 0.0;
+  double sum = 0.0;
+  for (int i : idx) sum += est.residual2(h, i);
+  return std::sqrt(sum / idx.size());
+}
+
+ModelReport to_model_report(const FamilyResult& r, ModelKind kind, const EstimateOptions& o, const ImageInfo& a,
+                            const ImageInfo& b) {
+  ModelReport m;
+  m.matrix = r.model.M;
+  m.lambda1 = r.model.lambda1;
+  m.lambda2 = r.model.lambda2;
+  m.lambda_px1 = r.model.lambda1 / (a.scale * a.scale);
+  m.lambda_px2 = r.model.lambda2 / (b.scale * b.scale);
+  m.solver = r.solver;
+  m.inliers = static_cast<int>(r.inliers.size());
+  m.inlier_indices = r.inliers;
+  m.rms_px = r.rms_final;
+  if (r.refined) {
+    m.rms_px_initial = r.rms_initial;
+    m.inliers_initial = r.inliers_initial;
+  }
+  m.threshold_px = threshold_for(kind, o);
+  m.iterations = r.iterations;
+  return m;
+}
+
+}  // namespace
+
+DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b) {
+  return a.width == b.width && a.height == b.height ? DistortionMode::Shared : DistortionMode::Separate;
+}
+
+const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& o) {
+  if (o.solver.empty()) return default_solver(kind, mode);
+  const SolverInfo* s = find_solver(o.solver);
+  if (!s) throw InputError("--solver: unknown solver '" + o.solver + "'");
+  if (s->kind != kind) return default_solver(kind, mode);  // the forced solver is for the other model
+  if (s->distortion != mode)
+    throw InputError("--solver " + o.solver + " estimates " + distortion_mode_name(s->distortion) +
+                     " distortion, but --distortion is " + distortion_mode_name(mode));
+  return *s;
+}
+
+FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& subset, ModelKind kind,
+                             DistortionMode mode, const EstimateOptions& o) {
+  FamilyResult r;
+  // Work on the subset as its own data set; map indices back at the end.
+  TwoViewData data;
+  const TwoViewData* d = &all;
+  if (!subset.empty()) {
+    data.s1 = all.s1;
+    data.s2 = all.s2;
+    for (int i : subset) {
+      data.x1.push_back(all.x1[i]);
+      data.x2.push_back(all.x2[i]);
+    }
+    d = &data;
+  }
+  const SolverInfo& solver = choose_solver(kind, mode, o);
+  EstimatorSettings settings = settings_for(kind, mode, o);
+  const SolverInfo* sampler_solver = &solver;
+  r.solver = solver.name;
+
+  if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
+    KernelVotingOptions kv;
+    kv.samples = o.voting_samples;
+    kv.lambda_min = o.lambda_min;
+    kv.lambda_max = o.lambda_max;
+    kv.seed = o.seed;
+    const auto peak = kernel_vote_lambda(*d, solver, kv);
+    if (!peak) {
+      r.failure = std::string("kernel voting with ") + solver.name + " found no real root in the λ range";
+      return r;
+    }
+    r.voted_lambda = peak->lambda;
+    settings.fixed_lambda = std::array<double, 2>{peak->lambda.x(), peak->lambda.y()};
+    sampler_solver = &default_solver(kind, DistortionMode::None);
+    r.solver = std::string(solver.name) + "+voting+" + sampler_solver->name;
+  }
+
+  const int m = sampler_solver->sample_size;
+  if (d->size() < m) {
+    r.failure = "needs at least " + std::to_string(m) + " correspondences for " + sampler_solver->name + ", has " +
+                std::to_string(d->size());
+    return r;
+  }
+  TwoViewEstimator est(*d, *sampler_solver, settings);
+  RansacOptions ro;
+  ro.threshold = settings.threshold_px;
+  ro.confidence = o.confidence;
+  ro.max_iterations = o.max_iterations;
+  ro.seed = o.seed;
+  const auto result = ransac(est, ro);
+  r.iterations = result.iterations;
+  if (!result.found || static_cast<int>(result.inliers.size()) <= m) {
+    r.failure = std::string("no ") + model_kind_name(kind) + " with more than " + std::to_string(m) +
+                " inliers at " + std::to_string(settings.threshold_px) + " px";
+    return r;
+  }
+  Hypothesis best = result.model;
+  std::vector<int> inliers = result.inliers;
+  r.inliers_initial = static_cast<int>(inliers.size());
+  r.rms_initial = rms_of(est, best, inliers);
+
+  if (o.refine) {
+    RefineOptions ropt;
+    ropt.kind = kind;
+    ropt.distortion = mode;
+    ropt.max_iterations = 100;
+    ropt.loss_scale_px = settings.threshold_px;
+    ropt.lambda_min = o.lambda_min;
+    ropt.lambda_max = o.lambda_max;
+    // Refine, re-evaluate the inliers, and once more on the new set if it changed.
+    for (int round = 0; round < 2; ++round) {
+      RefineSummary summary;
+      const TwoViewModel refined = refine_model(best.model, *d, inliers, ropt, &summary);
+      if (!summary.usable || !est.plausible(refined)) break;
+      const Hypothesis h = make_hypothesis(refined, kind);
+      std::vector<int> new_inliers = inliers_of(est, h, settings.threshold_px);
+      if (new_inliers.size() < inliers.size() * 0.9) break;  // refinement went astray: keep RANSAC's
+      const bool same = new_inliers == inliers;
+      best = h;
+      inliers = std::move(new_inliers);
+      r.refined = true;
+      if (same) break;
+    }
+  }
+  r.rms_final = rms_of(est, best, inliers);
+  r.model = best.model;
+  if (!subset.empty())
+    for (int& i : inliers) i = subset[i];
+  r.inliers = std::move(inliers);
+  r.found = true;
+  return r;
+}
+
+EstimateOutcome estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  EstimateOutcome out;
+  Report& rep = out.report;
+  rep.images = {in.image1, in.image2};
+  TwoViewData data;
+  data.s1 = in.image1.scale;
+  data.s2 = in.image2.scale;
+  for (size_t i = 0; i < in.x1.size(); ++i) {
+    data.x1.push_back((in.x1[i] - in.image1.center) / in.image1.scale);
+    data.x2.push_back((in.x2[i] - in.image2.center) / in.image2.scale);
+    rep.matches.push_back({in.x1[i], in.x2[i]});
+  }
+  const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
+  rep.extra["distortion"] = distortion_mode_name(mode);
+  rep.extra["lambda_selection"] = o.lambda_selection == LambdaSelection::Voting ? "voting" : "ransac";
+
+  auto run = [&](ModelKind kind, const std::vector<int>& subset) {
+    const auto t = std::chrono::steady_clock::now();
+    FamilyResult r = estimate_family(data, subset, kind, mode, o);
+    rep.timing_ms.emplace_back(std::string("estimate_") + model_kind_name(kind), elapsed_ms(t));
+    if (r.found) {
+      rep.models[model_kind_name(kind)] = to_model_report(r, kind, o, in.image1, in.image2);
+      if (r.voted_lambda)
+        rep.extra["voted_lambda"][model_kind_name(kind)] = {r.voted_lambda->x(), r.voted_lambda->y()};
+    } else {
+      rep.extra["failures"][model_kind_name(kind)] = r.failure;
+    }
+    return r;
+  };
+
+  std::vector<std::string> failures;
+  if (o.model == ModelRequest::F || o.model == ModelRequest::H) {
+    const ModelKind kind = o.model == ModelRequest::F ? ModelKind::F : ModelKind::H;
+    const FamilyResult r = run(kind, {});
+    out.found = r.found;
+    if (!r.found) out.failure = r.failure;
+  } else {
+    // Both (Kukelova et al. 2015 §5.2.2): F on all correspondences, then H among F's inliers.
+    const FamilyResult f = run(ModelKind::F, {});
+    const FamilyResult h = run(ModelKind::H, f.found ? f.inliers : std::vector<int>{});
+    if (f.found && h.found) rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
+    if (o.model == ModelRequest::FH) {
+      out.found = f.found;
+      if (!f.found) out.failure = f.failure;
+    } else {
+      char why[200];
+      if (rep.seed_score && *rep.seed_score >= o.seed_score_cutoff) {
+        rep.selected_model = "H";
+        std::snprintf(why, sizeof why,
+                      "seed score %.3f >= %.2f: the F inliers are explained by a homography (a plane or a "
+                      "pure rotation), so F is not determined",
+                      *rep.seed_score, o.seed_score_cutoff);
+      } else if (rep.seed_score) {
+        rep.selected_model = "F";
+        std::snprintf(why, sizeof why, "seed score %.3f < %.2f: the scene has 3D structure", *rep.seed_score,
+                      o.seed_score_cutoff);
+      } else if (f.found) {
+        rep.selected_model = "F";
+        std::snprintf(why, sizeof why, "no homography among the F inliers");
+      } else if (h.found) {
+        rep.selected_model = "H";
+        std::snprintf(why, sizeof why, "no F found; H on all correspondences");
+      } else {
+        why[0] = '\0';
+      }
+      if (rep.selected_model) rep.selection_reason = why;
+      out.found = rep.selected_model.has_value();
+      if (!out.found) out.failure = f.failure + "; " + h.failure;
+    }
+  }
+  if (!out.found) rep.extra["error"] = out.failure;
+  rep.timing_ms.emplace_back("total", elapsed_ms(start));
+  return out;
+}
+
+}  // namespace radmatch

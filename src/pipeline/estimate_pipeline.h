@@ -1,0 +1,70 @@
+// Robust two-view estimation from correspondences in pixels: the layer under `radmatch
+// estimate`, `pair` and `rank`. RANSAC (or kernel voting for λ, then RANSAC), LM refinement,
+// re-evaluation of the inliers, the seed score, and the report.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "refine/refine.h"
+#include "report/report.h"
+#include "robust/model_family.h"
+
+namespace radmatch {
+
+enum class ModelRequest { F, H, FH, Auto };
+enum class LambdaSelection { Ransac, Voting };
+
+struct EstimateOptions {
+  ModelRequest model = ModelRequest::Auto;
+  std::optional<DistortionMode> distortion;  // default: shared for equal sizes, else separate
+  std::string solver;                        // force a solver (for the family of its kind)
+  double f_threshold_px = 2.0;               // Sampson-corrected distance through distortion
+  double h_threshold_px = 3.0;               // RMS of the two transfer errors
+  double confidence = 0.999;
+  int max_iterations = 10000;
+  uint64_t seed = 0;
+  LambdaSelection lambda_selection = LambdaSelection::Ransac;
+  int voting_samples = 1000;
+  bool refine = true;
+  double lambda_min = -2.0, lambda_max = 1.0;
+  double seed_score_cutoff = 0.8;  // auto: H when H inliers / F inliers reaches this
+};
+
+struct EstimateInput {
+  ImageInfo image1, image2;              // sizes, centres, scales (paths for the report)
+  std::vector<Eigen::Vector2d> x1, x2;   // pixels of the original images
+};
+
+struct EstimateOutcome {
+  Report report;
+  bool found = false;    // the requested model (for auto: the selected one) was found
+  std::string failure;   // why not, when !found
+};
+
+DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b);
+// The solver a family uses under these options; throws InputError for an unknown solver or
+// one that does not fit the family.
+const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& options);
+
+EstimateOutcome estimate_two_view(const EstimateInput& input, const EstimateOptions& options);
+
+// One family on a subset of the correspondences (all when `subset` is empty).
+struct FamilyResult {
+  bool found = false;
+  std::string failure;
+  TwoViewModel model;
+  std::vector<int> inliers;  // indices into the full input
+  int iterations = 0;
+  double rms_initial = 0.0, rms_final = 0.0;
+  int inliers_initial = 0;
+  bool refined = false;
+  std::string solver;
+  std::optional<Eigen::Vector2d> voted_lambda;
+};
+FamilyResult estimate_family(const TwoViewData& data, const std::vector<int>& subset, ModelKind kind,
+                             DistortionMode mode, const EstimateOptions& options);
+
+}  // namespace radmatch

@@ -1,0 +1,43 @@
+// Levenberg–Marquardt refinement (Ceres) of F or H together with the distortion, on a set of
+// correspondences, minimising the pixel residuals of robust/pixel_error.h under a robust loss.
+// F keeps rank 2 through the orthonormal representation F = U diag(1, σ, 0) Vᵀ (U, V unit
+// quaternions); H lives on the unit sphere in R⁹. λ is one parameter (shared), two
+// (separate) or held at zero (none).
+#pragma once
+
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "robust/model_family.h"
+#include "solvers/two_view_model.h"
+
+namespace radmatch {
+
+// Correspondences in normalised distorted coordinates, with each image's scale in pixels.
+struct TwoViewData {
+  std::vector<Eigen::Vector2d> x1, x2;
+  double s1 = 1.0, s2 = 1.0;
+  int size() const { return static_cast<int>(x1.size()); }
+};
+
+struct RefineOptions {
+  ModelKind kind = ModelKind::F;
+  DistortionMode distortion = DistortionMode::Shared;
+  int max_iterations = 50;
+  double loss_scale_px = 1.0;  // Huber loss scale on the pixel residuals; ≤ 0: plain least squares
+  double lambda_min = -2.0, lambda_max = 1.0;
+};
+
+struct RefineSummary {
+  bool usable = false;  // Ceres ran and the result is finite
+  double initial_cost = 0.0, final_cost = 0.0;
+  int iterations = 0;
+};
+
+// Refines `model` on the correspondences `indices` of `data`. Returns the refined model
+// (unit Frobenius norm); on failure the input model is returned and summary->usable is false.
+TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, std::span<const int> indices,
+                          const RefineOptions& options, RefineSummary* summary = nullptr);
+
+}  // namespace radmatch

@@ -1,0 +1,115 @@
+// The inlier errors of radmatch, in pixels of the distorted (original) images.
+//
+// F (Fitzgibbon 2001 §7, with the printed ε read as intended): undistort both points,
+// correct them to the epipolar constraint to first order (Sampson) in undistorted
+// coordinates, distort the corrected points again and take their offsets from the observed
+// points: r = (s1(x̂1 − x1), s2(x̂2 − x2)), ε = |r|². Undistorting alone and measuring there
+// would be wrong: a large positive λ would shrink every error.
+// H: transfer x1 → undistort λ1 → H → distort λ2, compared with x2, and back through H⁻¹:
+//   r = (s2(T(x1) − x2), s1(T⁻¹(x2) − x1)).
+// The distance compared with a user's threshold is √ε for F and √(ε/2) (the RMS of the two
+// transfer errors) for H. Points outside the model's domain (beyond the singular radius, the
+// fold, or mapped to infinity) have no residual: the functions return false.
+//
+// Templated on the scalar so that Ceres can differentiate the very same code.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <limits>
+
+namespace radmatch {
+
+namespace pixel_error_detail {
+using std::sqrt;
+
+template <typename T>
+bool undistort(const Eigen::Matrix<T, 2, 1>& x, const T& lambda, Eigen::Matrix<T, 2, 1>* p) {
+  const T r2 = x.squaredNorm();
+  const T d = T(1.0) + lambda * r2;
+  if (!(d > T(0.0))) return false;
+  if (lambda > T(0.0) && lambda * r2 > T(1.0)) return false;
+  *p = x / d;
+  return true;
+}
+
+template <typename T>
+bool distort(const Eigen::Matrix<T, 2, 1>& p, const T& lambda, Eigen::Matrix<T, 2, 1>* x) {
+  const T disc = T(1.0) - T(4.0) * lambda * p.squaredNorm();
+  if (!(disc > T(0.0))) return false;
+  *x = p * (T(2.0) / (T(1.0) + sqrt(disc)));
+  return true;
+}
+
+template <typename T>
+bool transfer(const Eigen::Matrix<T, 3, 3>& H, const Eigen::Matrix<T, 2, 1>& x, const T& lambda_from,
+              const T& lambda_to, Eigen::Matrix<T, 2, 1>* y) {
+  Eigen::Matrix<T, 2, 1> p;
+  if (!undistort(x, lambda_from, &p)) return false;
+  const Eigen::Matrix<T, 3, 1> q = H * Eigen::Matrix<T, 3, 1>(p.x(), p.y(), T(1.0));
+  using std::abs;
+  if (!(abs(q.z()) > T(1e-12) * (abs(q.x()) + abs(q.y())))) return false;
+  return distort(Eigen::Matrix<T, 2, 1>(q.x() / q.z(), q.y() / q.z()), lambda_to, y);
+}
+
+}  // namespace pixel_error_detail
+
+// x1, x2: normalised distorted points; s1, s2: the images' scales (pixels per unit).
+template <typename T>
+bool f_residuals(const Eigen::Matrix<T, 3, 3>& F, const T& lambda1, const T& lambda2, const Eigen::Vector2d& x1,
+                 const Eigen::Vector2d& x2, double s1, double s2, T* r) {
+  namespace d = pixel_error_detail;
+  using V2 = Eigen::Matrix<T, 2, 1>;
+  using V3 = Eigen::Matrix<T, 3, 1>;
+  const V2 a = x1.cast<T>(), b = x2.cast<T>();
+  V2 p1, p2;
+  if (!d::undistort(a, lambda1, &p1) || !d::undistort(b, lambda2, &p2)) return false;
+  const V3 P1(p1.x(), p1.y(), T(1.0)), P2(p2.x(), p2.y(), T(1.0));
+  const V3 l2 = F * P1;               // epipolar line in image 2
+  const V3 l1 = F.transpose() * P2;   // epipolar line in image 1
+  const T e = P2.dot(l2);
+  const T g2 = l1.x() * l1.x() + l1.y() * l1.y() + l2.x() * l2.x() + l2.y() * l2.y();
+  if (!(g2 > T(1e-300))) return false;
+  const T k = e / g2;
+  V2 y1, y2;
+  if (!d::distort(V2(p1.x() - k * l1.x(), p1.y() - k * l1.y()), lambda1, &y1)) return false;
+  if (!d::distort(V2(p2.x() - k * l2.x(), p2.y() - k * l2.y()), lambda2, &y2)) return false;
+  r[0] = T(s1) * (y1.x() - a.x());
+  r[1] = T(s1) * (y1.y() - a.y());
+  r[2] = T(s2) * (y2.x() - b.x());
+  r[3] = T(s2) * (y2.y() - b.y());
+  return true;
+}
+
+template <typename T>
+bool h_residuals(const Eigen::Matrix<T, 3, 3>& H, const Eigen::Matrix<T, 3, 3>& Hinv, const T& lambda1,
+                 const T& lambda2, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,
+                 T* r) {
+  namespace d = pixel_error_detail;
+  using V2 = Eigen::Matrix<T, 2, 1>;
+  const V2 a = x1.cast<T>(), b = x2.cast<T>();
+  V2 y2, y1;
+  if (!d::transfer(H, a, lambda1, lambda2, &y2) || !d::transfer(Hinv, b, lambda2, lambda1, &y1)) return false;
+  r[0] = T(s2) * (y2.x() - b.x());
+  r[1] = T(s2) * (y2.y() - b.y());
+  r[2] = T(s1) * (y1.x() - a.x());
+  r[3] = T(s1) * (y1.y() - a.y());
+  return true;
+}
+
+// The squared distances compared with threshold² (see above); +inf where undefined.
+inline double f_distance2(const Eigen::Matrix3d& F, double lambda1, double lambda2, const Eigen::Vector2d& x1,
+                          const Eigen::Vector2d& x2, double s1, double s2) {
+  double r[4];
+  if (!f_residuals(F, lambda1, lambda2, x1, x2, s1, s2, r)) return std::numeric_limits<double>::infinity();
+  return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+}
+
+inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
+                          const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) {
+  double r[4];
+  if (!h_residuals(H, Hinv, lambda1, lambda2, x1, x2, s1, s2, r)) return std::numeric_limits<double>::infinity();
+  return 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+}
+
+}  // namespace radmatch

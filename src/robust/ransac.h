@@ -1,0 +1,139 @@
+// One generic LO-RANSAC (Chum et al. 2003) with MSAC scoring, driven by small estimator types
+// in the style of COLMAP's estimators. An estimator provides:
+//
+//   using Model = ...;
+//   int sample_size() const;                  // minimal sample
+//   int num_data() const;
+//   void generate(std::span<const int> sample, std::vector<Model>* models) const;
+//   double residual2(const Model& m, int i) const;   // squared residual, +inf if undefined
+//   void local_optimize(const Model& m, std::span<const int> inliers,
+//                       std::vector<Model>* models) const;   // candidates from the inliers
+//
+// Scoring is truncated quadratic, cost = Σ min(r², t²); a hypothesis is abandoned as soon as
+// its partial cost exceeds the best one (exact: the cost only grows). Termination is adaptive:
+// k = log(1 − confidence) / log(1 − wᵐ) with w the best model's inlier ratio.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "robust/sampler.h"
+
+namespace radmatch {
+
+struct RansacOptions {
+  double threshold = 1.0;  // on the residual (not squared), in the estimator's units
+  double confidence = 0.999;
+  int max_iterations = 10000;
+  int min_iterations = 0;
+  uint64_t seed = 0;
+  bool local_optimization = true;
+  int max_local_steps = 3;  // LO repeats while it improves the score
+};
+
+template <typename Model>
+struct RansacResult {
+  bool found = false;
+  Model model{};
+  double cost = std::numeric_limits<double>::infinity();
+  std::vector<int> inliers;
+  int iterations = 0;
+  int local_optimizations = 0;
+};
+
+// Iterations needed to draw one all-inlier sample of size m with the given confidence.
+inline int ransac_iterations_needed(int num_inliers, int num_data, int m, double confidence, int cap) {
+  if (num_data <= 0 || num_inliers <= 0) return cap;
+  const double w = static_cast<double>(num_inliers) / num_data;
+  const double p_good = std::pow(w, m);
+  if (p_good >= 1.0 - 1e-15) return 0;
+  const double denom = std::log1p(-p_good);
+  if (!(denom < 0.0)) return cap;
+  const double k = std::log(1.0 - confidence) / denom;
+  return k >= cap ? cap : static_cast<int>(std::ceil(k));
+}
+
+namespace detail {
+
+template <class E>
+double msac_cost(const E& est, const typename E::Model& m, double t2, double bound) {
+  double cost = 0.0;
+  const int n = est.num_data();
+  for (int i = 0; i < n; ++i) {
+    const double r2 = est.residual2(m, i);
+    cost += r2 < t2 ? r2 : t2;
+    if (cost >= bound) return std::numeric_limits<double>::infinity();
+  }
+  return cost;
+}
+
+template <class E>
+void collect_inliers(const E& est, const typename E::Model& m, double t2, std::vector<int>* inliers) {
+  inliers->clear();
+  for (int i = 0, n = est.num_data(); i < n; ++i)
+    if (est.residual2(m, i) < t2) inliers->push_back(i);
+}
+
+}  // namespace detail
+
+template <class E>
+RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
+  using Model = typename E::Model;
+  RansacResult<Model> best;
+  const int n = est.num_data(), m = est.sample_size();
+  if (n < m || m <= 0) return best;
+  const double t2 = opt.threshold * opt.threshold;
+  UniformSampler sampler(n, opt.seed);
+  std::vector<int> sample(m), inliers;
+  std::vector<Model> models, lo_models;
+  int needed = opt.max_iterations;
+
+  // Local optimisation around a new best model: keep any candidate that lowers the cost.
+  auto local_optimize = [&]() {
+    for (int step = 0; step < opt.max_local_steps; ++step) {
+      if (static_cast<int>(best.inliers.size()) <= m) return;
+      est.local_optimize(best.model, best.inliers, &lo_models);
+      ++best.local_optimizations;
+      bool improved = false;
+      for (const Model& cand : lo_models) {
+        const double c = detail::msac_cost(est, cand, t2, best.cost);
+        if (c < best.cost) {
+          best.cost = c;
+          best.model = cand;
+          improved = true;
+        }
+      }
+      if (!improved) return;
+      detail::collect_inliers(est, best.model, t2, &best.inliers);
+    }
+  };
+
+  for (int it = 0; it < opt.max_iterations && (it < needed || it < opt.min_iterations); ++it) {
+    best.iterations = it + 1;
+    sampler.sample(sample);
+    est.generate(sample, &models);
+    bool new_best = false;
+    for (const Model& cand : models) {
+      const double c = detail::msac_cost(est, cand, t2, best.cost);
+      if (c < best.cost) {
+        best.cost = c;
+        best.model = cand;
+        best.found = true;
+        new_best = true;
+      }
+    }
+    if (!new_best) continue;
+    detail::collect_inliers(est, best.model, t2, &best.inliers);
+    if (opt.local_optimization) local_optimize();
+    needed = ransac_iterations_needed(static_cast<int>(best.inliers.size()), n, m, opt.confidence,
+                                      opt.max_iterations);
+  }
+  if (best.found) detail::collect_inliers(est, best.model, t2, &best.inliers);
+  return best;
+}
+
+}  // namespace radmatch

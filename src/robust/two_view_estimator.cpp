@@ -1,0 +1,86 @@
+#include "robust/two_view_estimator.h"
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "camera/division_model.h"
+#include "robust/pixel_error.h"
+
+namespace radmatch {
+
+Hypothesis make_hypothesis(const TwoViewModel& model, ModelKind kind) {
+  Hypothesis h{model, Eigen::Matrix3d::Zero()};
+  if (kind == ModelKind::H) {
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(model.M);
+    if (lu.isInvertible()) h.inverse = lu.inverse();
+  }
+  return h;
+}
+
+bool TwoViewEstimator::plausible(const TwoViewModel& m) const {
+  if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
+  const double lo = settings_.lambda_min, hi = settings_.lambda_max;
+  return m.lambda1 >= lo && m.lambda1 <= hi && m.lambda2 >= lo && m.lambda2 <= hi;
+}
+
+void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>* models) const {
+  models->clear();
+  constexpr int kMaxSample = 16;
+  const int k = static_cast<int>(sample.size());
+  if (k > kMaxSample) return;
+  std::array<Eigen::Vector2d, kMaxSample> a, b;
+  for (int j = 0; j < k; ++j) {
+    a[j] = data_.x1[sample[j]];
+    b[j] = data_.x2[sample[j]];
+    if (settings_.fixed_lambda) {
+      const auto pa = undistort(a[j], (*settings_.fixed_lambda)[0]);
+      const auto pb = undistort(b[j], (*settings_.fixed_lambda)[1]);
+      if (!pa || !pb) return;
+      a[j] = *pa;
+      b[j] = *pb;
+    }
+  }
+  solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
+  for (TwoViewModel m : solutions_) {
+    if (settings_.fixed_lambda) {
+      m.lambda1 = (*settings_.fixed_lambda)[0];
+      m.lambda2 = (*settings_.fixed_lambda)[1];
+    }
+    if (!plausible(m)) continue;
+    Hypothesis h = make_hypothesis(m, settings_.kind);
+    if (settings_.kind == ModelKind::H && h.inverse.isZero(0.0)) continue;
+    models->push_back(h);
+  }
+}
+
+double TwoViewEstimator::residual2(const Model& h, int i) const {
+  const TwoViewModel& m = h.model;
+  if (settings_.kind == ModelKind::F)
+    return f_distance2(m.M, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
+  return h_distance2(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
+}
+
+void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const {
+  models->clear();
+  if (!settings_.local_refinement) return;
+  // An evenly strided subset keeps LO cheap on large inlier sets without biasing the spread.
+  lo_points_.clear();
+  const size_t n = inliers.size(), cap = static_cast<size_t>(settings_.lo_max_points);
+  if (n <= cap) {
+    lo_points_.assign(inliers.begin(), inliers.end());
+  } else {
+    for (size_t j = 0; j < cap; ++j) lo_points_.push_back(inliers[j * n / cap]);
+  }
+  RefineOptions opt;
+  opt.kind = settings_.kind;
+  opt.distortion = settings_.distortion;
+  opt.max_iterations = settings_.lo_iterations;
+  opt.loss_scale_px = settings_.threshold_px;
+  opt.lambda_min = settings_.lambda_min;
+  opt.lambda_max = settings_.lambda_max;
+  RefineSummary summary;
+  const TwoViewModel refined = refine_model(h.model, data_, lo_points_, opt, &summary);
+  if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
+}
+
+}  // namespace radmatch

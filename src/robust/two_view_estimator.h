@@ -1,0 +1,60 @@
+// The RANSAC estimator for every two-view family (robust/ransac.h's interface): hypotheses
+// from a minimal solver of the registry, residuals in distorted pixels
+// (robust/pixel_error.h), local optimisation by a short LM refinement on the inliers.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "refine/refine.h"
+#include "robust/model_family.h"
+
+namespace radmatch {
+
+// A hypothesis with what scoring needs precomputed (H⁻¹ for homographies).
+struct Hypothesis {
+  TwoViewModel model;
+  Eigen::Matrix3d inverse = Eigen::Matrix3d::Zero();
+};
+Hypothesis make_hypothesis(const TwoViewModel& model, ModelKind kind);
+
+struct EstimatorSettings {
+  ModelKind kind = ModelKind::F;
+  DistortionMode distortion = DistortionMode::Shared;  // what LO refines
+  double lambda_min = -2.0, lambda_max = 1.0;           // plausible range
+  double threshold_px = 2.0;
+  // λ held fixed (kernel voting): sample points are undistorted with it and the solver (a
+  // pinhole one) sees them as distortion-free.
+  std::optional<std::array<double, 2>> fixed_lambda;
+  bool local_refinement = true;
+  int lo_iterations = 8;
+  int lo_max_points = 250;  // LO refines on at most this many inliers (evenly spread)
+};
+
+class TwoViewEstimator {
+ public:
+  using Model = Hypothesis;
+
+  TwoViewEstimator(const TwoViewData& data, const SolverInfo& solver, const EstimatorSettings& settings)
+      : data_(data), solver_(solver), settings_(settings) {}
+
+  int sample_size() const { return solver_.sample_size; }
+  int num_data() const { return data_.size(); }
+  void generate(std::span<const int> sample, std::vector<Model>* models) const;
+  double residual2(const Model& h, int i) const;
+  void local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const;
+
+  // Whether a model is finite and its λs are in the plausible range.
+  bool plausible(const TwoViewModel& m) const;
+
+ private:
+  const TwoViewData& data_;
+  const SolverInfo& solver_;
+  EstimatorSettings settings_;
+  mutable std::vector<TwoViewModel> solutions_;
+  mutable std::vector<int> lo_points_;
+};
+
+}  // namespace radmatch
