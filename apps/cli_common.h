@@ -3,7 +3,11 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <iosfwd>
+#include <optional>
 #include <string>
+
+#include "pipeline/estimate_pipeline.h"
 
 namespace radmatch::cli {
 
@@ -12,6 +16,19 @@ enum ExitCode { kOk = 0, kNoModel = 1, kBadInput = 2, kIoFailure = 3 };
 // Each subcommand registers itself and sets `run` to the action to take when it is chosen.
 using Action = std::function<int()>;
 void add_synth_command(CLI::App& app, Action& run);
+void add_estimate_command(CLI::App& app, Action& run);
+
+// The robust-estimation options that estimate, pair and rank share.
+struct EstimateCliOptions {
+  std::string model = "auto", distortion, solver, lambda_selection = "ransac", lambda_range = "-2,1", json;
+  std::optional<double> threshold;
+  bool no_refine = false;
+  EstimateOptions est;
+};
+void add_estimate_options(CLI::App* cmd, EstimateCliOptions* options);
+EstimateOptions to_estimate_options(const EstimateCliOptions& options);
+void print_summary(std::ostream& out, const EstimateOutcome& result, int n_matches);
+void write_report(const std::string& json_path, const Report& report);
 
 // "WxH" → (W, H); throws CLI::ValidationError-compatible messages via the validator below.
 bool parse_size(const std::string& text, int& width, int& height);

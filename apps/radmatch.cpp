@@ -10,8 +10,9 @@ int main(int argc, char** argv) {
   CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
   app.require_subcommand(1);
-  Action run_synth;
+  Action run_synth, run_estimate;
   add_synth_command(app, run_synth);
+  add_estimate_command(app, run_estimate);
 
   try {
     app.parse(argc, argv);
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   try {
     for (auto* sub : app.get_subcommands()) {
       if (sub->get_name() == "synth") return run_synth();
+      if (sub->get_name() == "estimate") return run_estimate();
     }
     return kBadInput;
   } catch (const radmatch::InputError& e) {

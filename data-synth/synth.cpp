@@ -173,6 +173,9 @@ Scene generate(const SceneParams& p) {
     if (p.noise_px > 0.0) {
       c.x1 += p.noise_px * Eigen::Vector2d(rng.normal(), rng.normal());
       c.x2 += p.noise_px * Eigen::Vector2d(rng.normal(), rng.normal());
+      // A detector reports points inside the frame.
+      c.x1 = c.x1.cwiseMax(0.0).cwiseMin(Eigen::Vector2d(p.width1 - 1.0, p.height1 - 1.0));
+      c.x2 = c.x2.cwiseMax(0.0).cwiseMin(Eigen::Vector2d(p.width2 - 1.0, p.height2 - 1.0));
     }
     scene.matches.push_back(c);
   }

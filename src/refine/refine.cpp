@@ -74,9 +74,8 @@ void f_to_params(const Eigen::Matrix3d& F, double* u, double* v, double* sigma) 
   Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
   if (U.determinant() < 0) U.col(2) *= -1.0;  // the third columns multiply σ3 = 0
   if (V.determinant() < 0) V.col(2) *= -1.0;
-  const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Ur = U, Vr = V;
-  ceres::RotationMatrixToQuaternion(Ur.data(), u);
-  ceres::RotationMatrixToQuaternion(Vr.data(), v);
+  ceres::RotationMatrixToQuaternion(U.data(), u);  // Ceres reads these column-major
+  ceres::RotationMatrixToQuaternion(V.data(), v);
   const Eigen::Vector3d s = svd.singularValues();
   *sigma = s(0) > 0 ? s(1) / s(0) : 0.0;
 }

@@ -1,0 +1,167 @@
+// `radmatch estimate MATCHES`: robust two-view estimation from a correspondence file.
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "io/matches_file.h"
+#include "pipeline/estimate_pipeline.h"
+
+namespace radmatch::cli {
+
+namespace {
+
+ImageInfo image_info(const std::string& path, int width, int height, const std::string& center) {
+  ImageInfo im;
+  im.path = path;
+  im.width = width;
+  im.height = height;
+  im.center = Eigen::Vector2d((width - 1) / 2.0, (height - 1) / 2.0);
+  if (!center.empty()) {
+    double cx = 0, cy = 0;
+    char rest = 0;
+    if (std::sscanf(center.c_str(), "%lf,%lf%c", &cx, &cy, &rest) != 2)
+      throw InputError("--center: expected X,Y in pixels, got '" + center + "'");
+    im.center = Eigen::Vector2d(cx, cy);
+  }
+  im.scale = std::max(width, height) / 2.0;
+  return im;
+}
+
+void read_image_size(const std::string& path, int* w, int* h) {
+  const cv::Mat im = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (im.empty()) throw InputError(path + ": cannot read as an image");
+  *w = im.cols;
+  *h = im.rows;
+}
+
+}  // namespace
+
+void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
+  cmd->add_option("--model", o->model, "F | H | FH | auto (both; H when the seed score says no 3D structure)")
+      ->check(CLI::IsMember({"F", "H", "FH", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--distortion", o->distortion, "shared | separate | none (default: shared for equal image sizes)")
+      ->check(CLI::IsMember({"shared", "separate", "none"}));
+  cmd->add_option("--solver", o->solver, "Force a minimal solver: f7 f8 f9l f9l1l2 h4 h5l h5l1l2 h6l1l2");
+  cmd->add_option("--threshold", o->threshold, "Inlier threshold in pixels (default: 2 for F, 3 for H)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--confidence", o->est.confidence, "RANSAC confidence")->check(CLI::Range(0.5, 0.999999))->capture_default_str();
+  cmd->add_option("--max-iterations", o->est.max_iterations, "RANSAC iteration cap")->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--seed", o->est.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--lambda-selection", o->lambda_selection, "ransac | voting (kernel voting, Kukelova & Pajdla §4)")
+      ->check(CLI::IsMember({"ransac", "voting"}))
+      ->capture_default_str();
+  cmd->add_option("--lambda-range", o->lambda_range, "Plausible λ range MIN,MAX (normalised units)")->capture_default_str();
+  cmd->add_flag("--no-refine", o->no_refine, "Skip the final LM refinement");
+  cmd->add_option("--json", o->json, "Write the JSON report to FILE (- for stdout)");
+}
+
+EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
+  EstimateOptions o = c.est;
+  o.model = c.model == "F" ? ModelRequest::F : c.model == "H" ? ModelRequest::H : c.model == "FH" ? ModelRequest::FH : ModelRequest::Auto;
+  if (!c.distortion.empty()) o.distortion = parse_distortion_mode(c.distortion);
+  o.solver = c.solver;
+  if (c.threshold) o.f_threshold_px = o.h_threshold_px = *c.threshold;
+  o.lambda_selection = c.lambda_selection == "voting" ? LambdaSelection::Voting : LambdaSelection::Ransac;
+  o.refine = !c.no_refine;
+  double lo = 0, hi = 0;
+  char rest = 0;
+  if (std::sscanf(c.lambda_range.c_str(), "%lf,%lf%c", &lo, &hi, &rest) != 2 || !(lo < hi))
+    throw InputError("--lambda-range: expected MIN,MAX with MIN < MAX, got '" + c.lambda_range + "'");
+  o.lambda_min = lo;
+  o.lambda_max = hi;
+  return o;
+}
+
+void print_summary(std::ostream& out, const EstimateOutcome& r, int n_matches) {
+  const Report& rep = r.report;
+  char line[512];
+  std::snprintf(line, sizeof line, "%d correspondences, distortion %s\n", n_matches,
+                rep.extra.value("distortion", std::string("?")).c_str());
+  out << line;
+  for (const auto& [kind, m] : rep.models) {
+    std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", kind.c_str(),
+                  m.inliers, n_matches ? 100.0 * m.inliers / n_matches : 0.0, m.lambda1, m.lambda2, m.rms_px);
+    out << line;
+    if (m.rms_px_initial) {
+      std::snprintf(line, sizeof line, " (%.3f px before refinement)", *m.rms_px_initial);
+      out << line;
+    }
+    out << ", solver " << m.solver << ", " << m.iterations << " iterations\n";
+  }
+  if (rep.seed_score) {
+    std::snprintf(line, sizeof line, "seed score %.3f (H inliers / F inliers)\n", *rep.seed_score);
+    out << line;
+  }
+  if (rep.selected_model) out << "selected " << *rep.selected_model << ": " << rep.selection_reason.value_or("") << "\n";
+  if (!r.found) out << "no model: " << r.failure << "\n";
+  for (const auto& [stage, ms] : rep.timing_ms)
+    if (stage == "total") {
+      std::snprintf(line, sizeof line, "time %.1f ms\n", ms);
+      out << line;
+    }
+}
+
+void write_report(const std::string& json_path, const Report& report) {
+  if (json_path.empty()) return;
+  const std::string text = report.to_json().dump(2) + "\n";
+  if (json_path == "-") {
+    std::cout << text;
+  } else {
+    write_file_atomically(json_path, text);
+  }
+}
+
+void add_estimate_command(CLI::App& app, Action& run) {
+  auto* cmd = app.add_subcommand("estimate", "Robust F and/or H with radial distortion from a correspondence file");
+  struct Options {
+    std::string matches, size1, size2, image1, image2, center1, center2;
+    EstimateCliOptions est;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("MATCHES", opt->matches, "Correspondences: x1 y1 x2 y2 [ignored...] per line, '#' comments")->required();
+  auto* s1 = cmd->add_option("--size1", opt->size1, "Image 1 size WxH")->check(size_validator());
+  auto* s2 = cmd->add_option("--size2", opt->size2, "Image 2 size WxH")->check(size_validator());
+  auto* i1 = cmd->add_option("--image1", opt->image1, "Image 1 (its size is read)");
+  auto* i2 = cmd->add_option("--image2", opt->image2, "Image 2 (its size is read)");
+  s1->excludes(i1);
+  s2->excludes(i2);
+  cmd->add_option("--center1", opt->center1, "Distortion centre of image 1 X,Y in pixels (default: image centre)");
+  cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)");
+  add_estimate_options(cmd, &opt->est);
+  run = [opt]() -> int {
+    if ((opt->size1.empty() && opt->image1.empty()) || (opt->size2.empty() && opt->image2.empty()))
+      throw InputError("estimate: give the image sizes with --size1/--size2 or --image1/--image2");
+    int w1 = 0, h1 = 0, w2 = 0, h2 = 0;
+    if (!opt->image1.empty()) read_image_size(opt->image1, &w1, &h1); else parse_size(opt->size1, w1, h1);
+    if (!opt->image2.empty()) read_image_size(opt->image2, &w2, &h2); else parse_size(opt->size2, w2, h2);
+    const EstimateOptions eo = to_estimate_options(opt->est);
+    const MatchesFile m = read_matches_file(opt->matches);
+    check_matches_inside(m, opt->matches, w1, h1, w2, h2);
+    EstimateInput in;
+    in.image1 = image_info(opt->image1, w1, h1, opt->center1);
+    in.image2 = image_info(opt->image2, w2, h2, opt->center2);
+    in.x1 = m.x1;
+    in.x2 = m.x2;
+    // The smallest sample any requested family needs: fewer rows is bad input, not "no model".
+    const DistortionMode mode = eo.distortion.value_or(default_distortion(in.image1, in.image2));
+    int need = 0;
+    if (eo.model != ModelRequest::H) need = std::max(need, choose_solver(ModelKind::F, mode, eo).sample_size);
+    if (eo.model != ModelRequest::F) need = std::max(need, choose_solver(ModelKind::H, mode, eo).sample_size);
+    if (m.size() < need)
+      throw InputError(opt->matches + ": " + std::to_string(m.size()) + " correspondences, fewer than the " +
+                       std::to_string(need) + " a minimal sample needs");
+    EstimateOutcome r = estimate_two_view(in, eo);
+    r.report.command = "estimate";
+    r.report.extra["matches_file"] = opt->matches;
+    write_report(opt->est.json, r.report);
+    print_summary(opt->est.json == "-" ? std::cerr : std::cout, r, m.size());
+    return r.found ? kOk : kNoModel;
+  };
+}
+
+}  // namespace radmatch::cli

@@ -1,0 +1,55 @@
+#include "robust/model_family.h"
+
+#include <array>
+#include <stdexcept>
+
+#include "solvers/f7.h"
+#include "solvers/f9l.h"
+#include "solvers/h4.h"
+
+namespace radmatch {
+
+const char* model_kind_name(ModelKind kind) { return kind == ModelKind::F ? "F" : "H"; }
+
+const char* distortion_mode_name(DistortionMode mode) {
+  switch (mode) {
+    case DistortionMode::None: return "none";
+    case DistortionMode::Shared: return "shared";
+    case DistortionMode::Separate: return "separate";
+  }
+  return "?";
+}
+
+std::optional<DistortionMode> parse_distortion_mode(std::string_view name) {
+  if (name == "none") return DistortionMode::None;
+  if (name == "shared") return DistortionMode::Shared;
+  if (name == "separate") return DistortionMode::Separate;
+  return std::nullopt;
+}
+
+namespace {
+// Every hypothesis generator RANSAC can use, with its family and minimal sample.
+constexpr std::array kSolvers = {
+    SolverInfo{"f7", ModelKind::F, DistortionMode::None, 7, &f7},
+    SolverInfo{"f9l", ModelKind::F, DistortionMode::Shared, 9, &f9l},
+    SolverInfo{"h4", ModelKind::H, DistortionMode::None, 4, &h4},
+};
+}  // namespace
+
+std::span<const SolverInfo> all_solvers() { return kSolvers; }
+
+const SolverInfo* find_solver(std::string_view name) {
+  for (const auto& s : kSolvers)
+    if (name == s.name) return &s;
+  return nullptr;
+}
+
+const SolverInfo& default_solver(ModelKind kind, DistortionMode mode) {
+  // The first registered solver of the family is its default.
+  for (const auto& s : kSolvers)
+    if (s.kind == kind && s.distortion == mode) return s;
+  throw std::logic_error(std::string("no solver for ") + model_kind_name(kind) + " with " +
+                         distortion_mode_name(mode) + " distortion");
+}
+
+}  // namespace radmatch
