@@ -1,10 +1,10 @@
 // The inlier errors of radmatch, in pixels of the distorted (original) images.
 //
 // F (Fitzgibbon 2001 §7, with the printed ε read as intended): undistort both points,
-// correct them to the epipolar constraint to first order (Sampson) in undistorted
-// coordinates, distort the corrected points again and take their offsets from the observed
-// points: r = (s1(x̂1 − x1), s2(x̂2 − x2)), ε = |r|². Undistorting alone and measuring there
-// would be wrong: a large positive λ would shrink every error.
+// correct them to the epipolar constraint, distort the corrected points again and take their
+// offsets from the observed points: r = (s1(x̂1 − x1), s2(x̂2 − x2)), ε = |r|² (details and
+// the first-order form at f_residuals). Undistorting alone and measuring there would be
+// wrong: a large positive λ would shrink every error.
 // H: transfer x1 → undistort λ1 → H → distort λ2, compared with x2, and back through H⁻¹:
 //   r = (s2(T(x1) − x2), s1(T⁻¹(x2) − x1)).
 // The distance compared with a user's threshold is √ε for F and √(ε/2) (the RMS of the two
@@ -55,6 +55,15 @@ bool transfer(const Eigen::Matrix<T, 3, 3>& H, const Eigen::Matrix<T, 2, 1>& x, 
 }  // namespace pixel_error_detail
 
 // x1, x2: normalised distorted points; s1, s2: the images' scales (pixels per unit).
+//
+// The correction is first order (Sampson) and done in the metric of the distorted pixels:
+// with p_i = u(x_i) the undistorted points and e = (p2, 1)ᵀ F (p1, 1), the gradient of e with
+// respect to the observed pixels is g_i = J_iᵀ ∇_{p_i} e / s_i, J_i = ∂p_i/∂x_i the Jacobian
+// of the undistortion, and the corrected points are x̂_i = x_i − e g_i / (|g1|² + |g2|²) in
+// pixels: the undistort → correct → redistort of Fitzgibbon §7 to first order. Correcting in
+// undistorted coordinates and redistorting instead splits the correction by the undistorted
+// image's metric: under σ = 0.5 px of noise with λ1 = −0.2, λ2 = −0.6 its RMS comes out
+// 0.62 px, a biased inlier test and a biased refinement; this one gives σ.
 template <typename T>
 bool f_residuals(const Eigen::Matrix<T, 3, 3>& F, const T& lambda1, const T& lambda2, const Eigen::Vector2d& x1,
                  const Eigen::Vector2d& x2, double s1, double s2, T* r) {
@@ -65,19 +74,24 @@ bool f_residuals(const Eigen::Matrix<T, 3, 3>& F, const T& lambda1, const T& lam
   V2 p1, p2;
   if (!d::undistort(a, lambda1, &p1) || !d::undistort(b, lambda2, &p2)) return false;
   const V3 P1(p1.x(), p1.y(), T(1.0)), P2(p2.x(), p2.y(), T(1.0));
-  const V3 l2 = F * P1;               // epipolar line in image 2
-  const V3 l1 = F.transpose() * P2;   // epipolar line in image 1
+  const V3 l2 = F * P1;              // epipolar line in image 2: ∇_{p2} e
+  const V3 l1 = F.transpose() * P2;  // epipolar line in image 1: ∇_{p1} e
   const T e = P2.dot(l2);
-  const T g2 = l1.x() * l1.x() + l1.y() * l1.y() + l2.x() * l2.x() + l2.y() * l2.y();
-  if (!(g2 > T(1e-300))) return false;
-  const T k = e / g2;
-  V2 y1, y2;
-  if (!d::distort(V2(p1.x() - k * l1.x(), p1.y() - k * l1.y()), lambda1, &y1)) return false;
-  if (!d::distort(V2(p2.x() - k * l2.x(), p2.y() - k * l2.y()), lambda2, &y2)) return false;
-  r[0] = T(s1) * (y1.x() - a.x());
-  r[1] = T(s1) * (y1.y() - a.y());
-  r[2] = T(s2) * (y2.x() - b.x());
-  r[3] = T(s2) * (y2.y() - b.y());
+  // J = (d·I − 2λ x xᵀ)/d² is symmetric, so Jᵀ v = (d·v − 2λ x (x·v))/d².
+  auto pull_back = [](const V2& x, const T& lambda, const V3& l, double s) {
+    const T dd = T(1.0) + lambda * x.squaredNorm();
+    const V2 v(l.x(), l.y());
+    return V2((dd * v - T(2.0) * lambda * x * x.dot(v)) / (dd * dd * T(s)));
+  };
+  const V2 g1 = pull_back(a, lambda1, l1, s1);
+  const V2 g2 = pull_back(b, lambda2, l2, s2);
+  const T g2sum = g1.squaredNorm() + g2.squaredNorm();
+  if (!(g2sum > T(1e-300))) return false;
+  const T k = e / g2sum;
+  r[0] = -k * g1.x();
+  r[1] = -k * g1.y();
+  r[2] = -k * g2.x();
+  r[3] = -k * g2.y();
   return true;
 }
 

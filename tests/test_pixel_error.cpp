@@ -1,0 +1,88 @@
+// The inlier errors (robust/pixel_error.h): zero on exact data, the textbook Sampson distance
+// without distortion, σ-sized under σ noise through strong distortion, undefined off-domain.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "data-synth/synth.h"
+#include "robust/pixel_error.h"
+
+using radmatch::f_distance2;
+using radmatch::h_distance2;
+using radmatch::synth::SceneType;
+
+namespace {
+radmatch::synth::Scene scene(SceneType type, double l1, double l2, double noise, int n, uint64_t seed) {
+  radmatch::synth::SceneParams p;
+  p.scene = type;
+  p.lambda1 = l1;
+  p.lambda2 = l2;
+  p.noise_px = noise;
+  p.n = n;
+  p.seed = seed;
+  return radmatch::synth::generate(p);
+}
+}  // namespace
+
+TEST(PixelError, ZeroOnExactCorrespondences) {
+  for (SceneType type : {SceneType::General, SceneType::Plane, SceneType::Rotation}) {
+    const auto s = scene(type, -0.2, -0.4, 0.0, 200, 4);
+    const auto& c1 = s.truth.cam1;
+    const auto& c2 = s.truth.cam2;
+    for (const auto& m : s.matches) {
+      const Eigen::Vector2d a = c1.normalize(m.x1), b = c2.normalize(m.x2);
+      if (s.truth.F) {
+        EXPECT_LT(std::sqrt(f_distance2(*s.truth.F, -0.2, -0.4, a, b, c1.scale, c2.scale)), 1e-8);
+      }
+      if (s.truth.H) {
+        const Eigen::Matrix3d Hinv = s.truth.H->inverse();
+        EXPECT_LT(std::sqrt(h_distance2(*s.truth.H, Hinv, -0.2, -0.4, a, b, c1.scale, c2.scale)), 1e-8);
+      }
+    }
+  }
+}
+
+TEST(PixelError, IsTheSampsonDistanceWithoutDistortion) {
+  const auto s = scene(SceneType::General, 0.0, 0.0, 2.0, 100, 5);
+  const Eigen::Matrix3d& F = *s.truth.F;
+  const double sc = s.truth.cam1.scale;
+  for (const auto& m : s.matches) {
+    const Eigen::Vector2d a = s.truth.cam1.normalize(m.x1), b = s.truth.cam2.normalize(m.x2);
+    const Eigen::Vector3d p1(a.x(), a.y(), 1), p2(b.x(), b.y(), 1);
+    const Eigen::Vector3d l2 = F * p1, l1 = F.transpose() * p2;
+    const double e = p2.dot(l2);
+    const double sampson2 = e * e / (l1.head<2>().squaredNorm() + l2.head<2>().squaredNorm());
+    EXPECT_NEAR(f_distance2(F, 0.0, 0.0, a, b, sc, sc), sampson2 * sc * sc, 1e-9 * (1 + sampson2 * sc * sc));
+  }
+}
+
+TEST(PixelError, MeasuresNoiseInDistortedPixels) {
+  // Under σ = 0.5 px of noise on every coordinate, the first-order distance to the epipolar
+  // constraint is N(0, σ²): its RMS is σ, also through strong, unequal distortion.
+  const auto s = scene(SceneType::General, -0.2, -0.6, 0.5, 3000, 6);
+  double sum = 0.0;
+  for (const auto& m : s.matches)
+    sum += f_distance2(*s.truth.F, -0.2, -0.6, s.truth.cam1.normalize(m.x1), s.truth.cam2.normalize(m.x2),
+                       s.truth.cam1.scale, s.truth.cam2.scale);
+  EXPECT_NEAR(std::sqrt(sum / s.matches.size()), 0.5, 0.04);
+}
+
+TEST(PixelError, HomographyTransferIsInPixels) {
+  // With H = I and the same λ both ways, each transfer error is the pixel offset itself.
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  const double s = 400.0;
+  const Eigen::Vector2d a(0.3, -0.2), b = a + Eigen::Vector2d(3.0, -4.0) / s;
+  EXPECT_NEAR(std::sqrt(h_distance2(I, I, -0.3, -0.3, a, b, s, s)), 5.0, 1e-9);
+}
+
+TEST(PixelError, UndefinedOutsideTheDomain) {
+  const Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  // λ = −1: the singular radius is 1; a point at radius 1.2 cannot be undistorted.
+  EXPECT_TRUE(std::isinf(f_distance2(F, -1.0, -1.0, Eigen::Vector2d(1.2, 0), Eigen::Vector2d(0.1, 0), 500, 500)));
+  EXPECT_TRUE(std::isinf(h_distance2(F, F, -1.0, -1.0, Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0, 1.3), 500, 500)));
+  // A homography sending the point to infinity.
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H(2, 0) = -10.0;  // w = 1 − 10x = 0 at x = 0.1
+  EXPECT_TRUE(std::isinf(h_distance2(H, H.inverse(), 0.0, 0.0, Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0, 0), 500, 500)));
+}
