@@ -1,8 +1,8 @@
 // The 7-point algorithm (Hartley & Zisserman §11.1.2).
 //
 // Each correspondence gives one row (p2 ⊗ p1)ᵀ f = 0 of a 7×9 system in f = vec_rows(F). Its
-// null space is 2-dimensional: we take it from the Householder QR of the transpose, Aᵀ = QR —
-// the last two columns of the orthogonal Q are an orthonormal basis F1, F2. The rank-2
+// null space is 2-dimensional: a basis F1, F2 comes from Gauss–Jordan elimination with
+// complete pivoting (solvers/null_space.h), which also detects rank < 7. The rank-2
 // constraint det(a F1 + b F2) = 0 is a homogeneous cubic in (a, b); we dehomogenise on the
 // side whose leading coefficient is larger (|det F1| vs |det F2|) so the cubic never loses its
 // leading term, solve it in closed form and polish by Newton steps.
@@ -11,12 +11,13 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "solvers/null_space.h"
 #include "solvers/polynomial.h"
 
 namespace radmatch {
 namespace {
 
-// Rank test on R's diagonal: rows of A have norms in [1, ~3] (normalised points, w = 1).
+// Rank test on the elimination pivots: rows of A have norms in [1, ~3] (normalised points).
 constexpr double kRankTol = 1e-10;
 
 double det3(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
@@ -30,28 +31,14 @@ int f7(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
   models->clear();
   if (x1.size() < 7 || x2.size() < 7) return 0;
 
-  // Aᵀ, one column per correspondence: column i = p2 ⊗ p1 (F row-major).
-  Eigen::Matrix<double, 9, 7> At;
+  // One row (p2 ⊗ p1)ᵀ per correspondence (F row-major).
+  Eigen::Matrix<double, 7, 9> A;
   for (int i = 0; i < 7; ++i) {
-    const Eigen::Vector3d p1(x1[i].x(), x1[i].y(), 1.0), p2(x2[i].x(), x2[i].y(), 1.0);
-    At.block<3, 1>(0, i) = p2.x() * p1;
-    At.block<3, 1>(3, i) = p2.y() * p1;
-    At.block<3, 1>(6, i) = p1;
+    const double u = x1[i].x(), v = x1[i].y(), s = x2[i].x(), t = x2[i].y();
+    A.row(i) << s * u, s * v, s, t * u, t * v, t, u, v, 1.0;
   }
-  const Eigen::HouseholderQR<Eigen::Matrix<double, 9, 7>> qr(At);
-  const auto& R = qr.matrixQR();
-  double rmax = 0.0, rmin = INFINITY;
-  for (int i = 0; i < 7; ++i) {
-    rmax = std::max(rmax, std::abs(R(i, i)));
-    rmin = std::min(rmin, std::abs(R(i, i)));
-  }
-  if (!(rmin > kRankTol * rmax)) return 0;  // also catches NaN input
-
-  // The last two columns of Q: apply the reflections to e8 and e9.
-  Eigen::Matrix<double, 9, 2> N = Eigen::Matrix<double, 9, 2>::Zero();
-  N(7, 0) = 1.0;
-  N(8, 1) = 1.0;
-  N.applyOnTheLeft(qr.householderQ());
+  Eigen::Matrix<double, 9, 2> N;
+  if (!linalg::null_space<7, 9>(A, &N, kRankTol)) return 0;  // rank < 7, or NaN input
   const Eigen::Matrix3d F1 = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(N.col(0).data());
   const Eigen::Matrix3d F2 = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(N.col(1).data());
 

@@ -1,0 +1,59 @@
+// Null space of a small fixed-size R×C matrix (R < C, full row rank expected) by Gauss–Jordan
+// elimination with complete pivoting — cheaper than a Householder QR for the minimal solvers'
+// 6×8 … 8×9 systems, and as stable in practice: every multiplier is at most 1 and the pivot
+// order follows the data, so no particular unknown is assumed to be non-zero.
+#pragma once
+
+#include <Eigen/Core>
+#include <cmath>
+#include <utility>
+
+namespace radmatch::linalg {
+
+// On success writes C−R null-space vectors (columns of N, not orthonormal; each has a 1 in a
+// distinct coordinate) and returns true. Returns false if a pivot falls below rank_tol times
+// the first (largest) one, i.e. A has rank < R, or on non-finite input.
+template <int R, int C>
+bool null_space(Eigen::Matrix<double, R, C> A, Eigen::Matrix<double, C, C - R>* N, double rank_tol) {
+  static_assert(R < C, "null_space needs a wide matrix");
+  int perm[C];
+  for (int j = 0; j < C; ++j) perm[j] = j;
+  double first_pivot = 0.0;
+  for (int k = 0; k < R; ++k) {
+    // Complete pivoting over the remaining block.
+    int pi = k, pj = k;
+    double best = -1.0;
+    for (int j = k; j < C; ++j)
+      for (int i = k; i < R; ++i)
+        if (std::abs(A(i, j)) > best) {
+          best = std::abs(A(i, j));
+          pi = i;
+          pj = j;
+        }
+    if (k == 0) first_pivot = best;
+    if (!(best > rank_tol * first_pivot) || !(best > 0.0) || !std::isfinite(best)) return false;
+    if (pi != k) A.row(pi).swap(A.row(k));
+    if (pj != k) {
+      A.col(pj).swap(A.col(k));
+      std::swap(perm[pj], perm[k]);
+    }
+    const double inv = 1.0 / A(k, k);
+    for (int j = k + 1; j < C; ++j) A(k, j) *= inv;
+    A(k, k) = 1.0;
+    for (int i = 0; i < R; ++i) {
+      if (i == k) continue;
+      const double m = A(i, k);
+      if (m == 0.0) continue;
+      for (int j = k + 1; j < C; ++j) A(i, j) -= m * A(k, j);
+      A(i, k) = 0.0;
+    }
+  }
+  // A = [I | B] in permuted columns: the null vectors are [−B; I], un-permuted.
+  for (int f = 0; f < C - R; ++f) {
+    for (int i = 0; i < R; ++i) (*N)(perm[i], f) = -A(i, R + f);
+    for (int g = 0; g < C - R; ++g) (*N)(perm[R + g], f) = g == f ? 1.0 : 0.0;
+  }
+  return true;
+}
+
+}  // namespace radmatch::linalg
