@@ -13,7 +13,7 @@ namespace radmatch {
 
 MatchesFile read_matches_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open: " + std::strerror(errno));
+  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   MatchesFile m;
   std::string line;
   int number = 0;

@@ -14,7 +14,7 @@ struct MatchesFile {
   int size() const { return static_cast<int>(x1.size()); }
 };
 
-// Throws IoError when the file cannot be read and InputError (naming the file and line) when
+// Throws InputError when the file cannot be opened or (naming the file and line) when
 // a row is malformed: fewer than four numbers, a non-numeric field, NaN or infinity.
 MatchesFile read_matches_file(const std::string& path);
 

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "solvers/f7.h"
+#include "solvers/f8.h"
 #include "solvers/f9l.h"
 #include "solvers/h4.h"
 
@@ -31,6 +32,7 @@ namespace {
 // Every hypothesis generator RANSAC can use, with its family and minimal sample.
 constexpr std::array kSolvers = {
     SolverInfo{"f7", ModelKind::F, DistortionMode::None, 7, &f7},
+    SolverInfo{"f8", ModelKind::F, DistortionMode::None, 8, &f8},
     SolverInfo{"f9l", ModelKind::F, DistortionMode::Shared, 9, &f9l},
     SolverInfo{"h4", ModelKind::H, DistortionMode::None, 4, &h4},
 };

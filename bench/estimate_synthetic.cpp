@@ -1,0 +1,104 @@
+// Issue 4's synthetic acceptance measurement: robust estimation on data-synth scenes
+// (500 correspondences, 50 % outliers, σ = 0.5 px, 1000×1000, 50 seeds), radmatch's
+// distortion-aware families against the pinhole baseline on the same data.
+// Prints per configuration: median |λ − λ_true|, inlier recall and precision, median time.
+//   usage: estimate_synthetic [seeds=50]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <vector>
+
+#include "data-synth/synth.h"
+#include "pipeline/estimate_pipeline.h"
+
+using namespace radmatch;
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+struct Config {
+  const char* name;
+  synth::SceneType scene;
+  double l1, l2;
+  ModelKind kind;
+  DistortionMode mode;
+};
+
+void run(const Config& c, DistortionMode mode, int seeds) {
+  std::vector<double> dl1, dl2, recall, precision, ms;
+  int failures = 0;
+  std::string solver;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    synth::SceneParams p;
+    p.scene = c.scene;
+    p.lambda1 = c.l1;
+    p.lambda2 = c.l2;
+    p.noise_px = 0.5;
+    p.outlier_fraction = 0.5;
+    p.n = 500;
+    p.seed = static_cast<uint64_t>(seed);
+    const synth::Scene s = synth::generate(p);
+    TwoViewData d;
+    d.s1 = s.truth.cam1.scale;
+    d.s2 = s.truth.cam2.scale;
+    int n_true = 0;
+    for (const auto& m : s.matches) {
+      d.x1.push_back(s.truth.cam1.normalize(m.x1));
+      d.x2.push_back(s.truth.cam2.normalize(m.x2));
+      n_true += m.inlier;
+    }
+    EstimateOptions o;
+    o.seed = static_cast<uint64_t>(seed);
+    const auto t0 = std::chrono::steady_clock::now();
+    FamilyResult r;
+    try {
+      r = estimate_family(d, {}, c.kind, mode, o);
+    } catch (const std::exception& e) {
+      std::printf("%-34s %-9s skipped: %s\n", c.name, distortion_mode_name(mode), e.what());
+      return;
+    }
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    solver = r.solver;
+    if (!r.found) {
+      ++failures;
+      recall.push_back(0.0);
+      continue;
+    }
+    int hit = 0;
+    for (int i : r.inliers) hit += s.matches[i].inlier;
+    recall.push_back(static_cast<double>(hit) / n_true);
+    precision.push_back(r.inliers.empty() ? 0.0 : static_cast<double>(hit) / r.inliers.size());
+    dl1.push_back(std::abs(r.model.lambda1 - c.l1));
+    dl2.push_back(std::abs(r.model.lambda2 - c.l2));
+  }
+  std::printf("%-34s %-9s %-16s %8.4f %8.4f %7.3f %9.3f %9.1f %5d\n", c.name, distortion_mode_name(mode), solver.c_str(),
+              median(dl1), median(dl2), median(recall), median(precision), median(ms), failures);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int seeds = argc > 1 ? std::atoi(argv[1]) : 50;
+  const Config configs[] = {
+      {"F general, shared lambda -0.3", synth::SceneType::General, -0.3, -0.3, ModelKind::F, DistortionMode::Shared},
+      {"F general, lambda1 -0.2 lambda2 -0.4", synth::SceneType::General, -0.2, -0.4, ModelKind::F, DistortionMode::Separate},
+      {"H plane, lambda1 -0.2 lambda2 -0.4", synth::SceneType::Plane, -0.2, -0.4, ModelKind::H, DistortionMode::Separate},
+      {"H plane, shared lambda -0.3", synth::SceneType::Plane, -0.3, -0.3, ModelKind::H, DistortionMode::Shared},
+  };
+  std::printf("500 correspondences, 50%% outliers, sigma 0.5 px, 1000x1000, %d seeds; medians over seeds\n", seeds);
+  std::printf("%-34s %-9s %-16s %8s %8s %7s %9s %9s %5s\n", "configuration", "model", "solver", "|dl1|", "|dl2|",
+              "recall", "precision", "time_ms", "fail");
+  for (const Config& c : configs) {
+    run(c, c.mode, seeds);
+    run(c, DistortionMode::None, seeds);
+  }
+  return 0;
+}

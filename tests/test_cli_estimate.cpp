@@ -1,0 +1,111 @@
+// `radmatch estimate` end to end: the report on a synthetic scene, bad input, no model.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <sstream>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "data-synth/synth.h"
+#include "support/run.h"
+
+using radmatch::testing::make_temp_dir;
+using radmatch::testing::read_text;
+using radmatch::testing::run_radmatch;
+
+namespace {
+
+class CliEstimate : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = make_temp_dir(); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string dir_;
+};
+
+}  // namespace
+
+TEST_F(CliEstimate, ReportsTheModelAndInlierRowsSkippingComments) {
+  radmatch::synth::SceneParams p;
+  p.scene = radmatch::synth::SceneType::General;
+  p.lambda1 = p.lambda2 = -0.3;
+  p.noise_px = 0.3;
+  p.outlier_fraction = 0.3;
+  p.n = 200;
+  p.seed = 4;
+  const auto scene = radmatch::synth::generate(p);
+  std::ostringstream text;
+  text << "# a header comment\n\n";
+  radmatch::synth::write_matches(text, scene);
+  const std::string path = write("m.txt", text.str());
+  const auto r = run_radmatch("estimate '" + path + "' --size1 1000x1000 --size2 1000x1000 --model F --json - --seed 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("report_version"), 1);
+  EXPECT_EQ(j.at("command"), "estimate");
+  const auto& F = j.at("models").at("F");
+  EXPECT_EQ(F.at("solver"), "f9l");
+  EXPECT_NEAR(F.at("lambda").at(0).get<double>(), -0.3, 0.01);
+  EXPECT_DOUBLE_EQ(F.at("lambda_px").at(0).get<double>(), F.at("lambda").at(0).get<double>() / (500.0 * 500.0));
+  // inlier_indices are rows of MATCHES (comments and blank lines not counted): they must be
+  // the synthetic inliers.
+  int true_inliers = 0;
+  for (int i : F.at("inlier_indices")) true_inliers += scene.matches.at(i).inlier;
+  EXPECT_GE(true_inliers, 136);  // of 140
+  EXPECT_LE(F.at("inliers").get<int>() - true_inliers, 3);
+  EXPECT_EQ(F.at("inliers").get<int>(), static_cast<int>(F.at("inlier_indices").size()));
+  EXPECT_EQ(j.at("matches").size(), 200u);
+  EXPECT_TRUE(j.at("timing_ms").contains("total"));
+  EXPECT_EQ(j.at("images").at(0).at("scale"), 500.0);
+  // Deterministic for a seed.
+  const auto again = run_radmatch("estimate '" + path + "' --size1 1000x1000 --size2 1000x1000 --model F --json - --seed 3");
+  auto a = nlohmann::json::parse(again.out), b = j;
+  a.erase("timing_ms");
+  b.erase("timing_ms");
+  EXPECT_EQ(a, b);
+}
+
+TEST_F(CliEstimate, BadInputExitsTwoNamingTheFile) {
+  std::string rows;
+  for (int i = 0; i < 20; ++i) rows += std::to_string(10 + i) + " 20 30 " + std::to_string(40 + 2 * i) + "\n";
+  const std::string good = write("good.txt", rows);
+  const std::string cases[][2] = {
+      {dir_ + "/missing.txt", "--size1 100x100 --size2 100x100"},
+      {write("few.txt", "1 2 3 4\n5 6 7 8\n"), "--size1 100x100 --size2 100x100"},
+      {write("word.txt", rows + "1 2 x 4\n"), "--size1 100x100 --size2 100x100"},
+      {write("nan.txt", rows + "1 nan 3 4\n"), "--size1 100x100 --size2 100x100"},
+      {write("short.txt", rows + "1 2 3\n"), "--size1 100x100 --size2 100x100"},
+      {good, "--size1 100x100 --size2 50x50"},  // x2 up to 78: outside image 2
+      {good, "--size1 100x100"},                // no size for image 2
+      {good, "--size1 100x100 --size2 100x100 --solver nope"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_radmatch("estimate '" + c[0] + "' " + c[1]);
+    EXPECT_EQ(r.exit_code, 2) << c[0] << " " << c[1] << ": " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  EXPECT_NE(run_radmatch("estimate '" + dir_ + "/word.txt' --size1 100x100 --size2 100x100").err.find("word.txt:21"),
+            std::string::npos);
+}
+
+TEST_F(CliEstimate, NoModelExitsOneWithTheReasonInTheReport) {
+  // Points in general position with no geometry between them: no homography explains more
+  // than its own sample.
+  std::string rows;
+  for (int i = 0; i < 40; ++i)
+    rows += std::to_string((i * 37) % 97) + " " + std::to_string((i * 53) % 89) + " " + std::to_string((i * 71) % 83) +
+            " " + std::to_string((i * 29) % 79) + "\n";
+  const std::string path = write("random.txt", rows);
+  const std::string json = dir_ + "/r.json";
+  const auto r = run_radmatch("estimate '" + path + "' --size1 100x100 --size2 100x100 --model H --threshold 0.5 --json '" + json + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  const auto j = nlohmann::json::parse(read_text(json));
+  EXPECT_FALSE(j.at("models").contains("H"));
+  EXPECT_FALSE(j.at("error").get<std::string>().empty());
+}
