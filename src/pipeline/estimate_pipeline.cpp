@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "io/errors.h"
 #include "robust/kernel_voting.h"
@@ -37,6 +38,10 @@ std::vector<int> inliers_of(const TwoViewEstimator& est, const Hypothesis& h, do
   for (int i = 0; i < est.num_data(); ++i)
     if (est.residual2(h, i) < t2) in.push_back(i);
   return in;
+}
+
+double msac_cost(const TwoViewEstimator& est, const Hypothesis& h, double threshold) {
+  return detail::msac_cost(est, h, threshold * threshold, std::numeric_limits<double>::infinity());
 }
 
 double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vector<int>& idx) {
@@ -103,6 +108,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   EstimatorSettings settings = settings_for(kind, mode, o);
   const SolverInfo* sampler_solver = &solver;
   r.solver = solver.name;
+  if (mode != DistortionMode::None) settings.pinhole = &default_solver(kind, DistortionMode::None);
 
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;
@@ -153,14 +159,19 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     ropt.loss_scale_px = settings.threshold_px;
     ropt.lambda_min = o.lambda_min;
     ropt.lambda_max = o.lambda_max;
-    // Refine, re-evaluate the inliers, and once more on the new set if it changed.
+    // Refine, re-evaluate the inliers, and once more on the new set if it changed. A result
+    // is kept only if it lowers the MSAC cost over all correspondences, the criterion RANSAC
+    // chose by: the refinement sees only the inliers and could trade some of them for λ.
+    double best_cost = msac_cost(est, best, settings.threshold_px);
     for (int round = 0; round < 2; ++round) {
       RefineSummary summary;
       const TwoViewModel refined = refine_model(best.model, *d, inliers, ropt, &summary);
       if (!summary.usable || !est.plausible(refined)) break;
       const Hypothesis h = make_hypothesis(refined, kind);
+      const double cost = msac_cost(est, h, settings.threshold_px);
+      if (!(cost <= best_cost)) break;
+      best_cost = cost;
       std::vector<int> new_inliers = inliers_of(est, h, settings.threshold_px);
-      if (new_inliers.size() < inliers.size() * 0.9) break;  // refinement went astray: keep RANSAC's
       const bool same = new_inliers == inliers;
       best = h;
       inliers = std::move(new_inliers);

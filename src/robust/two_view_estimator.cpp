@@ -41,6 +41,11 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
     }
   }
   solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
+  const SolverInfo* pin = settings_.pinhole;
+  if (pin && pin != &solver_ && pin->sample_size <= k) {
+    pin->solve(std::span(a.data(), pin->sample_size), std::span(b.data(), pin->sample_size), &pinhole_solutions_);
+    solutions_.insert(solutions_.end(), pinhole_solutions_.begin(), pinhole_solutions_.end());
+  }
   for (TwoViewModel m : solutions_) {
     if (settings_.fixed_lambda) {
       m.lambda1 = (*settings_.fixed_lambda)[0];

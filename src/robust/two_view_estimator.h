@@ -28,6 +28,10 @@ struct EstimatorSettings {
   // λ held fixed (kernel voting): sample points are undistorted with it and the solver (a
   // pinhole one) sees them as distortion-free.
   std::optional<std::array<double, 2>> fixed_lambda;
+  // Also hypothesise λ = 0 from the pinhole solver on the first points of each sample: the
+  // pinhole model is a member of every distortion family, and on nearly undistorted images
+  // with few matches the distortion solver alone can settle on a λ that buys a few outliers.
+  const SolverInfo* pinhole = nullptr;
   bool local_refinement = true;
   int lo_iterations = 8;
   int lo_max_points = 250;  // LO refines on at most this many inliers (evenly spread)
@@ -53,7 +57,7 @@ class TwoViewEstimator {
   const TwoViewData& data_;
   const SolverInfo& solver_;
   EstimatorSettings settings_;
-  mutable std::vector<TwoViewModel> solutions_;
+  mutable std::vector<TwoViewModel> solutions_, pinhole_solutions_;
   mutable std::vector<int> lo_points_;
 };
 
