@@ -57,3 +57,56 @@ bool null_space(Eigen::Matrix<double, R, C> A, Eigen::Matrix<double, C, C - R>* 
 }
 
 }  // namespace radmatch::linalg
+
+namespace radmatch::linalg {
+
+// The null vector of a (numerically) singular N×N matrix: N−1 steps of Gaussian elimination
+// with complete pivoting, then back substitution with the remaining unknown set to 1. The
+// result is normalised to unit length. Returns false if the rank is below N−1 (a pivot below
+// rank_tol times the first one) or on non-finite input.
+template <int N>
+bool null_vector_singular(Eigen::Matrix<double, N, N> A, Eigen::Matrix<double, N, 1>* v, double rank_tol) {
+  int perm[N];
+  for (int j = 0; j < N; ++j) perm[j] = j;
+  double first_pivot = 0.0;
+  for (int k = 0; k < N - 1; ++k) {
+    int pi = k, pj = k;
+    double best = -1.0;
+    for (int j = k; j < N; ++j)
+      for (int i = k; i < N; ++i)
+        if (std::abs(A(i, j)) > best) {
+          best = std::abs(A(i, j));
+          pi = i;
+          pj = j;
+        }
+    if (k == 0) first_pivot = best;
+    if (!(best > rank_tol * first_pivot) || !(best > 0.0) || !std::isfinite(best)) return false;
+    if (pi != k) A.row(pi).swap(A.row(k));
+    if (pj != k) {
+      A.col(pj).swap(A.col(k));
+      std::swap(perm[pj], perm[k]);
+    }
+    for (int i = k + 1; i < N; ++i) {
+      const double m = A(i, k) / A(k, k);
+      if (m == 0.0) continue;
+      for (int j = k + 1; j < N; ++j) A(i, j) -= m * A(k, j);
+      A(i, k) = 0.0;
+    }
+  }
+  // Upper-triangular U (last row ≈ 0): solve U[0:N−1, 0:N−1] y = −U[0:N−1, N−1], y_{N−1} = 1.
+  double y[N];
+  y[N - 1] = 1.0;
+  for (int i = N - 2; i >= 0; --i) {
+    double s = -A(i, N - 1);
+    for (int j = i + 1; j < N - 1; ++j) s -= A(i, j) * y[j];
+    y[i] = s / A(i, i);
+  }
+  double norm2 = 0.0;
+  for (int i = 0; i < N; ++i) norm2 += y[i] * y[i];
+  const double inv = 1.0 / std::sqrt(norm2);
+  if (!std::isfinite(inv)) return false;
+  for (int i = 0; i < N; ++i) (*v)(perm[i]) = y[i] * inv;
+  return true;
+}
+
+}  // namespace radmatch::linalg
