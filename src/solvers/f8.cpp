@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "solvers/givens.h"
 #include "solvers/null_space.h"
 
 namespace radmatch {
@@ -40,20 +41,6 @@ Eigen::Matrix<double, 9, 1> constraint_row(const Eigen::Vector2d& a, const Eigen
   return row;
 }
 
-// Folds the row a into the upper-triangular R by Givens rotations (R'ᵀR' = RᵀR + a aᵀ).
-void givens_fold(Eigen::Matrix<double, 9, 9>& R, Eigen::Matrix<double, 9, 1> a) {
-  for (int j = 0; j < 9; ++j) {
-    if (a(j) == 0.0) continue;
-    const double r = std::hypot(R(j, j), a(j));
-    const double c = R(j, j) / r, s = a(j) / r;
-    for (int k = j; k < 9; ++k) {
-      const double t = c * R(j, k) + s * a(k);
-      a(k) = c * a(k) - s * R(j, k);
-      R(j, k) = t;
-    }
-  }
-}
-
 }  // namespace
 
 int f8(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
@@ -74,7 +61,7 @@ int f8(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
     f.normalize();
   } else {
     Eigen::Matrix<double, 9, 9> R = Eigen::Matrix<double, 9, 9>::Zero();
-    for (size_t i = 0; i < n; ++i) givens_fold(R, constraint_row(s1 * (x1[i] - c1), s2 * (x2[i] - c2)));
+    for (size_t i = 0; i < n; ++i) linalg::givens_fold<9, 9>(R, constraint_row(s1 * (x1[i] - c1), s2 * (x2[i] - c2)).transpose());
     const Eigen::JacobiSVD<Eigen::Matrix<double, 9, 9>> svd(R, Eigen::ComputeFullV);
     const auto& sv = svd.singularValues();
     if (!(sv(7) > kRankTol * sv(0))) return 0;
