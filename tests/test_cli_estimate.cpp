@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 #include <fstream>
+#include <random>
 
 #include <nlohmann/json.hpp>
 
@@ -97,11 +98,11 @@ TEST_F(CliEstimate, BadInputExitsTwoNamingTheFile) {
 TEST_F(CliEstimate, NoModelExitsOneWithTheReasonInTheReport) {
   // Points in general position with no geometry between them: no homography explains more
   // than its own sample.
-  std::string rows;
-  for (int i = 0; i < 40; ++i)
-    rows += std::to_string((i * 37) % 97) + " " + std::to_string((i * 53) % 89) + " " + std::to_string((i * 71) % 83) +
-            " " + std::to_string((i * 29) % 79) + "\n";
-  const std::string path = write("random.txt", rows);
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 99.0);
+  std::ostringstream rows;
+  for (int i = 0; i < 40; ++i) rows << u(rng) << " " << u(rng) << " " << u(rng) << " " << u(rng) << "\n";
+  const std::string path = write("random.txt", rows.str());
   const std::string json = dir_ + "/r.json";
   const auto r = run_radmatch("estimate '" + path + "' --size1 100x100 --size2 100x100 --model H --threshold 0.5 --json '" + json + "'");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
