@@ -109,6 +109,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   const SolverInfo* sampler_solver = &solver;
   r.solver = solver.name;
   if (mode != DistortionMode::None) settings.pinhole = &default_solver(kind, DistortionMode::None);
+  if (kind == ModelKind::F) settings.non_minimal = find_solver(mode == DistortionMode::None ? "f8" : "f9l");
 
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;

@@ -83,9 +83,25 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
   opt.loss_scale_px = settings_.threshold_px;
   opt.lambda_min = settings_.lambda_min;
   opt.lambda_max = settings_.lambda_max;
-  RefineSummary summary;
-  const TwoViewModel refined = refine_model(h.model, data_, lo_points_, opt, &summary);
-  if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
+  auto refine_from = [&](const TwoViewModel& start) {
+    RefineSummary summary;
+    const TwoViewModel refined = refine_model(start, data_, lo_points_, opt, &summary);
+    if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
+  };
+  refine_from(h.model);
+  const SolverInfo* nm = settings_.non_minimal;
+  if (nm && !settings_.fixed_lambda && static_cast<int>(lo_points_.size()) >= 2 * nm->sample_size) {
+    lo_x1_.clear();
+    lo_x2_.clear();
+    for (int i : lo_points_) {
+      lo_x1_.push_back(data_.x1[i]);
+      lo_x2_.push_back(data_.x2[i]);
+    }
+    nm->solve(lo_x1_, lo_x2_, &solutions_);
+    const std::vector<TwoViewModel> starts = solutions_;
+    for (const TwoViewModel& m : starts)
+      if (plausible(m)) refine_from(m);
+  }
 }
 
 }  // namespace radmatch

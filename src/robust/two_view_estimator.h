@@ -32,6 +32,10 @@ struct EstimatorSettings {
   // pinhole model is a member of every distortion family, and on nearly undistorted images
   // with few matches the distortion solver alone can settle on a λ that buys a few outliers.
   const SolverInfo* pinhole = nullptr;
+  // A solver that takes any number of points (least squares): LO also starts a refinement
+  // from its estimate on the LO inliers, a second, global start that escapes the basin of
+  // the minimal sample's model when that one is off (Chum et al.'s inner non-minimal step).
+  const SolverInfo* non_minimal = nullptr;
   bool local_refinement = true;
   int lo_iterations = 8;
   int lo_max_points = 250;  // LO refines on at most this many inliers (evenly spread)
@@ -59,6 +63,7 @@ class TwoViewEstimator {
   EstimatorSettings settings_;
   mutable std::vector<TwoViewModel> solutions_, pinhole_solutions_;
   mutable std::vector<int> lo_points_;
+  mutable std::vector<Eigen::Vector2d> lo_x1_, lo_x2_;
 };
 
 }  // namespace radmatch

@@ -1,0 +1,139 @@
+// The robust layer end to end on data-synth scenes (pipeline/estimate_pipeline.h): λ, inliers,
+// the seed score and the model selection, against the ground truth.
+#include <gtest/gtest.h>
+
+#include "data-synth/synth.h"
+#include "pipeline/estimate_pipeline.h"
+
+using namespace radmatch;
+
+namespace {
+
+struct Data {
+  synth::Scene scene;
+  EstimateInput input;
+};
+
+Data make(synth::SceneType type, double l1, double l2, double outliers, uint64_t seed, int n = 400) {
+  synth::SceneParams p;
+  p.scene = type;
+  p.lambda1 = l1;
+  p.lambda2 = l2;
+  p.noise_px = 0.5;
+  p.outlier_fraction = outliers;
+  p.n = n;
+  p.seed = seed;
+  Data d{synth::generate(p), {}};
+  for (const DivisionCamera* c : {&d.scene.truth.cam1, &d.scene.truth.cam2}) {
+    ImageInfo im;
+    im.width = c->width;
+    im.height = c->height;
+    im.center = c->center;
+    im.scale = c->scale;
+    (c == &d.scene.truth.cam1 ? d.input.image1 : d.input.image2) = im;
+  }
+  for (const auto& m : d.scene.matches) {
+    d.input.x1.push_back(m.x1);
+    d.input.x2.push_back(m.x2);
+  }
+  return d;
+}
+
+struct Quality {
+  double recall, precision;
+};
+
+Quality quality(const Data& d, const std::vector<int>& inliers) {
+  int n_true = 0, hit = 0;
+  for (const auto& m : d.scene.matches) n_true += m.inlier;
+  for (int i : inliers) hit += d.scene.matches[i].inlier;
+  return {static_cast<double>(hit) / n_true, inliers.empty() ? 0.0 : static_cast<double>(hit) / inliers.size()};
+}
+
+}  // namespace
+
+TEST(EstimatePipeline, FundamentalWithSharedDistortion) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const Data d = make(synth::SceneType::General, -0.3, -0.3, 0.5, seed);
+    EstimateOptions o;
+    o.model = ModelRequest::F;
+    o.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelReport& F = r.report.models.at("F");
+    // One seed in three lands 0.014 off (a local minimum next to the truth): F pins λ down less
+    // than H does. The benchmark's median over 50 seeds is the accuracy claim.
+    EXPECT_NEAR(F.lambda1, -0.3, 0.02);
+    EXPECT_EQ(F.lambda1, F.lambda2);
+    const Quality q = quality(d, F.inlier_indices);
+    EXPECT_GE(q.recall, 0.97);
+    EXPECT_GE(q.precision, 0.97);
+  }
+}
+
+TEST(EstimatePipeline, HomographyWithSeparateDistortion) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    const Data d = make(synth::SceneType::Plane, -0.2, -0.4, 0.5, seed);
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.distortion = DistortionMode::Separate;
+    o.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelReport& H = r.report.models.at("H");
+    EXPECT_NEAR(H.lambda1, -0.2, 0.01);
+    EXPECT_NEAR(H.lambda2, -0.4, 0.01);
+    const Quality q = quality(d, H.inlier_indices);
+    EXPECT_GE(q.recall, 0.97);
+    EXPECT_GE(q.precision, 0.97);
+  }
+}
+
+TEST(EstimatePipeline, PinholeBaselineLosesMostInliersUnderDistortion) {
+  const Data d = make(synth::SceneType::Plane, -0.3, -0.3, 0.3, 5);
+  EstimateOptions o;
+  o.model = ModelRequest::H;
+  o.seed = 5;
+  const auto aware = estimate_two_view(d.input, o);
+  o.distortion = DistortionMode::None;
+  const auto pinhole = estimate_two_view(d.input, o);
+  ASSERT_TRUE(aware.found);
+  const double r_aware = quality(d, aware.report.models.at("H").inlier_indices).recall;
+  const double r_pin = pinhole.found ? quality(d, pinhole.report.models.at("H").inlier_indices).recall : 0.0;
+  EXPECT_GE(r_aware, 0.97);
+  EXPECT_LT(r_pin, r_aware - 0.3);
+}
+
+TEST(EstimatePipeline, SeedScoreSelectsHForPlanesAndRotationsAndFForStructure) {
+  for (auto type : {synth::SceneType::Plane, synth::SceneType::Rotation, synth::SceneType::General}) {
+    const Data d = make(type, -0.25, -0.25, 0.3, 11);
+    EstimateOptions o;
+    o.model = ModelRequest::Auto;
+    o.seed = 2;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    ASSERT_TRUE(r.report.seed_score.has_value());
+    if (type == synth::SceneType::General) {
+      EXPECT_LE(*r.report.seed_score, 0.5);
+      EXPECT_EQ(r.report.selected_model.value(), "F");
+    } else {
+      EXPECT_GE(*r.report.seed_score, 0.85) << synth::scene_name(type);
+      EXPECT_EQ(r.report.selected_model.value(), "H") << synth::scene_name(type);
+    }
+    EXPECT_FALSE(r.report.selection_reason.value_or("").empty());
+  }
+}
+
+TEST(EstimatePipeline, KernelVotingOnFewOutliers) {
+  const Data d = make(synth::SceneType::Plane, -0.3, -0.3, 0.1, 3);
+  EstimateOptions o;
+  o.model = ModelRequest::H;
+  o.lambda_selection = LambdaSelection::Voting;
+  o.seed = 3;
+  const auto r = estimate_two_view(d.input, o);
+  ASSERT_TRUE(r.found) << r.failure;
+  const ModelReport& H = r.report.models.at("H");
+  EXPECT_NE(H.solver.find("voting"), std::string::npos);
+  EXPECT_NEAR(H.lambda1, -0.3, 0.01);
+  EXPECT_GE(quality(d, H.inlier_indices).recall, 0.97);
+}
