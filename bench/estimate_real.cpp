@@ -5,7 +5,8 @@
 // (F: symmetric epipolar distance on undistorted points, the mean of the two point–line
 // distances; H: symmetric transfer error through the distortion, the mean of both
 // directions), and the median time of each over 5 runs.
-//   usage: estimate_real [DATA_DIR=<repo>/../shared/data/real [F_THRESHOLD_PX [H_THRESHOLD_PX]]]
+//   usage: estimate_real [DATA_DIR=<repo>/../shared/data/real [F_THRESHOLD_PX [H_THRESHOLD_PX [DISTORTION]]]]
+//   (DISTORTION none|shared|separate overrides the per-pair choice, for comparisons)
 #include <opencv2/calib3d.hpp>
 
 #include <Eigen/LU>
@@ -152,6 +153,7 @@ int main(int argc, char** argv) {
     if (argc > 3) o.h_threshold_px = std::atof(argv[3]);
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;
     o.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
+    if (argc > 4) o.distortion = parse_distortion_mode(argv[4]);
     EstimateOutcome r;
     double rm_ms = 0.0;
     try {

@@ -153,32 +153,56 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   r.rms_initial = rms_of(est, best, inliers);
 
   if (o.refine) {
-    RefineOptions ropt;
-    ropt.kind = kind;
-    ropt.distortion = mode;
-    ropt.max_iterations = 100;
-    ropt.loss_scale_px = settings.threshold_px;
-    ropt.lambda_min = o.lambda_min;
-    ropt.lambda_max = o.lambda_max;
     // Refine, re-evaluate the inliers, and once more on the new set if it changed. A result
     // is kept only if it lowers the MSAC cost over all correspondences, the criterion RANSAC
     // chose by: the refinement sees only the inliers and could trade some of them for λ.
-    double best_cost = msac_cost(est, best, settings.threshold_px);
-    for (int round = 0; round < 2; ++round) {
-      RefineSummary summary;
-      const TwoViewModel refined = refine_model(best.model, *d, inliers, ropt, &summary);
-      if (!summary.usable || !est.plausible(refined)) break;
-      const Hypothesis h = make_hypothesis(refined, kind);
-      const double cost = msac_cost(est, h, settings.threshold_px);
-      if (!(cost <= best_cost)) break;
-      best_cost = cost;
-      std::vector<int> new_inliers = inliers_of(est, h, settings.threshold_px);
-      const bool same = new_inliers == inliers;
-      best = h;
-      inliers = std::move(new_inliers);
-      r.refined = true;
-      if (same) break;
+    struct Polished {
+      Hypothesis h;
+      std::vector<int> inliers;
+      double cost;
+    };
+    auto polish = [&](const Hypothesis& from, const std::vector<int>& from_inliers, DistortionMode refine_mode) {
+      RefineOptions ropt;
+      ropt.kind = kind;
+      ropt.distortion = refine_mode;
+      ropt.max_iterations = 100;
+      ropt.loss_scale_px = settings.threshold_px;
+      ropt.lambda_min = o.lambda_min;
+      ropt.lambda_max = o.lambda_max;
+      Polished p{from, from_inliers, msac_cost(est, from, settings.threshold_px)};
+      for (int round = 0; round < 2; ++round) {
+        RefineSummary summary;
+        const TwoViewModel refined = refine_model(p.h.model, *d, p.inliers, ropt, &summary);
+        if (!summary.usable || !est.plausible(refined)) break;
+        const Hypothesis h = make_hypothesis(refined, kind);
+        const double cost = msac_cost(est, h, settings.threshold_px);
+        if (!(cost <= p.cost)) break;
+        std::vector<int> new_inliers = inliers_of(est, h, settings.threshold_px);
+        const bool same = new_inliers == p.inliers;
+        p = Polished{h, std::move(new_inliers), cost};
+        if (same) break;
+      }
+      return p;
+    };
+    Polished polished = polish(best, inliers, mode);
+    if (kind == ModelKind::F && mode != DistortionMode::None && !settings.fixed_lambda) {
+      // A second start from a pinhole RANSAC, refined without and then with λ. On nearly
+      // undistorted real pairs with a dominant plane, the distortion family's best F can sit
+      // in a basin next to a wrong epipolar geometry; the pinhole search does not see it.
+      EstimatorSettings pin_settings = settings_for(kind, DistortionMode::None, o);
+      pin_settings.non_minimal = find_solver("f8");
+      const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
+      TwoViewEstimator pin_est(*d, pin_solver, pin_settings);
+      const auto pin = ransac(pin_est, ro);
+      if (pin.found && static_cast<int>(pin.inliers.size()) > pin_solver.sample_size) {
+        const Polished p0 = polish(pin.model, pin.inliers, DistortionMode::None);
+        const Polished p1 = polish(p0.h, p0.inliers, mode);
+        if (p1.cost < polished.cost) polished = p1;
+      }
     }
+    r.refined = polished.h.model.M != best.model.M || polished.h.model.lambda1 != best.model.lambda1;
+    best = polished.h;
+    inliers = std::move(polished.inliers);
   }
   r.rms_final = rms_of(est, best, inliers);
   r.model = best.model;
