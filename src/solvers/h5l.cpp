@@ -33,6 +33,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "solvers/eigenvalues.h"
 #include "solvers/null_space.h"
 
 namespace radmatch {
@@ -91,21 +92,23 @@ int h5l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
   Mat10x9 D1, D2, D3;
   build_design(x1, x2, &D1, &D2, &D3);
 
-  // Project onto range(D1): G_k = Q1ᵀ D_k (rows 0–8 of Qᵀ D_k).
-  const Eigen::HouseholderQR<Mat10x9> qr(D1);
-  const Mat10x9& QR = qr.matrixQR();
+  // Project onto range(D1): G_k = Q1ᵀ D_k, all in one Householder QR of [D1 | D2' | D3'] where
+  // D2' = the 7 non-zero columns of D2 (h', columns 2–8) and D3' = its 2 non-zero columns. Rows
+  // 0–8 of the result's upper triangle are R and the projected D2', D3' (the 10th reflection
+  // touches row 9 only, the dropped direction).
+  Eigen::Matrix<double, 10, 18> W;
+  W << D1, D2.rightCols<7>(), D3.col(kH13), D3.col(kH23);
+  const Eigen::HouseholderQR<Eigen::Matrix<double, 10, 18>> qr(W);
+  const Eigen::Matrix<double, 10, 18>& G = qr.matrixQR();
   double rmax = 0.0;
-  for (int i = 0; i < 9; ++i) rmax = std::max(rmax, std::abs(QR(i, i)));
+  for (int i = 0; i < 9; ++i) rmax = std::max(rmax, std::abs(G(i, i)));
   int small = 0;
-  for (int i = 0; i < 9; ++i) small += std::abs(QR(i, i)) <= kRankTol * rmax;
+  for (int i = 0; i < 9; ++i) small += std::abs(G(i, i)) <= kRankTol * rmax;
   if (small > 1 || !(rmax > 0.0)) return 0;  // rank(D1) < 8: several pinhole H fit, degenerate
-  D2.applyOnTheLeft(qr.householderQ().adjoint());
-  D3.applyOnTheLeft(qr.householderQ().adjoint());
-  const Mat9 G1 = QR.topRows<9>().triangularView<Eigen::Upper>();
 
   // The reduced 7×7 QEP  (P1 + λ P2 + λ² [c13 c23] S) h' = 0  and its 9×9 linearisation.
-  const Mat7 P1 = G1.block<7, 7>(2, 2), P2 = D2.block<7, 7>(2, 2);
-  const Eigen::Matrix<double, 7, 1> c13 = D3.block<7, 1>(2, kH13), c23 = D3.block<7, 1>(2, kH23);
+  const Mat7 P1 = G.block<7, 7>(2, 2).triangularView<Eigen::Upper>(), P2 = G.block<7, 7>(2, 9);
+  const Eigen::Matrix<double, 7, 1> c13 = G.block<7, 1>(2, 16), c23 = G.block<7, 1>(2, 17);
   Mat9 A = Mat9::Zero(), B = Mat9::Zero();
   A.topLeftCorner<7, 7>() = -P1;
   A(7, 7) = A(8, 8) = 1.0;
@@ -125,9 +128,9 @@ int h5l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
   const auto udiag = lu.matrixLU().diagonal().cwiseAbs();
   if (udiag.minCoeff() > kMinPivot * udiag.maxCoeff()) {
     const Mat9 M = lu.solve(A);
-    const Eigen::EigenSolver<Mat9> es(M, /*computeEigenvectors=*/false);
-    if (es.info() != Eigen::Success) return 0;
-    for (int i = 0; i < 9; ++i) keep(es.eigenvalues()(i).real(), es.eigenvalues()(i).imag());
+    double wr[9], wi[9];
+    if (!linalg::eigenvalues<9>(M, wr, wi)) return 0;
+    for (int i = 0; i < 9; ++i) keep(wr[i], wi[i]);
   } else {
     Eigen::GeneralizedEigenSolver<Mat9> ges(A, B, /*computeEigenvectors=*/false);
     if (ges.info() != Eigen::Success) return 0;
@@ -146,12 +149,12 @@ int h5l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
     Eigen::Matrix<double, 7, 1> hp;
     if (!linalg::null_vector_singular<7>(P, &hp, 1e-14)) continue;
     // Rows 0–1: R(0:2, 0:2) (h31, h32) = −(rows 0–1 of the projected QEP, columns 2–8) h'.
-    Eigen::Matrix<double, 2, 7> T = G1.block<2, 7>(0, 2) + l * D2.block<2, 7>(0, 2);
-    T.col(kP13) += l2 * D3.block<2, 1>(0, kH13);
-    T.col(kP23) += l2 * D3.block<2, 1>(0, kH23);
+    Eigen::Matrix<double, 2, 7> T = G.block<2, 7>(0, 2) + l * G.block<2, 7>(0, 9);
+    T.col(kP13) += l2 * G.block<2, 1>(0, 16);
+    T.col(kP23) += l2 * G.block<2, 1>(0, 17);
     const Eigen::Vector2d rhs = -T * hp;
-    const double h32 = rhs(1) / G1(1, 1);
-    const double h31 = (rhs(0) - G1(0, 1) * h32) / G1(0, 0);
+    const double h32 = rhs(1) / G(1, 1);
+    const double h31 = (rhs(0) - G(0, 1) * h32) / G(0, 0);
     Eigen::Matrix3d H;
     H << hp(kH11 - 2), hp(kH12 - 2), hp(kH13 - 2), hp(kH21 - 2), hp(kH22 - 2), hp(kH23 - 2), h31, h32, hp(kH33 - 2);
     const double norm = H.norm();

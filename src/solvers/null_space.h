@@ -14,8 +14,9 @@ namespace radmatch::linalg {
 // distinct coordinate) and returns true. Returns false if a pivot falls below rank_tol times
 // the first (largest) one, i.e. A has rank < R, or on non-finite input.
 template <int R, int C>
-bool null_space(Eigen::Matrix<double, R, C> A, Eigen::Matrix<double, C, C - R>* N, double rank_tol) {
+bool null_space(const Eigen::Matrix<double, R, C>& A_in, Eigen::Matrix<double, C, C - R>* N, double rank_tol) {
   static_assert(R < C, "null_space needs a wide matrix");
+  Eigen::Matrix<double, R, C, Eigen::RowMajor> A = A_in;  // row operations on contiguous rows
   int perm[C];
   for (int j = 0; j < C; ++j) perm[j] = j;
   double first_pivot = 0.0;
@@ -65,7 +66,8 @@ namespace radmatch::linalg {
 // result is normalised to unit length. Returns false if the rank is below N−1 (a pivot below
 // rank_tol times the first one) or on non-finite input.
 template <int N>
-bool null_vector_singular(Eigen::Matrix<double, N, N> A, Eigen::Matrix<double, N, 1>* v, double rank_tol) {
+bool null_vector_singular(const Eigen::Matrix<double, N, N>& A_in, Eigen::Matrix<double, N, 1>* v, double rank_tol) {
+  Eigen::Matrix<double, N, N, Eigen::RowMajor> A = A_in;  // row operations on contiguous rows
   int perm[N];
   for (int j = 0; j < N; ++j) perm[j] = j;
   double first_pivot = 0.0;
