@@ -59,7 +59,7 @@ TEST(SolverH5l, StableRotation) { run_stability(SceneType::Rotation, "h5l-rot", 
 TEST(SolverH5l, SolutionsSatisfyTheModel) {
   std::vector<TwoViewModel> models;
   for (int i = 0; i < 200; ++i) {
-    const double lambda = -0.5 + 0.002 * i;  // includes λ = 0, the pinhole case
+    const double lambda = -0.0025 * i;  // from λ = 0, the pinhole case, to −0.4975
     const Instance inst = make_instance(i % 2 ? SceneType::Plane : SceneType::Rotation, Truth::H, 5, lambda, lambda, 7000 + i);
     radmatch::h5l(inst.x1, inst.x2, &models);
     bool found = false;
