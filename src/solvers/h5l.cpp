@@ -22,8 +22,8 @@
 //   A = [−P1 0; 0 I2],  B = [P2 c13 c23; e_h13ᵀ 0 0; e_h23ᵀ 0 0],
 // instead of the blind 18×18 one (its 7 + 2 infinite eigenvalues removed). B is regular unless
 // λ = ∞ is an eigenvalue, so we take the eigenvalues of B⁻¹A (Hessenberg + hqr, eigenvalues.h;
-// λ = 0 is then harmless); if B is
-// nearly singular we fall back to the QZ algorithm on the pencil. Complex, infinite and |λ| > 10
+// λ = 0 is then harmless); if B is nearly singular we fall back to the QZ algorithm on the
+// pencil. Complex, infinite and |λ| > 10
 // eigenvalues are discarded; for each remaining λ, h' is the null vector of the 7×7 P(λ) and
 // (h31, h32) follow from rows 0–1 by back substitution. All real solutions are returned (the
 // least-squares projection keeps the spurious ones too; there is no sound way to drop them
