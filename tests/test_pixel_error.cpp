@@ -86,3 +86,16 @@ TEST(PixelError, UndefinedOutsideTheDomain) {
   H(2, 0) = -10.0;  // w = 1 − 10x = 0 at x = 0.1
   EXPECT_TRUE(std::isinf(h_distance2(H, H.inverse(), 0.0, 0.0, Eigen::Vector2d(0.1, 0), Eigen::Vector2d(0, 0), 500, 500)));
 }
+
+TEST(PixelError, ClosedFormDistanceAgreesWithTheResiduals) {
+  const auto s = scene(SceneType::General, -0.35, -0.1, 3.0, 500, 8);
+  for (double l1 : {-0.35, -0.1, 0.2}) {
+    for (const auto& m : s.matches) {
+      const Eigen::Vector2d a = s.truth.cam1.normalize(m.x1), b = s.truth.cam2.normalize(m.x2);
+      double r[4];
+      ASSERT_TRUE(radmatch::f_residuals(*s.truth.F, l1, -0.1, a, b, 500.0, 500.0, r));
+      const double d2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+      EXPECT_NEAR(f_distance2(*s.truth.F, l1, -0.1, a, b, 500.0, 500.0), d2, 1e-9 * (1.0 + d2));
+    }
+  }
+}

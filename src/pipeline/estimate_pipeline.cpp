@@ -1,5 +1,6 @@
 #include "pipeline/estimate_pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -193,7 +194,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       pin_settings.non_minimal = find_solver("f8");
       const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
       TwoViewEstimator pin_est(*d, pin_solver, pin_settings);
-      const auto pin = ransac(pin_est, ro);
+      // No more samples than the main search drew: under strong distortion the pinhole model
+      // finds few inliers and would otherwise run to the iteration cap for nothing.
+      RansacOptions pin_ro = ro;
+      pin_ro.max_iterations = std::max(1, r.iterations);
+      const auto pin = ransac(pin_est, pin_ro);
       if (pin.found && static_cast<int>(pin.inliers.size()) > pin_solver.sample_size) {
         const Polished p0 = polish(pin.model, pin.inliers, DistortionMode::None);
         const Polished p1 = polish(p0.h, p0.inliers, mode);

@@ -99,7 +99,6 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   double lambda[2] = {model.lambda1, model.lambda2};
   if (opt.distortion == DistortionMode::None) lambda[0] = lambda[1] = 0.0;
   if (opt.distortion == DistortionMode::Shared) lambda[0] = 0.5 * (model.lambda1 + model.lambda2);
-  const int lambda_size = separate ? 2 : 1;
 
   double u[4], v[4], sigma = 0.0;
   double h[9];
@@ -115,8 +114,6 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     }
     problem.SetManifold(u, new ceres::QuaternionManifold);
     problem.SetManifold(v, new ceres::QuaternionManifold);
-    problem.SetParameterLowerBound(&sigma, 0, 0.0);
-    problem.SetParameterUpperBound(&sigma, 0, 1.0);
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
@@ -130,14 +127,10 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     }
     problem.SetManifold(h, new ceres::SphereManifold<9>);
   }
-  if (opt.distortion == DistortionMode::None) {
-    problem.SetParameterBlockConstant(lambda);
-  } else {
-    for (int k = 0; k < lambda_size; ++k) {
-      problem.SetParameterLowerBound(lambda, k, opt.lambda_min);
-      problem.SetParameterUpperBound(lambda, k, opt.lambda_max);
-    }
-  }
+  // No bounds on λ (or σ, which may change sign freely): bounds make Ceres project every
+  // step with a line search, a third of the time here. A result outside the plausible λ range
+  // is refused below instead.
+  if (opt.distortion == DistortionMode::None) problem.SetParameterBlockConstant(lambda);
 
   ceres::Solver::Options sopt;
   sopt.linear_solver_type = ceres::DENSE_QR;
@@ -160,8 +153,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   out.lambda1 = lambda[0];
   out.lambda2 = separate ? lambda[1] : lambda[0];
   const double norm = out.M.norm();
-  if (!s.IsSolutionUsable() || !out.M.allFinite() || !(norm > 0) || !std::isfinite(out.lambda1) ||
-      !std::isfinite(out.lambda2))
+  auto in_range = [&](double l) { return std::isfinite(l) && l >= opt.lambda_min && l <= opt.lambda_max; };
+  if (!s.IsSolutionUsable() || !out.M.allFinite() || !(norm > 0) || !in_range(out.lambda1) || !in_range(out.lambda2))
     return model;
   out.M /= norm;
   sum.usable = true;

@@ -112,11 +112,26 @@ bool h_residuals(const Eigen::Matrix<T, 3, 3>& H, const Eigen::Matrix<T, 3, 3>& 
 }
 
 // The squared distances compared with threshold² (see above); +inf where undefined.
+// The same F distance as f_residuals, in closed form for the RANSAC hot loop: with the lifted
+// points q_i = (x_i, d_i), d_i = 1 + λ_i|x_i|², a = F q1, b = Fᵀ q2, E = q2·a (so e = E/(d1 d2))
+// and u1 = d1 b' − 2λ1 x1 (x1·b'), u2 = d2 a' − 2λ2 x2 (x2·a') (primes: first two entries),
+//   dist² = E² / (|u1|²/(d1 s1)² + |u2|²/(d2 s2)²).
 inline double f_distance2(const Eigen::Matrix3d& F, double lambda1, double lambda2, const Eigen::Vector2d& x1,
                           const Eigen::Vector2d& x2, double s1, double s2) {
-  double r[4];
-  if (!f_residuals(F, lambda1, lambda2, x1, x2, s1, s2, r)) return std::numeric_limits<double>::infinity();
-  return r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+  const double r1 = x1.squaredNorm(), r2 = x2.squaredNorm();
+  const double d1 = 1.0 + lambda1 * r1, d2 = 1.0 + lambda2 * r2;
+  if (!(d1 > 0.0) || !(d2 > 0.0) || lambda1 * r1 > 1.0 || lambda2 * r2 > 1.0)
+    return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d q1(x1.x(), x1.y(), d1), q2(x2.x(), x2.y(), d2);
+  const Eigen::Vector3d a = F * q1, b = F.transpose() * q2;
+  const double E = q2.dot(a);
+  const double xb = x1.x() * b.x() + x1.y() * b.y(), xa = x2.x() * a.x() + x2.y() * a.y();
+  const double u1x = d1 * b.x() - 2.0 * lambda1 * x1.x() * xb, u1y = d1 * b.y() - 2.0 * lambda1 * x1.y() * xb;
+  const double u2x = d2 * a.x() - 2.0 * lambda2 * x2.x() * xa, u2y = d2 * a.y() - 2.0 * lambda2 * x2.y() * xa;
+  const double k1 = d1 * s1, k2 = d2 * s2;
+  const double g = (u1x * u1x + u1y * u1y) / (k1 * k1) + (u2x * u2x + u2y * u2y) / (k2 * k2);
+  if (!(g > 1e-300)) return std::numeric_limits<double>::infinity();
+  return E * E / g;
 }
 
 inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,

@@ -10,8 +10,12 @@
 //                       std::vector<Model>* models) const;   // candidates from the inliers
 //
 // Scoring is truncated quadratic, cost = Σ min(r², t²); a hypothesis is abandoned as soon as
-// its partial cost exceeds the best one (exact: the cost only grows). Termination is adaptive:
-// k = log(1 − confidence) / log(1 − wᵐ) with w the best model's inlier ratio.
+// its partial cost exceeds the best one (exact: the cost only grows), or earlier by Wald's
+// sequential probability ratio test (Chum & Matas 2008) on the points in a random order: a
+// point is consistent with a good model with probability ε (the best model's inlier ratio)
+// and with a bad one with probability δ (estimated from the rejected ones); the test rejects
+// when the likelihood ratio exceeds A, wrongly at most once in A good models. Termination is
+// adaptive: k = log(1 − confidence) / log(1 − wᵐ) with w the best model's inlier ratio.
 #pragma once
 
 #include <algorithm>
@@ -33,6 +37,8 @@ struct RansacOptions {
   uint64_t seed = 0;
   bool local_optimization = true;
   int max_local_steps = 3;  // LO repeats while it improves the score
+  bool sprt = true;
+  double sprt_A = 1000.0;
 };
 
 template <typename Model>
@@ -71,6 +77,53 @@ double msac_cost(const E& est, const typename E::Model& m, double t2, double bou
   return cost;
 }
 
+// The state of the sequential test across hypotheses.
+struct Sprt {
+  double epsilon = 0.0, delta = 0.05, log_A = 0.0;
+  double log_consistent = 0.0, log_inconsistent = 0.0;  // per-point increments of the log ratio
+  double consistent_seen = 0.0, tested_seen = 0.0;       // of rejected models, for δ
+  bool active = false;
+  void set(double eps) {
+    epsilon = eps;
+    active = epsilon > 1.5 * delta && epsilon < 1.0;
+    if (!active) return;
+    log_consistent = std::log(delta / epsilon);
+    log_inconsistent = std::log((1.0 - delta) / (1.0 - epsilon));
+  }
+  void rejected(int consistent, int tested) {
+    consistent_seen += consistent;
+    tested_seen += tested;
+    if (tested_seen >= 200) delta = std::clamp(consistent_seen / tested_seen, 0.005, 0.5);
+    set(epsilon);
+  }
+};
+
+// MSAC cost with the bound and the sequential test over points in `order`; +inf on rejection.
+template <class E>
+double msac_cost_sprt(const E& est, const typename E::Model& m, double t2, double bound, std::span<const int> order,
+                      Sprt& sprt) {
+  double cost = 0.0, llr = 0.0;
+  int consistent = 0, tested = 0;
+  for (int i : order) {
+    const double r2 = est.residual2(m, i);
+    ++tested;
+    if (r2 < t2) {
+      cost += r2;
+      ++consistent;
+      llr += sprt.log_consistent;
+    } else {
+      cost += t2;
+      llr += sprt.log_inconsistent;
+    }
+    if (cost >= bound) return std::numeric_limits<double>::infinity();
+    if (sprt.active && llr > sprt.log_A) {
+      sprt.rejected(consistent, tested);
+      return std::numeric_limits<double>::infinity();
+    }
+  }
+  return cost;
+}
+
 template <class E>
 void collect_inliers(const E& est, const typename E::Model& m, double t2, std::vector<int>* inliers) {
   inliers->clear();
@@ -91,6 +144,12 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   std::vector<int> sample(m), inliers;
   std::vector<Model> models, lo_models;
   int needed = opt.max_iterations;
+  // A fixed random order of the points for the sequential test.
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  for (int i = n - 1; i > 0; --i) std::swap(order[i], order[sampler.next() % static_cast<uint64_t>(i + 1)]);
+  detail::Sprt sprt;
+  sprt.log_A = std::log(opt.sprt_A);
 
   // Local optimisation around a new best model: keep any candidate that lowers the cost.
   auto local_optimize = [&]() {
@@ -118,7 +177,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     est.generate(sample, &models);
     bool new_best = false;
     for (const Model& cand : models) {
-      const double c = detail::msac_cost(est, cand, t2, best.cost);
+      const double c = detail::msac_cost_sprt(est, cand, t2, best.cost, order, sprt);
       if (c < best.cost) {
         best.cost = c;
         best.model = cand;
@@ -129,6 +188,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     if (!new_best) continue;
     detail::collect_inliers(est, best.model, t2, &best.inliers);
     if (opt.local_optimization) local_optimize();
+    if (opt.sprt) sprt.set(static_cast<double>(best.inliers.size()) / n);
     needed = ransac_iterations_needed(static_cast<int>(best.inliers.size()), n, m, opt.confidence,
                                       opt.max_iterations);
   }

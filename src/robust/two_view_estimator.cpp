@@ -58,13 +58,6 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
   }
 }
 
-double TwoViewEstimator::residual2(const Model& h, int i) const {
-  const TwoViewModel& m = h.model;
-  if (settings_.kind == ModelKind::F)
-    return f_distance2(m.M, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
-  return h_distance2(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
-}
-
 void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const {
   models->clear();
   if (!settings_.local_refinement) return;

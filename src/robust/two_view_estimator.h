@@ -10,6 +10,7 @@
 
 #include "refine/refine.h"
 #include "robust/model_family.h"
+#include "robust/pixel_error.h"
 
 namespace radmatch {
 
@@ -38,7 +39,7 @@ struct EstimatorSettings {
   const SolverInfo* non_minimal = nullptr;
   bool local_refinement = true;
   int lo_iterations = 8;
-  int lo_max_points = 250;  // LO refines on at most this many inliers (evenly spread)
+  int lo_max_points = 120;  // LO refines on at most this many inliers (evenly spread)
 };
 
 class TwoViewEstimator {
@@ -51,7 +52,12 @@ class TwoViewEstimator {
   int sample_size() const { return solver_.sample_size; }
   int num_data() const { return data_.size(); }
   void generate(std::span<const int> sample, std::vector<Model>* models) const;
-  double residual2(const Model& h, int i) const;
+  double residual2(const Model& h, int i) const {  // inline: RANSAC's hot loop
+    const TwoViewModel& m = h.model;
+    if (settings_.kind == ModelKind::F)
+      return f_distance2(m.M, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
+    return h_distance2(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
+  }
   void local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const;
 
   // Whether a model is finite and its λs are in the plausible range.
