@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <stdexcept>
 #include <vector>
@@ -33,7 +34,7 @@ struct Config {
 };
 
 void run(const Config& c, DistortionMode mode, int seeds) {
-  std::vector<double> dl1, dl2, recall, precision, ms;
+  std::vector<double> dl1, dl2, recall, precision, ms, cpu_ms;
   int failures = 0;
   std::string solver;
   for (int seed = 1; seed <= seeds; ++seed) {
@@ -58,6 +59,7 @@ void run(const Config& c, DistortionMode mode, int seeds) {
     EstimateOptions o;
     o.seed = static_cast<uint64_t>(seed);
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     FamilyResult r;
     try {
       r = estimate_family(d, {}, c.kind, mode, o);
@@ -66,6 +68,7 @@ void run(const Config& c, DistortionMode mode, int seeds) {
       return;
     }
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    cpu_ms.push_back(1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
     solver = r.solver;
     if (!r.found) {
       ++failures;
@@ -79,8 +82,9 @@ void run(const Config& c, DistortionMode mode, int seeds) {
     dl1.push_back(std::abs(r.model.lambda1 - c.l1));
     dl2.push_back(std::abs(r.model.lambda2 - c.l2));
   }
-  std::printf("%-34s %-9s %-16s %8.4f %8.4f %7.3f %9.3f %9.1f %5d\n", c.name, distortion_mode_name(mode), solver.c_str(),
-              median(dl1), median(dl2), median(recall), median(precision), median(ms), failures);
+  std::printf("%-38s %-9s %-16s %8.4f %8.4f %7.3f %9.3f %9.1f %9.1f %5d\n", c.name, distortion_mode_name(mode),
+              solver.c_str(), median(dl1), median(dl2), median(recall), median(precision), median(ms), median(cpu_ms),
+              failures);
 }
 
 }  // namespace
@@ -94,8 +98,8 @@ int main(int argc, char** argv) {
       {"H plane, shared lambda -0.3", synth::SceneType::Plane, -0.3, -0.3, ModelKind::H, DistortionMode::Shared},
   };
   std::printf("500 correspondences, 50%% outliers, sigma 0.5 px, 1000x1000, %d seeds; medians over seeds\n", seeds);
-  std::printf("%-34s %-9s %-16s %8s %8s %7s %9s %9s %5s\n", "configuration", "model", "solver", "|dl1|", "|dl2|",
-              "recall", "precision", "time_ms", "fail");
+  std::printf("%-38s %-9s %-16s %8s %8s %7s %9s %9s %9s %5s\n", "configuration", "model", "solver", "|dl1|", "|dl2|",
+              "recall", "precision", "wall_ms", "cpu_ms", "fail");
   for (const Config& c : configs) {
     run(c, c.mode, seeds);
     run(c, DistortionMode::None, seeds);
