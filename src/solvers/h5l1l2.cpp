@@ -27,8 +27,9 @@
 #include "solvers/h5l1l2.h"
 
 #include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "solvers/h5l1l2_template.h"
 
@@ -37,7 +38,6 @@ namespace {
 
 namespace tpl = h5l1l2_template;
 
-using Mat7 = Eigen::Matrix<double, 7, 7>;
 using Mat76 = Eigen::Matrix<double, 7, 6>;
 using Row13 = Eigen::Matrix<double, 1, 13>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -45,8 +45,6 @@ using Vec8 = Eigen::Matrix<double, 8, 1>;
 
 // Rank checks: a pivot this small relative to the largest means a degenerate sample.
 constexpr double kPivotTol = 1e-12;
-// Rounding noise in the imaginary part of a (nearly) double real root; larger is complex.
-constexpr double kImagTol = 1e-10;
 
 template <typename Diag>
 bool well_pivoted(const Diag& d) {
@@ -90,6 +88,262 @@ void system20(const Mat76& f, double e1[10], double e2[8], double e3[6]) {
   e3[5] = -f6(kG_);
 }
 
+using Template = Eigen::Matrix<double, tpl::kRows, tpl::kCols, Eigen::RowMajor>;
+using RowB = Eigen::Matrix<double, 1, tpl::kB>;
+
+// The basis is B = (1, λ, γ2, λ', λ²) and λ·1 = λ, λ·λ = λ² are basis monomials: the code
+// below (the quintic and the eigenvector) relies on that layout of the generated template.
+static_assert(tpl::kB == 5 && tpl::kR == 3);
+static_assert(tpl::kAction[tpl::kOne] == tpl::kL && tpl::kAction[tpl::kL] == tpl::kL2);
+static_assert(tpl::kAction[tpl::kG] < 0 && tpl::kAction[tpl::kLp] < 0 && tpl::kAction[tpl::kL2] < 0);
+
+// Forward elimination with partial pivoting of the square block T(:, 0:kRows); the last kR rows
+// then hold R_j + (…)·B with an upper triangular R block, solved here into XR. False if the
+// block is (numerically) singular.
+bool reduce_template(Template* Tp, Eigen::Matrix<double, tpl::kR, tpl::kB>* XR) {
+  Template& T = *Tp;
+  double pmax = 0.0, pmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < tpl::kRows; ++k) {
+    int p = k;
+    double best = std::abs(T(k, k));
+    for (int i = k + 1; i < tpl::kRows; ++i) {
+      const double v = std::abs(T(i, k));
+      if (v > best) best = v, p = i;
+    }
+    if (!(best > 0.0)) return false;
+    pmax = std::max(pmax, best);
+    pmin = std::min(pmin, best);
+    if (p != k) T.row(k).swap(T.row(p));
+    const double inv = 1.0 / T(k, k);
+    for (int i = k + 1; i < tpl::kRows; ++i) {
+      const double f = T(i, k) * inv;
+      if (f == 0.0) continue;
+      for (int j = k + 1; j < tpl::kCols; ++j) T(i, j) -= f * T(k, j);
+    }
+  }
+  if (!(pmin > kPivotTol * pmax)) return false;
+  for (int r = tpl::kR - 1; r >= 0; --r) {  // back substitution inside the R block only
+    const int row = tpl::kE + r;
+    RowB x = T.block<1, tpl::kB>(row, tpl::kRows);
+    for (int q = r + 1; q < tpl::kR; ++q) x -= T(row, tpl::kE + q) * XR->row(q);
+    XR->row(r) = x / T(row, row);
+  }
+  return XR->allFinite();
+}
+
+using M2Matrix = Eigen::Matrix<double, 7, 13, Eigen::RowMajor>;
+
+// Gauss-Jordan elimination with partial pivoting of M2 on its first 7 columns; f receives the
+// last 6 columns of the reduced matrix [I | f]. False if the 7×7 block is singular.
+bool gauss_jordan7(M2Matrix* Mp, Mat76* f) {
+  M2Matrix& M = *Mp;
+  double pmax = 0.0, pmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 7; ++k) {
+    int p = k;
+    double best = std::abs(M(k, k));
+    for (int i = k + 1; i < 7; ++i) {
+      const double v = std::abs(M(i, k));
+      if (v > best) best = v, p = i;
+    }
+    if (!(best > 0.0)) return false;
+    pmax = std::max(pmax, best);
+    pmin = std::min(pmin, best);
+    if (p != k) M.row(k).swap(M.row(p));
+    const double inv = 1.0 / M(k, k);
+    for (int j = k + 1; j < 13; ++j) M(k, j) *= inv;
+    for (int i = 0; i < 7; ++i) {
+      if (i == k) continue;
+      const double v = M(i, k);
+      if (v == 0.0) continue;
+      for (int j = k + 1; j < 13; ++j) M(i, j) -= v * M(k, j);
+    }
+  }
+  if (!(pmin > kPivotTol * pmax)) return false;
+  *f = M.rightCols<6>();
+  return f->allFinite();
+}
+
+// p(t) = Σ c[i] tⁱ, p'(t) and p''(t)/2, by Horner.
+template <int N>
+void horner(const double (&c)[N + 1], double t, double* p, double* dp, double* hdp2) {
+  double v = c[N], d = 0.0, h = 0.0;
+  for (int i = N - 1; i >= 0; --i) {
+    h = h * t + d;
+    d = d * t + v;
+    v = v * t + c[i];
+  }
+  *p = v;
+  *dp = d;
+  *hdp2 = h;
+}
+
+template <int N>
+double eval(const double (&c)[N + 1], double t) {
+  double v = c[N];
+  for (int i = N - 1; i >= 0; --i) v = v * t + c[i];
+  return v;
+}
+
+// The root of p in the bracket [lo, hi] where p changes sign (p(lo) = plo): Laguerre's method
+// (cubically convergent, and fast from far away, unlike Newton on a quintic), safeguarded by
+// bisection whenever a step leaves the bracket. It ends after a relative step ≤ tol: the error
+// after it is then about tol³ (cubic convergence).
+template <int N>
+double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo, double tol) {
+  double t = 0.5 * (lo + hi);
+  for (int it = 0; it < 60; ++it) {
+    double p, dp, hdp2;
+    horner<N>(c, t, &p, &dp, &hdp2);
+    if (p == 0.0) return t;
+    if ((p < 0.0) == (plo < 0.0)) lo = t, plo = p; else hi = t;
+    // t − N p / (p' ± √((N−1)((N−1)p'² − N p p''))), the sign that makes the step smallest.
+    const double disc = (N - 1) * ((N - 1) * dp * dp - 2.0 * N * p * hdp2);
+    const double den = disc >= 0.0 ? dp + std::copysign(std::sqrt(disc), dp) : N * dp;  // else Newton
+    double next = t - N * p / den;
+    // Converged (checked before the safeguard: at the root, rounding may point either way).
+    if (std::abs(next - t) <= tol * std::abs(t) + 1e-300) return next;
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // also catches 0/0 and NaN
+    if (next == lo || next == hi) return next;
+    t = next;
+  }
+  return t;
+}
+
+// The real roots of Σ c[i] tⁱ (c[N] ≠ 0) in (−bound, bound), ascending: the real roots of the
+// derivative split the line into intervals where p is monotonic, each holding at most one.
+// Top: full precision; the derivatives' roots only bracket and need less.
+template <int N, bool Top = true>
+int real_roots(const double (&c)[N + 1], double bound, double* roots) {
+  if constexpr (N == 2) {  // only ever the critical points of a cubic: closed form
+    const double disc = c[1] * c[1] - 4.0 * c[2] * c[0];
+    if (!(disc >= 0.0)) return 0;
+    const double q = -0.5 * (c[1] + std::copysign(std::sqrt(disc), c[1]));
+    double r0 = q / c[2], r1 = q != 0.0 ? c[0] / q : r0;
+    if (r0 > r1) std::swap(r0, r1);
+    int n = 0;
+    if (std::abs(r0) < bound) roots[n++] = r0;
+    if (std::abs(r1) < bound) roots[n++] = r1;
+    return n;
+  } else {
+    double d[N];
+    for (int i = 1; i <= N; ++i) d[i - 1] = i * c[i];
+    double crit[N + 1];
+    crit[0] = -bound;
+    const int nc = real_roots<N - 1, false>(d, bound, crit + 1);
+    crit[nc + 1] = bound;
+    int n = 0;
+    double plo = eval<N>(c, crit[0]);
+    for (int i = 0; i <= nc; ++i) {
+      const double phi = eval<N>(c, crit[i + 1]);
+      if (plo == 0.0) {
+        if (n == 0 || roots[n - 1] != crit[i]) roots[n++] = crit[i];
+      } else if ((plo < 0.0) != (phi < 0.0) && phi != 0.0) {
+        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, Top ? 1e-6 : 1e-4);
+      }
+      plo = phi;
+    }
+    if (plo == 0.0 && crit[nc + 1] != -bound) roots[n++] = crit[nc + 1];
+    return n;
+  }
+}
+
+// The eigenvalues of the action matrix: with λ·γ2 = a·B, λ·λ' = b·B, λ³ = c·B and
+// B = (1, λ, γ2, λ', λ²), eliminating γ2 and λ' from the first two (a 2×2 linear system in
+// them, determinant D(t)) turns the third into det(tI − A) = 0, a monic quintic:
+//   p(t) = (t³ − c_λ² t² − c_λ t − c_1) D(t) − c_γ2 G(t) − c_λ' P(t),
+//   D = (t − a_γ2)(t − b_λ') − a_λ' b_γ2,  G = α(t)(t − b_λ') + a_λ' β(t),
+//   P = (t − a_γ2)β(t) + b_γ2 α(t),  α = a_1 + a_λ t + a_λ² t², β likewise from b.
+// Its real roots (Cauchy bound) are the λ1 of the real solutions.
+int action_eigenvalues(const RowB& a, const RowB& b, const RowB& c, double* roots) {
+  using namespace tpl;
+  const double al[3] = {a(kOne), a(kL), a(kL2)}, be[3] = {b(kOne), b(kL), b(kL2)};
+  const double D[3] = {a(kG) * b(kLp) - a(kLp) * b(kG), -(a(kG) + b(kLp)), 1.0};
+  // G(t) and P(t), degree 3.
+  double Gp[4], Pp[4];
+  for (int i = 0; i < 4; ++i) Gp[i] = Pp[i] = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    Gp[i + 1] += al[i];
+    Gp[i] += -b(kLp) * al[i] + a(kLp) * be[i];
+    Pp[i + 1] += be[i];
+    Pp[i] += -a(kG) * be[i] + b(kG) * al[i];
+  }
+  const double cubic[4] = {-c(kOne), -c(kL), -c(kL2), 1.0};
+  double p[6] = {0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j) p[i + j] += cubic[i] * D[j];
+  for (int i = 0; i < 4; ++i) p[i] -= c(kG) * Gp[i] + c(kLp) * Pp[i];
+  // Fujiwara's bound on the roots of a monic polynomial, |t| < 2 max |p_{n−k}|^(1/k), with
+  // (|p0|/2)^(1/5) replaced by the cheaper upper bound max(1, (|p0|/2)^(1/4)).
+  const double q0 = 0.5 * std::abs(p[0]);
+  double bound = std::max({std::abs(p[4]), std::sqrt(std::abs(p[3])), std::cbrt(std::abs(p[2])),
+                           std::sqrt(std::sqrt(std::abs(p[1]))), q0 > 1.0 ? std::sqrt(std::sqrt(q0)) : 1.0});
+  bound = 2.0 * bound * (1.0 + 1e-12);
+  if (!std::isfinite(bound)) return 0;
+  return real_roots<5>(p, bound, roots);
+}
+
+// γ2 and λ' at an eigenvalue t: the eigenvector equations (A − tI)B = 0 for the rows of γ2, λ'
+// and λ², three linear equations in (γ2, λ'), consistent at an eigenvalue; we solve the pair
+// with the largest determinant. False if all are singular (the eigenvector has no finite γ2, λ').
+bool action_eigenvector(const RowB& a, const RowB& b, const RowB& c, double t, double* g2, double* l2) {
+  using namespace tpl;
+  const double t2 = t * t;
+  // Rows M [γ2 λ']ᵀ = r.
+  const double M[3][2] = {{a(kG) - t, a(kLp)}, {b(kG), b(kLp) - t}, {c(kG), c(kLp)}};
+  const double r[3] = {-(a(kOne) + a(kL) * t + a(kL2) * t2), -(b(kOne) + b(kL) * t + b(kL2) * t2),
+                       t * t2 - (c(kOne) + c(kL) * t + c(kL2) * t2)};
+  int bi = 0, bj = 1;
+  double best = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j) {
+      const double det = M[i][0] * M[j][1] - M[i][1] * M[j][0];
+      const double scale = (std::abs(M[i][0]) + std::abs(M[i][1])) * (std::abs(M[j][0]) + std::abs(M[j][1]));
+      if (scale > 0.0 && std::abs(det) / scale > best) best = std::abs(det) / scale, bi = i, bj = j;
+    }
+  if (!(best > 1e-12)) return false;
+  const double det = M[bi][0] * M[bj][1] - M[bi][1] * M[bj][0];
+  *g2 = (r[bi] * M[bj][1] - M[bi][1] * r[bj]) / det;
+  *l2 = (M[bi][0] * r[bj] - r[bi] * M[bj][0]) / det;
+  return std::isfinite(*g2) && std::isfinite(*l2);
+}
+
+// System (20) at x = (λ, λ', γ2): the values E and the Jacobian.
+void eval20(const double* const coeffs[3], const Eigen::Vector3d& x, Eigen::Vector3d* E, Eigen::Matrix3d* J) {
+  double pw[3][3];
+  for (int v = 0; v < 3; ++v) pw[v][0] = 1.0, pw[v][1] = x(v), pw[v][2] = x(v) * x(v);
+  E->setZero();
+  J->setZero();
+  for (int k = 0; k < 3; ++k) {
+    for (int j = 0; j < tpl::kSupport[k]; ++j) {
+      const auto& m = tpl::kMonomials[k][j];
+      const double c = coeffs[k][j];
+      const double f0 = pw[0][m[0]], f1 = pw[1][m[1]], f2 = pw[2][m[2]];
+      (*E)(k) += c * f0 * f1 * f2;
+      if (m[0]) (*J)(k, 0) += c * m[0] * pw[0][m[0] - 1] * f1 * f2;
+      if (m[1]) (*J)(k, 1) += c * m[1] * pw[1][m[1] - 1] * f0 * f2;
+      if (m[2]) (*J)(k, 2) += c * m[2] * pw[2][m[2] - 1] * f0 * f1;
+    }
+  }
+}
+
+// One Newton step on (20) from the action-matrix solution: the eigenvector read-out (γ2, λ'
+// from a 2×2 system at the root) can lose digits that the polynomial system itself does not.
+// The step is taken only if it is small (a nearly singular Jacobian could throw a spurious,
+// ill-conditioned root anywhere).
+void polish20(const double* const coeffs[3], double* l1, double* l2, double* g2) {
+  const Eigen::Vector3d x(*l1, *l2, *g2);
+  Eigen::Vector3d E;
+  Eigen::Matrix3d J;
+  eval20(coeffs, x, &E, &J);
+  // Cramer's rule with the cofactors (J⁻¹ = adj(J)/det J).
+  const Eigen::Vector3d c0 = J.row(1).cross(J.row(2)), c1 = J.row(2).cross(J.row(0)),
+                        c2 = J.row(0).cross(J.row(1));
+  const double det = J.row(0).dot(c0);
+  const Eigen::Vector3d step = -(c0 * E(0) + c1 * E(1) + c2 * E(2)) / det;
+  if (!step.allFinite() || !(step.norm() <= 1e-3 * (1.0 + x.norm()))) return;
+  *l1 += step(0), *l2 += step(1), *g2 += step(2);
+}
+
 }  // namespace
 
 int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
@@ -108,11 +362,13 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   if (!M1t.allFinite()) return 0;
   const Eigen::HouseholderQR<Eigen::Matrix<double, 8, 5>> qr(M1t);
   if (!well_pivoted(qr.matrixQR().diagonal())) return 0;
-  const Eigen::Matrix<double, 8, 8> Q = qr.householderQ();
-  const Vec8 n1 = Q.col(5), n2 = Q.col(6), n3 = Q.col(7);
+  Eigen::Matrix<double, 8, 3> N = Eigen::Matrix<double, 8, 3>::Zero();  // Q(:, 5:8)
+  N(5, 0) = N(6, 1) = N(7, 2) = 1.0;
+  qr.householderQ().applyThisOnTheLeft(N);
+  const Vec8 n1 = N.col(0), n2 = N.col(1), n3 = N.col(2);
 
   // 2–3. The 7×13 matrix M2 on v2 = [h31 h32 h33 λh33 λ'γ1 λγ1 γ1 λ'γ2 λγ2 λ' λ γ2 1].
-  Eigen::Matrix<double, 7, 13> M2;
+  M2Matrix M2;
   for (int i = 0; i < 5; ++i) {
     const double x = x1[i].x(), y = x1[i].y(), xp = x2[i].x(), yp = x2[i].y();
     const double r2 = x * x + y * y, rp2 = xp * xp + yp * yp;
@@ -134,48 +390,33 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   if (!M2.allFinite()) return 0;
 
   // 4. G-J on the first 7 columns: [I | f], f = M2(:, 0:7)⁻¹ M2(:, 7:13).
-  const Eigen::PartialPivLU<Mat7> lu7(M2.leftCols<7>());
-  if (!well_pivoted(lu7.matrixLU().diagonal())) return 0;
-  const Mat76 f = lu7.solve(M2.rightCols<6>());
+  Mat76 f;
+  if (!gauss_jordan7(&M2, &f)) return 0;
   double coeff0[10], coeff1[8], coeff2[6];
   system20(f, coeff0, coeff1, coeff2);
   const double* coeffs[3] = {coeff0, coeff1, coeff2};
 
-  // 5. The template (h5l1l2_template.h), its square block solved against the basis columns.
-  Eigen::Matrix<double, tpl::kRows, tpl::kCols> T = Eigen::Matrix<double, tpl::kRows, tpl::kCols>::Zero();
+  // 5. The template (h5l1l2_template.h). Forward elimination (partial pivoting) of its square
+  // block leaves, in the last kR rows, the reducible monomials in terms of B alone.
+  Template T = Template::Zero();
   for (const auto& e : tpl::kEntries) T(e.row, e.col) = coeffs[e.eq][e.coeff];
   if (!T.allFinite()) return 0;
-  const Eigen::PartialPivLU<Eigen::Matrix<double, tpl::kRows, tpl::kRows>> lu(T.leftCols<tpl::kRows>());
-  if (!well_pivoted(lu.matrixLU().diagonal())) return 0;
-  const Eigen::Matrix<double, tpl::kRows, tpl::kB> X = lu.solve(T.rightCols<tpl::kB>());
+  Eigen::Matrix<double, tpl::kR, tpl::kB> XR;  // R_j + XR(j, :)·B = 0
+  if (!reduce_template(&T, &XR)) return 0;
 
-  // Action matrix: λ·B = A B on the solutions; row i from kAction (B itself or an R row,
-  // whose eliminated form is R_j + X(kE + j, :)·B = 0).
-  Eigen::Matrix<double, tpl::kB, tpl::kB> A = Eigen::Matrix<double, tpl::kB, tpl::kB>::Zero();
-  for (int i = 0; i < tpl::kB; ++i) {
-    const int j = tpl::kAction[i];
-    if (j >= 0)
-      A(i, j) = 1.0;
-    else
-      A.row(i) = -X.row(tpl::kE + ~j);
-  }
-  if (!A.allFinite()) return 0;
-  const Eigen::EigenSolver<Eigen::Matrix<double, tpl::kB, tpl::kB>> es(A, true);
-  if (es.info() != Eigen::Success) return 0;
-  const auto& ev = es.eigenvalues();
-  const Eigen::Matrix<double, tpl::kB, tpl::kB> V = es.pseudoEigenvectors();
+  // Action matrix of multiplication by λ on B = (1, λ, γ2, λ', λ²): the rows for 1 and λ are
+  // trivial (λ·1 = λ, λ·λ = λ²); the others are the rows of −XR for λγ2, λλ', λ³.
+  const auto a = (-XR.row(~tpl::kAction[tpl::kG])).eval();   // λ·γ2 = a·B
+  const auto b = (-XR.row(~tpl::kAction[tpl::kLp])).eval();  // λ·λ' = b·B
+  const auto c = (-XR.row(~tpl::kAction[tpl::kL2])).eval();  // λ·λ² = c·B
+  double lambdas[5];
+  const int n_roots = action_eigenvalues(a, b, c, lambdas);
 
-  // 6. Back substitution for each real solution.
-  for (int k = 0; k < tpl::kB; ++k) {
-    const double re = ev(k).real(), im = ev(k).imag();
-    // Conjugate pairs are stored imag > 0 first; a numerically double real root may appear as
-    // a pair with a tiny imaginary part: take it once, by its real part.
-    if (im < 0.0 || im > kImagTol * std::max(1.0, std::abs(re))) continue;
-    const auto v = V.col(k);  // B = (1, λ, γ2, λ', λ²) up to scale
-    if (!(std::abs(v(tpl::kOne)) > 1e-12 * v.cwiseAbs().maxCoeff())) continue;  // at infinity
-    const double l1 = re;
-    const double g2 = v(tpl::kG) / v(tpl::kOne);
-    const double l2 = v(tpl::kLp) / v(tpl::kOne);
+  // 6. The eigenvector (B at the solution) and back substitution, for each real eigenvalue.
+  for (int k = 0; k < n_roots; ++k) {
+    double l1 = lambdas[k], g2, l2;
+    if (!action_eigenvector(a, b, c, l1, &g2, &l2)) continue;
+    polish20(coeffs, &l1, &l2, &g2);
     Vec6 m;  // [λ'γ2 λγ2 λ' λ γ2 1]
     m << l2 * g2, l1 * g2, l2, l1, g2, 1.0;
     const double g1 = -f.row(6).dot(m);
