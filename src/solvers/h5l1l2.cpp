@@ -39,7 +39,6 @@ namespace {
 namespace tpl = h5l1l2_template;
 
 using Mat76 = Eigen::Matrix<double, 7, 6>;
-using Row13 = Eigen::Matrix<double, 1, 13>;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Vec8 = Eigen::Matrix<double, 8, 1>;
 
@@ -117,8 +116,9 @@ bool reduce_template(Template* Tp, Eigen::Matrix<double, tpl::kR, tpl::kB>* XR) 
     const double inv = 1.0 / T(k, k);
     for (int i = k + 1; i < tpl::kRows; ++i) {
       const double f = T(i, k) * inv;
-      if (f == 0.0) continue;
-      for (int j = k + 1; j < tpl::kCols; ++j) T(i, j) -= f * T(k, j);
+      // Whole rows (fixed size, vectorised): the columns < k of row k hold stale values that
+      // only ever land in columns that are never read again.
+      if (f != 0.0) T.row(i) -= f * T.row(k);
     }
   }
   if (!(pmin > kPivotTol * pmax)) return false;
@@ -131,17 +131,53 @@ bool reduce_template(Template* Tp, Eigen::Matrix<double, tpl::kR, tpl::kB>* XR) 
   return XR->allFinite();
 }
 
-using M2Matrix = Eigen::Matrix<double, 7, 13, Eigen::RowMajor>;
+// An orthonormal basis of null(Aᵀ) for A 8×5: the last three columns of Q in the Householder
+// QR of A (Q = H0 H1 … H4 applied to e5, e6, e7). False if A is rank deficient.
+bool null_space(Eigen::Matrix<double, 8, 5> A, Eigen::Matrix<double, 8, 3>* N) {
+  double beta[5], rmax = 0.0, rmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 5; ++k) {
+    auto x = A.col(k);
+    double sigma = 0.0;
+    for (int i = k; i < 8; ++i) sigma += x(i) * x(i);
+    const double norm = std::sqrt(sigma);
+    if (!(norm > 0.0)) return false;
+    const double alpha = x(k) >= 0.0 ? -norm : norm;  // R(k, k)
+    rmax = std::max(rmax, norm);
+    rmin = std::min(rmin, norm);
+    // v = x(k:8) − α e_k stored in place; H_k = I − β v vᵀ.
+    x(k) -= alpha;
+    beta[k] = 1.0 / (norm * (norm + std::abs(x(k) + alpha)));  // 2 / |v|² = 1 / (|x|(|x| + |x_k|))
+    for (int j = k + 1; j < 5; ++j) {
+      double d = 0.0;
+      for (int i = k; i < 8; ++i) d += x(i) * A(i, j);
+      d *= beta[k];
+      for (int i = k; i < 8; ++i) A(i, j) -= d * x(i);
+    }
+  }
+  if (!(rmin > kPivotTol * rmax)) return false;
+  N->setZero();
+  (*N)(5, 0) = (*N)(6, 1) = (*N)(7, 2) = 1.0;
+  for (int k = 4; k >= 0; --k) {
+    for (int j = 0; j < 3; ++j) {
+      double d = 0.0;
+      for (int i = k; i < 8; ++i) d += A(i, k) * (*N)(i, j);
+      d *= beta[k];
+      for (int i = k; i < 8; ++i) (*N)(i, j) -= d * A(i, k);
+    }
+  }
+  return N->allFinite();
+}
 
-// Gauss-Jordan elimination with partial pivoting of M2 on its first 7 columns; f receives the
-// last 6 columns of the reduced matrix [I | f]. False if the 7×7 block is singular.
-bool gauss_jordan7(M2Matrix* Mp, Mat76* f) {
-  M2Matrix& M = *Mp;
+// Gauss-Jordan elimination with partial pivoting of a row-major R×C matrix on its first R
+// columns, to [I | X]. False if that block is (numerically) singular.
+template <int R, int C>
+bool gauss_jordan(Eigen::Matrix<double, R, C, Eigen::RowMajor>* Mp) {
+  auto& M = *Mp;
   double pmax = 0.0, pmin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 7; ++k) {
+  for (int k = 0; k < R; ++k) {
     int p = k;
     double best = std::abs(M(k, k));
-    for (int i = k + 1; i < 7; ++i) {
+    for (int i = k + 1; i < R; ++i) {
       const double v = std::abs(M(i, k));
       if (v > best) best = v, p = i;
     }
@@ -149,18 +185,13 @@ bool gauss_jordan7(M2Matrix* Mp, Mat76* f) {
     pmax = std::max(pmax, best);
     pmin = std::min(pmin, best);
     if (p != k) M.row(k).swap(M.row(p));
-    const double inv = 1.0 / M(k, k);
-    for (int j = k + 1; j < 13; ++j) M(k, j) *= inv;
-    for (int i = 0; i < 7; ++i) {
-      if (i == k) continue;
+    M.row(k) *= 1.0 / M(k, k);
+    for (int i = 0; i < R; ++i) {
       const double v = M(i, k);
-      if (v == 0.0) continue;
-      for (int j = k + 1; j < 13; ++j) M(i, j) -= v * M(k, j);
+      if (i != k && v != 0.0) M.row(i) -= v * M.row(k);  // whole rows: columns < k are done
     }
   }
-  if (!(pmin > kPivotTol * pmax)) return false;
-  *f = M.rightCols<6>();
-  return f->allFinite();
+  return pmin > kPivotTol * pmax;
 }
 
 // p(t) = Σ c[i] tⁱ, p'(t) and p''(t)/2, by Horner.
@@ -214,7 +245,40 @@ double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo
 // Top: full precision; the derivatives' roots only bracket and need less.
 template <int N, bool Top = true>
 int real_roots(const double (&c)[N + 1], double bound, double* roots) {
-  if constexpr (N == 2) {  // only ever the critical points of a cubic: closed form
+  if constexpr (N == 3 && !Top) {  // only ever the inflection points of the quintic: closed form
+    // Viète / Cardano on t³ + a t² + b t + d, then one Newton step each.
+    const double a = c[2] / c[3], b = c[1] / c[3], d = c[0] / c[3];
+    const double Q = (a * a - 3.0 * b) / 9.0, R = (2.0 * a * a * a - 9.0 * a * b + 27.0 * d) / 54.0;
+    const double Q3 = Q * Q * Q;
+    double r[3];
+    int m;
+    if (R * R < Q3) {
+      const double theta = std::acos(std::clamp(R / std::sqrt(Q3), -1.0, 1.0));
+      const double s = -2.0 * std::sqrt(Q), tp = 2.0943951023931957;  // 2π/3
+      r[0] = s * std::cos(theta / 3.0) - a / 3.0;
+      r[1] = s * std::cos(theta / 3.0 + tp) - a / 3.0;
+      r[2] = s * std::cos(theta / 3.0 - tp) - a / 3.0;
+      m = 3;
+    } else {
+      const double A = -std::copysign(std::cbrt(std::abs(R) + std::sqrt(R * R - Q3)), R);
+      r[0] = A + (A != 0.0 ? Q / A : 0.0) - a / 3.0;
+      m = 1;
+    }
+    for (int i = 0; i < m; ++i) {
+      double p, dp, hdp2;
+      horner<3>(c, r[i], &p, &dp, &hdp2);
+      if (dp != 0.0 && std::abs(p / dp) < 1e-3 * (1.0 + std::abs(r[i]))) r[i] -= p / dp;
+    }
+    if (m == 3) {  // sort three
+      if (r[0] > r[1]) std::swap(r[0], r[1]);
+      if (r[1] > r[2]) std::swap(r[1], r[2]);
+      if (r[0] > r[1]) std::swap(r[0], r[1]);
+    }
+    int n = 0;
+    for (int i = 0; i < m; ++i)
+      if (std::abs(r[i]) < bound) roots[n++] = r[i];
+    return n;
+  } else if constexpr (N == 2) {
     const double disc = c[1] * c[1] - 4.0 * c[2] * c[0];
     if (!(disc >= 0.0)) return 0;
     const double q = -0.5 * (c[1] + std::copysign(std::sqrt(disc), c[1]));
@@ -360,38 +424,43 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     M1t.col(i) /= M1t.col(i).norm();  // row equilibration (also catches a point with x' = 0)
   }
   if (!M1t.allFinite()) return 0;
-  const Eigen::HouseholderQR<Eigen::Matrix<double, 8, 5>> qr(M1t);
-  if (!well_pivoted(qr.matrixQR().diagonal())) return 0;
-  Eigen::Matrix<double, 8, 3> N = Eigen::Matrix<double, 8, 3>::Zero();  // Q(:, 5:8)
-  N(5, 0) = N(6, 1) = N(7, 2) = 1.0;
-  qr.householderQ().applyThisOnTheLeft(N);
+  Eigen::Matrix<double, 8, 3> N;  // columns n1, n2, n3
+  if (!null_space(M1t, &N)) return 0;
   const Vec8 n1 = N.col(0), n2 = N.col(1), n3 = N.col(2);
 
-  // 2–3. The 7×13 matrix M2 on v2 = [h31 h32 h33 λh33 λ'γ1 λγ1 γ1 λ'γ2 λγ2 λ' λ γ2 1].
-  M2Matrix M2;
+  // 2–4. The 7×13 matrix M2 on v2 = [h31 h32 h33 λh33 λ'γ1 | λγ1 γ1 | λ'γ2 λγ2 λ' λ γ2 1] and
+  // its G-J elimination on the first 7 columns, [I | f]. M2 is block triangular: the rows of
+  // (8), (9) have no entries in the first five columns nor in λ'γ1, λ'γ2, λ' (hence
+  // m6,8 = m6,10 = m7,8 = m7,10 = 0), and the point rows none in λγ1, λγ2, λ. So the 2×2 block
+  // of (8), (9) on (λγ1, γ1) gives f6, f7, and the 5×5 block of the point rows then f1…f5.
+  // (8): v7 − λv3 = 0 and (9): v8 − λv6 = 0 (0-based entries 6, 2 and 7, 5 of v1), on
+  // [λγ1 γ1 | λ'γ2 λγ2 λ' λ γ2 1].
+  Eigen::Matrix<double, 2, 8, Eigen::RowMajor> K;
+  const int ia[2] = {6, 7}, ib[2] = {2, 5};
+  for (int j = 0; j < 2; ++j) {
+    const int a = ia[j], b = ib[j];
+    K.row(j) << -n1(b), n1(a), 0.0, -n2(b), 0.0, -n3(b), n2(a), n3(a);
+    K.row(j) /= K.row(j).norm();
+  }
+  if (!K.allFinite() || !gauss_jordan(&K)) return 0;
+  // The point rows on [h31 h32 h33 λh33 λ'γ1 | λ'γ2 λγ2 λ' λ γ2 1], with the γ1 column (s1)
+  // moved to the right-hand side through γ1 = −f7·m.
+  Eigen::Matrix<double, 5, 11, Eigen::RowMajor> P;
   for (int i = 0; i < 5; ++i) {
     const double x = x1[i].x(), y = x1[i].y(), xp = x2[i].x(), yp = x2[i].y();
     const double r2 = x * x + y * y, rp2 = xp * xp + yp * yp;
     Vec8 u;  // x'(Hx)1 + y'(Hx)2 = u · v1
     u << xp * x, xp * y, xp, yp * x, yp * y, yp, xp * r2, yp * r2;
     const double s1 = u.dot(n1), s2 = u.dot(n2), s3 = u.dot(n3);
-    Row13 row;
-    row << -rp2 * x, -rp2 * y, -rp2, -rp2 * r2, rp2 * s1, 0.0, s1, rp2 * s2, 0.0, rp2 * s3, 0.0, s2, s3;
-    M2.row(i) = row / row.norm();
+    P.row(i) << -rp2 * x, -rp2 * y, -rp2, -rp2 * r2, rp2 * s1, rp2 * s2, 0.0, rp2 * s3, 0.0, s2, s3;
+    P.row(i).tail<6>() -= s1 * K.row(1).tail<6>();
+    P.row(i) /= P.row(i).norm();
   }
-  // (8): v7 − λv3 = 0 and (9): v8 − λv6 = 0 (0-based entries 6, 2 and 7, 5 of v1).
-  const int ia[2] = {6, 7}, ib[2] = {2, 5};
-  for (int j = 0; j < 2; ++j) {
-    const int a = ia[j], b = ib[j];
-    Row13 row;
-    row << 0, 0, 0, 0, 0, -n1(b), n1(a), 0.0, -n2(b), 0.0, -n3(b), n2(a), n3(a);
-    M2.row(5 + j) = row / row.norm();
-  }
-  if (!M2.allFinite()) return 0;
-
-  // 4. G-J on the first 7 columns: [I | f], f = M2(:, 0:7)⁻¹ M2(:, 7:13).
-  Mat76 f;
-  if (!gauss_jordan7(&M2, &f)) return 0;
+  if (!P.allFinite() || !gauss_jordan(&P)) return 0;
+  Mat76 f;  // rows f1 … f7 on [λ'γ2 λγ2 λ' λ γ2 1]
+  f.topRows<5>() = P.rightCols<6>();
+  f.bottomRows<2>() = K.rightCols<6>();
+  if (!f.allFinite()) return 0;
   double coeff0[10], coeff1[8], coeff2[6];
   system20(f, coeff0, coeff1, coeff2);
   const double* coeffs[3] = {coeff0, coeff1, coeff2};
