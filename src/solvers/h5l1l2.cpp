@@ -371,40 +371,37 @@ bool action_eigenvector(const RowB& a, const RowB& b, const RowB& c, double t, d
   return std::isfinite(*g2) && std::isfinite(*l2);
 }
 
-// System (20) at x = (λ, λ', γ2): the values E and the Jacobian.
-void eval20(const double* const coeffs[3], const Eigen::Vector3d& x, Eigen::Vector3d* E, Eigen::Matrix3d* J) {
-  double pw[3][3];
-  for (int v = 0; v < 3; ++v) pw[v][0] = 1.0, pw[v][1] = x(v), pw[v][2] = x(v) * x(v);
-  E->setZero();
-  J->setZero();
-  for (int k = 0; k < 3; ++k) {
-    for (int j = 0; j < tpl::kSupport[k]; ++j) {
-      const auto& m = tpl::kMonomials[k][j];
-      const double c = coeffs[k][j];
-      const double f0 = pw[0][m[0]], f1 = pw[1][m[1]], f2 = pw[2][m[2]];
-      (*E)(k) += c * f0 * f1 * f2;
-      if (m[0]) (*J)(k, 0) += c * m[0] * pw[0][m[0] - 1] * f1 * f2;
-      if (m[1]) (*J)(k, 1) += c * m[1] * pw[1][m[1] - 1] * f0 * f2;
-      if (m[2]) (*J)(k, 2) += c * m[2] * pw[2][m[2] - 1] * f0 * f1;
-    }
-  }
-}
-
 // One Newton step on (20) from the action-matrix solution: the eigenvector read-out (γ2, λ'
 // from a 2×2 system at the root) can lose digits that the polynomial system itself does not.
-// The step is taken only if it is small (a nearly singular Jacobian could throw a spurious,
-// ill-conditioned root anywhere).
-void polish20(const double* const coeffs[3], double* l1, double* l2, double* g2) {
-  const Eigen::Vector3d x(*l1, *l2, *g2);
-  Eigen::Vector3d E;
+// (20) is evaluated through the f_k: F_k = f_k·[λ'γ2 λγ2 λ' λ γ2 1] and its gradient, then
+// E1 = λF3 − F4, E2 = λ'F7 − F5, E3 = λF7 − F6. The step is taken only if it is small (a
+// nearly singular Jacobian could throw a spurious, ill-conditioned root anywhere).
+void polish20(const Mat76& f, double* l1, double* l2, double* g2) {
+  const double L = *l1, Lp = *l2, G = *g2;
+  double F[7], dF[7][3];  // value and ∂/∂(λ, λ', γ2)
+  for (int k = 2; k < 7; ++k) {
+    const auto r = f.row(k);
+    F[k] = r(kA) * Lp * G + r(kB_) * L * G + r(kC) * Lp + r(kD) * L + r(kEe) * G + r(kG_);
+    dF[k][0] = r(kB_) * G + r(kD);
+    dF[k][1] = r(kA) * G + r(kC);
+    dF[k][2] = r(kA) * Lp + r(kB_) * L + r(kEe);
+  }
+  const Eigen::Vector3d E(L * F[2] - F[3], Lp * F[6] - F[4], L * F[6] - F[5]);
   Eigen::Matrix3d J;
-  eval20(coeffs, x, &E, &J);
+  for (int v = 0; v < 3; ++v) {
+    J(0, v) = L * dF[2][v] - dF[3][v];
+    J(1, v) = Lp * dF[6][v] - dF[4][v];
+    J(2, v) = L * dF[6][v] - dF[5][v];
+  }
+  J(0, 0) += F[2];
+  J(1, 1) += F[6];
+  J(2, 0) += F[6];
   // Cramer's rule with the cofactors (J⁻¹ = adj(J)/det J).
   const Eigen::Vector3d c0 = J.row(1).cross(J.row(2)), c1 = J.row(2).cross(J.row(0)),
                         c2 = J.row(0).cross(J.row(1));
   const double det = J.row(0).dot(c0);
   const Eigen::Vector3d step = -(c0 * E(0) + c1 * E(1) + c2 * E(2)) / det;
-  if (!step.allFinite() || !(step.norm() <= 1e-3 * (1.0 + x.norm()))) return;
+  if (!step.allFinite() || !(step.norm() <= 1e-3 * (1.0 + std::sqrt(L * L + Lp * Lp + G * G)))) return;
   *l1 += step(0), *l2 += step(1), *g2 += step(2);
 }
 
@@ -485,7 +482,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   for (int k = 0; k < n_roots; ++k) {
     double l1 = lambdas[k], g2, l2;
     if (!action_eigenvector(a, b, c, l1, &g2, &l2)) continue;
-    polish20(coeffs, &l1, &l2, &g2);
+    polish20(f, &l1, &l2, &g2);
     Vec6 m;  // [λ'γ2 λγ2 λ' λ γ2 1]
     m << l2 * g2, l1 * g2, l2, l1, g2, 1.0;
     const double g1 = -f.row(6).dot(m);
