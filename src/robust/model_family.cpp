@@ -8,6 +8,7 @@
 #include "solvers/f9l.h"
 #include "solvers/h4.h"
 #include "solvers/h5l.h"
+#include "solvers/h5l1l2.h"
 #include "solvers/h6l1l2.h"
 
 namespace radmatch {
@@ -38,6 +39,7 @@ constexpr std::array kSolvers = {
     SolverInfo{"f9l", ModelKind::F, DistortionMode::Shared, 9, &f9l},
     SolverInfo{"h4", ModelKind::H, DistortionMode::None, 4, &h4},
     SolverInfo{"h5l", ModelKind::H, DistortionMode::Shared, 5, &h5l},
+    SolverInfo{"h5l1l2", ModelKind::H, DistortionMode::Separate, 5, &h5l1l2},
     SolverInfo{"h6l1l2", ModelKind::H, DistortionMode::Separate, 6, &h6l1l2},
 };
 }  // namespace
