@@ -458,14 +458,13 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   f.topRows<5>() = P.rightCols<6>();
   f.bottomRows<2>() = K.rightCols<6>();
   if (!f.allFinite()) return 0;
-  double coeff0[10], coeff1[8], coeff2[6];
-  system20(f, coeff0, coeff1, coeff2);
-  const double* coeffs[3] = {coeff0, coeff1, coeff2};
+  double e1[10], e2[8], e3[6];
+  system20(f, e1, e2, e3);
 
   // 5. The template (h5l1l2_template.h). Forward elimination (partial pivoting) of its square
   // block leaves, in the last kR rows, the reducible monomials in terms of B alone.
   Template T = Template::Zero();
-  for (const auto& e : tpl::kEntries) T(e.row, e.col) = coeffs[e.eq][e.coeff];
+  tpl::fill(T, e1, e2, e3);
   if (!T.allFinite()) return 0;
   Eigen::Matrix<double, tpl::kR, tpl::kB> XR;  // R_j + XR(j, :)·B = 0
   if (!reduce_template(&T, &XR)) return 0;
