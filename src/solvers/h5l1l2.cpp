@@ -418,7 +418,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const double x = x1[i].x(), y = x1[i].y(), xp = x2[i].x(), yp = x2[i].y();
     const double r2 = x * x + y * y;
     M1t.col(i) << -yp * x, -yp * y, -yp, xp * x, xp * y, xp, -yp * r2, xp * r2;
-    M1t.col(i) /= M1t.col(i).norm();  // row equilibration (also catches a point with x' = 0)
+    M1t.col(i) *= 1.0 / M1t.col(i).norm();  // row equilibration (also catches x' = 0)
   }
   if (!M1t.allFinite()) return 0;
   Eigen::Matrix<double, 8, 3> N;  // columns n1, n2, n3
@@ -437,7 +437,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   for (int j = 0; j < 2; ++j) {
     const int a = ia[j], b = ib[j];
     K.row(j) << -n1(b), n1(a), 0.0, -n2(b), 0.0, -n3(b), n2(a), n3(a);
-    K.row(j) /= K.row(j).norm();
+    K.row(j) *= 1.0 / K.row(j).norm();
   }
   if (!K.allFinite() || !gauss_jordan(&K)) return 0;
   // The point rows on [h31 h32 h33 λh33 λ'γ1 | λ'γ2 λγ2 λ' λ γ2 1], with the γ1 column (s1)
@@ -451,7 +451,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const double s1 = u.dot(n1), s2 = u.dot(n2), s3 = u.dot(n3);
     P.row(i) << -rp2 * x, -rp2 * y, -rp2, -rp2 * r2, rp2 * s1, rp2 * s2, 0.0, rp2 * s3, 0.0, s2, s3;
     P.row(i).tail<6>() -= s1 * K.row(1).tail<6>();
-    P.row(i) /= P.row(i).norm();
+    P.row(i) *= 1.0 / P.row(i).norm();
   }
   if (!P.allFinite() || !gauss_jordan(&P)) return 0;
   Mat76 f;  // rows f1 … f7 on [λ'γ2 λγ2 λ' λ γ2 1]
@@ -491,7 +491,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const double norm = H.norm();
     if (!(norm > 0.0) || !std::isfinite(norm) || !std::isfinite(l1) || !std::isfinite(l2)) continue;
     TwoViewModel model;
-    model.M = H / norm;
+    model.M = H * (1.0 / norm);
     model.lambda1 = l1;
     model.lambda2 = l2;
     models->push_back(model);
