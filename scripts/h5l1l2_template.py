@@ -312,6 +312,13 @@ def write_header(t, supports, path):
     for k, sup in enumerate(supports):
         out.append(f"// Coefficient order of E{k + 1}: " + " ".join(name(m) for m in sup))
     out.append(f"inline constexpr int kSupport[3] = {{{', '.join(str(len(s)) for s in supports)}}};")
+    out.append("// Exponents (L, Lp, G) of those coefficients, zero-padded.")
+    width = max(len(sup) for sup in supports)
+    out.append(f"inline constexpr unsigned char kMonomials[3][{width}][3] = {{")
+    for sup in supports:
+        cells = [f"{{{a}, {b}, {c}}}" for a, b, c in sup] + ["{0, 0, 0}"] * (width - len(sup))
+        out.append("    {" + ", ".join(cells) + "},")
+    out.append("};")
     out.append("// Columns: " + " ".join(name(m) for m in cols))
     out.append("// Rows (equation × multiplier): " + " ".join(f"E{k + 1}*{name(e)}" for k, e in t["rows"]))
     out.append("// Basis B: " + " ".join(name(m) for m in t["B"]))

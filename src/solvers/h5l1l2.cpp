@@ -3,27 +3,32 @@
 //
 // 1. The third row of [p2]× H p1 = 0 (eq. 5) does not contain λ2 and is linear in
 //    v1 = [h11 h12 h13 h21 h22 h23 λh13 λh23]: M1 v1 = 0 (eq. 6), M1 5×8, so
-//    v1 = γ1 n1 + γ2 n2 + n3 (eq. 7) with an orthonormal basis of null(M1) from a QR of M1ᵀ.
-//    (An echelon null basis would not do: its structural zeros make the 7×7 block below
-//    singular.)
+//    v1 = γ1 n1 + γ2 n2 + n3 (eq. 7) with an orthonormal basis of null(M1) from a Householder
+//    QR of M1ᵀ. (An echelon null basis would not do: its structural zeros make the 7×7 block
+//    below singular.)
 // 2. v7 = λ v3 and v8 = λ v6 give eqs. (8), (9) in γ1, γ2, λ.
 // 3. Per point one more row of (4). The paper takes row 2 (eq. 10), or row 1 when x' is near
 //    0; we take their combination −y'·row1 + x'·row2 = w'(x'(Hx)1 + y'(Hx)2) − r'²(Hx)3, which
 //    together with row 3 is equivalent to rows 1 and 2 whenever r' ≠ 0, and has the same 13
 //    monomials: it never needs the ε switch.
 // 4. These 7 equations in v2 = [h31 h32 h33 λh33 λ'γ1 λγ1 γ1 | λ'γ2 λγ2 λ' λ γ2 1] are G-J
-//    eliminated on the first 7 columns (M2, eq. 11): row k reads "pivot_k + f_k = 0" with f_k
-//    linear in [λ'γ2 λγ2 λ' λ γ2 1] (eqs. 13–19), and (eq. 20)
+//    eliminated on the first 7 columns (M2, eq. 11; block triangular, so a 2×2 and a 5×5
+//    elimination): row k reads "pivot_k + f_k = 0" with f_k linear in [λ'γ2 λγ2 λ' λ γ2 1]
+//    (eqs. 13–19), and (eq. 20)
 //      E1 = λ f3 − f4,   E2 = λ' f7 − f5,   E3 = λ f7 − f6,
 //    three cubics in λ, λ', γ2 with 5 solutions.
 // 5. (20) is solved by an action matrix for multiplication by λ on the basis
 //    B = {1, λ, γ2, λ', λ²}. The elimination template was derived for the actual coefficient
 //    structure (eq. 12 and the vanishing m6,8, m6,10, m7,8, m7,10; random coefficients give a
 //    wrong template) by scripts/h5l1l2_template.py, which verifies it exactly over Z_p against
-//    Gröbner basis normal forms: 13 multiples of E1..E3 on 18 monomials — a 13×13 LU with 5
-//    right-hand sides — then the 5×5 eigenproblem. (The paper's generator produced 16×21; this
-//    one is smaller.) The eigenvectors are B at the solutions, giving λ, γ2, λ'.
-// 6. Back substitution: γ1 = −f7, h31 = −f1, h32 = −f2, h33 = −f3, and v1 from (7).
+//    Gröbner basis normal forms: 13 multiples of E1..E3 on 18 monomials — a 13×13 elimination
+//    with 5 right-hand sides (the paper's generator produced 16×21; this one is smaller).
+// 6. The 5×5 eigenproblem. Two rows of the action matrix are trivial (λ·1 = λ, λ·λ = λ²), so
+//    its characteristic polynomial is a monic quintic in closed form; its real roots are found
+//    in the monotonic intervals between the roots of its derivatives (Laguerre's method,
+//    safeguarded by bisection). The eigenvector (1, λ, γ2, λ', λ²) follows from the other
+//    three rows; one Newton step on (20) restores any digits lost there.
+// 7. Back substitution: γ1 = −f7, h31 = −f1, h32 = −f2, h33 = −f3, and v1 from (7).
 #include "solvers/h5l1l2.h"
 
 #include <Eigen/Dense>
@@ -45,17 +50,26 @@ using Vec8 = Eigen::Matrix<double, 8, 1>;
 // Rank checks: a pivot this small relative to the largest means a degenerate sample.
 constexpr double kPivotTol = 1e-12;
 
-template <typename Diag>
-bool well_pivoted(const Diag& d) {
-  const auto a = d.cwiseAbs();
-  return a.minCoeff() > kPivotTol * a.maxCoeff();
-}
-
 // Columns of the f_k in M2: [λ'γ2 λγ2 λ' λ γ2 1] → a b c d e g.
 enum { kA = 0, kB_ = 1, kC = 2, kD = 3, kEe = 4, kG_ = 5 };
 
-// Coefficients of E1..E3 in the monomial order of h5l1l2_template.h (f = f1..f7 as rows 0..6;
-// f6 and f7 have no λ' terms: rows 6 and 7 of M2 come from (8), (9) alone).
+// The coefficient order system20 writes, as exponents of (λ, λ', γ2); it must be the one the
+// generated template reads (checked at compile time below).
+constexpr unsigned char kOrder[3][10][3] = {
+    {{1, 1, 1}, {2, 0, 1}, {0, 1, 1}, {1, 1, 0}, {1, 0, 1}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}},
+    {{1, 1, 1}, {0, 1, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}},
+    {{2, 0, 1}, {1, 0, 1}, {2, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}}};
+constexpr bool same_order() {
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int v = 0; v < 3; ++v)
+        if (kOrder[k][j][v] != tpl::kMonomials[k][j][v]) return false;
+  return tpl::kSupport[0] == 10 && tpl::kSupport[1] == 8 && tpl::kSupport[2] == 6;
+}
+static_assert(same_order(), "h5l1l2_template.h was generated for another coefficient order");
+
+// Coefficients of E1..E3 in that order (f = f1..f7 as rows 0..6; f6 and f7 have no λ' terms:
+// rows 6 and 7 of M2 come from (8), (9) alone).
 void system20(const Mat76& f, double e1[10], double e2[8], double e3[6]) {
   const auto f3 = f.row(2), f4 = f.row(3), f5 = f.row(4), f6 = f.row(5), f7 = f.row(6);
   // E1 = λ f3 − f4: LLpG L²G LpG LLp LG L² Lp G L 1
@@ -477,7 +491,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   double lambdas[5];
   const int n_roots = action_eigenvalues(a, b, c, lambdas);
 
-  // 6. The eigenvector (B at the solution) and back substitution, for each real eigenvalue.
+  // 6–7. The eigenvector (B at the solution), the polish and back substitution, per root.
   for (int k = 0; k < n_roots; ++k) {
     double l1 = lambdas[k], g2, l2;
     if (!action_eigenvector(a, b, c, l1, &g2, &l2)) continue;

@@ -16,6 +16,12 @@ inline constexpr int kCols = 18;
 // Coefficient order of E2: L*Lp*G Lp*G L*Lp L*G Lp G L 1
 // Coefficient order of E3: L^2*G L*G L^2 G L 1
 inline constexpr int kSupport[3] = {10, 8, 6};
+// Exponents (L, Lp, G) of those coefficients, zero-padded.
+inline constexpr unsigned char kMonomials[3][10][3] = {
+    {{1, 1, 1}, {2, 0, 1}, {0, 1, 1}, {1, 1, 0}, {1, 0, 1}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}},
+    {{1, 1, 1}, {0, 1, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}},
+    {{2, 0, 1}, {1, 0, 1}, {2, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}},
+};
 // Columns: L^4*Lp*G L^3*Lp*G L^4*G L^2*Lp*G L^3*Lp L^3*G L*Lp*G L^2*Lp L^2*G Lp*G L^3 L*Lp L*G 1 L G Lp L^2
 // Rows (equation × multiplier): E1*1 E1*L E1*L^2 E2*1 E2*L E2*L^2 E2*L^3 E3*1 E3*L E3*Lp E3*L^2 E3*L*Lp E3*L^2*Lp
 // Basis B: 1 L G Lp L^2
