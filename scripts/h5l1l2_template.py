@@ -34,7 +34,11 @@ Steps:
     Gröbner basis normal forms.
  5. With --write, src/solvers/h5l1l2_template.h is (re)generated.
 
-Usage: python3 scripts/h5l1l2_template.py [--write] [--tries N]
+With --order L,Lp,G (grevlex λ > λ' > γ2) the same procedure gives 16 rows × 21 columns on the
+basis {1, γ2, γ2², λ', λ}: the size the paper reports. The default order (λ' > γ2 > λ) gives
+13 × 18 on {1, λ, γ2, λ', λ²}, which the solver uses.
+
+Usage: python3 scripts/h5l1l2_template.py [--write] [--tries N] [--checks N] [--order L,Lp,G]
 """
 import argparse
 import itertools
@@ -47,7 +51,7 @@ P = 30011  # prime field for the exact computations
 L, Lp, G = sympy.symbols("L Lp G")
 VARS = (L, Lp, G)
 NAMES = ("L", "Lp", "G")
-ORDER = (1, 2, 0)  # grevlex with Lp > G > L: gives the smallest template (see --explore)
+ORDER = (1, 2, 0)  # grevlex with Lp > G > L: gives the smallest template (see --order)
 ACTION = 0  # multiplication by L = λ
 
 
@@ -348,7 +352,12 @@ def main():
     ap.add_argument("--write", action="store_true")
     ap.add_argument("--tries", type=int, default=20)
     ap.add_argument("--checks", type=int, default=50)
+    ap.add_argument("--order", default="Lp,G,L",
+                    help="grevlex variable priority; L,Lp,G reproduces the paper's 16x21 template "
+                         "(B = 1, G, G^2, Lp, L); the default gives 13x18")
     args = ap.parse_args()
+    global ORDER
+    ORDER = tuple(NAMES.index(v) for v in args.order.split(","))
     rng = random.Random(2015)
 
     system = instance(rng)
@@ -371,6 +380,8 @@ def main():
         # degree 5 = the number of solutions.
     print(f"verified on {args.checks} fresh instances over Z_{P}: action matrices match the Gröbner basis")
 
+    if args.write and ORDER != (1, 2, 0):
+        raise SystemExit("src/solvers/h5l1l2.cpp expects the basis of the default order")
     if args.write:
         path = os.path.join(os.path.dirname(__file__), "..", "src", "solvers", "h5l1l2_template.h")
         write_header(t, supports, os.path.normpath(path))
