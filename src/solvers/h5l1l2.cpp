@@ -229,13 +229,15 @@ double eval(const double (&c)[N + 1], double t) {
   return v;
 }
 
-// The root of p in the bracket [lo, hi] where p changes sign (p(lo) = plo): Laguerre's method
+// The root of p in the bracket [lo, hi] where p changes sign (p(lo) = plo, p(hi) = phi):
+// Laguerre's method from the regula falsi point
 // (cubically convergent, and fast from far away, unlike Newton on a quintic), safeguarded by
 // bisection whenever a step leaves the bracket. It ends after a relative step ≤ tol: the error
 // after it is then about tol³ (cubic convergence).
 template <int N>
-double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo, double tol) {
-  double t = 0.5 * (lo + hi);
+double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo, double phi, double tol) {
+  double t = lo + (hi - lo) * (plo / (plo - phi));  // regula falsi start
+  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
   for (int it = 0; it < 60; ++it) {
     double p, dp, hdp2;
     horner<N>(c, t, &p, &dp, &hdp2);
@@ -316,7 +318,7 @@ int real_roots(const double (&c)[N + 1], double bound, double* roots) {
       if (plo == 0.0) {
         if (n == 0 || roots[n - 1] != crit[i]) roots[n++] = crit[i];
       } else if ((plo < 0.0) != (phi < 0.0) && phi != 0.0) {
-        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, Top ? 1e-6 : 1e-4);
+        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, phi, Top ? 1e-6 : 1e-4);
       }
       plo = phi;
     }
