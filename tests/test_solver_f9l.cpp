@@ -158,6 +158,20 @@ TEST(F9l, DegenerateSamplesGiveNoNaN) {
   EXPECT_EQ(radmatch::f9l(inst.x1, inst.x2, &models), 0);
 }
 
+TEST(F9l, RandomCorrespondencesGiveFiniteModels) {
+  // Outlier samples, as RANSAC draws them: any answer, but never NaN or Inf.
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<TwoViewModel> models;
+  for (int k = 0; k < 20000; ++k) {
+    std::vector<Eigen::Vector2d> a(9), b(9);
+    for (int i = 0; i < 9; ++i) a[i] = {u(rng), u(rng)}, b[i] = {u(rng), u(rng)};
+    const int count = radmatch::f9l(a, b, &models);
+    ASSERT_EQ(count, static_cast<int>(models.size()));
+    ASSERT_TRUE(all_finite(models)) << "sample " << k;
+  }
+}
+
 TEST(F9l, NoisyMeasurement) {
   // Not a pass line: σ = 0.5 px, λ = −0.3 shared, the solution closest to the truth in λ.
   constexpr double kLambda = -0.3;

@@ -172,6 +172,20 @@ TEST(H5l1l2, DegenerateSamplesGiveNoNaN) {
   EXPECT_EQ(radmatch::h5l1l2(inst.x1, inst.x2, &models), 0);
 }
 
+TEST(H5l1l2, RandomCorrespondencesGiveFiniteModels) {
+  // Outlier samples, as RANSAC draws them: any answer, but never NaN or Inf.
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<TwoViewModel> models;
+  for (int k = 0; k < 20000; ++k) {
+    std::vector<Eigen::Vector2d> a(5), b(5);
+    for (int i = 0; i < 5; ++i) a[i] = {u(rng), u(rng)}, b[i] = {u(rng), u(rng)};
+    const int count = radmatch::h5l1l2(a, b, &models);
+    ASSERT_EQ(count, static_cast<int>(models.size()));
+    ASSERT_TRUE(all_finite(models)) << "sample " << k;
+  }
+}
+
 TEST(H5l1l2, NoisyMeasurement) {
   // Not a pass line: σ = 0.5 px, λ1 = −0.2, λ2 = −0.4, the solution closest to the truth.
   for (SceneType scene : {SceneType::Plane, SceneType::Rotation}) {
