@@ -258,7 +258,8 @@ double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo
 
 // The real roots of Σ c[i] tⁱ (c[N] ≠ 0) in (−bound, bound), ascending: the real roots of the
 // derivative split the line into intervals where p is monotonic, each holding at most one.
-// Top: full precision; the derivatives' roots only bracket and need less.
+// Top: the roots themselves (error about 1e-15, and the Newton polish on (20) follows); the
+// derivatives' roots only bracket and need less (about 1e-9).
 template <int N, bool Top = true>
 int real_roots(const double (&c)[N + 1], double bound, double* roots) {
   if constexpr (N == 3 && !Top) {  // only ever the inflection points of the quintic: closed form
@@ -318,7 +319,7 @@ int real_roots(const double (&c)[N + 1], double bound, double* roots) {
       if (plo == 0.0) {
         if (n == 0 || roots[n - 1] != crit[i]) roots[n++] = crit[i];
       } else if ((plo < 0.0) != (phi < 0.0) && phi != 0.0) {
-        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, phi, Top ? 1e-6 : 1e-4);
+        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, phi, Top ? 1e-5 : 1e-3);
       }
       plo = phi;
     }
