@@ -334,7 +334,7 @@ int real_roots(const double (&c)[N + 1], double bound, double* roots) {
 //   p(t) = (t³ − c_λ² t² − c_λ t − c_1) D(t) − c_γ2 G(t) − c_λ' P(t),
 //   D = (t − a_γ2)(t − b_λ') − a_λ' b_γ2,  G = α(t)(t − b_λ') + a_λ' β(t),
 //   P = (t − a_γ2)β(t) + b_γ2 α(t),  α = a_1 + a_λ t + a_λ² t², β likewise from b.
-// Its real roots (Cauchy bound) are the λ1 of the real solutions.
+// Its real roots are the λ1 of the real solutions.
 int action_eigenvalues(const RowB& a, const RowB& b, const RowB& c, double* roots) {
   using namespace tpl;
   const double al[3] = {a(kOne), a(kL), a(kL2)}, be[3] = {b(kOne), b(kL), b(kL2)};
