@@ -3,27 +3,32 @@
 //
 // 1. The third row of [p2]× H p1 = 0 (eq. 5) does not contain λ2 and is linear in
 //    v1 = [h11 h12 h13 h21 h22 h23 λh13 λh23]: M1 v1 = 0 (eq. 6), M1 5×8, so
-//    v1 = γ1 n1 + γ2 n2 + n3 (eq. 7) with an orthonormal basis of null(M1) from a QR of M1ᵀ.
-//    (An echelon null basis would not do: its structural zeros make the 7×7 block below
-//    singular.)
+//    v1 = γ1 n1 + γ2 n2 + n3 (eq. 7) with an orthonormal basis of null(M1) from a Householder
+//    QR of M1ᵀ. (An echelon null basis would not do: its structural zeros make the 7×7 block
+//    below singular.)
 // 2. v7 = λ v3 and v8 = λ v6 give eqs. (8), (9) in γ1, γ2, λ.
 // 3. Per point one more row of (4). The paper takes row 2 (eq. 10), or row 1 when x' is near
 //    0; we take their combination −y'·row1 + x'·row2 = w'(x'(Hx)1 + y'(Hx)2) − r'²(Hx)3, which
 //    together with row 3 is equivalent to rows 1 and 2 whenever r' ≠ 0, and has the same 13
 //    monomials: it never needs the ε switch.
 // 4. These 7 equations in v2 = [h31 h32 h33 λh33 λ'γ1 λγ1 γ1 | λ'γ2 λγ2 λ' λ γ2 1] are G-J
-//    eliminated on the first 7 columns (M2, eq. 11): row k reads "pivot_k + f_k = 0" with f_k
-//    linear in [λ'γ2 λγ2 λ' λ γ2 1] (eqs. 13–19), and (eq. 20)
+//    eliminated on the first 7 columns (M2, eq. 11; block triangular, so a 2×2 and a 5×5
+//    elimination): row k reads "pivot_k + f_k = 0" with f_k linear in [λ'γ2 λγ2 λ' λ γ2 1]
+//    (eqs. 13–19), and (eq. 20)
 //      E1 = λ f3 − f4,   E2 = λ' f7 − f5,   E3 = λ f7 − f6,
 //    three cubics in λ, λ', γ2 with 5 solutions.
 // 5. (20) is solved by an action matrix for multiplication by λ on the basis
 //    B = {1, λ, γ2, λ', λ²}. The elimination template was derived for the actual coefficient
 //    structure (eq. 12 and the vanishing m6,8, m6,10, m7,8, m7,10; random coefficients give a
 //    wrong template) by scripts/h5l1l2_template.py, which verifies it exactly over Z_p against
-//    Gröbner basis normal forms: 13 multiples of E1..E3 on 18 monomials — a 13×13 LU with 5
-//    right-hand sides — then the 5×5 eigenproblem. (The paper's generator produced 16×21; this
-//    one is smaller.) The eigenvectors are B at the solutions, giving λ, γ2, λ'.
-// 6. Back substitution: γ1 = −f7, h31 = −f1, h32 = −f2, h33 = −f3, and v1 from (7).
+//    Gröbner basis normal forms: 13 multiples of E1..E3 on 18 monomials — a 13×13 elimination
+//    with 5 right-hand sides (the paper's generator produced 16×21; this one is smaller).
+// 6. The 5×5 eigenproblem. Two rows of the action matrix are trivial (λ·1 = λ, λ·λ = λ²), so
+//    its characteristic polynomial is a monic quintic in closed form; its real roots are found
+//    in the monotonic intervals between the roots of its derivatives (Laguerre's method,
+//    safeguarded by bisection). The eigenvector (1, λ, γ2, λ', λ²) follows from the other
+//    three rows; one Newton step on (20) restores any digits lost there.
+// 7. Back substitution: γ1 = −f7, h31 = −f1, h32 = −f2, h33 = −f3, and v1 from (7).
 #include "solvers/h5l1l2.h"
 
 #include <Eigen/Dense>
@@ -45,17 +50,26 @@ using Vec8 = Eigen::Matrix<double, 8, 1>;
 // Rank checks: a pivot this small relative to the largest means a degenerate sample.
 constexpr double kPivotTol = 1e-12;
 
-template <typename Diag>
-bool well_pivoted(const Diag& d) {
-  const auto a = d.cwiseAbs();
-  return a.minCoeff() > kPivotTol * a.maxCoeff();
-}
-
 // Columns of the f_k in M2: [λ'γ2 λγ2 λ' λ γ2 1] → a b c d e g.
 enum { kA = 0, kB_ = 1, kC = 2, kD = 3, kEe = 4, kG_ = 5 };
 
-// Coefficients of E1..E3 in the monomial order of h5l1l2_template.h (f = f1..f7 as rows 0..6;
-// f6 and f7 have no λ' terms: rows 6 and 7 of M2 come from (8), (9) alone).
+// The coefficient order system20 writes, as exponents of (λ, λ', γ2); it must be the one the
+// generated template reads (checked at compile time below).
+constexpr unsigned char kOrder[3][10][3] = {
+    {{1, 1, 1}, {2, 0, 1}, {0, 1, 1}, {1, 1, 0}, {1, 0, 1}, {2, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}},
+    {{1, 1, 1}, {0, 1, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}},
+    {{2, 0, 1}, {1, 0, 1}, {2, 0, 0}, {0, 0, 1}, {1, 0, 0}, {0, 0, 0}}};
+constexpr bool same_order() {
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 10; ++j)
+      for (int v = 0; v < 3; ++v)
+        if (kOrder[k][j][v] != tpl::kMonomials[k][j][v]) return false;
+  return tpl::kSupport[0] == 10 && tpl::kSupport[1] == 8 && tpl::kSupport[2] == 6;
+}
+static_assert(same_order(), "h5l1l2_template.h was generated for another coefficient order");
+
+// Coefficients of E1..E3 in that order (f = f1..f7 as rows 0..6; f6 and f7 have no λ' terms:
+// rows 6 and 7 of M2 come from (8), (9) alone).
 void system20(const Mat76& f, double e1[10], double e2[8], double e3[6]) {
   const auto f3 = f.row(2), f4 = f.row(3), f5 = f.row(4), f6 = f.row(5), f7 = f.row(6);
   // E1 = λ f3 − f4: LLpG L²G LpG LLp LG L² Lp G L 1
@@ -215,13 +229,15 @@ double eval(const double (&c)[N + 1], double t) {
   return v;
 }
 
-// The root of p in the bracket [lo, hi] where p changes sign (p(lo) = plo): Laguerre's method
+// The root of p in the bracket [lo, hi] where p changes sign (p(lo) = plo, p(hi) = phi):
+// Laguerre's method from the regula falsi point
 // (cubically convergent, and fast from far away, unlike Newton on a quintic), safeguarded by
 // bisection whenever a step leaves the bracket. It ends after a relative step ≤ tol: the error
 // after it is then about tol³ (cubic convergence).
 template <int N>
-double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo, double tol) {
-  double t = 0.5 * (lo + hi);
+double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo, double phi, double tol) {
+  double t = lo + (hi - lo) * (plo / (plo - phi));  // regula falsi start
+  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
   for (int it = 0; it < 60; ++it) {
     double p, dp, hdp2;
     horner<N>(c, t, &p, &dp, &hdp2);
@@ -242,7 +258,8 @@ double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo
 
 // The real roots of Σ c[i] tⁱ (c[N] ≠ 0) in (−bound, bound), ascending: the real roots of the
 // derivative split the line into intervals where p is monotonic, each holding at most one.
-// Top: full precision; the derivatives' roots only bracket and need less.
+// Top: the roots themselves (error about 1e-15, and the Newton polish on (20) follows); the
+// derivatives' roots only bracket and need less (about 1e-9).
 template <int N, bool Top = true>
 int real_roots(const double (&c)[N + 1], double bound, double* roots) {
   if constexpr (N == 3 && !Top) {  // only ever the inflection points of the quintic: closed form
@@ -302,7 +319,7 @@ int real_roots(const double (&c)[N + 1], double bound, double* roots) {
       if (plo == 0.0) {
         if (n == 0 || roots[n - 1] != crit[i]) roots[n++] = crit[i];
       } else if ((plo < 0.0) != (phi < 0.0) && phi != 0.0) {
-        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, Top ? 1e-6 : 1e-4);
+        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, phi, Top ? 1e-5 : 1e-3);
       }
       plo = phi;
     }
@@ -317,7 +334,7 @@ int real_roots(const double (&c)[N + 1], double bound, double* roots) {
 //   p(t) = (t³ − c_λ² t² − c_λ t − c_1) D(t) − c_γ2 G(t) − c_λ' P(t),
 //   D = (t − a_γ2)(t − b_λ') − a_λ' b_γ2,  G = α(t)(t − b_λ') + a_λ' β(t),
 //   P = (t − a_γ2)β(t) + b_γ2 α(t),  α = a_1 + a_λ t + a_λ² t², β likewise from b.
-// Its real roots (Cauchy bound) are the λ1 of the real solutions.
+// Its real roots are the λ1 of the real solutions.
 int action_eigenvalues(const RowB& a, const RowB& b, const RowB& c, double* roots) {
   using namespace tpl;
   const double al[3] = {a(kOne), a(kL), a(kL2)}, be[3] = {b(kOne), b(kL), b(kL2)};
@@ -418,7 +435,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const double x = x1[i].x(), y = x1[i].y(), xp = x2[i].x(), yp = x2[i].y();
     const double r2 = x * x + y * y;
     M1t.col(i) << -yp * x, -yp * y, -yp, xp * x, xp * y, xp, -yp * r2, xp * r2;
-    M1t.col(i) /= M1t.col(i).norm();  // row equilibration (also catches a point with x' = 0)
+    M1t.col(i) *= 1.0 / M1t.col(i).norm();  // row equilibration (also catches x' = 0)
   }
   if (!M1t.allFinite()) return 0;
   Eigen::Matrix<double, 8, 3> N;  // columns n1, n2, n3
@@ -437,7 +454,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   for (int j = 0; j < 2; ++j) {
     const int a = ia[j], b = ib[j];
     K.row(j) << -n1(b), n1(a), 0.0, -n2(b), 0.0, -n3(b), n2(a), n3(a);
-    K.row(j) /= K.row(j).norm();
+    K.row(j) *= 1.0 / K.row(j).norm();
   }
   if (!K.allFinite() || !gauss_jordan(&K)) return 0;
   // The point rows on [h31 h32 h33 λh33 λ'γ1 | λ'γ2 λγ2 λ' λ γ2 1], with the γ1 column (s1)
@@ -451,21 +468,20 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const double s1 = u.dot(n1), s2 = u.dot(n2), s3 = u.dot(n3);
     P.row(i) << -rp2 * x, -rp2 * y, -rp2, -rp2 * r2, rp2 * s1, rp2 * s2, 0.0, rp2 * s3, 0.0, s2, s3;
     P.row(i).tail<6>() -= s1 * K.row(1).tail<6>();
-    P.row(i) /= P.row(i).norm();
+    P.row(i) *= 1.0 / P.row(i).norm();
   }
   if (!P.allFinite() || !gauss_jordan(&P)) return 0;
   Mat76 f;  // rows f1 … f7 on [λ'γ2 λγ2 λ' λ γ2 1]
   f.topRows<5>() = P.rightCols<6>();
   f.bottomRows<2>() = K.rightCols<6>();
   if (!f.allFinite()) return 0;
-  double coeff0[10], coeff1[8], coeff2[6];
-  system20(f, coeff0, coeff1, coeff2);
-  const double* coeffs[3] = {coeff0, coeff1, coeff2};
+  double e1[10], e2[8], e3[6];
+  system20(f, e1, e2, e3);
 
   // 5. The template (h5l1l2_template.h). Forward elimination (partial pivoting) of its square
   // block leaves, in the last kR rows, the reducible monomials in terms of B alone.
   Template T = Template::Zero();
-  for (const auto& e : tpl::kEntries) T(e.row, e.col) = coeffs[e.eq][e.coeff];
+  tpl::fill(T, e1, e2, e3);
   if (!T.allFinite()) return 0;
   Eigen::Matrix<double, tpl::kR, tpl::kB> XR;  // R_j + XR(j, :)·B = 0
   if (!reduce_template(&T, &XR)) return 0;
@@ -478,7 +494,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   double lambdas[5];
   const int n_roots = action_eigenvalues(a, b, c, lambdas);
 
-  // 6. The eigenvector (B at the solution) and back substitution, for each real eigenvalue.
+  // 6–7. The eigenvector (B at the solution), the polish and back substitution, per root.
   for (int k = 0; k < n_roots; ++k) {
     double l1 = lambdas[k], g2, l2;
     if (!action_eigenvector(a, b, c, l1, &g2, &l2)) continue;
@@ -492,7 +508,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const double norm = H.norm();
     if (!(norm > 0.0) || !std::isfinite(norm) || !std::isfinite(l1) || !std::isfinite(l2)) continue;
     TwoViewModel model;
-    model.M = H / norm;
+    model.M = H * (1.0 / norm);
     model.lambda1 = l1;
     model.lambda2 = l2;
     models->push_back(model);
