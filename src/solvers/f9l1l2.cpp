@@ -1,0 +1,289 @@
+// F9λ1λ2 (Kukelova & Pajdla, "Two minimal problems for cameras with radial distortion", §3.2)
+// as a floating-point action-matrix solver.
+//
+// The maths, in radmatch's convention p2ᵀ F p1 = 0 (the transpose of the paper's eq. 13):
+//  1. F33 = 1. Each correspondence is linear in the 16 monomials
+//       [F11 F12 F21 F22 F31λ2 F31 F32λ2 F32 F13λ1 | F23λ1 λ1λ2 F13 F23 λ1 λ2 1];
+//     eliminating the first nine (eq. 16) leaves a 9×7 matrix R and gives F11, F12, F21, F22,
+//     F31, F32 as functions of a = F13, b = F23, λ1, λ2 (eq. 17).
+//  2. Four equations in (a, b, λ1, λ2) (eq. 18): F31λ2 = λ2·F31, F32λ2 = λ2·F32, the ninth row
+//     and det F = 0 (degrees 3, 3, 2, 5). Their 84 coefficients, polynomials in R, are in the
+//     generated f9l1l2_template.inc.
+//  3. Elimination template (generator: scripts/f9l1l2_template.py): monomial multiples of the
+//     four equations, columns [E | R | P]. Gaussian elimination with partial pivoting removes
+//     the E and R columns; the rows left on P are factored by column-pivoted QR, which chooses
+//     at run time the 24 best-conditioned basis monomials among the |P| permissible ones
+//     (Byröd, Josephson & Åström, "Fast and stable polynomial equation solving and its
+//     application to computer vision", IJCV 2009). Every monomial of P and of R = λ1·P \ P is
+//     then known in terms of the basis, which gives the 24×24 action matrix of λ1.
+//  4. Its eigenvectors give the roots; the (near-)real ones are polished by Newton's method on
+//     the four equations, back-substituted (eq. 17), filtered, made rank 2 and normalised.
+//
+// Conditioning. In ordinary two-view geometry the principal points nearly correspond, so F33
+// is small next to F13, F23 and the unknowns a, b are large (typically 10–100); monomials up to
+// degree 7 of such values ruin the template. a and b are therefore scaled by an estimate of
+// |(F13, F23)| / |F33| taken from the pinhole linear 9-point F before the template is built.
+// F33 ≈ 0 itself (the centre of image 1 on the epipolar line of the centre of image 2) is a
+// degenerate configuration of this parametrisation.
+#include "solvers/f9l1l2.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+
+#include "solvers/f9l1l2_template.inc"
+
+namespace radmatch {
+namespace {
+
+namespace t = f9l1l2_detail;
+
+constexpr int kSolutions = 24;
+constexpr int kElim = t::kColsE + t::kColsR;  // columns removed by Gaussian elimination
+constexpr int kRest = t::kRows - kElim;       // rows left on the P columns
+static_assert(kRest == t::kColsP - kSolutions, "the template leaves |P| - 24 rows on P");
+
+constexpr double kMaxLambda = 10.0;
+
+using Mat97 = Eigen::Matrix<double, 9, 7, Eigen::RowMajor>;
+using Coeffs = std::array<double, t::kNumCoeffs>;
+
+// Eq. 16: the 9×16 monomial matrix, Gauss–Jordan on its first nine columns. R = M1⁻¹ M2, so row
+// i reads pivot_i + Σ_k R(i,k) m_k = 0 with m = [F23λ1, λ1λ2, F13, F23, λ1, λ2, 1].
+bool eliminate_linear(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, Mat97* R) {
+  Eigen::Matrix<double, 9, 9> M1;
+  Eigen::Matrix<double, 9, 7> M2;
+  for (int i = 0; i < 9; ++i) {
+    const double u1 = x1[i].x(), v1 = x1[i].y(), u2 = x2[i].x(), v2 = x2[i].y();
+    const double r1 = u1 * u1 + v1 * v1, r2 = u2 * u2 + v2 * v2;
+    M1.row(i) << u2 * u1, u2 * v1, v2 * u1, v2 * v1, r2 * u1, u1, r2 * v1, v1, u2 * r1;
+    M2.row(i) << v2 * r1, r1 * r2, u2, v2, r1, r2, 1.0;
+  }
+  Eigen::FullPivLU<Eigen::Matrix<double, 9, 9>> lu(M1);
+  lu.setThreshold(1e-10);  // relative to the largest pivot
+  if (!lu.isInvertible()) return false;  // repeated points and the like
+  *R = lu.solve(M2);
+  return R->allFinite();
+}
+
+// |(F13, F23)| / |F33| of the pinhole F fitted to the nine points (λ1 = λ2 = 0): the size of the
+// unknowns a, b, used only to scale them. Radial distortion leaves the image centres fixed, so
+// the estimate has the right order of magnitude even under strong distortion.
+double estimate_ab_scale(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2) {
+  Eigen::Matrix<double, 9, 9> A;
+  for (int i = 0; i < 9; ++i) {
+    const Eigen::Vector3d p1(x1[i].x(), x1[i].y(), 1.0), p2(x2[i].x(), x2[i].y(), 1.0);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) A(i, 3 * r + c) = p2(r) * p1(c);
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(A.transpose() * A);
+  const auto f = es.eigenvectors().col(0);
+  const double s = std::hypot(f(2), f(5)) / std::max(std::abs(f(8)), 1e-3 * f.norm());
+  return std::isfinite(s) ? std::clamp(s, 1e-2, 1e3) : 1.0;
+}
+
+// Values and Jacobian of the four equations at x, and Σ|c·monomial| per equation (the scale of
+// the residual).
+void evaluate(const Coeffs& c, const Eigen::Vector4d& x, Eigen::Vector4d* f, Eigen::Matrix4d* J,
+              Eigen::Vector4d* size) {
+  std::array<std::array<double, 6>, 4> pw;  // x_v^e, e ≤ 5
+  for (int v = 0; v < 4; ++v) {
+    pw[v][0] = 1.0;
+    for (int e = 1; e < 6; ++e) pw[v][e] = pw[v][e - 1] * x(v);
+  }
+  f->setZero();
+  J->setZero();
+  size->setZero();
+  for (int q = 0; q < 4; ++q) {
+    for (int k = t::kEquationOffset[q]; k < t::kEquationOffset[q + 1]; ++k) {
+      const unsigned char* e = t::kTermExponents[k];
+      const double term = c[k] * pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]];
+      (*f)(q) += term;
+      (*size)(q) += std::abs(term);
+      for (int v = 0; v < 4; ++v) {
+        if (e[v] == 0) continue;
+        double d = c[k] * e[v];
+        for (int w = 0; w < 4; ++w) d *= pw[w][w == v ? e[w] - 1 : e[w]];
+        (*J)(q, v) += d;
+      }
+    }
+  }
+}
+
+// Newton's method on the four equations; true when x converged to a root (relative residual).
+bool polish(const Coeffs& c, Eigen::Vector4d* x) {
+  Eigen::Vector4d f, size;
+  Eigen::Matrix4d J;
+  for (int it = 0; it < 8; ++it) {
+    evaluate(c, *x, &f, &J, &size);
+    const Eigen::PartialPivLU<Eigen::Matrix4d> lu(J);
+    const Eigen::Vector4d dx = lu.solve(f);
+    if (!dx.allFinite()) return false;
+    *x -= dx;
+    if (!x->allFinite() || x->cwiseAbs().maxCoeff() > 1e8) return false;
+    if (dx.cwiseAbs().maxCoeff() <= 1e-15 * (1.0 + x->cwiseAbs().maxCoeff())) break;
+  }
+  evaluate(c, *x, &f, &J, &size);
+  for (int q = 0; q < 4; ++q)
+    if (!(std::abs(f(q)) <= 1e-9 * size(q))) return false;
+  return true;
+}
+
+// Gaussian elimination with partial pivoting of the template columns [0, kElim). T is
+// row-major; rows are permuted through perm. Exact zeros are skipped (the template is sparse).
+bool eliminate_template(double* T, std::array<int, t::kRows>* perm) {
+  for (int i = 0; i < t::kRows; ++i) (*perm)[i] = i;
+  for (int j = 0; j < kElim; ++j) {
+    int p = j;
+    double best = std::abs(T[(*perm)[j] * t::kCols + j]);
+    for (int i = j + 1; i < t::kRows; ++i) {
+      const double v = std::abs(T[(*perm)[i] * t::kCols + j]);
+      if (v > best) {
+        best = v;
+        p = i;
+      }
+    }
+    if (!(best > 1e-14)) return false;  // rows are scaled to max |entry| 1
+    std::swap((*perm)[j], (*perm)[p]);
+    const double* pivot_row = T + (*perm)[j] * t::kCols;
+    const double inv = 1.0 / pivot_row[j];
+    for (int i = j + 1; i < t::kRows; ++i) {
+      double* row = T + (*perm)[i] * t::kCols;
+      if (row[j] == 0.0) continue;
+      const double factor = row[j] * inv;
+      row[j] = 0.0;
+      for (int k = j + 1; k < t::kCols; ++k) row[k] -= factor * pivot_row[k];
+    }
+  }
+  return true;
+}
+
+bool same_solution(const TwoViewModel& a, const TwoViewModel& b) {
+  return std::abs(a.lambda1 - b.lambda1) <= 1e-9 * (1.0 + std::abs(a.lambda1)) &&
+         std::abs(a.lambda2 - b.lambda2) <= 1e-9 * (1.0 + std::abs(a.lambda2)) &&
+         std::min((a.M - b.M).norm(), (a.M + b.M).norm()) <= 1e-7;
+}
+
+}  // namespace
+
+int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
+           std::vector<TwoViewModel>* models) {
+  models->clear();
+  if (x1.size() < 9 || x2.size() < 9) return 0;
+  for (int i = 0; i < 9; ++i)
+    if (!x1[i].allFinite() || !x2[i].allFinite()) return 0;
+
+  // 1. Eq. 16–17.
+  Mat97 R;
+  if (!eliminate_linear(x1, x2, &R)) return 0;
+
+  // 2. Coefficients of eq. 18; scaled copy for the template (a = s·a', b = s·b'), each
+  // equation normalised to max |coefficient| 1.
+  Coeffs c, cs;
+  t::equation_coefficients(R.data(), c.data());
+  const double s = estimate_ab_scale(x1, x2);
+  std::array<double, 6> s_pow;
+  s_pow[0] = 1.0;
+  for (int e = 1; e < 6; ++e) s_pow[e] = s_pow[e - 1] * s;
+  for (int q = 0; q < 4; ++q) {
+    double m = 0.0;
+    for (int k = t::kEquationOffset[q]; k < t::kEquationOffset[q + 1]; ++k) {
+      cs[k] = c[k] * s_pow[t::kTermExponents[k][0] + t::kTermExponents[k][1]];
+      m = std::max(m, std::abs(cs[k]));
+    }
+    if (!(m > 0.0) || !std::isfinite(m)) return 0;
+    for (int k = t::kEquationOffset[q]; k < t::kEquationOffset[q + 1]; ++k) cs[k] /= m;
+  }
+
+  // 3. The template (about 120 kB: thread-local rather than on the stack) and its elimination.
+  thread_local std::array<double, t::kRows * t::kCols> T;
+  T.fill(0.0);
+  for (const auto& e : t::kScatter) T[e.row * t::kCols + e.col] = cs[e.coeff];
+  std::array<int, t::kRows> perm;
+  if (!eliminate_template(T.data(), &perm)) return 0;
+
+  // Rows left on P: column-pivoted QR chooses the basis (its last 24 pivot columns).
+  Eigen::Matrix<double, kRest, t::kColsP> S;
+  for (int i = 0; i < kRest; ++i)
+    for (int k = 0; k < t::kColsP; ++k) S(i, k) = T[perm[kElim + i] * t::kCols + kElim + k];
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, kRest, t::kColsP>> qr(S);
+  const auto& QR = qr.matrixQR();
+  if (!(std::abs(QR(kRest - 1, kRest - 1)) > 1e-13 * std::abs(QR(0, 0)))) return 0;
+  const auto& cols = qr.colsPermutation().indices();
+  const Eigen::Matrix<double, kRest, kSolutions> Xe =
+      -QR.leftCols<kRest>().triangularView<Eigen::Upper>().solve(QR.rightCols<kSolutions>());
+  // ZP: every P monomial as a combination of the basis monomials.
+  Eigen::Matrix<double, t::kColsP, kSolutions> ZP;
+  for (int i = 0; i < kRest; ++i) ZP.row(cols(i)) = Xe.row(i);
+  for (int j = 0; j < kSolutions; ++j) ZP.row(cols(kRest + j)) = Eigen::Matrix<double, 1, kSolutions>::Unit(j);
+  // ZR: the R rows of the eliminated template, U_RR z_R + U_RP z_P = 0.
+  Eigen::Matrix<double, t::kColsR, t::kColsR> URR;
+  Eigen::Matrix<double, t::kColsR, t::kColsP> URP;
+  for (int i = 0; i < t::kColsR; ++i) {
+    const double* row = T.data() + perm[t::kColsE + i] * t::kCols;
+    for (int k = 0; k < t::kColsR; ++k) URR(i, k) = row[t::kColsE + k];
+    for (int k = 0; k < t::kColsP; ++k) URP(i, k) = row[kElim + k];
+  }
+  const Eigen::Matrix<double, t::kColsR, kSolutions> ZR =
+      -URR.triangularView<Eigen::Upper>().solve(URP * ZP);
+
+  // Action matrix of λ1 on the basis: λ1·b_j is a P or an R monomial.
+  Eigen::Matrix<double, kSolutions, kSolutions> AM;
+  for (int j = 0; j < kSolutions; ++j) {
+    const int target = t::kActionTarget[cols(kRest + j)];
+    if (target < t::kColsR)
+      AM.row(j) = ZR.row(target);
+    else
+      AM.row(j) = ZP.row(target - t::kColsR);
+  }
+  if (!AM.allFinite()) return 0;
+
+  // 4. Roots from the eigenvectors: the values of 1, a', b', λ1, λ2 are rows of ZP·v.
+  const Eigen::EigenSolver<Eigen::Matrix<double, kSolutions, kSolutions>> es(AM, true);
+  if (es.info() != Eigen::Success) return 0;
+  Eigen::Matrix<double, 5, kSolutions> Zsel;
+  Zsel.row(0) = ZP.row(t::kPOne);
+  for (int v = 0; v < 4; ++v) Zsel.row(1 + v) = ZP.row(t::kPVar[v]);
+  const Eigen::Matrix<std::complex<double>, 5, kSolutions> vals = Zsel.cast<std::complex<double>>() * es.eigenvectors();
+
+  const std::array<double, 4> unscale = {s, s, 1.0, 1.0};
+  for (int k = 0; k < kSolutions; ++k) {
+    const std::complex<double> one = vals(0, k);
+    if (!(std::abs(one) > 1e-300)) continue;
+    Eigen::Vector4d x;
+    bool near_real = true;
+    for (int v = 0; v < 4; ++v) {
+      const std::complex<double> z = vals(1 + v, k) / one;
+      // Loose: Newton below decides; a complex pair far from any real root does not converge.
+      if (!(std::abs(z.imag()) <= 1e-2 * (1.0 + std::abs(z.real())))) near_real = false;
+      x(v) = z.real() * unscale[v];
+    }
+    if (!near_real || !polish(c, &x)) continue;
+    const double a = x(0), b = x(1), l1 = x(2), l2 = x(3);
+    if (!(std::abs(l1) <= kMaxLambda) || !(std::abs(l2) <= kMaxLambda)) continue;
+
+    // Eq. 17 back-substitution.
+    Eigen::Matrix<double, 7, 1> m;
+    m << b * l1, l1 * l2, a, b, l1, l2, 1.0;
+    const Eigen::Matrix<double, 9, 1> g = R * m;
+    Eigen::Matrix3d F;
+    F << -g(0), -g(1), a, -g(2), -g(3), b, -g(5), -g(7), 1.0;
+    if (!F.allFinite()) continue;
+    // Rank 2 (det F = 0 holds to the accuracy of the root) and unit Frobenius norm.
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector3d sv = svd.singularValues();
+    sv(2) = 0.0;
+    F = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
+    const double n = F.norm();
+    if (!(n > 0.0) || !std::isfinite(n)) continue;
+    TwoViewModel model{F / n, l1, l2};
+    if (std::any_of(models->begin(), models->end(), [&](const TwoViewModel& o) { return same_solution(o, model); }))
+      continue;
+    models->push_back(model);
+  }
+  return static_cast<int>(models->size());
+}
+
+}  // namespace radmatch
