@@ -6,6 +6,7 @@
 #include "solvers/f7.h"
 #include "solvers/f8.h"
 #include "solvers/f9l.h"
+#include "solvers/f9l1l2.h"
 #include "solvers/h4.h"
 #include "solvers/h5l.h"
 #include "solvers/h5l1l2.h"
@@ -37,6 +38,7 @@ constexpr std::array kSolvers = {
     SolverInfo{"f7", ModelKind::F, DistortionMode::None, 7, &f7},
     SolverInfo{"f8", ModelKind::F, DistortionMode::None, 8, &f8},
     SolverInfo{"f9l", ModelKind::F, DistortionMode::Shared, 9, &f9l},
+    SolverInfo{"f9l1l2", ModelKind::F, DistortionMode::Separate, 9, &f9l1l2},
     SolverInfo{"h4", ModelKind::H, DistortionMode::None, 4, &h4},
     SolverInfo{"h5l", ModelKind::H, DistortionMode::Shared, 5, &h5l},
     SolverInfo{"h5l1l2", ModelKind::H, DistortionMode::Separate, 5, &h5l1l2},
