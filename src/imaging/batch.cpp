@@ -1,0 +1,281 @@
+#include "imaging/batch.h"
+
+#include <sys/stat.h>
+
+#include <opencv2/core/utility.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <utility>
+
+#include "io/errors.h"
+
+namespace fs = std::filesystem;
+
+namespace radmatch::imaging {
+namespace {
+
+bool hidden(const fs::path& p) {
+  const std::string name = p.filename().string();
+  return !name.empty() && name[0] == '.';
+}
+
+struct Planner {
+  const PlanOptions& options;
+  BatchPlan plan;
+  std::vector<BatchItem> items;
+  std::error_code out_status_ec;
+
+  bool is_output_folder(const fs::path& dir) {
+    std::error_code ec;
+    return fs::exists(options.out_dir, ec) && fs::equivalent(dir, options.out_dir, ec);
+  }
+
+  void add_folder(const fs::path& root, const fs::path& dir) {
+    std::error_code ec;
+    fs::directory_iterator it(dir, ec);
+    if (ec) {
+      plan.failed.push_back({dir.string(), dir.string() + ": cannot read folder: " + ec.message(), false});
+      return;
+    }
+    std::vector<fs::directory_entry> entries;
+    for (; it != fs::directory_iterator(); it.increment(ec)) {
+      if (ec) {
+        plan.failed.push_back({dir.string(), dir.string() + ": cannot read folder: " + ec.message(), false});
+        break;
+      }
+      entries.push_back(*it);
+    }
+    std::sort(entries.begin(), entries.end(),
+              [](const fs::directory_entry& a, const fs::directory_entry& b) { return a.path() < b.path(); });
+    for (const auto& e : entries) {
+      if (hidden(e.path())) continue;
+      std::error_code sec;
+      if (e.is_directory(sec)) {
+        // Symbolic links to folders are not followed (no loops); nor is the output folder.
+        if (options.recursive && !e.is_symlink(sec) && !is_output_folder(e.path())) add_folder(root, e.path());
+      } else if (e.is_regular_file(sec)) {
+        if (image_format_for(e.path()))
+          items.push_back({e.path().string(), (fs::path(options.out_dir) / e.path().lexically_relative(root)).string()});
+        else
+          ++plan.ignored;
+      }
+    }
+  }
+
+  void add_input(const std::string& input) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(input, ec);
+    if (ec || !fs::exists(st)) {
+      plan.failed.push_back({input, input + ": no such file or folder", false});
+    } else if (fs::is_directory(st)) {
+      add_folder(input, input);
+    } else if (!image_format_for(input)) {
+      plan.failed.push_back(
+          {input, input + ": not an image by its name (expected .jpg, .jpeg, .png, .tif, .tiff or .bmp)", false});
+    } else {
+      items.push_back({input, (fs::path(options.out_dir) / fs::path(input).filename()).string()});
+    }
+  }
+};
+
+}  // namespace
+
+BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& options) {
+  Planner p{options, {}, {}, {}};
+  for (const auto& in : inputs) p.add_input(in);
+
+  // Every input's identity (device, inode): an output that is one of them is refused, whatever
+  // the path spelling (links, "..", symbolic links).
+  std::set<std::pair<dev_t, ino_t>> input_ids;
+  for (const auto& item : p.items) {
+    struct stat st {};
+    if (::stat(item.input.c_str(), &st) == 0) input_ids.insert({st.st_dev, st.st_ino});
+  }
+  std::map<std::string, std::string> output_owner;
+  for (const auto& item : p.items) {
+    const std::string key = fs::path(item.output).lexically_normal().string();
+    auto [it, fresh] = output_owner.emplace(key, item.input);
+    if (!fresh)
+      throw InputError(item.output + ": two inputs would be written here (" + it->second + " and " + item.input +
+                       "); give them separately with different --out folders");
+    struct stat st {};
+    if (::stat(item.output.c_str(), &st) == 0) {
+      if (input_ids.count({st.st_dev, st.st_ino}))
+        throw InputError(item.output + ": the output would replace an input; choose another --out folder");
+      if (!options.overwrite) {
+        p.plan.existing.push_back(item);
+        continue;
+      }
+    }
+    p.plan.todo.push_back(item);
+  }
+  return p.plan;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point& t) {
+  const Clock::time_point now = Clock::now();
+  const double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+
+enum class Outcome { Done, Skipped, Failed, Abandoned };
+
+struct Runner {
+  Runner(const std::vector<BatchItem>& i, RemapTableCache& t, const BatchOptions& o) : items(i), tables(t), options(o) {}
+  const std::vector<BatchItem>& items;
+  RemapTableCache& tables;
+  const BatchOptions& options;
+
+  std::atomic<size_t> next{0};
+  std::atomic<int> finished{0};
+  std::atomic<bool> halt{false};  // outputs became impossible
+  std::mutex mutex;               // guards result and the folders set
+  std::condition_variable wake;
+  int running = 0;
+  BatchResult result;
+  std::set<std::string> folders;  // output folders known to exist
+
+  bool stopping() const { return halt.load() || (options.stop && options.stop->load()); }
+
+  void ensure_folder(const fs::path& folder, const std::string& output) {
+    if (folder.empty()) return;
+    {
+      std::lock_guard lock(mutex);
+      if (folders.count(folder.string())) return;
+    }
+    std::error_code ec;
+    fs::create_directories(folder, ec);
+    if (ec) {
+      const std::string message = output + ": cannot create folder " + folder.string() + ": " + ec.message();
+      const int e = ec.value();
+      if (e == ENOSPC || e == EDQUOT || e == EROFS) throw OutputUnavailableError(message);
+      throw IoError(message);
+    }
+    std::lock_guard lock(mutex);
+    folders.insert(folder.string());
+  }
+
+  Outcome process(const BatchItem& item, cv::Mat& dst, StageSeconds& s) {
+    Clock::time_point t = Clock::now();
+    const std::vector<unsigned char> bytes = read_file_bytes(item.input);
+    s.read += seconds_since(t);
+    const cv::Mat src = decode_image(bytes, item.input);
+    s.decode += seconds_since(t);
+    if (stopping()) return Outcome::Abandoned;
+    const auto table = tables.get(src.cols, src.rows);
+    table->apply(src, dst, options.interp);
+    s.remap += seconds_since(t);
+    if (stopping()) return Outcome::Abandoned;
+    const auto format = image_format_for(item.output);
+    if (!format) throw InputError(item.output + ": not an image name");
+    const std::vector<unsigned char> encoded = encode_image(dst, *format, options.encode, item.output);
+    s.encode += seconds_since(t);
+    ensure_folder(fs::path(item.output).parent_path(), item.output);
+    WriteOptions w;
+    w.overwrite = options.overwrite;
+    w.sync = options.sync;
+    w.temps = options.temps;
+    const WriteOutcome written = write_output_atomically(item.output, encoded, w);
+    s.write += seconds_since(t);
+    return written == WriteOutcome::Written ? Outcome::Done : Outcome::Skipped;
+  }
+
+  void fail(const BatchItem& item, const std::string& line, bool output_side) {
+    {
+      std::lock_guard lock(mutex);
+      result.failures.push_back({item.input, line, output_side});
+      if (options.on_error) options.on_error(line);
+    }
+  }
+
+  void work() {
+    cv::Mat dst;
+    StageSeconds s;
+    while (!stopping()) {
+      const size_t i = next.fetch_add(1);
+      if (i >= items.size()) break;
+      const BatchItem& item = items[i];
+      Outcome outcome = Outcome::Failed;
+      try {
+        outcome = process(item, dst, s);
+      } catch (const OutputUnavailableError& e) {
+        fail(item, e.what(), true);
+        std::lock_guard lock(mutex);
+        if (result.unavailable.empty()) result.unavailable = e.what();
+        halt = true;
+      } catch (const IoError& e) {
+        fail(item, e.what(), true);
+      } catch (const InputError& e) {
+        fail(item, e.what(), false);
+      } catch (const std::bad_alloc&) {
+        fail(item, item.input + ": out of memory", false);
+      } catch (const std::exception& e) {
+        fail(item, item.input + ": " + e.what(), false);
+      }
+      if (outcome == Outcome::Abandoned) break;
+      {
+        std::lock_guard lock(mutex);
+        if (outcome == Outcome::Done) ++result.done;
+        if (outcome == Outcome::Skipped) ++result.skipped;
+      }
+      finished.fetch_add(1);
+      wake.notify_all();
+    }
+    std::lock_guard lock(mutex);
+    result.seconds.read += s.read;
+    result.seconds.decode += s.decode;
+    result.seconds.remap += s.remap;
+    result.seconds.encode += s.encode;
+    result.seconds.write += s.write;
+    --running;
+    wake.notify_all();
+  }
+};
+
+}  // namespace
+
+BatchResult run_batch(const std::vector<BatchItem>& items, RemapTableCache& tables, const BatchOptions& options) {
+  const Clock::time_point start = Clock::now();
+  // Each worker is one thread: OpenCV's own parallel loops would make --jobs meaningless.
+  const int cv_threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  Runner r(items, tables, options);
+  const int n = std::max(1, std::min<int>(options.jobs, static_cast<int>(items.size())));
+  std::vector<std::thread> threads;
+  r.running = n;
+  for (int k = 0; k < n; ++k) threads.emplace_back([&r] { r.work(); });
+  {
+    std::unique_lock lock(r.mutex);
+    while (r.running > 0) {
+      r.wake.wait_for(lock, std::chrono::milliseconds(100));
+      if (options.on_progress) {
+        lock.unlock();
+        options.on_progress(r.finished.load(), static_cast<int>(items.size()));
+        lock.lock();
+      }
+    }
+  }
+  for (auto& t : threads) t.join();
+  cv::setNumThreads(cv_threads);
+  BatchResult result = std::move(r.result);
+  result.interrupted = options.stop && options.stop->load();
+  result.not_started = static_cast<int>(items.size()) - result.done - result.skipped -
+                       static_cast<int>(result.failures.size());
+  result.wall_seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  if (options.on_progress) options.on_progress(r.finished.load(), static_cast<int>(items.size()));
+  return result;
+}
+
+}  // namespace radmatch::imaging

@@ -1,0 +1,41 @@
+// Reading and writing the image files of a batch: whole files in memory, decoded as stored
+// (bit depth and channels kept, no EXIF rotation), checked for truncation, and encoded back
+// into the format of their name.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace radmatch::imaging {
+
+enum class ImageFormat { Jpeg, Png, Tiff, Bmp };
+
+// By extension, case-insensitive: .jpg .jpeg .png .tif .tiff .bmp.
+std::optional<ImageFormat> image_format_for(const std::filesystem::path& path);
+
+struct EncodeSettings {
+  int jpeg_quality = 95;   // 0–100
+  int png_compression = 1;  // zlib level 0–9 (lossless at every level; 1 is fast)
+};
+
+// The whole file. Throws InputError("PATH: cannot read: REASON").
+std::vector<unsigned char> read_file_bytes(const std::string& path);
+
+// Whether JPEG data runs to its end-of-image marker and PNG data to its IEND chunk (decoders
+// fill a truncated JPEG with grey silently). Other formats: true.
+bool image_data_complete(std::span<const unsigned char> bytes);
+
+// Decodes as stored. Throws InputError naming `path` for data that is not a complete image.
+cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path);
+
+// Encodes `image` in `format`. Throws InputError for pixel types the format cannot hold
+// (e.g. 16-bit into JPEG) and IoError if the encoder fails.
+std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format, const EncodeSettings& settings,
+                                        const std::string& path);
+
+}  // namespace radmatch::imaging
