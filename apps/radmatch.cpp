@@ -10,9 +10,11 @@ int main(int argc, char** argv) {
   CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
   app.require_subcommand(1);
-  Action run_synth, run_estimate;
+  Action run_synth, run_estimate, run_undistort, run_distort;
   add_synth_command(app, run_synth);
   add_estimate_command(app, run_estimate);
+  add_undistort_command(app, run_undistort);
+  add_distort_command(app, run_distort);
 
   try {
     app.parse(argc, argv);
@@ -31,6 +33,8 @@ int main(int argc, char** argv) {
     for (auto* sub : app.get_subcommands()) {
       if (sub->get_name() == "synth") return run_synth();
       if (sub->get_name() == "estimate") return run_estimate();
+      if (sub->get_name() == "undistort") return run_undistort();
+      if (sub->get_name() == "distort") return run_distort();
     }
     return kBadInput;
   } catch (const radmatch::InputError& e) {

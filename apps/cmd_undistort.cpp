@@ -1,0 +1,355 @@
+// `radmatch undistort` and `radmatch distort`: warp images and folders of images by the
+// division model (src/imaging/), and export the distortion for OpenCV and COLMAP.
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.h"
+#include "imaging/batch.h"
+#include "imaging/lens_export.h"
+#include "imaging/report_distortion.h"
+#include "interrupt.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "progress.h"
+
+namespace fs = std::filesystem;
+
+namespace radmatch::cli {
+namespace {
+
+using namespace radmatch::imaging;
+
+struct WarpOptions {
+  std::vector<std::string> inputs;
+  std::string out;
+  bool recursive = false;
+  std::optional<double> lambda, lambda_px;
+  std::string center, from, fit = "same", interp = "cubic", size;
+  int image = 1;
+  int quality = 95, png_compression = 1;
+  int jobs = 0;
+  bool overwrite = false, sync = false, inverse = false;
+  std::string export_opencv, export_colmap, colmap_model = "RADIAL";
+  std::optional<double> focal;
+};
+
+// Where λ and the centre come from, resolved per image size.
+struct Distortion {
+  std::optional<double> lambda, lambda_px;
+  std::optional<Eigen::Vector2d> center;
+  std::optional<ReportDistortion> report;
+  std::string report_path;
+  int report_image = 1;
+
+  DivisionCamera camera_for(int width, int height) const {
+    DivisionCamera cam = DivisionCamera::for_image(width, height, 0.0, center);
+    if (report) {
+      if (width != report->width || height != report->height)
+        throw InputError("size " + std::to_string(width) + "x" + std::to_string(height) + " differs from image " +
+                         std::to_string(report_image) + " of " + report_path + " (" + std::to_string(report->width) +
+                         "x" + std::to_string(report->height) + ")");
+      cam.center = report->center;
+      // The report's λ is in its own normalised units (scale s_r): the same model in pixels.
+      cam.lambda = report->lambda * (cam.scale * cam.scale) / (report->scale * report->scale);
+    } else if (lambda_px) {
+      cam.lambda = *lambda_px * cam.scale * cam.scale;
+    } else {
+      cam.lambda = *lambda;
+    }
+    if (!(cam.center.x() >= -0.5 && cam.center.y() >= -0.5 && cam.center.x() <= width - 0.5 &&
+          cam.center.y() <= height - 0.5))
+      throw InputError("the distortion centre lies outside the " + std::to_string(width) + "x" +
+                       std::to_string(height) + " image");
+    return cam;
+  }
+
+  nlohmann::json to_json() const {
+    nlohmann::json j;
+    if (report) {
+      j["from"] = report_path;
+      j["image"] = report_image;
+      j["model"] = report->model;
+      j["lambda"] = report->lambda;
+      j["lambda_px"] = report->lambda / (report->scale * report->scale);
+      j["center"] = {report->center.x(), report->center.y()};
+    } else {
+      if (lambda) j["lambda"] = *lambda;
+      if (lambda_px) j["lambda_px"] = *lambda_px;
+      j["center"] = center ? nlohmann::json({center->x(), center->y()}) : nlohmann::json(nullptr);
+    }
+    return j;
+  }
+};
+
+Distortion resolve_distortion(const WarpOptions& o) {
+  const int given = (o.lambda ? 1 : 0) + (o.lambda_px ? 1 : 0) + (o.from.empty() ? 0 : 1);
+  if (given != 1) throw InputError("give the distortion with exactly one of --lambda, --lambda-px or --from");
+  Distortion d;
+  d.lambda = o.lambda;
+  d.lambda_px = o.lambda_px;
+  if (!o.center.empty()) {
+    double cx = 0, cy = 0;
+    char rest = 0;
+    if (std::sscanf(o.center.c_str(), "%lf,%lf%c", &cx, &cy, &rest) != 2)
+      throw InputError("--center: expected X,Y in pixels, got '" + o.center + "'");
+    d.center = Eigen::Vector2d(cx, cy);
+  }
+  if (!o.from.empty()) {
+    d.report = read_report_distortion(o.from, o.image);
+    d.report_path = o.from;
+    d.report_image = o.image;
+  }
+  return d;
+}
+
+// The image size the exports describe: --size, else the report's image, else the first input.
+DivisionCamera export_camera(const WarpOptions& o, const Distortion& d, const BatchPlan& plan) {
+  int w = 0, h = 0;
+  if (!o.size.empty()) {
+    parse_size(o.size, w, h);
+  } else if (d.report) {
+    w = d.report->width;
+    h = d.report->height;
+  } else {
+    std::string first;
+    if (!plan.todo.empty()) first = plan.todo.front().input;
+    else if (!plan.existing.empty()) first = plan.existing.front().input;
+    if (first.empty()) throw InputError("--export-opencv/--export-colmap: give --size WxH (no input image to take it from)");
+    const cv::Mat im = decode_image(read_file_bytes(first), first);
+    w = im.cols;
+    h = im.rows;
+  }
+  return d.camera_for(w, h);
+}
+
+void write_exports(const WarpOptions& o, const Distortion& d, const BatchPlan& plan) {
+  if (o.export_opencv.empty() && o.export_colmap.empty()) return;
+  const DivisionCamera cam = export_camera(o, d, plan);
+  const bool nominal = !o.focal;
+  const double f = o.focal.value_or(cam.scale);
+  if (!o.export_opencv.empty()) {
+    const BrownConradyFit fit = fit_brown_conrady(cam, f, 3);
+    write_file_atomically(o.export_opencv, opencv_yaml(cam, fit, nominal));
+    std::printf("OpenCV camera (%dx%d, f %.1f%s, k1 %.6g k2 %.6g k3 %.6g, fit RMS %.3f px) -> %s\n", cam.width,
+                cam.height, f, nominal ? " nominal" : "", fit.k1, fit.k2, fit.k3, fit.rms_px, o.export_opencv.c_str());
+  }
+  if (!o.export_colmap.empty()) {
+    const BrownConradyFit fit = fit_brown_conrady(cam, f, 2);
+    write_file_atomically(o.export_colmap, colmap_cameras_txt(cam, fit, nominal, o.colmap_model));
+    std::printf("COLMAP %s camera (%dx%d, f %.1f%s, k1 %.6g k2 %.6g, fit RMS %.3f px) -> %s\n", o.colmap_model.c_str(),
+                cam.width, cam.height, f, nominal ? " nominal" : "", fit.k1, fit.k2, fit.rms_px, o.export_colmap.c_str());
+  }
+}
+
+// Refuses exports that would replace an input image or the report.
+void check_export_paths(const WarpOptions& o, const BatchPlan& plan) {
+  for (const std::string* path : {&o.export_opencv, &o.export_colmap}) {
+    if (path->empty()) continue;
+    std::error_code ec;
+    if (!fs::exists(*path, ec)) continue;
+    auto same = [&](const std::string& other) { return fs::equivalent(*path, other, ec); };
+    bool clash = !o.from.empty() && same(o.from);
+    for (const auto& item : plan.todo) clash = clash || same(item.input);
+    for (const auto& item : plan.existing) clash = clash || same(item.input);
+    if (clash) throw InputError(*path + ": the export would replace an input");
+  }
+}
+
+nlohmann::json sidecar_json(const char* command, const WarpOptions& o, const Distortion& d, const BatchPlan& plan,
+                            const BatchResult& r, const RemapTableCache& tables) {
+  nlohmann::json j;
+  j["radmatch_version"] = RADMATCH_VERSION;
+  j["command"] = command;
+  j["distortion"] = d.to_json();
+  j["fit"] = o.fit;
+  j["interp"] = o.interp;
+  j["jpeg_quality"] = o.quality;
+  nlohmann::json sizes = nlohmann::json::array();
+  for (const auto& b : tables.built()) {
+    const Eigen::Vector2d oc = output_center(b.spec, b.frame);
+    sizes.push_back({{"input_size", {b.spec.camera.width, b.spec.camera.height}},
+                     {"center", {b.spec.camera.center.x(), b.spec.camera.center.y()}},
+                     {"scale", b.spec.camera.scale},
+                     {"lambda", b.spec.camera.lambda},
+                     {"lambda_px", b.spec.camera.lambda_px()},
+                     {"output_size", {b.frame.width, b.frame.height}},
+                     {"output_offset", {b.frame.offset.x(), b.frame.offset.y()}},
+                     {"output_center", {oc.x(), oc.y()}},
+                     {"empty_pixels", b.empty_pixels}});
+  }
+  j["sizes"] = std::move(sizes);
+  j["done"] = r.done;
+  j["skipped"] = static_cast<int>(plan.existing.size()) + r.skipped;
+  nlohmann::json failed = nlohmann::json::array();
+  for (const auto& f : plan.failed) failed.push_back({{"path", f.path}, {"error", f.message}});
+  for (const auto& f : r.failures) failed.push_back({{"path", f.path}, {"error", f.message}});
+  j["failed"] = std::move(failed);
+  j["not_started"] = r.not_started;
+  j["interrupted"] = r.interrupted;
+  j["wall_seconds"] = r.wall_seconds;
+  j["images_per_second"] = r.wall_seconds > 0 ? r.done / r.wall_seconds : 0.0;
+  j["jobs"] = o.jobs;
+  j["stage_seconds"] = {{"read", r.seconds.read},
+                        {"decode", r.seconds.decode},
+                        {"remap", r.seconds.remap},
+                        {"encode", r.seconds.encode},
+                        {"write", r.seconds.write}};
+  return j;
+}
+
+void print_summary(const char* command, const BatchPlan& plan, const BatchResult& r, const std::string& out) {
+  const int skipped = static_cast<int>(plan.existing.size()) + r.skipped;
+  const int failed = static_cast<int>(plan.failed.size() + r.failures.size());
+  std::printf("%s: %d done, %d skipped, %d failed in %.1f s (%.2f images/s) -> %s\n", command, r.done, skipped, failed,
+              r.wall_seconds, r.wall_seconds > 0 ? r.done / r.wall_seconds : 0.0, out.c_str());
+  if (skipped > 0) std::printf("skipped: %d outputs already existed and were kept (--overwrite replaces them)\n", skipped);
+  if (plan.ignored > 0) std::printf("ignored: %d files in the folders are not images by their names\n", plan.ignored);
+  const double t = r.seconds.total();
+  if (t > 0)
+    std::printf("time per stage: read %.0f%%, decode %.0f%%, remap %.0f%%, encode %.0f%%, write %.0f%%\n",
+                100 * r.seconds.read / t, 100 * r.seconds.decode / t, 100 * r.seconds.remap / t,
+                100 * r.seconds.encode / t, 100 * r.seconds.write / t);
+  if (!r.unavailable.empty()) std::printf("stopped: outputs cannot be written any more (%s)\n", r.unavailable.c_str());
+  if (r.interrupted)
+    std::printf("interrupted: %d images not processed; no partial files were left\n", r.not_started);
+}
+
+int run_warp(const char* command, WarpDirection direction, WarpOptions o) {
+  const Distortion distortion = resolve_distortion(o);
+  const FitMode fit = *parse_fit_mode(o.fit);
+  const Interpolation interp = *parse_interpolation(o.interp);
+  if (o.jobs <= 0) o.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.inputs.empty() && o.export_opencv.empty() && o.export_colmap.empty())
+    throw InputError(std::string(command) + ": no input images (and no export asked for)");
+  if (!o.inputs.empty() && o.out.empty()) throw InputError(std::string(command) + ": give the output folder with --out DIR");
+
+  BatchPlan plan;
+  if (!o.inputs.empty()) {
+    PlanOptions po;
+    po.out_dir = o.out;
+    po.recursive = o.recursive;
+    po.overwrite = o.overwrite;
+    plan = plan_batch(o.inputs, po);
+    if (plan.todo.empty() && plan.existing.empty() && plan.failed.empty())
+      throw InputError(std::string(command) + ": no images found in the inputs" +
+                       (o.recursive ? "" : " (--recursive descends into subfolders)"));
+  }
+  check_export_paths(o, plan);
+  write_exports(o, distortion, plan);
+  if (o.inputs.empty()) return kOk;
+
+  std::error_code ec;
+  fs::create_directories(o.out, ec);
+  if (ec || !fs::is_directory(o.out)) throw IoError(o.out + ": cannot create the output folder: " + (ec ? ec.message() : "not a folder"));
+
+  ProgressBar progress(command);
+  for (const auto& f : plan.failed) progress.print_line("radmatch: " + f.message);
+
+  RemapTableCache tables(
+      [&](int w, int h) {
+        WarpSpec spec;
+        spec.camera = distortion.camera_for(w, h);
+        spec.direction = direction;
+        spec.fit = fit;
+        return spec;
+      },
+      o.jobs);
+  TempFileRegistry temps;
+  BatchResult result;
+  {
+    InterruptGuard guard(&temps);
+    BatchOptions bo;
+    bo.jobs = o.jobs;
+    bo.interp = interp;
+    bo.encode.jpeg_quality = o.quality;
+    bo.encode.png_compression = o.png_compression;
+    bo.overwrite = o.overwrite;
+    bo.sync = o.sync;
+    bo.stop = &InterruptGuard::stop_flag();
+    bo.temps = &temps;
+    bo.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
+    bo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+    result = run_batch(plan.todo, tables, bo);
+    progress.finish();
+  }
+
+  const std::string sidecar = (fs::path(o.out) / (std::string("radmatch-") + command + ".json")).string();
+  bool sidecar_failed = false;
+  try {
+    write_file_atomically(sidecar, sidecar_json(command, o, distortion, plan, result, tables).dump(2) + "\n");
+  } catch (const IoError& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    sidecar_failed = true;
+  }
+  print_summary(command, plan, result, o.out);
+
+  if (result.interrupted) return kInterruptedExit;
+  bool output_failed = sidecar_failed || !result.unavailable.empty();
+  bool input_failed = !plan.failed.empty();
+  for (const auto& f : result.failures) (f.output_side ? output_failed : input_failed) = true;
+  if (output_failed) return kIoFailure;
+  if (input_failed) return kBadInput;
+  return kOk;
+}
+
+void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirection direction) {
+  const bool undistort = direction == WarpDirection::Undistort;
+  auto* cmd = app.add_subcommand(
+      name, undistort ? "Remove division-model distortion from images and folders of images (straight lines back)"
+                      : "Apply a division-model distortion to images (the exact inverse of undistort)");
+  auto o = std::make_shared<WarpOptions>();
+  cmd->add_option("INPUT", o->inputs, "Images and/or folders of images (.jpg .jpeg .png .tif .tiff .bmp)");
+  cmd->add_option("--out", o->out, "Output folder (created; mirrors the input tree, same names and formats)");
+  cmd->add_flag("-r,--recursive", o->recursive, "Descend into subfolders");
+  auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ, normalised units (negative = barrel)");
+  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²)");
+  auto* from = cmd->add_option("--from", o->from, "λ and centre from a pair/estimate JSON report");
+  l->excludes(lp)->excludes(from);
+  lp->excludes(from);
+  cmd->add_option("--image", o->image, "With --from: whose distortion, image 1 or 2")->check(CLI::IsMember({1, 2}))
+      ->needs(from)->capture_default_str();
+  cmd->add_option("--center", o->center, "Distortion centre X,Y in pixels (default: the image centre)")->excludes(from);
+  cmd->add_option("--fit", o->fit, "crop (largest rectangle without empty pixels) | full (every source pixel) | same (source size)")
+      ->check(CLI::IsMember({"crop", "full", "same"}))
+      ->capture_default_str();
+  cmd->add_option("--interp", o->interp, "linear | cubic | lanczos")
+      ->check(CLI::IsMember({"linear", "cubic", "lanczos"}))
+      ->capture_default_str();
+  cmd->add_option("--quality", o->quality, "JPEG quality")->check(CLI::Range(1, 100))->capture_default_str();
+  cmd->add_option("--png-compression", o->png_compression, "PNG zlib level (lossless at every level)")
+      ->check(CLI::Range(0, 9))
+      ->capture_default_str();
+  cmd->add_option("-j,--jobs", o->jobs, "Images processed at once (default: the number of cores)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("--overwrite", o->overwrite, "Replace existing outputs (default: keep them)");
+  cmd->add_flag("--sync", o->sync, "fsync every output before it is renamed into place (survives power loss)");
+  if (undistort) cmd->add_flag("--inverse", o->inverse, "Distort instead (the same as radmatch distort)");
+  cmd->add_option("--export-opencv", o->export_opencv, "Write the distortion as an OpenCV camera (YAML: K, k1 k2 k3, fit RMS)");
+  cmd->add_option("--export-colmap", o->export_colmap, "Write the distortion as a COLMAP camera line (cameras.txt)");
+  cmd->add_option("--colmap-model", o->colmap_model, "RADIAL | OPENCV")
+      ->check(CLI::IsMember({"RADIAL", "OPENCV"}))
+      ->capture_default_str();
+  cmd->add_option("--focal", o->focal, "Focal length in pixels for the exports (default: nominal, the scale s)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--size", o->size, "Image size WxH the exports describe (default: the report's or the first input's)")
+      ->check(size_validator());
+  run = [o, direction]() -> int {
+    const WarpDirection d = o->inverse ? WarpDirection::Distort : direction;
+    return run_warp(d == WarpDirection::Undistort ? "undistort" : "distort", d, *o);
+  };
+}
+
+}  // namespace
+
+void add_undistort_command(CLI::App& app, Action& run) {
+  add_warp_command(app, run, "undistort", WarpDirection::Undistort);
+}
+
+void add_distort_command(CLI::App& app, Action& run) { add_warp_command(app, run, "distort", WarpDirection::Distort); }
+
+}  // namespace radmatch::cli
