@@ -174,7 +174,12 @@ struct Runner {
     const cv::Mat src = decode_image(bytes, item.input);
     s.decode += seconds_since(t);
     if (stopping()) return Outcome::Abandoned;
-    const auto table = tables.get(src.cols, src.rows);
+    std::shared_ptr<const RemapTable> table;
+    try {
+      table = tables.get(src.cols, src.rows);
+    } catch (const InputError& e) {
+      throw InputError(item.input + ": " + e.what());  // the size's problem, named by this file
+    }
     table->apply(src, dst, options.interp);
     s.remap += seconds_since(t);
     if (stopping()) return Outcome::Abandoned;
