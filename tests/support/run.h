@@ -1,7 +1,10 @@
 // Running the radmatch executable from tests, as a user would.
 #pragma once
 
+#include <sys/types.h>
+
 #include <string>
+#include <vector>
 
 namespace radmatch::testing {
 
@@ -12,6 +15,12 @@ struct RunResult {
 
 // Runs `radmatch ARGS` through the shell (ARGS is shell text) with stdin from /dev/null.
 RunResult run_radmatch(const std::string& args);
+
+// Starts `radmatch ARGS...` without waiting (no shell), stdout and stderr to the given files:
+// for tests that signal the process. Returns its pid; wait_radmatch returns its exit code
+// (128 + signal number when a signal killed it).
+pid_t start_radmatch(const std::vector<std::string>& args, const std::string& out_path, const std::string& err_path);
+int wait_radmatch(pid_t pid);
 
 // A fresh empty folder under the system temp folder.
 std::string make_temp_dir();

@@ -1,0 +1,46 @@
+#include "support/images.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <algorithm>
+#include <filesystem>
+
+#include "imaging/output_file.h"
+
+namespace fs = std::filesystem;
+
+namespace radmatch::testing {
+
+void write_image(const std::string& path, const cv::Mat& image) {
+  fs::create_directories(fs::path(path).parent_path());
+  ASSERT_TRUE(cv::imwrite(path, image)) << path;
+}
+
+cv::Mat expected_warp(const cv::Mat& image, double lambda, imaging::WarpDirection direction, imaging::FitMode fit,
+                      imaging::Interpolation interp) {
+  imaging::WarpSpec spec;
+  spec.camera = DivisionCamera::for_image(image.cols, image.rows, lambda);
+  spec.direction = direction;
+  spec.fit = fit;
+  cv::Mat out;
+  imaging::RemapTable::build(spec).apply(image, out, interp);
+  return out;
+}
+
+std::vector<std::string> files_under(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+    if (it->is_regular_file()) out.push_back(fs::relative(it->path(), dir).string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool has_temp_files(const std::string& dir) {
+  for (const auto& f : files_under(dir))
+    if (f.find(imaging::kTempMarker) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace radmatch::testing

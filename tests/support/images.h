@@ -1,0 +1,29 @@
+// Helpers for tests that run `radmatch undistort/distort` on real files: writing test images,
+// the expected output computed in-process, and scanning output folders.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+#include "imaging/remap_table.h"
+
+namespace radmatch::testing {
+
+// Writes `image` to `path` (format by extension); fails the test if that is impossible.
+void write_image(const std::string& path, const cv::Mat& image);
+
+// What undistort (or distort) with --lambda, default centre, and the given fit/interp makes of
+// `image` (before encoding).
+cv::Mat expected_warp(const cv::Mat& image, double lambda, imaging::WarpDirection direction,
+                      imaging::FitMode fit = imaging::FitMode::Same,
+                      imaging::Interpolation interp = imaging::Interpolation::Cubic);
+
+// Every regular file under `dir` (recursively), as paths relative to it, sorted.
+std::vector<std::string> files_under(const std::string& dir);
+
+// Whether any file under `dir` is a temporary output (".NAME.radmatch-tmp-…").
+bool has_temp_files(const std::string& dir);
+
+}  // namespace radmatch::testing
