@@ -215,7 +215,9 @@ void print_summary(const char* command, const BatchPlan& plan, const BatchResult
     std::printf("time per stage: read %.0f%%, decode %.0f%%, remap %.0f%%, encode %.0f%%, write %.0f%%\n",
                 100 * r.seconds.read / t, 100 * r.seconds.decode / t, 100 * r.seconds.remap / t,
                 100 * r.seconds.encode / t, 100 * r.seconds.write / t);
-  if (!r.unavailable.empty()) std::printf("stopped: outputs cannot be written any more (%s)\n", r.unavailable.c_str());
+  if (!r.unavailable.empty())
+    std::printf("stopped: outputs cannot be written any more, %d images not processed (%s)\n", r.not_started,
+                r.unavailable.c_str());
   if (r.interrupted)
     std::printf("interrupted: %d images not processed; no partial files were left\n", r.not_started);
 }
