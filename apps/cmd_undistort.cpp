@@ -30,7 +30,7 @@ struct WarpOptions {
   std::string out;
   bool recursive = false;
   std::optional<double> lambda, lambda_px;
-  std::string center, from, fit = "same", interp = "cubic", size;
+  std::string center, from, fit = "same", interp = "linear", size;
   int image = 1;
   int quality = 95, png_compression = 1;
   int jobs = 0;
@@ -197,6 +197,7 @@ nlohmann::json sidecar_json(const char* command, const WarpOptions& o, const Dis
   j["jobs"] = o.jobs;
   j["stage_seconds"] = {{"read", r.seconds.read},
                         {"decode", r.seconds.decode},
+                        {"table", r.seconds.table},
                         {"remap", r.seconds.remap},
                         {"encode", r.seconds.encode},
                         {"write", r.seconds.write}};
@@ -212,9 +213,9 @@ void print_summary(const char* command, const BatchPlan& plan, const BatchResult
   if (plan.ignored > 0) std::printf("ignored: %d files in the folders are not images by their names\n", plan.ignored);
   const double t = r.seconds.total();
   if (t > 0)
-    std::printf("time per stage: read %.0f%%, decode %.0f%%, remap %.0f%%, encode %.0f%%, write %.0f%%\n",
-                100 * r.seconds.read / t, 100 * r.seconds.decode / t, 100 * r.seconds.remap / t,
-                100 * r.seconds.encode / t, 100 * r.seconds.write / t);
+    std::printf("time per stage: read %.0f%%, decode %.0f%%, remap table %.0f%%, remap %.0f%%, encode %.0f%%, write %.0f%%\n",
+                100 * r.seconds.read / t, 100 * r.seconds.decode / t, 100 * r.seconds.table / t,
+                100 * r.seconds.remap / t, 100 * r.seconds.encode / t, 100 * r.seconds.write / t);
   if (!r.unavailable.empty())
     std::printf("stopped: outputs cannot be written any more, %d images not processed (%s)\n", r.not_started,
                 r.unavailable.c_str());

@@ -70,7 +70,7 @@ class Faults : public ::testing::Test {
   }
   // Every image in `out` decodes completely and holds exactly the warp of its input.
   void expect_outputs_complete(const std::string& in, const std::string& out, double lambda,
-                               imaging::Interpolation interp = imaging::Interpolation::Cubic) {
+                               imaging::Interpolation interp = imaging::Interpolation::Linear) {
     for (const auto& f : files_under(p(out))) {
       if (f.find(".png") == std::string::npos) continue;
       const auto bytes = imaging::read_file_bytes(p(out) + "/" + f);

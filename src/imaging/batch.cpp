@@ -180,6 +180,7 @@ struct Runner {
     } catch (const InputError& e) {
       throw InputError(item.input + ": " + e.what());  // the size's problem, named by this file
     }
+    s.table += seconds_since(t);
     table->apply(src, dst, options.interp);
     s.remap += seconds_since(t);
     if (stopping()) return Outcome::Abandoned;
@@ -241,6 +242,7 @@ struct Runner {
     std::lock_guard lock(mutex);
     result.seconds.read += s.read;
     result.seconds.decode += s.decode;
+    result.seconds.table += s.table;
     result.seconds.remap += s.remap;
     result.seconds.encode += s.encode;
     result.seconds.write += s.write;

@@ -43,13 +43,13 @@ struct PlanOptions {
 BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& options);
 
 struct StageSeconds {
-  double read = 0, decode = 0, remap = 0, encode = 0, write = 0;
-  double total() const { return read + decode + remap + encode + write; }
+  double read = 0, decode = 0, table = 0, remap = 0, encode = 0, write = 0;  // table: building or waiting for one
+  double total() const { return read + decode + table + remap + encode + write; }
 };
 
 struct BatchOptions {
   int jobs = 1;
-  Interpolation interp = Interpolation::Cubic;
+  Interpolation interp = Interpolation::Linear;
   EncodeSettings encode;
   bool overwrite = false;
   bool sync = false;

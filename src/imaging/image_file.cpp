@@ -27,18 +27,19 @@ std::vector<unsigned char> read_file_bytes(const std::string& path) {
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw InputError(path + ": cannot read: " + std::strerror(errno));
   std::vector<unsigned char> bytes;
-  if (std::fseek(f.get(), 0, SEEK_END) == 0) {
-    const long size = std::ftell(f.get());
-    if (size > 0) bytes.reserve(static_cast<size_t>(size));
-    std::rewind(f.get());
-  }
-  unsigned char chunk[1 << 16];
+  // The size first, then one read into place; keep reading in case the file grew meanwhile.
+  long size = 0;
+  if (std::fseek(f.get(), 0, SEEK_END) == 0) size = std::ftell(f.get());
+  std::rewind(f.get());
+  bytes.resize(static_cast<size_t>(std::max(0L, size)) + 1);
+  size_t have = 0;
   for (;;) {
-    const size_t n = std::fread(chunk, 1, sizeof chunk, f.get());
-    bytes.insert(bytes.end(), chunk, chunk + n);
-    if (n < sizeof chunk) break;
+    have += std::fread(bytes.data() + have, 1, bytes.size() - have, f.get());
+    if (have < bytes.size()) break;
+    bytes.resize(bytes.size() * 2);
   }
   if (std::ferror(f.get())) throw InputError(path + ": cannot read: " + std::strerror(errno));
+  bytes.resize(have);
   return bytes;
 }
 

@@ -18,7 +18,7 @@ void write_image(const std::string& path, const cv::Mat& image);
 // `image` (before encoding).
 cv::Mat expected_warp(const cv::Mat& image, double lambda, imaging::WarpDirection direction,
                       imaging::FitMode fit = imaging::FitMode::Same,
-                      imaging::Interpolation interp = imaging::Interpolation::Cubic);
+                      imaging::Interpolation interp = imaging::Interpolation::Linear);  // the CLI default
 
 // Every regular file under `dir` (recursively), as paths relative to it, sorted.
 std::vector<std::string> files_under(const std::string& dir);
