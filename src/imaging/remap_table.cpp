@@ -61,7 +61,7 @@ void fill_rows(const WarpSpec& spec, const OutputFrame& frame, bool fixed, int y
       }
       if (fixed) {
         // cv::convertMaps' encoding: round to 1/32 pixel, integer part and fraction index.
-        const int ix = static_cast<int>(std::lround(sx * kTab)), iy = static_cast<int>(std::lround(sy * kTab));
+        const int ix = cvRound(sx * kTab), iy = cvRound(sy * kTab);
         short* m1 = map1.ptr<short>(y) + 2 * x;
         m1[0] = static_cast<short>(ix >> 5);
         m1[1] = static_cast<short>(iy >> 5);
