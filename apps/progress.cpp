@@ -13,11 +13,13 @@ ProgressBar::~ProgressBar() { finish(); }
 
 void ProgressBar::update(int finished, int total) {
   std::lock_guard lock(mutex_);
+  const bool changed = finished != finished_ || total != total_;
   finished_ = finished;
   total_ = total;
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
-  if (finished != total && drawn_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  const bool complete_now = finished == total && changed;
+  if (drawn_ && !complete_now && now - last_draw_ < std::chrono::milliseconds(100)) return;
   last_draw_ = now;
   draw_locked();
 }
