@@ -204,3 +204,14 @@ TEST_F(CliUndistort, NeverWritesOverAnInput) {
   EXPECT_EQ(read_text(p("in/x.png")), before);
   EXPECT_EQ(files_under(p("in")), std::vector<std::string>{"x.png"});
 }
+
+TEST_F(CliUndistort, JobsDoNotChangeTheOutputs) {
+  for (int i = 0; i < 6; ++i) write_image(p("in/x" + std::to_string(i) + ".png"), synth::render_texture(90 + 10 * i, 70, CV_8UC3, 20 + i));
+  ASSERT_EQ(run_radmatch("undistort " + q("in") + " --out " + q("one") + " --lambda 0.2 --fit crop --jobs 1").exit_code, 0);
+  ASSERT_EQ(run_radmatch("undistort " + q("in") + " --out " + q("three") + " --lambda 0.2 --fit crop --jobs 3").exit_code, 0);
+  for (int i = 0; i < 6; ++i) {
+    const std::string name = "/x" + std::to_string(i) + ".png";
+    EXPECT_EQ(read_text(p("one") + name), read_text(p("three") + name)) << name;
+  }
+  EXPECT_EQ(sidecar("three").at("sizes").size(), 6u);
+}
