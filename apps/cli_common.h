@@ -17,6 +17,7 @@ enum ExitCode { kOk = 0, kNoModel = 1, kBadInput = 2, kIoFailure = 3 };
 using Action = std::function<int()>;
 void add_synth_command(CLI::App& app, Action& run);
 void add_estimate_command(CLI::App& app, Action& run);
+void add_pair_command(CLI::App& app, Action& run);
 
 // The robust-estimation options that estimate, pair and rank share.
 struct EstimateCliOptions {

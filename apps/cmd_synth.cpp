@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli_common.h"
+#include "data-synth/render.h"
 #include "data-synth/synth.h"
 #include "io/errors.h"
 
@@ -11,8 +12,10 @@ namespace radmatch::cli {
 void add_synth_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("synth", "Write a synthetic scene with ground truth (matches.txt, truth.json)");
   struct Options {
-    std::string scene = "general", size1 = "1000x1000", size2 = "1000x1000", out;
+    std::string scene = "general", size1 = "1000x1000", size2 = "1000x1000", out, image_format = "png";
     synth::SceneParams params;
+    bool render = false;
+    int jpeg_quality = 92, supersample = 3;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("--scene", opt->scene, "general | plane | rotation")
@@ -27,6 +30,18 @@ void add_synth_command(CLI::App& app, Action& run) {
   cmd->add_option("--n", opt->params.n, "Number of correspondences")->check(CLI::Range(1, 10000000))->capture_default_str();
   cmd->add_option("--seed", opt->params.seed, "Random seed")->capture_default_str();
   cmd->add_option("--out", opt->out, "Output folder (created if missing)")->required();
+  cmd->add_flag("--render", opt->render,
+                "Also render the two images (image1.EXT, image2.EXT); matches.txt then holds true correspondences "
+                "of the rendered surfaces");
+  cmd->add_option("--image-format", opt->image_format, "png | jpg (with --render)")
+      ->check(CLI::IsMember({"png", "jpg"}))
+      ->capture_default_str();
+  cmd->add_option("--jpeg-quality", opt->jpeg_quality, "JPEG quality (with --image-format jpg)")
+      ->check(CLI::Range(1, 100))
+      ->capture_default_str();
+  cmd->add_option("--supersample", opt->supersample, "Samples per pixel along each axis (with --render)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
   run = [opt]() -> int {
     synth::SceneParams p = opt->params;
     p.scene = *synth::parse_scene(opt->scene);
@@ -36,12 +51,24 @@ void add_synth_command(CLI::App& app, Action& run) {
     std::error_code ec;
     std::filesystem::create_directories(opt->out, ec);
     if (ec) throw IoError(opt->out + ": cannot create folder: " + ec.message());
-    synth::write_scene(opt->out, scene);
+    std::vector<synth::Correspondence> matches = scene.matches;
+    if (opt->render) {
+      synth::RenderOptions ro;
+      ro.supersample = opt->supersample;
+      const synth::RenderedScene rendered = synth::render_scene(scene.truth, ro);
+      synth::write_rendered_scene(opt->out, scene, rendered, opt->image_format, opt->jpeg_quality);
+      matches = rendered.matches;
+    } else {
+      synth::write_scene(opt->out, scene);
+    }
     int inliers = 0;
-    for (const auto& c : scene.matches) inliers += c.inlier;
-    std::cout << "synth: " << synth::scene_name(p.scene) << " scene, " << scene.matches.size()
-              << " correspondences (" << inliers << " inliers) -> " << opt->out << "/matches.txt, "
-              << opt->out << "/truth.json\n";
+    for (const auto& c : matches) inliers += c.inlier;
+    std::cout << "synth: " << synth::scene_name(p.scene) << " scene, " << matches.size() << " correspondences ("
+              << inliers << " inliers) -> " << opt->out << "/matches.txt, " << opt->out << "/truth.json";
+    if (opt->render)
+      std::cout << ", " << opt->out << "/image1." << opt->image_format << ", " << opt->out << "/image2."
+                << opt->image_format;
+    std::cout << "\n";
     return kOk;
   };
   cmd->callback([] {});

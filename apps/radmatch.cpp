@@ -10,9 +10,10 @@ int main(int argc, char** argv) {
   CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
   app.require_subcommand(1);
-  Action run_synth, run_estimate;
+  Action run_synth, run_estimate, run_pair;
   add_synth_command(app, run_synth);
   add_estimate_command(app, run_estimate);
+  add_pair_command(app, run_pair);
 
   try {
     app.parse(argc, argv);
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     for (auto* sub : app.get_subcommands()) {
       if (sub->get_name() == "synth") return run_synth();
       if (sub->get_name() == "estimate") return run_estimate();
+      if (sub->get_name() == "pair") return run_pair();
     }
     return kBadInput;
   } catch (const radmatch::InputError& e) {

@@ -1,0 +1,186 @@
+// `radmatch pair A B`: two photos in; verified matches, the two-view geometry and the lens
+// distortion out (src/pipeline/pair_pipeline.h), with pictures to look at.
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cli_common.h"
+#include "features/draw_matches.h"
+#include "features/undistort_image_simple.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "pipeline/pair_pipeline.h"
+
+namespace radmatch::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void check_output_image(const std::string& out, const std::string& option, const std::vector<std::string>& inputs) {
+  if (out.empty()) return;
+  if (!cv::haveImageWriter(out)) throw InputError(option + " " + out + ": not an image format OpenCV writes (use .png or .jpg)");
+  std::error_code ec;
+  for (const auto& in : inputs)
+    if (fs::exists(out, ec) && fs::equivalent(out, in, ec)) throw InputError(option + " " + out + ": would overwrite an input");
+}
+
+void write_image(const std::string& path, const cv::Mat& image) {
+  std::vector<uchar> buf;
+  const std::string ext = fs::path(path).extension().string();
+  if (!cv::imencode(ext, image, buf)) throw IoError(path + ": cannot encode the image");
+  write_file_atomically(path, std::string(buf.begin(), buf.end()));
+}
+
+// The model whose inliers the pictures show: the selected one, else the one requested.
+const ModelReport* shown_model(const Report& r) {
+  if (r.selected_model) return &r.models.at(*r.selected_model);
+  if (r.models.count("F")) return &r.models.at("F");
+  if (r.models.count("H")) return &r.models.at("H");
+  return nullptr;
+}
+
+std::vector<DrawnMatch> drawn_matches(const Report& r) {
+  std::vector<DrawnMatch> d(r.matches.size());
+  for (size_t i = 0; i < d.size(); ++i) d[i] = {r.matches[i].x1, r.matches[i].x2, false};
+  if (const ModelReport* m = shown_model(r))
+    for (int i : m->inlier_indices) d[i].inlier = true;
+  return d;
+}
+
+DivisionCamera camera_of(const ImageInfo& im, double lambda) {
+  return DivisionCamera::for_image(im.width, im.height, lambda, im.center);
+}
+
+}  // namespace
+
+void add_pair_command(CLI::App& app, Action& run) {
+  auto* cmd = app.add_subcommand("pair", "Match two photos: verified matches, F and/or H, and the lens distortion");
+  struct Options {
+    std::string a, b, matcher = "auto", window, draw, draw_undistorted, undistort_dir;
+    PairOptions pair;
+    EstimateCliOptions est;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("A", opt->a, "Image 1 (any format OpenCV reads)")->required();
+  cmd->add_option("B", opt->b, "Image 2")->required();
+  cmd->add_option("--matcher", opt->matcher, "ncc (correlation windows) | sift (descriptors) | auto (ncc, then sift "
+                                             "when ncc verifies too few matches)")
+      ->check(CLI::IsMember({"ncc", "sift", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--window", opt->window, "NCC search window N or WxH in pixels (default 100 up to 1 MP, growing "
+                                           "with the square root of the image area)");
+  cmd->add_option("--ncc-threshold", opt->pair.ncc.threshold, "Minimum normalised cross-correlation")
+      ->check(CLI::Range(-1.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--patch-radius", opt->pair.ncc.patch_radius, "NCC patch radius, (2r+1)² pixels")
+      ->check(CLI::Range(1, 30))
+      ->capture_default_str();
+  cmd->add_option("--candidates", opt->pair.ncc.max_candidates, "NCC candidates kept per point of image 1")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image")
+      ->check(CLI::Range(10, 100000))
+      ->capture_default_str();
+  cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(CLI::Range(0.1, 1.0))->capture_default_str();
+  cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image (0: all)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  cmd->add_flag("--mutual", opt->pair.ncc.mutual, "Keep only mutual best matches (both matchers)");
+  cmd->add_option("--min-verified", opt->pair.min_verified, "auto: inliers NCC must verify, else SIFT runs")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  add_estimate_options(cmd, &opt->est);
+  cmd->add_option("--draw", opt->draw, "Write the images side by side with inliers (green) and outliers (red)");
+  cmd->add_option("--draw-undistorted", opt->draw_undistorted, "The same after undistortion with the estimated λs");
+  cmd->add_option("--undistort", opt->undistort_dir, "Write both undistorted images into this folder");
+  run = [opt]() -> int {
+    PairOptions po = opt->pair;
+    po.matcher = opt->matcher == "ncc" ? MatcherKind::Ncc : opt->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
+    po.sift.mutual = po.ncc.mutual;
+    if (!opt->window.empty()) {
+      int w = 0, h = 0;
+      if (parse_size(opt->window, w, h)) {
+        po.ncc.window_width = w;
+        po.ncc.window_height = h;
+      } else if (std::sscanf(opt->window.c_str(), "%d", &w) == 1 && w > 0 && std::to_string(w) == opt->window) {
+        po.ncc.window_width = po.ncc.window_height = w;
+      } else {
+        throw InputError("--window: expected N or WxH in pixels, got '" + opt->window + "'");
+      }
+    }
+    po.estimate = to_estimate_options(opt->est);
+    check_output_image(opt->draw, "--draw", {opt->a, opt->b});
+    check_output_image(opt->draw_undistorted, "--draw-undistorted", {opt->a, opt->b});
+    if (!opt->est.json.empty() && opt->est.json != "-") {
+      std::error_code ec;
+      for (const auto& in : {opt->a, opt->b})
+        if (fs::exists(opt->est.json, ec) && fs::equivalent(opt->est.json, in, ec))
+          throw InputError("--json " + opt->est.json + ": would overwrite an input");
+    }
+
+    LoadedImage im1, im2;
+    PairOutcome out = match_pair_files(opt->a, opt->b, po, &im1, &im2);
+    Report& rep = out.report();
+    std::ostream& text = opt->est.json == "-" ? std::cerr : std::cout;
+    char line[512];
+    std::snprintf(line, sizeof line, "matcher %s%s: %zu and %zu keypoints, %zu putative matches\n",
+                  matcher_name(out.result.matcher), po.matcher == MatcherKind::Auto ? " (auto)" : "",
+                  out.result.k1.size(), out.result.k2.size(), out.result.putative.size());
+    text << line;
+    if (!out.fallback_reason.empty()) text << out.fallback_reason << "\n";
+    for (const LoadedImage* im : {&im1, &im2})
+      if (im->exif_orientation != 1) text << im->path << ": EXIF orientation " << im->exif_orientation << " applied\n";
+
+    // Pictures.
+    if (!opt->draw.empty()) write_image(opt->draw, draw_matches(im1.colour, im2.colour, drawn_matches(rep)));
+    const ModelReport* m = shown_model(rep);
+    if ((!opt->draw_undistorted.empty() || !opt->undistort_dir.empty()) && !m)
+      text << "no model: --draw-undistorted and --undistort skipped\n";
+    if (m && (!opt->draw_undistorted.empty() || !opt->undistort_dir.empty())) {
+      const SimpleUndistortion u1 = undistort_image_simple(im1.colour, camera_of(rep.images[0], m->lambda1));
+      const SimpleUndistortion u2 = undistort_image_simple(im2.colour, camera_of(rep.images[1], m->lambda2));
+      if (!opt->draw_undistorted.empty()) {
+        std::vector<DrawnMatch> d;
+        for (const auto& dm : drawn_matches(rep)) {
+          const auto a = u1.map_point(dm.x1), b = u2.map_point(dm.x2);
+          if (a && b) d.push_back({*a, *b, dm.inlier});
+        }
+        write_image(opt->draw_undistorted, draw_matches(u1.image, u2.image, d));
+      }
+      if (!opt->undistort_dir.empty()) {
+        std::error_code ec;
+        fs::create_directories(opt->undistort_dir, ec);
+        if (ec) throw IoError(opt->undistort_dir + ": cannot create folder: " + ec.message());
+        std::string s1 = fs::path(opt->a).stem().string(), s2 = fs::path(opt->b).stem().string();
+        if (s1 == s2) {
+          s1 += "_1";
+          s2 += "_2";
+        }
+        const std::string p1 = opt->undistort_dir + "/" + s1 + "_undistorted.png";
+        const std::string p2 = opt->undistort_dir + "/" + s2 + "_undistorted.png";
+        for (const auto& [p, src] : {std::pair{p1, opt->a}, std::pair{p2, opt->b}}) {
+          std::error_code e;
+          if (fs::exists(p, e) && fs::equivalent(p, src, e)) throw InputError(p + ": would overwrite an input");
+        }
+        write_image(p1, u1.image);
+        write_image(p2, u2.image);
+        rep.extra["undistorted_images"] = {p1, p2};
+      }
+    }
+    write_report(opt->est.json, rep);
+    print_summary(text, out.result.estimate, static_cast<int>(rep.matches.size()));
+    std::string stages;
+    for (const auto& [stage, ms] : rep.timing_ms) {
+      if (stage == "total") continue;
+      std::snprintf(line, sizeof line, "%s%s %.1f", stages.empty() ? "stages (ms): " : ", ", stage.c_str(), ms);
+      stages += line;
+    }
+    text << stages << "\n";
+    return out.found() ? kOk : kNoModel;
+  };
+}
+
+}  // namespace radmatch::cli

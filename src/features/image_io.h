@@ -1,0 +1,30 @@
+// Reading the photos that `radmatch pair` works on: any format OpenCV decodes, colour or
+// grey, 8 or 16 bit, EXIF orientation applied. Bad input throws InputError naming the file.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+
+namespace radmatch {
+
+struct LoadedImage {
+  std::string path;
+  cv::Mat colour;  // 8-bit BGR, for drawing and undistorted output
+  cv::Mat grey;    // 8-bit single channel, what detection and matching see
+  int source_depth_bits = 8;    // 8 or 16 (other depths are converted)
+  int source_channels = 3;
+  int exif_orientation = 1;     // 1–8 (1: none or no EXIF); already applied to the pixels
+};
+
+// Throws InputError: missing file, not an image, a truncated JPEG, an empty image.
+LoadedImage load_image(const std::string& path);
+
+// The EXIF Orientation tag (1–8) of a JPEG's APP1 segment; 1 when absent or unreadable.
+// `data` is the start of the file (the APP1 segment is within its first 64 KiB).
+int exif_orientation(const unsigned char* data, size_t size);
+
+// Whether a JPEG file's data ends in the end-of-image marker (FF D9), allowing trailing
+// padding; false for a JPEG cut short. Non-JPEG data returns true.
+bool jpeg_is_complete(const unsigned char* data, size_t size);
+
+}  // namespace radmatch

@@ -1,0 +1,169 @@
+#include "features/ncc_matcher.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace radmatch {
+
+int default_ncc_window(int width, int height) {
+  const double mp = static_cast<double>(width) * height / 1e6;
+  return static_cast<int>(std::lround(100.0 * std::sqrt(std::max(1.0, mp))));
+}
+
+namespace {
+
+// Zero-mean, unit-norm patches, one row of `dim` floats per keypoint; valid[i] false for
+// points too near the border or on a uniform patch (no correlation is defined there).
+struct PatchSet {
+  int dim = 0;
+  std::vector<float> data;
+  std::vector<char> valid;
+  const float* row(int i) const { return data.data() + static_cast<size_t>(i) * dim; }
+};
+
+PatchSet extract_patches(const cv::Mat& grey, const std::vector<Keypoint>& kps, int r) {
+  cv::Mat f;
+  grey.convertTo(f, CV_32F);
+  cv::GaussianBlur(f, f, cv::Size(0, 0), 0.8);
+  PatchSet ps;
+  const int side = 2 * r + 1;
+  ps.dim = side * side;
+  ps.data.assign(kps.size() * ps.dim, 0.0f);
+  ps.valid.assign(kps.size(), 0);
+  cv::Mat patch;
+  for (size_t i = 0; i < kps.size(); ++i) {
+    const double x = kps[i].px.x(), y = kps[i].px.y();
+    if (x < r + 1 || y < r + 1 || x > f.cols - r - 2 || y > f.rows - r - 2) continue;
+    cv::getRectSubPix(f, cv::Size(side, side), cv::Point2f(static_cast<float>(x), static_cast<float>(y)), patch, CV_32F);
+    float* out = ps.data.data() + i * ps.dim;
+    double sum = 0.0;
+    for (int k = 0; k < ps.dim; ++k) sum += out[k] = patch.ptr<float>()[k];
+    const float mean = static_cast<float>(sum / ps.dim);
+    double ss = 0.0;
+    for (int k = 0; k < ps.dim; ++k) {
+      out[k] -= mean;
+      ss += static_cast<double>(out[k]) * out[k];
+    }
+    // Below ~0.5 grey levels of standard deviation the patch is flat: noise would decide.
+    if (ss < 0.25 * ps.dim) continue;
+    const float inv = static_cast<float>(1.0 / std::sqrt(ss));
+    for (int k = 0; k < ps.dim; ++k) out[k] *= inv;
+    ps.valid[i] = 1;
+  }
+  return ps;
+}
+
+// Points bucketed on a square grid (CSR layout) for window queries.
+struct Grid {
+  double cell = 1.0;
+  int nx = 0, ny = 0;
+  std::vector<int> start, items;
+
+  Grid(const std::vector<Keypoint>& kps, const std::vector<char>& valid, int width, int height, double cell_px)
+      : cell(cell_px) {
+    nx = std::max(1, static_cast<int>(std::ceil(width / cell)));
+    ny = std::max(1, static_cast<int>(std::ceil(height / cell)));
+    std::vector<int> idx(kps.size(), -1);
+    start.assign(nx * ny + 1, 0);
+    for (size_t i = 0; i < kps.size(); ++i) {
+      if (!valid[i]) continue;
+      idx[i] = cell_of(kps[i].px.x(), kps[i].px.y());
+      ++start[idx[i] + 1];
+    }
+    for (int c = 0; c < nx * ny; ++c) start[c + 1] += start[c];
+    items.resize(start.back());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (size_t i = 0; i < kps.size(); ++i)
+      if (idx[i] >= 0) items[fill[idx[i]]++] = static_cast<int>(i);
+  }
+  int clampx(double x) const { return std::clamp(static_cast<int>(std::floor(x / cell)), 0, nx - 1); }
+  int clampy(double y) const { return std::clamp(static_cast<int>(std::floor(y / cell)), 0, ny - 1); }
+  int cell_of(double x, double y) const { return clampy(y) * nx + clampx(x); }
+};
+
+inline float dot(const float* a, const float* b, int n) {
+  float s = 0.0f;
+  for (int k = 0; k < n; ++k) s += a[k] * b[k];
+  return s;
+}
+
+// For every point of A, its best `K` partners in B within the window (score ≥ threshold),
+// written to out[i*K ...] in decreasing score, count[i] of them.
+void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const std::vector<Keypoint>& kb,
+                   const PatchSet& pb, const Grid& gb, double hw, double hh, float threshold, int K,
+                   std::vector<PutativeMatch>* out, std::vector<int>* count) {
+  const int n = static_cast<int>(ka.size());
+  out->assign(static_cast<size_t>(n) * K, PutativeMatch{});
+  count->assign(n, 0);
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      if (!pa.valid[i]) continue;
+      const double x = ka[i].px.x(), y = ka[i].px.y();
+      PutativeMatch* best = out->data() + static_cast<size_t>(i) * K;
+      int nb = 0;
+      const float* a = pa.row(i);
+      for (int cy = gb.clampy(y - hh); cy <= gb.clampy(y + hh); ++cy)
+        for (int cx = gb.clampx(x - hw); cx <= gb.clampx(x + hw); ++cx) {
+          const int c = cy * gb.nx + cx;
+          for (int t = gb.start[c]; t < gb.start[c + 1]; ++t) {
+            const int j = gb.items[t];
+            if (std::abs(kb[j].px.x() - x) > hw || std::abs(kb[j].px.y() - y) > hh) continue;
+            const float s = dot(a, pb.row(j), pa.dim);
+            if (s < threshold || (nb == K && s <= best[K - 1].score)) continue;
+            // Insert into the sorted top-K list.
+            int pos = nb < K ? nb++ : K - 1;
+            while (pos > 0 && best[pos - 1].score < s) {
+              best[pos] = best[pos - 1];
+              --pos;
+            }
+            best[pos] = PutativeMatch{i, j, s};
+          }
+        }
+      (*count)[i] = nb;
+    }
+  }, 8);
+}
+
+}  // namespace
+
+std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
+                                     const std::vector<Keypoint>& k2, const NccOptions& o) {
+  CV_Assert(grey1.type() == CV_8UC1 && grey2.type() == CV_8UC1);
+  std::vector<PutativeMatch> result;
+  if (k1.empty() || k2.empty()) return result;
+  const int ww = o.window_width > 0 ? o.window_width : default_ncc_window(grey1.cols, grey1.rows);
+  const int wh = o.window_height > 0 ? o.window_height : ww;
+  const double hw = 0.5 * ww, hh = 0.5 * wh;
+  const PatchSet p1 = extract_patches(grey1, k1, o.patch_radius);
+  const PatchSet p2 = extract_patches(grey2, k2, o.patch_radius);
+  const double cell = std::max(16.0, 0.5 * std::max(ww, wh));
+  const Grid g2(k2, p2.valid, grey2.cols, grey2.rows, cell);
+  const int K = o.mutual ? 1 : std::max(1, o.max_candidates);
+  std::vector<PutativeMatch> fwd;
+  std::vector<int> nfwd;
+  best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, K, &fwd, &nfwd);
+
+  if (o.mutual) {
+    const Grid g1(k1, p1.valid, grey1.cols, grey1.rows, cell);
+    std::vector<PutativeMatch> bwd;
+    std::vector<int> nbwd;
+    best_partners(k2, p2, k1, p1, g1, hw, hh, o.threshold, 1, &bwd, &nbwd);
+    for (size_t i = 0; i < k1.size(); ++i) {
+      if (!nfwd[i]) continue;
+      const PutativeMatch& m = fwd[i];
+      if (nbwd[m.i2] && bwd[m.i2].i2 == static_cast<int>(i)) result.push_back(m);
+    }
+    return result;
+  }
+  for (size_t i = 0; i < k1.size(); ++i)
+    for (int c = 0; c < nfwd[i]; ++c) {
+      const PutativeMatch& m = fwd[i * K + c];
+      if (c > 0 && m.score < fwd[i * K].score - o.candidate_margin) break;
+      result.push_back(m);
+    }
+  return result;
+}
+
+}  // namespace radmatch

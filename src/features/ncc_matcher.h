@@ -1,0 +1,39 @@
+// Correlation-window putative matching (Fitzgibbon 2001 §7): every interest point of image 1
+// against every point of image 2 inside a search window around the same position, accepted
+// where the normalised cross-correlation of their neighbourhoods passes a threshold.
+//
+// Each point's patch is sampled once (bilinear, at its sub-pixel position, on a lightly
+// smoothed image) and normalised to zero mean and unit norm, so the NCC of two patches is
+// their dot product. Image-2 points are bucketed on a grid for the window query; image-1
+// points are processed in parallel.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "features/keypoints.h"
+
+namespace radmatch {
+
+struct PutativeMatch {
+  int i1 = -1, i2 = -1;  // keypoint indices in image 1 and image 2
+  float score = 0;       // NCC, or for descriptors 1 − distance ratio
+};
+
+struct NccOptions {
+  int patch_radius = 5;        // (2r+1)² neighbourhoods
+  int window_width = 0;        // search window, full side in pixels; 0: default_ncc_window
+  int window_height = 0;
+  float threshold = 0.8f;      // minimum NCC
+  int max_candidates = 3;      // per image-1 point
+  float candidate_margin = 0.05f;  // further candidates must be within this of the best
+  bool mutual = false;         // keep only pairs that are each other's best
+};
+
+// 100 px for images up to 1 megapixel, growing with the square root of the area beyond.
+int default_ncc_window(int width, int height);
+
+std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
+                                     const std::vector<Keypoint>& k2, const NccOptions& options);
+
+}  // namespace radmatch

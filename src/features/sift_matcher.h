@@ -1,0 +1,28 @@
+// Descriptor matching for wide baselines: OpenCV SIFT on both images (in parallel), nearest
+// neighbours by a FLANN k-d forest, Lowe's ratio test, optionally mutual-best.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "features/keypoints.h"
+#include "features/ncc_matcher.h"
+
+namespace radmatch {
+
+struct SiftOptions {
+  int max_features = 8000;  // per image, strongest first (0: all)
+  double ratio = 0.8;       // best distance / second best must be below this
+  bool mutual = false;
+  int max_working_side = 2000;  // larger images are described at a reduced size
+};
+
+struct SiftResult {
+  std::vector<Keypoint> k1, k2;
+  std::vector<PutativeMatch> matches;
+  double detect_ms = 0.0, match_ms = 0.0;
+};
+
+SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOptions& options = {});
+
+}  // namespace radmatch

@@ -1,0 +1,189 @@
+#include "pipeline/pair_pipeline.h"
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+
+#include "io/errors.h"
+
+namespace radmatch {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+constexpr int kMinSide = 32;  // below this there is no room for a correlation patch and its search
+
+PairAttempt run_attempt(MatcherKind kind, const LoadedImage& a, const LoadedImage& b, const PairOptions& o,
+                        const EstimateOptions& eo) {
+  PairAttempt at;
+  at.matcher = kind;
+  if (kind == MatcherKind::Ncc) {
+    auto t0 = Clock::now();
+    std::thread other([&] { at.k2 = detect_harris(b.grey, o.harris); });
+    at.k1 = detect_harris(a.grey, o.harris);
+    other.join();
+    at.detect_ms = ms_since(t0);
+    t0 = Clock::now();
+    at.putative = match_ncc(a.grey, at.k1, b.grey, at.k2, o.ncc);
+    at.match_ms = ms_since(t0);
+  } else {
+    SiftResult s = match_sift(a.grey, b.grey, o.sift);
+    at.k1 = std::move(s.k1);
+    at.k2 = std::move(s.k2);
+    at.putative = std::move(s.matches);
+    at.detect_ms = s.detect_ms;
+    at.match_ms = s.match_ms;
+  }
+  EstimateInput in;
+  in.image1 = image_info_for(a);
+  in.image2 = image_info_for(b);
+  in.x1.reserve(at.putative.size());
+  in.x2.reserve(at.putative.size());
+  for (const auto& m : at.putative) {
+    in.x1.push_back(at.k1[m.i1].px);
+    in.x2.push_back(at.k2[m.i2].px);
+  }
+  at.estimate = estimate_two_view(in, eo);
+  return at;
+}
+
+void check_workable(const LoadedImage& im) {
+  if (im.grey.cols < kMinSide || im.grey.rows < kMinSide)
+    throw InputError(im.path + ": image is " + std::to_string(im.grey.cols) + "x" + std::to_string(im.grey.rows) +
+                     ", smaller than the " + std::to_string(kMinSide) + "x" + std::to_string(kMinSide) +
+                     " pair needs");
+}
+
+}  // namespace
+
+const char* matcher_name(MatcherKind kind) {
+  switch (kind) {
+    case MatcherKind::Ncc: return "ncc";
+    case MatcherKind::Sift: return "sift";
+    case MatcherKind::Auto: return "auto";
+  }
+  return "?";
+}
+
+ImageInfo image_info_for(const LoadedImage& image) {
+  ImageInfo i;
+  i.path = image.path;
+  i.width = image.grey.cols;
+  i.height = image.grey.rows;
+  i.center = Eigen::Vector2d((i.width - 1) / 2.0, (i.height - 1) / 2.0);
+  i.scale = std::max(i.width, i.height) / 2.0;
+  return i;
+}
+
+int PairAttempt::verified() const {
+  const Report& r = estimate.report;
+  if (!estimate.found) return 0;
+  const char* kind = r.models.count("F") ? "F" : "H";
+  if (r.selected_model) kind = r.selected_model->c_str();
+  const auto it = r.models.find(kind);
+  return it == r.models.end() ? 0 : it->second.inliers;
+}
+
+PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOptions& o) {
+  const auto start = Clock::now();
+  check_workable(a);
+  check_workable(b);
+  if (a.grey.size() == b.grey.size() && cv::norm(a.grey, b.grey, cv::NORM_INF) == 0.0)
+    throw InputError(a.path + " and " + b.path + ": the two images are identical, there is no motion to estimate");
+
+  PairOutcome out;
+  if (o.matcher == MatcherKind::Auto) {
+    EstimateOptions trial = o.estimate;
+    trial.max_iterations = std::min(trial.max_iterations, o.ncc_attempt_max_iterations);
+    PairAttempt ncc = run_attempt(MatcherKind::Ncc, a, b, o, trial);
+    const int v = ncc.verified();
+    const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
+    if (v >= o.min_verified && share >= o.min_verified_share) {
+      out.result = std::move(ncc);
+    } else {
+      out.fallback_reason = "ncc verified " + std::to_string(v) + " of " + std::to_string(ncc.putative.size()) +
+                            " putative matches (needs " + std::to_string(o.min_verified) + " and " +
+                            std::to_string(static_cast<int>(100 * o.min_verified_share)) + "%): fell back to sift";
+      out.abandoned.push_back(std::move(ncc));
+      out.result = run_attempt(MatcherKind::Sift, a, b, o, o.estimate);
+    }
+  } else {
+    out.result = run_attempt(o.matcher, a, b, o, o.estimate);
+  }
+
+  // The report: front-end facts under extra, front-end stages ahead of the estimate's.
+  Report& rep = out.report();
+  rep.command = "pair";
+  PairAttempt& r = out.result;
+  rep.extra["matcher"] = matcher_name(r.matcher);
+  rep.extra["matcher_requested"] = matcher_name(o.matcher);
+  rep.extra["keypoints"] = {r.k1.size(), r.k2.size()};
+  rep.extra["putative_matches"] = r.putative.size();
+  rep.extra["exif_orientation"] = {a.exif_orientation, b.exif_orientation};
+  rep.extra["source_depth_bits"] = {a.source_depth_bits, b.source_depth_bits};
+  if (r.matcher == MatcherKind::Ncc) {
+    const int ww = o.ncc.window_width > 0 ? o.ncc.window_width : default_ncc_window(a.grey.cols, a.grey.rows);
+    rep.extra["ncc_window"] = {ww, o.ncc.window_height > 0 ? o.ncc.window_height : ww};
+  }
+  std::vector<std::pair<std::string, double>> timing;
+  for (const auto& at : out.abandoned) {
+    std::string p = matcher_name(at.matcher);
+    p.append("_attempt_");
+    timing.emplace_back(p + "detect", at.detect_ms);
+    timing.emplace_back(p + "match", at.match_ms);
+    double est = 0.0;
+    for (const auto& [stage, ms] : at.estimate.report.timing_ms)
+      if (stage == "total") est = ms;
+    timing.emplace_back(p + "estimate", est);
+    rep.extra["abandoned_attempt"] = {{"matcher", matcher_name(at.matcher)},
+                                      {"keypoints", {at.k1.size(), at.k2.size()}},
+                                      {"putative_matches", at.putative.size()},
+                                      {"verified", at.verified()},
+                                      {"reason", out.fallback_reason}};
+  }
+  timing.emplace_back("detect", r.detect_ms);
+  timing.emplace_back("match", r.match_ms);
+  for (const auto& st : rep.timing_ms)
+    if (st.first != "total") timing.push_back(st);
+  timing.emplace_back("total", ms_since(start));
+  rep.timing_ms = std::move(timing);
+  return out;
+}
+
+PairOutcome match_pair_files(const std::string& path1, const std::string& path2, const PairOptions& o,
+                             LoadedImage* image1, LoadedImage* image2) {
+  const auto start = Clock::now();
+  std::error_code ec1, ec2;
+  const auto c1 = std::filesystem::weakly_canonical(path1, ec1), c2 = std::filesystem::weakly_canonical(path2, ec2);
+  if (!ec1 && !ec2 && c1 == c2 && std::filesystem::exists(c1))
+    throw InputError(path1 + " and " + path2 + ": the same file twice, there is no motion to estimate");
+  LoadedImage a, b;
+  std::exception_ptr failure2;
+  std::thread other([&] {
+    try {
+      b = load_image(path2);
+    } catch (...) {
+      failure2 = std::current_exception();
+    }
+  });
+  try {
+    a = load_image(path1);
+  } catch (...) {
+    other.join();
+    throw;
+  }
+  other.join();
+  if (failure2) std::rethrow_exception(failure2);
+  const double decode_ms = ms_since(start);
+  PairOutcome out = match_pair(a, b, o);
+  auto& t = out.report().timing_ms;
+  t.insert(t.begin(), {"decode", decode_ms});
+  t.back().second = ms_since(start);
+  if (image1) *image1 = std::move(a);
+  if (image2) *image2 = std::move(b);
+  return out;
+}
+
+}  // namespace radmatch

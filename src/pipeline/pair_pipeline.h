@@ -1,0 +1,63 @@
+// Two photos in, verified matches and the two-view geometry with lens distortion out: the
+// layer under `radmatch pair`. Interest points and putative matches (correlation windows or
+// SIFT descriptors, src/features/), then estimate_two_view. With the `auto` matcher the
+// correlation matcher runs first and SIFT takes over when it verifies too few matches.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "features/image_io.h"
+#include "features/keypoints.h"
+#include "features/ncc_matcher.h"
+#include "features/sift_matcher.h"
+#include "pipeline/estimate_pipeline.h"
+
+namespace radmatch {
+
+enum class MatcherKind { Ncc, Sift, Auto };
+const char* matcher_name(MatcherKind kind);
+
+struct PairOptions {
+  MatcherKind matcher = MatcherKind::Auto;
+  HarrisOptions harris;
+  NccOptions ncc;
+  SiftOptions sift;
+  // auto: the correlation matcher's result stands when the selected model has at least this
+  // many inliers and they are at least this share of the putative matches.
+  int min_verified = 40;
+  double min_verified_share = 0.15;
+  // auto: RANSAC's iteration cap on the correlation attempt (a failing attempt would
+  // otherwise run to the full cap before SIFT gets its turn).
+  int ncc_attempt_max_iterations = 2000;
+  EstimateOptions estimate;
+};
+
+// One matcher's attempt: keypoints, putative matches, the estimate on them.
+struct PairAttempt {
+  MatcherKind matcher = MatcherKind::Ncc;
+  std::vector<Keypoint> k1, k2;
+  std::vector<PutativeMatch> putative;
+  EstimateOutcome estimate;
+  double detect_ms = 0.0, match_ms = 0.0;
+  int verified() const;  // inliers of the selected (or requested) model; 0 if none
+};
+
+struct PairOutcome {
+  PairAttempt result;                   // the attempt whose model is reported
+  std::vector<PairAttempt> abandoned;   // auto: the correlation attempt SIFT replaced
+  std::string fallback_reason;
+  Report& report() { return result.estimate.report; }
+  bool found() const { return result.estimate.found; }
+};
+
+// Throws InputError for images that cannot be worked on (too small, identical).
+PairOutcome match_pair(const LoadedImage& image1, const LoadedImage& image2, const PairOptions& options);
+
+// Loads both images (in parallel), then match_pair; the report gets the decode time too.
+PairOutcome match_pair_files(const std::string& path1, const std::string& path2, const PairOptions& options,
+                             LoadedImage* image1 = nullptr, LoadedImage* image2 = nullptr);
+
+ImageInfo image_info_for(const LoadedImage& image);
+
+}  // namespace radmatch
