@@ -62,6 +62,8 @@ void add_pair_command(CLI::App& app, Action& run) {
     std::string a, b, matcher = "auto", window, draw, draw_undistorted, undistort_dir;
     PairOptions pair;
     EstimateCliOptions est;
+    int candidates = 1;
+    bool no_consensus = false;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("A", opt->a, "Image 1 (any format OpenCV reads)")->required();
@@ -78,7 +80,8 @@ void add_pair_command(CLI::App& app, Action& run) {
   cmd->add_option("--patch-radius", opt->pair.ncc.patch_radius, "NCC patch radius, (2r+1)² pixels")
       ->check(CLI::Range(1, 30))
       ->capture_default_str();
-  cmd->add_option("--candidates", opt->pair.ncc.max_candidates, "NCC candidates kept per point of image 1")
+  cmd->add_option("--candidates", opt->candidates, "NCC: 1 keeps mutual best matches only; K > 1 keeps up to K "
+                                                   "candidates per point of image 1 instead")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
   cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image")
@@ -88,7 +91,8 @@ void add_pair_command(CLI::App& app, Action& run) {
   cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image (0: all)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
-  cmd->add_flag("--mutual", opt->pair.ncc.mutual, "Keep only mutual best matches (both matchers)");
+  cmd->add_flag("--sift-mutual", opt->pair.sift.mutual, "SIFT: keep only mutual best matches (after the ratio test)");
+  cmd->add_flag("--no-consensus", opt->no_consensus, "Skip the motion-consensus filter ahead of RANSAC");
   cmd->add_option("--min-verified", opt->pair.min_verified, "auto: inliers NCC must verify, else SIFT runs")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
@@ -99,7 +103,9 @@ void add_pair_command(CLI::App& app, Action& run) {
   run = [opt]() -> int {
     PairOptions po = opt->pair;
     po.matcher = opt->matcher == "ncc" ? MatcherKind::Ncc : opt->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
-    po.sift.mutual = po.ncc.mutual;
+    po.ncc.mutual = opt->candidates == 1;
+    po.ncc.max_candidates = opt->candidates;
+    po.consensus_filter = !opt->no_consensus;
     if (!opt->window.empty()) {
       int w = 0, h = 0;
       if (parse_size(opt->window, w, h)) {

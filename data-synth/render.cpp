@@ -26,14 +26,19 @@ uint64_t hash4(uint64_t a, uint64_t b, int64_t c, int64_t d) {
 }
 
 // Blocky value noise: per octave a random colour for each cell, octaves summed with falling
-// weights. Cell edges meet at corners at every scale.
+// weights; each octave's grid is turned by its own angle so that cell edges meet at corners
+// of many shapes and at every scale (an axis-aligned grid would make every corner look alike
+// to a correlation window).
 Eigen::Vector3d texture(const Surface& s, double u, double v) {
   static constexpr double kWeights[4] = {0.4, 0.3, 0.2, 0.1};
+  static constexpr double kAngles[4] = {0.0, 0.61, 1.17, 2.03};  // radians
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   double cell = 0.4;
   for (int k = 0; k < 4; ++k, cell *= 0.5) {
-    const uint64_t h = hash4(s.texture_seed, k, static_cast<int64_t>(std::floor(u / cell)),
-                             static_cast<int64_t>(std::floor(v / cell)));
+    const double a = kAngles[k] + 0.1 * (s.texture_seed % 7);
+    const double ru = std::cos(a) * u + std::sin(a) * v, rv = -std::sin(a) * u + std::cos(a) * v;
+    const uint64_t h = hash4(s.texture_seed, k, static_cast<int64_t>(std::floor(ru / cell)),
+                             static_cast<int64_t>(std::floor(rv / cell)));
     const double grey = (h & 0xFF) / 255.0;
     const Eigen::Vector3d tint(((h >> 8) & 0xFF) / 255.0, ((h >> 16) & 0xFF) / 255.0, ((h >> 24) & 0xFF) / 255.0);
     c += kWeights[k] * (0.7 * grey * Eigen::Vector3d::Ones() + 0.3 * tint);
@@ -125,10 +130,17 @@ std::vector<Surface> scene_surfaces(const SceneTruth& truth) {
       s.push_back(plane_surface(Eigen::Vector3d(0, 0, 1), 8.0, rng.index(1ull << 62)));
       break;
     case SceneType::General: {
-      s.push_back(plane_surface(Eigen::Vector3d(0, 0, 1), 6.5, rng.index(1ull << 62)));
+      // A room seen from inside (back wall, floor, ceiling, side walls: a convex box, so the
+      // first plane a ray meets is the wall it sees), with three boxes standing in it.
+      const double walls[5][4] = {{0, 0, 1, 6.5}, {0, 1, 0, 1.6}, {0, -1, 0, 1.6}, {1, 0, 0, 2.2}, {-1, 0, 0, 2.2}};
+      for (int w = 0; w < 5; ++w) {
+        s.push_back(plane_surface(Eigen::Vector3d(walls[w][0], walls[w][1], walls[w][2]), walls[w][3],
+                                  rng.index(1ull << 62)));
+        s.back().brightness = 0.8 + 0.05 * w;
+      }
       for (int b = 0; b < 3; ++b) {
-        const Eigen::Vector3d c(rng.uniform(-0.9, 0.9), rng.uniform(-0.7, 0.7), rng.uniform(3.8, 5.0));
-        const Eigen::Vector3d h(rng.uniform(0.25, 0.45), rng.uniform(0.25, 0.45), rng.uniform(0.25, 0.45));
+        const Eigen::Vector3d c(rng.uniform(-0.9, 0.9), rng.uniform(-0.6, 0.6), rng.uniform(3.6, 5.0));
+        const Eigen::Vector3d h(rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55));
         const Eigen::Matrix3d R = Eigen::AngleAxisd(rng.uniform(10.0, 35.0) * std::numbers::pi / 180.0,
                                                     rng.unit_vector()).toRotationMatrix();
         const uint64_t seed = rng.index(1ull << 62);

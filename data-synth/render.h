@@ -6,8 +6,8 @@
 // under a pure rotation); for `general` a back plane and three boxes at different depths, so
 // the truth F holds at every pixel and H holds nowhere. Each camera's pixels are undistorted
 // with its λ (division model), cast as rays, and shaded by the first surface hit; the texture
-// is blocky value noise over four octaves (cells of 0.4 down to 0.05 scene units), so it has
-// corners at several scales; each pixel averages a supersampling grid.
+// is blocky value noise over four octaves (cells of 0.4 down to 0.05 scene units, each octave's
+// grid turned by its own angle), so it has corners of many shapes at several scales; each pixel averages a supersampling grid.
 #pragma once
 
 #include <opencv2/core.hpp>

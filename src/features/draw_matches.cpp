@@ -7,7 +7,7 @@
 namespace radmatch {
 
 cv::Mat draw_matches(const cv::Mat& image1, const cv::Mat& image2, const std::vector<DrawnMatch>& matches,
-                     int max_width) {
+                     int max_width, int max_lines) {
   CV_Assert(image1.type() == CV_8UC3 && image2.type() == CV_8UC3);
   const int w = image1.cols + image2.cols, h = std::max(image1.rows, image2.rows);
   cv::Mat canvas(h, w, CV_8UC3, cv::Scalar::all(0));
@@ -22,15 +22,22 @@ cv::Mat draw_matches(const cv::Mat& image1, const cv::Mat& image2, const std::ve
     return cv::Point(static_cast<int>((p.x() + dx) * f * (1 << shift)), static_cast<int>(p.y() * f * (1 << shift)));
   };
   const cv::Scalar red(40, 40, 230), green(60, 220, 60);
-  for (int pass = 0; pass < 2; ++pass)  // outliers first, inliers on top
+  // Hundreds of crossing lines hide the pictures: draw at most max_lines of each kind,
+  // evenly spread over the list.
+  size_t counts[2] = {0, 0};
+  for (const auto& m : matches) ++counts[m.inlier];
+  for (int pass = 0; pass < 2; ++pass) {  // outliers first, inliers on top
+    const size_t stride = std::max<size_t>(1, (counts[pass] + max_lines - 1) / max_lines);
+    size_t k = 0;
     for (const auto& m : matches) {
-      if (m.inlier != (pass == 1)) continue;
+      if (m.inlier != (pass == 1) || k++ % stride) continue;
       const cv::Scalar& c = m.inlier ? green : red;
       const cv::Point a = pt(m.x1, 0.0), b = pt(m.x2, image1.cols);
       cv::line(canvas, a, b, c, 1, cv::LINE_AA, shift);
       cv::circle(canvas, a, 2 << shift, c, 1, cv::LINE_AA, shift);
       cv::circle(canvas, b, 2 << shift, c, 1, cv::LINE_AA, shift);
     }
+  }
   return canvas;
 }
 

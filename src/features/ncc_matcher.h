@@ -25,9 +25,12 @@ struct NccOptions {
   int window_width = 0;        // search window, full side in pixels; 0: default_ncc_window
   int window_height = 0;
   float threshold = 0.8f;      // minimum NCC
-  int max_candidates = 3;      // per image-1 point
-  float candidate_margin = 0.05f;  // further candidates must be within this of the best
-  bool mutual = false;         // keep only pairs that are each other's best
+  // mutual: only pairs that are each other's best (the default: on rendered scenes it lifts
+  // the true share of the putative matches from about 16 % to about 50 %); otherwise up to
+  // max_candidates per image-1 point, those within candidate_margin of its best.
+  bool mutual = true;
+  int max_candidates = 3;
+  float candidate_margin = 0.05f;
 };
 
 // 100 px for images up to 1 megapixel, growing with the square root of the area beyond.

@@ -36,6 +36,12 @@ PairAttempt run_attempt(MatcherKind kind, const LoadedImage& a, const LoadedImag
     at.detect_ms = s.detect_ms;
     at.match_ms = s.match_ms;
   }
+  at.raw_putative = static_cast<int>(at.putative.size());
+  if (o.consensus_filter) {
+    const auto t0 = Clock::now();
+    at.putative = filter_by_motion_consensus(at.putative, at.k1, at.k2, a.grey.cols, a.grey.rows, o.consensus);
+    at.match_ms += ms_since(t0);
+  }
   EstimateInput in;
   in.image1 = image_info_for(a);
   in.image2 = image_info_for(b);
@@ -121,6 +127,7 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
   rep.extra["matcher_requested"] = matcher_name(o.matcher);
   rep.extra["keypoints"] = {r.k1.size(), r.k2.size()};
   rep.extra["putative_matches"] = r.putative.size();
+  rep.extra["putative_matches_before_consensus"] = r.raw_putative;
   rep.extra["exif_orientation"] = {a.exif_orientation, b.exif_orientation};
   rep.extra["source_depth_bits"] = {a.source_depth_bits, b.source_depth_bits};
   if (r.matcher == MatcherKind::Ncc) {

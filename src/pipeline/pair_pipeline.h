@@ -9,6 +9,7 @@
 
 #include "features/image_io.h"
 #include "features/keypoints.h"
+#include "features/motion_consensus.h"
 #include "features/ncc_matcher.h"
 #include "features/sift_matcher.h"
 #include "pipeline/estimate_pipeline.h"
@@ -23,6 +24,8 @@ struct PairOptions {
   HarrisOptions harris;
   NccOptions ncc;
   SiftOptions sift;
+  bool consensus_filter = true;  // drop matches whose motion no neighbour shares
+  ConsensusOptions consensus;
   // auto: the correlation matcher's result stands when the selected model has at least this
   // many inliers and they are at least this share of the putative matches.
   int min_verified = 40;
@@ -37,7 +40,8 @@ struct PairOptions {
 struct PairAttempt {
   MatcherKind matcher = MatcherKind::Ncc;
   std::vector<Keypoint> k1, k2;
-  std::vector<PutativeMatch> putative;
+  std::vector<PutativeMatch> putative;  // what the estimation saw
+  int raw_putative = 0;                 // before the consensus filter
   EstimateOutcome estimate;
   double detect_ms = 0.0, match_ms = 0.0;
   int verified() const;  // inliers of the selected (or requested) model; 0 if none
