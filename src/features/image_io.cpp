@@ -74,6 +74,21 @@ bool jpeg_is_complete(const unsigned char* d, size_t n) {
   return false;
 }
 
+LoadedImage image_from_mat(const cv::Mat& image, const std::string& name) {
+  CV_Assert(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3));
+  LoadedImage im;
+  im.path = name;
+  im.source_channels = image.channels();
+  if (image.channels() == 1) {
+    im.grey = image;
+    cv::cvtColor(image, im.colour, cv::COLOR_GRAY2BGR);
+  } else {
+    im.colour = image;
+    cv::cvtColor(image, im.grey, cv::COLOR_BGR2GRAY);
+  }
+  return im;
+}
+
 LoadedImage load_image(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");

@@ -23,35 +23,42 @@ struct PatchSet {
   const float* row(int i) const { return data.data() + static_cast<size_t>(i) * dim; }
 };
 
-PatchSet extract_patches(const cv::Mat& grey, const std::vector<Keypoint>& kps, int r) {
+cv::Mat smoothed(const cv::Mat& grey) {
   cv::Mat f;
   grey.convertTo(f, CV_32F);
   cv::GaussianBlur(f, f, cv::Size(0, 0), 0.8);
+  return f;
+}
+
+// One zero-mean unit-norm patch at a sub-pixel position; false if flat or too near the border.
+bool sample_patch(const cv::Mat& f, double x, double y, int r, cv::Mat& patch, float* out) {
+  const int side = 2 * r + 1, dim = side * side;
+  if (x < r + 1 || y < r + 1 || x > f.cols - r - 2 || y > f.rows - r - 2) return false;
+  cv::getRectSubPix(f, cv::Size(side, side), cv::Point2f(static_cast<float>(x), static_cast<float>(y)), patch, CV_32F);
+  double sum = 0.0;
+  for (int k = 0; k < dim; ++k) sum += out[k] = patch.ptr<float>()[k];
+  const float mean = static_cast<float>(sum / dim);
+  double ss = 0.0;
+  for (int k = 0; k < dim; ++k) {
+    out[k] -= mean;
+    ss += static_cast<double>(out[k]) * out[k];
+  }
+  // Below ~0.5 grey levels of standard deviation the patch is flat: noise would decide.
+  if (ss < 0.25 * dim) return false;
+  const float inv = static_cast<float>(1.0 / std::sqrt(ss));
+  for (int k = 0; k < dim; ++k) out[k] *= inv;
+  return true;
+}
+
+PatchSet extract_patches(const cv::Mat& f, const std::vector<Keypoint>& kps, int r) {
   PatchSet ps;
   const int side = 2 * r + 1;
   ps.dim = side * side;
   ps.data.assign(kps.size() * ps.dim, 0.0f);
   ps.valid.assign(kps.size(), 0);
   cv::Mat patch;
-  for (size_t i = 0; i < kps.size(); ++i) {
-    const double x = kps[i].px.x(), y = kps[i].px.y();
-    if (x < r + 1 || y < r + 1 || x > f.cols - r - 2 || y > f.rows - r - 2) continue;
-    cv::getRectSubPix(f, cv::Size(side, side), cv::Point2f(static_cast<float>(x), static_cast<float>(y)), patch, CV_32F);
-    float* out = ps.data.data() + i * ps.dim;
-    double sum = 0.0;
-    for (int k = 0; k < ps.dim; ++k) sum += out[k] = patch.ptr<float>()[k];
-    const float mean = static_cast<float>(sum / ps.dim);
-    double ss = 0.0;
-    for (int k = 0; k < ps.dim; ++k) {
-      out[k] -= mean;
-      ss += static_cast<double>(out[k]) * out[k];
-    }
-    // Below ~0.5 grey levels of standard deviation the patch is flat: noise would decide.
-    if (ss < 0.25 * ps.dim) continue;
-    const float inv = static_cast<float>(1.0 / std::sqrt(ss));
-    for (int k = 0; k < ps.dim; ++k) out[k] *= inv;
-    ps.valid[i] = 1;
-  }
+  for (size_t i = 0; i < kps.size(); ++i)
+    ps.valid[i] = sample_patch(f, kps[i].px.x(), kps[i].px.y(), r, patch, ps.data.data() + i * ps.dim);
   return ps;
 }
 
@@ -126,6 +133,30 @@ void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const st
   }, 8);
 }
 
+// The sub-pixel correlation peak in image 2 around each match (see NccOptions).
+void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const PatchSet& p1, int r,
+                    std::vector<PutativeMatch>* matches) {
+  cv::parallel_for_(cv::Range(0, static_cast<int>(matches->size())), [&](const cv::Range& range) {
+    std::vector<float> buf(p1.dim);
+    cv::Mat patch;
+    for (int k = range.start; k < range.end; ++k) {
+      PutativeMatch& m = (*matches)[k];
+      const double x = k2[m.i2].px.x(), y = k2[m.i2].px.y();
+      auto score = [&](double dx, double dy) {
+        return sample_patch(f2, x + dx, y + dy, r, patch, buf.data()) ? dot(p1.row(m.i1), buf.data(), p1.dim) : -2.0f;
+      };
+      const float c = m.score, xm = score(-1, 0), xp = score(1, 0), ym = score(0, -1), yp = score(0, 1);
+      auto peak = [](float lo, float mid, float hi) {  // vertex of the parabola, when it is a maximum
+        const float curv = lo - 2 * mid + hi;
+        if (!(curv < 0) || lo < -1.5f || hi < -1.5f) return 0.0f;
+        return std::clamp(0.5f * (lo - hi) / curv, -1.0f, 1.0f);
+      };
+      m.dx2 = peak(xm, c, xp);
+      m.dy2 = peak(ym, c, yp);
+    }
+  });
+}
+
 }  // namespace
 
 std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
@@ -136,8 +167,9 @@ std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Key
   const int ww = o.window_width > 0 ? o.window_width : default_ncc_window(grey1.cols, grey1.rows);
   const int wh = o.window_height > 0 ? o.window_height : ww;
   const double hw = 0.5 * ww, hh = 0.5 * wh;
-  const PatchSet p1 = extract_patches(grey1, k1, o.patch_radius);
-  const PatchSet p2 = extract_patches(grey2, k2, o.patch_radius);
+  const cv::Mat f1 = smoothed(grey1), f2 = smoothed(grey2);
+  const PatchSet p1 = extract_patches(f1, k1, o.patch_radius);
+  const PatchSet p2 = extract_patches(f2, k2, o.patch_radius);
   const double cell = std::max(16.0, 0.5 * std::max(ww, wh));
   const Grid g2(k2, p2.valid, grey2.cols, grey2.rows, cell);
   const int K = o.mutual ? 1 : std::max(1, o.max_candidates);
@@ -155,14 +187,15 @@ std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Key
       const PutativeMatch& m = fwd[i];
       if (nbwd[m.i2] && bwd[m.i2].i2 == static_cast<int>(i)) result.push_back(m);
     }
-    return result;
+  } else {
+    for (size_t i = 0; i < k1.size(); ++i)
+      for (int c = 0; c < nfwd[i]; ++c) {
+        const PutativeMatch& m = fwd[i * K + c];
+        if (c > 0 && m.score < fwd[i * K].score - o.candidate_margin) break;
+        result.push_back(m);
+      }
   }
-  for (size_t i = 0; i < k1.size(); ++i)
-    for (int c = 0; c < nfwd[i]; ++c) {
-      const PutativeMatch& m = fwd[i * K + c];
-      if (c > 0 && m.score < fwd[i * K].score - o.candidate_margin) break;
-      result.push_back(m);
-    }
+  if (o.refine_subpixel) refine_matches(f2, k2, p1, o.patch_radius, &result);
   return result;
 }
 

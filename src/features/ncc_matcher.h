@@ -18,6 +18,9 @@ namespace radmatch {
 struct PutativeMatch {
   int i1 = -1, i2 = -1;  // keypoint indices in image 1 and image 2
   float score = 0;       // NCC, or for descriptors 1 − distance ratio
+  // Where the match puts the point in image 2, relative to keypoint i2 (NCC's sub-pixel
+  // refinement; zero otherwise).
+  float dx2 = 0, dy2 = 0;
 };
 
 struct NccOptions {
@@ -31,6 +34,10 @@ struct NccOptions {
   bool mutual = true;
   int max_candidates = 3;
   float candidate_margin = 0.05f;
+  // Move each match's image-2 point to the sub-pixel peak of the correlation (a parabola
+  // through the scores at ±1 px on each axis): the two corners are located independently,
+  // the correlation aligns the neighbourhoods themselves.
+  bool refine_subpixel = true;
 };
 
 // 100 px for images up to 1 megapixel, growing with the square root of the area beyond.

@@ -49,7 +49,7 @@ PairAttempt run_attempt(MatcherKind kind, const LoadedImage& a, const LoadedImag
   in.x2.reserve(at.putative.size());
   for (const auto& m : at.putative) {
     in.x1.push_back(at.k1[m.i1].px);
-    in.x2.push_back(at.k2[m.i2].px);
+    in.x2.push_back(at.k2[m.i2].px + Eigen::Vector2d(m.dx2, m.dy2));
   }
   at.estimate = estimate_two_view(in, eo);
   return at;

@@ -28,8 +28,8 @@ struct PairOptions {
   ConsensusOptions consensus;
   // auto: the correlation matcher's result stands when the selected model has at least this
   // many inliers and they are at least this share of the putative matches.
-  int min_verified = 40;
-  double min_verified_share = 0.15;
+  int min_verified = 50;
+  double min_verified_share = 0.5;
   // auto: RANSAC's iteration cap on the correlation attempt (a failing attempt would
   // otherwise run to the full cap before SIFT gets its turn).
   int ncc_attempt_max_iterations = 2000;
