@@ -1,6 +1,8 @@
 #include "pipeline/pair_pipeline.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <thread>
 
@@ -37,7 +39,7 @@ PairAttempt run_attempt(MatcherKind kind, const LoadedImage& a, const LoadedImag
     at.match_ms = s.match_ms;
   }
   at.raw_putative = static_cast<int>(at.putative.size());
-  if (o.consensus_filter) {
+  if (o.consensus_filter && kind == MatcherKind::Ncc) {
     const auto t0 = Clock::now();
     at.putative = filter_by_motion_consensus(at.putative, at.k1, at.k2, a.grey.cols, a.grey.rows, o.consensus);
     at.match_ms += ms_since(t0);
@@ -83,13 +85,41 @@ ImageInfo image_info_for(const LoadedImage& image) {
   return i;
 }
 
-int PairAttempt::verified() const {
-  const Report& r = estimate.report;
-  if (!estimate.found) return 0;
+namespace {
+const ModelReport* reported_model(const EstimateOutcome& e) {
+  const Report& r = e.report;
+  if (!e.found) return nullptr;
   const char* kind = r.models.count("F") ? "F" : "H";
   if (r.selected_model) kind = r.selected_model->c_str();
   const auto it = r.models.find(kind);
-  return it == r.models.end() ? 0 : it->second.inliers;
+  return it == r.models.end() ? nullptr : &it->second;
+}
+}  // namespace
+
+int PairAttempt::verified() const {
+  const ModelReport* m = reported_model(estimate);
+  return m ? m->inliers : 0;
+}
+
+double PairAttempt::coverage() const {
+  const ModelReport* m = reported_model(estimate);
+  if (!m || k1.empty() || estimate.report.images.empty()) return 0.0;
+  const ImageInfo& im = estimate.report.images[0];
+  constexpr int kCells = 8;
+  auto cell = [&](const Eigen::Vector2d& p) {
+    const int cx = std::clamp(static_cast<int>(p.x() * kCells / im.width), 0, kCells - 1);
+    const int cy = std::clamp(static_cast<int>(p.y() * kCells / im.height), 0, kCells - 1);
+    return cy * kCells + cx;
+  };
+  std::vector<char> has_kp(kCells * kCells, 0), has_inlier(kCells * kCells, 0);
+  for (const auto& k : k1) has_kp[cell(k.px)] = 1;
+  for (int i : m->inlier_indices) has_inlier[cell(estimate.report.matches[i].x1)] = 1;
+  int a = 0, b = 0;
+  for (int c = 0; c < kCells * kCells; ++c) {
+    a += has_inlier[c] && has_kp[c];
+    b += has_kp[c];
+  }
+  return b ? static_cast<double>(a) / b : 0.0;
 }
 
 PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOptions& o) {
@@ -106,12 +136,16 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
     PairAttempt ncc = run_attempt(MatcherKind::Ncc, a, b, o, trial);
     const int v = ncc.verified();
     const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
-    if (v >= o.min_verified && share >= o.min_verified_share) {
+    const double cover = ncc.coverage();
+    if (v >= o.min_verified && share >= o.min_verified_share && cover >= o.min_coverage) {
       out.result = std::move(ncc);
     } else {
-      out.fallback_reason = "ncc verified " + std::to_string(v) + " of " + std::to_string(ncc.putative.size()) +
-                            " putative matches (needs " + std::to_string(o.min_verified) + " and " +
-                            std::to_string(static_cast<int>(100 * o.min_verified_share)) + "%): fell back to sift";
+      char why[300];
+      std::snprintf(why, sizeof why,
+                    "ncc verified %d of %zu putative matches covering %.0f%% of the image (needs %d, %.0f%% of the "
+                    "putative matches and %.0f%% coverage): fell back to sift",
+                    v, ncc.putative.size(), 100 * cover, o.min_verified, 100 * o.min_verified_share, 100 * o.min_coverage);
+      out.fallback_reason = why;
       out.abandoned.push_back(std::move(ncc));
       out.result = run_attempt(MatcherKind::Sift, a, b, o, o.estimate);
     }
@@ -148,6 +182,7 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
                                       {"keypoints", {at.k1.size(), at.k2.size()}},
                                       {"putative_matches", at.putative.size()},
                                       {"verified", at.verified()},
+                                      {"coverage", at.coverage()},
                                       {"reason", out.fallback_reason}};
   }
   timing.emplace_back("detect", r.detect_ms);

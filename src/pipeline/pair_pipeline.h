@@ -24,12 +24,16 @@ struct PairOptions {
   HarrisOptions harris;
   NccOptions ncc;
   SiftOptions sift;
-  bool consensus_filter = true;  // drop matches whose motion no neighbour shares
+  bool consensus_filter = true;  // NCC: drop matches whose motion no neighbour shares
   ConsensusOptions consensus;
   // auto: the correlation matcher's result stands when the selected model has at least this
   // many inliers and they are at least this share of the putative matches.
+  // and cover at least this share of the 8×8 grid cells of image 1 that hold keypoints (the
+  // correlation window can verify a region of small motion and miss the rest of the scene,
+  // which leaves F poorly determined).
   int min_verified = 50;
   double min_verified_share = 0.5;
+  double min_coverage = 0.4;
   // auto: RANSAC's iteration cap on the correlation attempt (a failing attempt would
   // otherwise run to the full cap before SIFT gets its turn).
   int ncc_attempt_max_iterations = 2000;
@@ -45,6 +49,7 @@ struct PairAttempt {
   EstimateOutcome estimate;
   double detect_ms = 0.0, match_ms = 0.0;
   int verified() const;  // inliers of the selected (or requested) model; 0 if none
+  double coverage() const;  // see PairOptions::min_coverage
 };
 
 struct PairOutcome {
