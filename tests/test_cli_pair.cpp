@@ -1,0 +1,217 @@
+// `radmatch pair` end to end on small rendered pairs (known λ, F, H), its pictures, and
+// every kind of bad input.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/LU>
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "data-synth/render.h"
+#include "data-synth/synth.h"
+#include "robust/pixel_error.h"
+#include "support/exif_jpeg.h"
+#include "support/run.h"
+
+using radmatch::testing::make_temp_dir;
+using radmatch::testing::run_radmatch;
+namespace synth = radmatch::synth;
+
+namespace {
+
+// 'text' for the shell (GCC 12 warns falsely on "'" + std::string temporaries).
+std::string q(const std::string& s) {
+  std::string r = "'";
+  r += s;
+  r += "'";
+  return r;
+}
+
+class CliPair : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = make_temp_dir(); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+
+  // Renders a pair, writes image1.jpg and image2.jpg; returns the truth.
+  synth::SceneTruth render(synth::SceneType type, double l1, double l2, uint64_t seed, int w = 480, int h = 360) {
+    synth::SceneParams p;
+    p.scene = type;
+    p.width1 = p.width2 = w;
+    p.height1 = p.height2 = h;
+    p.lambda1 = l1;
+    p.lambda2 = l2;
+    p.n = 0;
+    p.seed = seed;
+    const synth::SceneTruth truth = synth::generate(p).truth;
+    synth::RenderOptions ro;
+    ro.supersample = 2;
+    const synth::RenderedScene r = synth::render_scene(truth, ro);
+    cv::imwrite(path("image1.jpg"), r.image1, {cv::IMWRITE_JPEG_QUALITY, 92});
+    cv::imwrite(path("image2.jpg"), r.image2, {cv::IMWRITE_JPEG_QUALITY, 92});
+    return truth;
+  }
+  std::string images() const { return q(path("image1.jpg")) + " " + q(path("image2.jpg")); }
+
+  std::string dir_;
+};
+
+// Share of the model's inliers that the true geometry (through the true λs) confirms.
+double true_share(const nlohmann::json& j, const std::string& kind, const synth::SceneTruth& t, double tol_px) {
+  const auto& m = j.at("models").at(kind);
+  int good = 0, n = 0;
+  const Eigen::Matrix3d H = t.H ? *t.H : Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d Hi = H.inverse();
+  for (int i : m.at("inlier_indices")) {
+    const auto& r = j.at("matches").at(i);
+    const Eigen::Vector2d a = t.cam1.normalize({r[0].get<double>(), r[1].get<double>()});
+    const Eigen::Vector2d b = t.cam2.normalize({r[2].get<double>(), r[3].get<double>()});
+    const double l1 = t.cam1.lambda, l2 = t.cam2.lambda;
+    const double d2 = kind == "F" ? radmatch::f_distance2(*t.F, l1, l2, a, b, t.cam1.scale, t.cam2.scale)
+                                  : radmatch::h_distance2(H, Hi, l1, l2, a, b, t.cam1.scale, t.cam2.scale);
+    good += d2 < tol_px * tol_px;
+    ++n;
+  }
+  return n ? static_cast<double>(good) / n : 0.0;
+}
+
+}  // namespace
+
+TEST_F(CliPair, GeneralSceneRecoversSharedLambdaWithTrueInliers) {
+  const auto truth = render(synth::SceneType::General, -0.3, -0.3, 2);
+  const auto r = run_radmatch("pair " + images() + " --model F --json - --seed 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("command"), "pair");
+  const auto& F = j.at("models").at("F");
+  EXPECT_NEAR(F.at("lambda").at(0).get<double>(), -0.3, 0.02);
+  EXPECT_GE(F.at("inliers").get<int>(), 50);
+  EXPECT_GE(true_share(j, "F", truth, 2.5), 0.9);
+  // Front-end facts and stages.
+  EXPECT_TRUE(j.at("matcher") == "ncc" || j.at("matcher") == "sift");
+  EXPECT_EQ(j.at("matcher_requested"), "auto");
+  EXPECT_GT(j.at("keypoints").at(0).get<int>(), 100);
+  EXPECT_EQ(j.at("putative_matches").get<size_t>(), j.at("matches").size());
+  EXPECT_EQ(j.at("exif_orientation"), nlohmann::json({1, 1}));
+  for (const char* stage : {"decode", "detect", "match", "estimate_F", "total"}) EXPECT_TRUE(j.at("timing_ms").contains(stage)) << stage;
+  EXPECT_NE(r.err.find("matcher"), std::string::npos);  // the summary went to stderr with --json -
+}
+
+TEST_F(CliPair, PlaneRecoversSeparateLambdasBothMatchers) {
+  const auto truth = render(synth::SceneType::Plane, -0.2, -0.4, 2);
+  for (const char* matcher : {"ncc", "sift"}) {
+    const auto r = run_radmatch("pair " + images() + " --model H --distortion separate --json - --matcher " + matcher);
+    ASSERT_EQ(r.exit_code, 0) << matcher << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("matcher"), matcher);
+    const auto& H = j.at("models").at("H");
+    EXPECT_NEAR(H.at("lambda").at(0).get<double>(), -0.2, 0.02) << matcher;
+    EXPECT_NEAR(H.at("lambda").at(1).get<double>(), -0.4, 0.02) << matcher;
+    EXPECT_GE(true_share(j, "H", truth, 2.5), 0.9) << matcher;
+  }
+}
+
+TEST_F(CliPair, PicturesAndUndistortedImages) {
+  render(synth::SceneType::Plane, -0.25, -0.25, 3);
+  const auto r = run_radmatch("pair " + images() + " --model H --draw " + q(path("d.png")) + " --draw-undistorted " +
+                              q(path("u.png")) + " --undistort " + q(path("und")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("H:"), std::string::npos);
+  const cv::Mat d = cv::imread(path("d.png")), u = cv::imread(path("u.png"));
+  EXPECT_EQ(d.cols, 960);
+  EXPECT_EQ(d.rows, 360);
+  EXPECT_EQ(u.size(), d.size());
+  // Inliers are drawn in green: some pixels must be clearly green.
+  cv::Mat green;
+  cv::inRange(d, cv::Scalar(0, 180, 0), cv::Scalar(120, 255, 120), green);
+  EXPECT_GT(cv::countNonZero(green), 500);
+  const cv::Mat u1 = cv::imread(path("und/image1_undistorted.png"));
+  EXPECT_EQ(u1.cols, 480);
+  EXPECT_EQ(u1.rows, 360);
+  EXPECT_EQ(u1.at<cv::Vec3b>(180, 0), cv::Vec3b(0, 0, 0));  // barrel undistorted: the edge middles come in
+}
+
+TEST_F(CliPair, GreySixteenBitAndExifRotatedInputsAreReported) {
+  render(synth::SceneType::Plane, -0.2, -0.2, 4);
+  cv::Mat a = cv::imread(path("image1.jpg"), cv::IMREAD_GRAYSCALE), a16;
+  a.convertTo(a16, CV_16U, 257.0);
+  cv::imwrite(path("a16.png"), a16);
+  const auto r = run_radmatch("pair " + q(path("a16.png")) + " " + q(path("image2.jpg")) + " --model H --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("source_depth_bits"), nlohmann::json({16, 8}));
+  // Stored turned a quarter anticlockwise with EXIF orientation 6 (display turned clockwise):
+  // radmatch sees the upright picture and says so.
+  cv::Mat colour = cv::imread(path("image1.jpg")), stored;
+  cv::rotate(colour, stored, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const auto bytes = radmatch::testing::jpeg_with_orientation(stored, 6);
+  std::ofstream(path("turned.jpg"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  const auto t = run_radmatch("pair " + q(path("turned.jpg")) + " " + q(path("image2.jpg")) + " --model H --json -");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  const auto jt = nlohmann::json::parse(t.out);
+  EXPECT_EQ(jt.at("exif_orientation"), nlohmann::json({6, 1}));
+  EXPECT_EQ(jt.at("images").at(0).at("width"), 480);
+  EXPECT_EQ(jt.at("images").at(0).at("height"), 360);
+  EXPECT_NE(t.err.find("EXIF orientation 6 applied"), std::string::npos) << t.err;
+  EXPECT_NEAR(jt.at("models").at("H").at("lambda").at(0).get<double>(), -0.2, 0.03);
+}
+
+TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {
+  render(synth::SceneType::Plane, -0.2, -0.2, 5);
+  std::ofstream(path("text.png")) << "not an image\n";
+  std::ofstream(path("empty.jpg"));
+  {
+    std::ifstream in(path("image1.jpg"), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(path("cut.jpg"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  cv::imwrite(path("tiny.png"), cv::Mat(20, 20, CV_8UC1, cv::Scalar(7)));
+  const std::string b = q(path("image2.jpg"));
+  struct Case {
+    std::string args, needle;
+  };
+  const Case cases[] = {
+      {q(path("missing.jpg")) + " " + b, "missing.jpg: no such file"},
+      {q(path("text.png")) + " " + b, "text.png: not an image"},
+      {q(path("empty.jpg")) + " " + b, "empty.jpg: empty file"},
+      {q(path("cut.jpg")) + " " + b, "cut.jpg: truncated JPEG"},
+      {q(path("tiny.png")) + " " + b, "tiny.png: image is 20x20"},
+      {b + " " + b, "the same file twice"},
+      {q(path("image1.jpg")) + " " + b + " --draw " + q(path("out.xyz")), "not an image format"},
+      {q(path("image1.jpg")) + " " + b + " --draw " + b, "would overwrite an input"},
+      {q(path("image1.jpg")) + " " + b + " --window 0x5", "--window"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_radmatch("pair " + c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;  // one line
+  }
+  // The same picture under two names: no motion to estimate.
+  std::filesystem::copy_file(path("image2.jpg"), path("copy.jpg"));
+  auto r = run_radmatch("pair " + b + " " + q(path("copy.jpg")));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("identical"), std::string::npos) << r.err;
+}
+
+TEST_F(CliPair, UniformOrTooSmallForTheWindowIsNoModel) {
+  cv::imwrite(path("flat1.png"), cv::Mat(200, 300, CV_8UC3, cv::Scalar(90, 90, 90)));
+  cv::imwrite(path("flat2.png"), cv::Mat(200, 300, CV_8UC3, cv::Scalar(91, 91, 91)));
+  auto r = run_radmatch("pair " + q(path("flat1.png")) + " " + q(path("flat2.png")) + " --json " + q(path("r.json")));
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.out.find("no model"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(radmatch::testing::read_text(path("r.json")));
+  EXPECT_TRUE(j.contains("error"));
+  EXPECT_EQ(j.at("keypoints"), nlohmann::json({0, 0}));
+  // 60×45 images, smaller than the 100 px window: they work or say no model, cleanly.
+  render(synth::SceneType::Plane, -0.2, -0.2, 6, 60, 45);
+  r = run_radmatch("pair " + images() + " --window 100");
+  EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1) << r.exit_code << " " << r.err;
+  if (r.exit_code == 1) {
+    EXPECT_NE(r.out.find("no model"), std::string::npos) << r.out;
+  }
+}

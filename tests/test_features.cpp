@@ -1,0 +1,169 @@
+// The image front end of `radmatch pair`: image reading, Harris corners, correlation
+// matching, the motion-consensus filter, the simple undistortion.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "data-synth/render.h"
+#include "data-synth/synth.h"
+#include "features/image_io.h"
+#include "features/keypoints.h"
+#include "features/motion_consensus.h"
+#include "features/ncc_matcher.h"
+#include "features/undistort_image_simple.h"
+#include "io/errors.h"
+#include "support/exif_jpeg.h"
+#include "support/run.h"
+
+using namespace radmatch;
+
+namespace {
+
+// A textured grey image: a rendered plane scene (corners at several scales).
+cv::Mat textured(int w, int h, uint64_t seed = 3) {
+  synth::SceneParams p;
+  p.scene = synth::SceneType::Rotation;
+  p.width1 = p.width2 = w;
+  p.height1 = p.height2 = h;
+  p.n = 0;
+  p.seed = seed;
+  synth::RenderOptions ro;
+  ro.supersample = 2;
+  const auto r = synth::render_scene(synth::generate(p).truth, ro);
+  cv::Mat g;
+  cv::cvtColor(r.image1, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+void write_bytes(const std::string& path, const std::vector<uchar>& b) {
+  std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+}  // namespace
+
+TEST(ImageIo, ExifOrientationIsReadAndApplied) {
+  const std::string dir = radmatch::testing::make_temp_dir();
+  cv::Mat img(60, 100, CV_8UC3, cv::Scalar(10, 20, 30));
+  cv::rectangle(img, cv::Rect(0, 0, 20, 10), cv::Scalar(255, 255, 255), cv::FILLED);  // mark the top-left
+  const auto bytes = radmatch::testing::jpeg_with_orientation(img, 6);
+  EXPECT_EQ(exif_orientation(bytes.data(), bytes.size()), 6);
+  write_bytes(dir + "/r.jpg", bytes);
+  const LoadedImage im = load_image(dir + "/r.jpg");
+  EXPECT_EQ(im.exif_orientation, 6);
+  // Orientation 6: rotate 90° clockwise to display, so the 100×60 picture stands 60×100 and
+  // the marked corner moves to the top right.
+  EXPECT_EQ(im.grey.cols, 60);
+  EXPECT_EQ(im.grey.rows, 100);
+  EXPECT_GT(im.grey.at<uchar>(5, 55), 200);
+  EXPECT_LT(im.grey.at<uchar>(5, 5), 100);
+  std::vector<uchar> plain;
+  cv::imencode(".jpg", img, plain);
+  EXPECT_EQ(exif_orientation(plain.data(), plain.size()), 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ImageIo, TruncatedJpegAndSixteenBit) {
+  const std::string dir = radmatch::testing::make_temp_dir();
+  const cv::Mat g = textured(160, 120);
+  std::vector<uchar> jpg;
+  cv::imencode(".jpg", g, jpg);
+  EXPECT_TRUE(jpeg_is_complete(jpg.data(), jpg.size()));
+  EXPECT_FALSE(jpeg_is_complete(jpg.data(), jpg.size() / 2));
+  write_bytes(dir + "/cut.jpg", std::vector<uchar>(jpg.begin(), jpg.begin() + jpg.size() / 2));
+  EXPECT_THROW(load_image(dir + "/cut.jpg"), InputError);
+  EXPECT_THROW(load_image(dir + "/missing.png"), InputError);
+  // 16 bit with a 12-bit range: stretched to the full 8-bit range, not left nearly black.
+  cv::Mat g16;
+  g.convertTo(g16, CV_16U, 4095.0 / 255.0);
+  cv::imwrite(dir + "/deep.png", g16);
+  const LoadedImage im = load_image(dir + "/deep.png");
+  EXPECT_EQ(im.source_depth_bits, 16);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(im.grey, &lo, &hi);
+  EXPECT_GT(hi, 240);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Harris, SpreadCappedAndNoneOnUniform) {
+  const cv::Mat g = textured(400, 300);
+  HarrisOptions o;
+  o.max_points = 300;
+  const auto k = detect_harris(g, o);
+  ASSERT_GT(k.size(), 200u);
+  EXPECT_LE(k.size(), 300u);
+  int quadrant[4] = {0, 0, 0, 0};
+  for (const auto& p : k) quadrant[(p.px.x() > 200) + 2 * (p.px.y() > 150)]++;
+  for (int q : quadrant) EXPECT_GT(q, static_cast<int>(k.size()) / 8);  // spread, not clustered
+  EXPECT_TRUE(detect_harris(cv::Mat(300, 400, CV_8UC1, cv::Scalar(128)), o).empty());
+}
+
+TEST(Ncc, FindsAShiftToSubPixelAccuracyInsideTheWindowOnly) {
+  const cv::Mat g1 = textured(400, 300);
+  const double sx = 7.3, sy = -4.6;
+  cv::Mat g2;
+  const cv::Mat T = (cv::Mat_<double>(2, 3) << 1, 0, sx, 0, 1, sy);
+  cv::warpAffine(g1, g2, T, g1.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  const auto k1 = detect_harris(g1), k2 = detect_harris(g2);
+  NccOptions o;
+  const auto m = match_ncc(g1, k1, g2, k2, o);
+  ASSERT_GT(m.size(), 100u);
+  int good = 0;
+  double err = 0;
+  for (const auto& q : m) {
+    const Eigen::Vector2d d = k2[q.i2].px + Eigen::Vector2d(q.dx2, q.dy2) - k1[q.i1].px - Eigen::Vector2d(sx, sy);
+    if (d.norm() < 1.0) {
+      ++good;
+      err += d.norm();
+    }
+  }
+  EXPECT_GT(good, 0.9 * m.size());
+  EXPECT_LT(err / good, 0.25);  // sub-pixel
+  // A window narrower than twice the shift cannot see the right partner.
+  o.window_width = o.window_height = 10;
+  int good_small = 0;
+  for (const auto& q : match_ncc(g1, k1, g2, k2, o))
+    good_small += (k2[q.i2].px - k1[q.i1].px - Eigen::Vector2d(sx, sy)).norm() < 1.5;
+  EXPECT_EQ(good_small, 0);
+}
+
+TEST(MotionConsensus, KeepsCoherentMotionDropsRandomMatches) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 400.0);
+  std::vector<Keypoint> k1, k2;
+  std::vector<PutativeMatch> m;
+  for (int i = 0; i < 600; ++i) {
+    const Eigen::Vector2d p(u(rng), 0.75 * u(rng));
+    const bool inlier = i % 3 != 0;
+    k1.push_back({p, 1.0f});
+    k2.push_back({inlier ? Eigen::Vector2d(p + Eigen::Vector2d(12, 3) + 0.002 * p) : Eigen::Vector2d(u(rng), 0.75 * u(rng)), 1.0f});
+    m.push_back({i, i, 0.9f});
+  }
+  const auto kept = filter_by_motion_consensus(m, k1, k2, 400, 300);
+  int in = 0;
+  for (const auto& q : kept) in += q.i1 % 3 != 0;
+  EXPECT_GE(in, 380);                                   // of 400
+  EXPECT_LE(static_cast<int>(kept.size()) - in, 10);    // of 200 random ones
+}
+
+TEST(UndistortImageSimple, CornersStayOnCornersAndPointsMapConsistently) {
+  const cv::Mat img(300, 400, CV_8UC3, cv::Scalar(0, 128, 255));
+  const DivisionCamera cam = DivisionCamera::for_image(400, 300, -0.3);
+  const SimpleUndistortion u = undistort_image_simple(img, cam);
+  ASSERT_EQ(u.image.size(), img.size());
+  const auto c = u.map_point(Eigen::Vector2d(0, 0));
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(c->x(), 0.0, 1e-9);
+  EXPECT_NEAR(c->y(), 0.0, 1e-9);
+  // Barrel undistorted with corners fixed: the middle of an edge comes inwards, leaving black
+  // beyond it, while the centre is image.
+  EXPECT_EQ(u.image.at<cv::Vec3b>(150, 200), cv::Vec3b(0, 128, 255));
+  EXPECT_EQ(u.image.at<cv::Vec3b>(150, 1), cv::Vec3b(0, 0, 0));
+  const auto mid = u.map_point(Eigen::Vector2d(0, 149.5));
+  ASSERT_TRUE(mid);
+  EXPECT_GT(mid->x(), 5.0);
+}
