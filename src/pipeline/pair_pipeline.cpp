@@ -162,6 +162,7 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
   rep.extra["keypoints"] = {r.k1.size(), r.k2.size()};
   rep.extra["putative_matches"] = r.putative.size();
   rep.extra["putative_matches_before_consensus"] = r.raw_putative;
+  rep.extra["inlier_coverage"] = r.coverage();
   rep.extra["exif_orientation"] = {a.exif_orientation, b.exif_orientation};
   rep.extra["source_depth_bits"] = {a.source_depth_bits, b.source_depth_bits};
   if (r.matcher == MatcherKind::Ncc) {

@@ -33,7 +33,7 @@ struct PairOptions {
   // which leaves F poorly determined).
   int min_verified = 50;
   double min_verified_share = 0.5;
-  double min_coverage = 0.4;
+  double min_coverage = 0.5;
   // auto: RANSAC's iteration cap on the correlation attempt (a failing attempt would
   // otherwise run to the full cap before SIFT gets its turn).
   int ncc_attempt_max_iterations = 2000;
