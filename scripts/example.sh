@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Set up (scripts/setup.sh) and run radmatch on the bundled example.
+# Set up (scripts/setup.sh) and run radmatch pair on the bundled example photos.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 set -x
-./build/radmatch estimate examples/synthetic-general/matches.txt --size1 1024x768 --size2 1024x768 --model auto \
-  --json build/example-report.json
+./build/radmatch pair examples/rendered-general/image1.jpg examples/rendered-general/image2.jpg \
+  --json build/example-report.json --draw build/example-matches.png --draw-undistorted build/example-undistorted.png
