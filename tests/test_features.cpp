@@ -74,6 +74,13 @@ TEST(ImageIo, TruncatedJpegAndSixteenBit) {
   cv::imencode(".jpg", g, jpg);
   EXPECT_TRUE(jpeg_is_complete(jpg.data(), jpg.size()));
   EXPECT_FALSE(jpeg_is_complete(jpg.data(), jpg.size() / 2));
+  EXPECT_FALSE(jpeg_is_complete(jpg.data(), jpg.size() - 2));  // just the end marker missing
+  std::vector<uchar> trailer = jpg;
+  trailer.insert(trailer.end(), 10000, 0x55);  // data after the end marker is allowed
+  EXPECT_TRUE(jpeg_is_complete(trailer.data(), trailer.size()));
+  const auto with_exif = radmatch::testing::jpeg_with_orientation(cv::Mat(g), 3);
+  EXPECT_TRUE(jpeg_is_complete(with_exif.data(), with_exif.size()));
+  EXPECT_FALSE(jpeg_is_complete(with_exif.data(), with_exif.size() - 100));
   write_bytes(dir + "/cut.jpg", std::vector<uchar>(jpg.begin(), jpg.begin() + jpg.size() / 2));
   EXPECT_THROW(load_image(dir + "/cut.jpg"), InputError);
   EXPECT_THROW(load_image(dir + "/missing.png"), InputError);

@@ -66,11 +66,25 @@ int exif_orientation(const unsigned char* d, size_t n) {
 
 bool jpeg_is_complete(const unsigned char* d, size_t n) {
   if (!is_jpeg(d, n)) return true;
-  // Entropy-coded data stuffs every FF with 00, so FF D9 near the end is the end-of-image
-  // marker; some writers pad after it, hence the search over the last bytes.
-  const size_t from = n > 4096 ? n - 4096 : 0;
-  for (size_t i = n - 1; i > from; --i)
-    if (d[i - 1] == 0xFF && d[i] == 0xD9) return true;
+  // Walk the marker segments (an EXIF thumbnail inside APP1 has its own end marker) to the
+  // main image's start of scan; its entropy-coded data stuffs every FF with 00, so an FF D9
+  // after it is the end-of-image marker. Data appended after it (trailers, a second picture)
+  // is allowed.
+  size_t pos = 2;
+  while (pos + 4 <= n && d[pos] == 0xFF) {
+    const unsigned marker = d[pos + 1];
+    if (marker == 0xFF) {  // fill byte
+      ++pos;
+      continue;
+    }
+    if (marker == 0xD9) return true;
+    const size_t len = read16(d + pos + 2, true);
+    if (len < 2 || pos + 2 + len > n) return false;
+    pos += 2 + len;
+    if (marker == 0xDA) break;  // start of scan: entropy-coded data follows
+  }
+  for (size_t i = pos; i + 1 < n; ++i)
+    if (d[i] == 0xFF && d[i + 1] == 0xD9) return true;
   return false;
 }
 

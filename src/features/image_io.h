@@ -26,8 +26,8 @@ LoadedImage image_from_mat(const cv::Mat& image, const std::string& name);
 // `data` is the start of the file (the APP1 segment is within its first 64 KiB).
 int exif_orientation(const unsigned char* data, size_t size);
 
-// Whether a JPEG file's data ends in the end-of-image marker (FF D9), allowing trailing
-// padding; false for a JPEG cut short. Non-JPEG data returns true.
+// Whether a JPEG file's data reaches the end-of-image marker (FF D9) after its start of scan;
+// false for a JPEG cut short. Non-JPEG data returns true.
 bool jpeg_is_complete(const unsigned char* data, size_t size);
 
 }  // namespace radmatch
