@@ -58,13 +58,6 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
   }
 }
 
-double TwoViewEstimator::residual2(const Model& h, int i) const {
-  const TwoViewModel& m = h.model;
-  if (settings_.kind == ModelKind::F)
-    return f_distance2(m.M, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
-  return h_distance2(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
-}
-
 void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const {
   models->clear();
   if (!settings_.local_refinement) return;
@@ -83,9 +76,25 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
   opt.loss_scale_px = settings_.threshold_px;
   opt.lambda_min = settings_.lambda_min;
   opt.lambda_max = settings_.lambda_max;
-  RefineSummary summary;
-  const TwoViewModel refined = refine_model(h.model, data_, lo_points_, opt, &summary);
-  if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
+  auto refine_from = [&](const TwoViewModel& start) {
+    RefineSummary summary;
+    const TwoViewModel refined = refine_model(start, data_, lo_points_, opt, &summary);
+    if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
+  };
+  refine_from(h.model);
+  const SolverInfo* nm = settings_.non_minimal;
+  if (nm && !settings_.fixed_lambda && static_cast<int>(lo_points_.size()) >= 2 * nm->sample_size) {
+    lo_x1_.clear();
+    lo_x2_.clear();
+    for (int i : lo_points_) {
+      lo_x1_.push_back(data_.x1[i]);
+      lo_x2_.push_back(data_.x2[i]);
+    }
+    nm->solve(lo_x1_, lo_x2_, &solutions_);
+    const std::vector<TwoViewModel> starts = solutions_;
+    for (const TwoViewModel& m : starts)
+      if (plausible(m)) refine_from(m);
+  }
 }
 
 }  // namespace radmatch
