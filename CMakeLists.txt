@@ -84,3 +84,9 @@ foreach(bench_src ${RADMATCH_BENCH_PROGRAMS})
   target_link_libraries(bench_${bench_name} PRIVATE radmatch_synth radmatch_warnings radmatch_opt)
   target_compile_definitions(bench_${bench_name} PRIVATE RADMATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
+
+# The OpenCV baseline of bench_pair_real: OpenCV alone, so its start-up cost is OpenCV's.
+add_executable(bench_pair_baseline_opencv ${CMAKE_SOURCE_DIR}/bench/baseline/pair_baseline_opencv.cpp)
+target_link_libraries(bench_pair_baseline_opencv PRIVATE ${OpenCV_LIBS} radmatch_warnings radmatch_opt)
+target_include_directories(bench_pair_baseline_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(bench_pair_real bench_pair_baseline_opencv radmatch)

@@ -4,13 +4,11 @@
 // Accuracy: the mean ground-truth error of each model on the label-1 points (real_eval.h),
 // radmatch through the library (match_pair_files, matcher auto, the pair's model kind and
 // distortion setting). Speed: each end to end as a process, image decoding included —
-// `radmatch pair A B` (auto, then --matcher sift) and this program's `--baseline` mode —
+// `radmatch pair A B` (auto, then --matcher sift) and the baseline program —
 // median of RUNS runs, in one run of this program, and the ratio radmatch / baseline.
+// The baseline is bench/baseline/pair_baseline_opencv.cpp, a program linked to OpenCV only.
 //   usage: pair_real [DATA_DIR=<repo>/../shared/data/real [RUNS=5 [ONLY]]]  (ONLY: pairs whose path contains it)
-//          pair_real --baseline A B F|H      (one baseline run; prints the inlier count)
-#include <opencv2/calib3d.hpp>
-#include <opencv2/features2d.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -18,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -29,36 +28,6 @@ using namespace radmatch::bench;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Baseline {
-  cv::Mat model;
-  int matches = 0, inliers = 0;
-};
-
-Baseline opencv_baseline(const std::string& a, const std::string& b, bool is_f) {
-  Baseline r;
-  const cv::Mat i1 = cv::imread(a, cv::IMREAD_GRAYSCALE), i2 = cv::imread(b, cv::IMREAD_GRAYSCALE);
-  auto sift = cv::SIFT::create();
-  std::vector<cv::KeyPoint> k1, k2;
-  cv::Mat d1, d2;
-  sift->detectAndCompute(i1, cv::noArray(), k1, d1);
-  sift->detectAndCompute(i2, cv::noArray(), k2, d2);
-  std::vector<std::vector<cv::DMatch>> knn;
-  cv::BFMatcher(cv::NORM_L2).knnMatch(d1, d2, knn, 2);
-  std::vector<cv::Point2f> p1, p2;
-  for (const auto& m : knn)
-    if (m.size() == 2 && m[0].distance < 0.8f * m[1].distance) {
-      p1.push_back(k1[m[0].queryIdx].pt);
-      p2.push_back(k2[m[0].trainIdx].pt);
-    }
-  r.matches = static_cast<int>(p1.size());
-  if (p1.size() < 8) return r;
-  cv::Mat mask;
-  r.model = is_f ? cv::findFundamentalMat(p1, p2, cv::USAC_MAGSAC, 2.0, 0.999, 10000, mask)
-                 : cv::findHomography(p1, p2, cv::USAC_MAGSAC, 3.0, mask, 10000, 0.999);
-  if (!mask.empty()) r.inliers = cv::countNonZero(mask);
-  return r;
-}
 
 fs::path image_in(const fs::path& dir, const char* stem) {
   for (const char* ext : {".png", ".jpg"})
@@ -89,19 +58,16 @@ std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 5 && std::string(argv[1]) == "--baseline") {
-    const Baseline b = opencv_baseline(argv[2], argv[3], std::string(argv[4]) == "F");
-    std::printf("%d matches, %d inliers\n", b.matches, b.inliers);
-    return b.model.empty() ? 1 : 0;
-  }
   const fs::path root = argc > 1 ? fs::path(argv[1]) : fs::path(RADMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "real";
   const int runs = std::max(1, argc > 2 ? std::atoi(argv[2]) : 5);
   const std::string only = argc > 3 ? argv[3] : "";
   const fs::path self = fs::absolute(argv[0]);
   const fs::path radmatch = self.parent_path() / "radmatch";
-  std::printf("%-24s %-4s | %-4s %5s %5s %8s %8s %8s | %8s %5s %8s | %7s %7s %7s %6s %6s\n", "pair", "kind", "mtch",
-              "puta", "inl", "rm_err", "lambda1", "lambda2", "cv_err", "inl", "winner", "auto_ms", "sift_ms", "cv_ms",
-              "r_auto", "r_sift");
+  const fs::path baseline = self.parent_path() / "bench_pair_baseline_opencv";
+  const fs::path matrix_file = fs::temp_directory_path() / ("pair_real_baseline_" + std::to_string(::getpid()) + ".txt");
+  std::printf("%-24s %-4s | %-4s %5s %5s %8s %8s %8s | %8s %8s | %7s %7s %7s %6s %6s\n", "pair", "kind", "mtch",
+              "puta", "inl", "rm_err", "lambda1", "lambda2", "cv_err", "winner", "auto_ms", "sift_ms", "cv_ms", "r_auto",
+              "r_sift");
   int dist_better = 0, dist_n = 0, clean_ok = 0, clean_n = 0;
   std::vector<double> r_ncc, r_auto_fallback, r_sift, r_auto_all;
   for (const fs::path& dir : pair_dirs(root)) {
@@ -133,8 +99,18 @@ int main(int argc, char** argv) {
       std::printf("%-24s skipped: %s\n", p.name.c_str(), e.what());
       continue;
     }
-    const Baseline cv = opencv_baseline(a.string(), b.string(), is_f);
-    const double cv_err = cv.model.rows == 3 && cv.model.cols == 3 ? gt_error(p, to_normalised(cv.model, p, is_f), 0, 0) : INFINITY;
+    // The baseline's model, from one run of its program.
+    fs::remove(matrix_file);
+    const int cv_rc = std::system((quoted(baseline) + " " + quoted(a) + " " + quoted(b) + " " + p.kind + " " +
+                                   quoted(matrix_file) + " >/dev/null 2>&1").c_str());
+    cv::Mat cvm;
+    if (cv_rc == 0) {
+      std::ifstream in(matrix_file);
+      cvm = cv::Mat(3, 3, CV_64F);
+      for (int k = 0; k < 9; ++k) in >> cvm.at<double>(k / 3, k % 3);
+      if (!in) cvm.release();
+    }
+    const double cv_err = !cvm.empty() ? gt_error(p, to_normalised(cvm, p, is_f), 0, 0) : INFINITY;
     const char* winner = rm_err < cv_err ? "radmatch" : rm_err > cv_err ? "opencv" : "tie";
     if (distorted) {
       ++dist_n;
@@ -148,16 +124,17 @@ int main(int argc, char** argv) {
                                (p.separate ? "separate" : "shared");
     const double t_auto = median_ms_of(quoted(radmatch) + common, runs);
     const double t_sift = median_ms_of(quoted(radmatch) + common + " --matcher sift", runs);
-    const double t_cv = median_ms_of(quoted(self) + " --baseline " + quoted(a) + " " + quoted(b) + " " + p.kind, runs);
+    const double t_cv = median_ms_of(quoted(baseline) + " " + quoted(a) + " " + quoted(b) + " " + p.kind, runs);
     const double ra = t_auto / t_cv, rs = t_sift / t_cv;
     (used == "ncc" ? r_ncc : r_auto_fallback).push_back(ra);
     r_auto_all.push_back(ra);
     r_sift.push_back(rs);
-    std::printf("%-24s %-4s | %-4s %5zu %5d %8.3f %8.4f %8.4f | %8.3f %5d %8s | %7.0f %7.0f %7.0f %6.2f %6.2f\n",
-                p.name.c_str(), p.kind.c_str(), used.c_str(), putative, inliers, rm_err, l1, l2, cv_err, cv.inliers,
-                winner, t_auto, t_sift, t_cv, ra, rs);
+    std::printf("%-24s %-4s | %-4s %5zu %5d %8.3f %8.4f %8.4f | %8.3f %8s | %7.0f %7.0f %7.0f %6.2f %6.2f\n",
+                p.name.c_str(), p.kind.c_str(), used.c_str(), putative, inliers, rm_err, l1, l2, cv_err, winner, t_auto,
+                t_sift, t_cv, ra, rs);
     std::fflush(stdout);
   }
+  fs::remove(matrix_file);
   std::printf("distorted: radmatch lower error on %d of %d pairs; clean: no worse on %d of %d\n", dist_better, dist_n,
               clean_ok, clean_n);
   std::printf("time ratio radmatch/baseline (median of %d runs each): ncc path (auto, ncc ran) median %.2f over %zu "

@@ -17,6 +17,6 @@ struct DrawnMatch {
 // Colour (BGR 8-bit) images; images wider than max_width together are scaled down; at most
 // max_lines inliers and max_lines outliers are drawn (evenly thinned).
 cv::Mat draw_matches(const cv::Mat& image1, const cv::Mat& image2, const std::vector<DrawnMatch>& matches,
-                     int max_width = 2400, int max_lines = 250);
+                     int max_width = 2400, int max_lines = 120);
 
 }  // namespace radmatch
