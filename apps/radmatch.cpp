@@ -10,11 +10,12 @@ int main(int argc, char** argv) {
   CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
   app.require_subcommand(1);
-  Action run_synth, run_estimate, run_undistort, run_distort;
+  Action run_synth, run_estimate, run_undistort, run_distort, run_pair;
   add_synth_command(app, run_synth);
   add_estimate_command(app, run_estimate);
   add_undistort_command(app, run_undistort);
   add_distort_command(app, run_distort);
+  add_pair_command(app, run_pair);
 
   try {
     app.parse(argc, argv);
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
       if (sub->get_name() == "estimate") return run_estimate();
       if (sub->get_name() == "undistort") return run_undistort();
       if (sub->get_name() == "distort") return run_distort();
+      if (sub->get_name() == "pair") return run_pair();
     }
     return kBadInput;
   } catch (const radmatch::InputError& e) {

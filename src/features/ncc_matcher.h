@@ -1,0 +1,49 @@
+// Correlation-window putative matching (Fitzgibbon 2001 §7): every interest point of image 1
+// against every point of image 2 inside a search window around the same position, accepted
+// where the normalised cross-correlation of their neighbourhoods passes a threshold.
+//
+// Each point's patch is sampled once (bilinear, at its sub-pixel position, on a lightly
+// smoothed image) and normalised to zero mean and unit norm, so the NCC of two patches is
+// their dot product. Image-2 points are bucketed on a grid for the window query; image-1
+// points are processed in parallel.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "features/keypoints.h"
+
+namespace radmatch {
+
+struct PutativeMatch {
+  int i1 = -1, i2 = -1;  // keypoint indices in image 1 and image 2
+  float score = 0;       // NCC, or for descriptors 1 − distance ratio
+  // Where the match puts the point in image 2, relative to keypoint i2 (NCC's sub-pixel
+  // refinement; zero otherwise).
+  float dx2 = 0, dy2 = 0;
+};
+
+struct NccOptions {
+  int patch_radius = 5;        // (2r+1)² neighbourhoods
+  int window_width = 0;        // search window, full side in pixels; 0: default_ncc_window
+  int window_height = 0;
+  float threshold = 0.8f;      // minimum NCC
+  // mutual: only pairs that are each other's best (the default: on rendered scenes it lifts
+  // the true share of the putative matches from about 16 % to about 50 %); otherwise up to
+  // max_candidates per image-1 point, those within candidate_margin of its best.
+  bool mutual = true;
+  int max_candidates = 3;
+  float candidate_margin = 0.05f;
+  // Move each match's image-2 point to the sub-pixel peak of the correlation (a parabola
+  // through the scores at ±1 px on each axis): the two corners are located independently,
+  // the correlation aligns the neighbourhoods themselves.
+  bool refine_subpixel = true;
+};
+
+// 100 px for images up to 1 megapixel, growing with the square root of the area beyond.
+int default_ncc_window(int width, int height);
+
+std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
+                                     const std::vector<Keypoint>& k2, const NccOptions& options);
+
+}  // namespace radmatch
