@@ -15,7 +15,7 @@ the remaining system is the paper's (9)–(11):
     P0 = g5 − λ g6 (cubic),  P1 = det E (quintic),  P2..P10 = 2EEᵀE − tr(EEᵀ)E (degree ≤ 6),
 with E = [[−g1, −g2, −g6], [−g3, −g4, a], [b, c, 1]]: 52 solutions.
 
-Instances are built from random points over Z_p with ρ = f²(u² + v²) exactly as the solver
+Instances are built from random points over Z_p with ρ = f²(u² + v²) (f per image) exactly as the solver
 builds them (random ρ would be a different, more generic family).
 
 Steps:
@@ -104,12 +104,12 @@ def rref_np(M, ncols=None):
 
 
 def epipolar_rows(rng):
-    f = rng.randrange(1, P)
+    f1, f2 = rng.randrange(1, P), rng.randrange(1, P)  # the two focal lengths differ in general
     rows = []
     for _ in range(6):
         u1, v1, u2, v2 = (rng.randrange(P) for _ in range(4))
-        r1 = f * f * (u1 * u1 + v1 * v1) % P
-        r2 = f * f * (u2 * u2 + v2 * v2) % P
+        r1 = f1 * f1 * (u1 * u1 + v1 * v1) % P
+        r2 = f2 * f2 * (u2 * u2 + v2 * v2) % P
         rows.append([x % P for x in (u2 * u1, u2 * v1, v2 * u1, v2 * v1, u2 * r1, u2, v2 * r1,
                                      r2 * u1, r2 * v1, r1 * r2, v2, u1, v1, r1 + r2, 1)])
     return rows

@@ -1,0 +1,46 @@
+// BM_e6l: E6λ on pre-generated minimal samples of calibrated general scenes (issue 8).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <vector>
+
+#include "data-synth/synth.h"
+#include "solvers/e6l.h"
+
+namespace {
+
+struct CalibratedSample {
+  std::vector<Eigen::Vector2d> x1, x2;
+  double f1, f2;
+};
+
+std::vector<CalibratedSample> make_calibrated_samples(int count) {
+  std::vector<CalibratedSample> out;
+  for (int i = 0; i < count; ++i) {
+    radmatch::synth::SceneParams p;
+    p.n = 6;
+    p.seed = 300 + i;
+    p.lambda1 = p.lambda2 = -0.7 * std::fmod(0.6180339887 * (i + 1), 1.0);
+    const radmatch::synth::Scene s = radmatch::synth::generate(p);
+    CalibratedSample c{{}, {}, s.truth.focal1_px / s.truth.cam1.scale, s.truth.focal2_px / s.truth.cam2.scale};
+    for (const auto& m : s.matches) {
+      c.x1.push_back(s.truth.cam1.normalize(m.x1));
+      c.x2.push_back(s.truth.cam2.normalize(m.x2));
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+void BM_e6l(benchmark::State& state) {
+  const auto samples = make_calibrated_samples(200);
+  std::vector<radmatch::TwoViewModel> models;
+  size_t i = 0;
+  for (auto _ : state) {
+    const auto& s = samples[i++ % samples.size()];
+    benchmark::DoNotOptimize(radmatch::e6l(s.x1, s.x2, s.f1, s.f2, &models));
+  }
+}
+BENCHMARK(BM_e6l)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
