@@ -258,13 +258,38 @@ def cpp_expr(e):
     return s
 
 
+def column_layout(rows, P, Rm):
+    """Columns [E | R | P] for the emitted template. E and R are each ordered by increasing
+    number of nonzeros (less fill-in in the elimination; the Schur complement on P does not
+    depend on the order), and the E columns that are not pivots over Z_p are dropped: they are
+    linear combinations of the pivot ones, so the R rows do not depend on them."""
+    mons = monomials_of(rows)
+    count = {m: 0 for m in mons}
+    for eq, mult in rows:
+        for mono, _ in TERMS[eq]:
+            count[mul(mono, mult)] += 1
+    Em = [m for m in mons if m not in set(P) and m not in set(Rm)]
+    Em.sort(key=lambda m: (count[m], grevlex_key(m)))
+    Rm = sorted(Rm, key=lambda m: (count[m], grevlex_key(m)))
+    coeffs = instance_mod(SEARCH_SEED)
+    cols = Em + Rm + list(P)
+    index = {m: j for j, m in enumerate(cols)}
+    T = np.zeros((len(rows), len(cols)), dtype=np.int64)
+    for r, (eq, mult) in enumerate(rows):
+        for (mono, _), c in zip(TERMS[eq], coeffs[eq]):
+            T[r, index[mul(mono, mult)]] = c
+    _, piv = rref_mod(T)
+    ps = set(piv)
+    assert all(len(Em) + j in ps for j in range(len(Rm)))
+    return [m for j, m in enumerate(Em) if j in ps], Rm
+
+
 def emit():
     with open(JSON_PATH) as f:
         t = json.load(f)
     rows = [(eq, tuple(m)) for eq, m in t["rows"]]
     P = [tuple(m) for m in t["P"]]
-    Rm = [tuple(m) for m in t["R"]]
-    Em = [tuple(m) for m in t["E"]]
+    Em, Rm = column_layout(rows, P, [tuple(m) for m in t["R"]])
     cols = Em + Rm + P
     index = {m: j for j, m in enumerate(cols)}
     offsets = np.cumsum([0] + [len(x) for x in TERMS]).tolist()

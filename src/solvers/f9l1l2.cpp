@@ -11,11 +11,12 @@
 //     generated f9l1l2_template.inc.
 //  3. Elimination template (generator: scripts/f9l1l2_template.py): monomial multiples of the
 //     four equations, columns [E | R | P]. Gaussian elimination with partial pivoting removes
-//     the E and R columns; the rows left on P are factored by column-pivoted QR, which chooses
-//     at run time the 24 best-conditioned basis monomials among the |P| permissible ones
-//     (Byröd, Josephson & Åström, "Fast and stable polynomial equation solving and its
-//     application to computer vision", IJCV 2009). Every monomial of P and of R = λ1·P \ P is
-//     then known in terms of the basis, which gives the 24×24 action matrix of λ1.
+//     the E and R columns; the rows left on P are factored with complete pivoting, which chooses
+//     at run time 24 well-conditioned basis monomials among the |P| permissible ones (the basis
+//     selection of Byröd, Josephson & Åström, "Fast and stable polynomial equation solving and
+//     its application to computer vision", IJCV 2009, who use column-pivoted QR). Every
+//     monomial of P and of R = λ1·P \ P is then known in terms of the basis, which gives the
+//     24×24 action matrix of λ1.
 //  4. Its eigenvectors give the roots; the (near-)real ones are polished by Newton's method on
 //     the four equations, back-substituted (eq. 17), filtered, made rank 2 and normalised.
 //
@@ -84,8 +85,8 @@ double estimate_ab_scale(std::span<const Eigen::Vector2d> x1, std::span<const Ei
   return std::isfinite(s) ? std::clamp(s, 1e-2, 1e3) : 1.0;
 }
 
-// Values and Jacobian of the four equations at x, and Σ|c·monomial| per equation (the scale of
-// the residual).
+// Values of the four equations at x, their Jacobian (if J is not null) and Σ|c·monomial| per
+// equation (the scale of the residual).
 void evaluate(const Coeffs& c, const Eigen::Vector4d& x, Eigen::Vector4d* f, Eigen::Matrix4d* J,
               Eigen::Vector4d* size) {
   std::array<std::array<double, 6>, 4> pw;  // x_v^e, e ≤ 5
@@ -94,38 +95,41 @@ void evaluate(const Coeffs& c, const Eigen::Vector4d& x, Eigen::Vector4d* f, Eig
     for (int e = 1; e < 6; ++e) pw[v][e] = pw[v][e - 1] * x(v);
   }
   f->setZero();
-  J->setZero();
   size->setZero();
+  if (J) J->setZero();
   for (int q = 0; q < 4; ++q) {
     for (int k = t::kEquationOffset[q]; k < t::kEquationOffset[q + 1]; ++k) {
       const unsigned char* e = t::kTermExponents[k];
-      const double term = c[k] * pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]];
+      const double p0 = pw[0][e[0]], p1 = pw[1][e[1]], p2 = pw[2][e[2]], p3 = pw[3][e[3]];
+      const double p01 = p0 * p1, p23 = p2 * p3;
+      const double term = c[k] * p01 * p23;
       (*f)(q) += term;
       (*size)(q) += std::abs(term);
-      for (int v = 0; v < 4; ++v) {
-        if (e[v] == 0) continue;
-        double d = c[k] * e[v];
-        for (int w = 0; w < 4; ++w) d *= pw[w][w == v ? e[w] - 1 : e[w]];
-        (*J)(q, v) += d;
-      }
+      if (!J) continue;
+      // ∂/∂x_v: c·e_v·x_v^(e_v−1)·(product of the other three powers).
+      if (e[0]) (*J)(q, 0) += c[k] * e[0] * pw[0][e[0] - 1] * p1 * p23;
+      if (e[1]) (*J)(q, 1) += c[k] * e[1] * pw[1][e[1] - 1] * p0 * p23;
+      if (e[2]) (*J)(q, 2) += c[k] * e[2] * pw[2][e[2] - 1] * p3 * p01;
+      if (e[3]) (*J)(q, 3) += c[k] * e[3] * pw[3][e[3] - 1] * p2 * p01;
     }
   }
 }
 
 // Newton's method on the four equations; true when x converged to a root (relative residual).
+// The action-matrix roots are accurate to about 1e-8, so two or three steps suffice.
 bool polish(const Coeffs& c, Eigen::Vector4d* x) {
   Eigen::Vector4d f, size;
   Eigen::Matrix4d J;
-  for (int it = 0; it < 8; ++it) {
+  for (int it = 0; it < 10; ++it) {
     evaluate(c, *x, &f, &J, &size);
-    const Eigen::PartialPivLU<Eigen::Matrix4d> lu(J);
-    const Eigen::Vector4d dx = lu.solve(f);
+    const Eigen::Vector4d dx = J.partialPivLu().solve(f);
     if (!dx.allFinite()) return false;
     *x -= dx;
     if (!x->allFinite() || x->cwiseAbs().maxCoeff() > 1e8) return false;
-    if (dx.cwiseAbs().maxCoeff() <= 1e-15 * (1.0 + x->cwiseAbs().maxCoeff())) break;
+    // Quadratic convergence: after a step this small the next would be below rounding.
+    if (dx.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + x->cwiseAbs().maxCoeff())) break;
   }
-  evaluate(c, *x, &f, &J, &size);
+  evaluate(c, *x, &f, nullptr, &size);
   for (int q = 0; q < 4; ++q)
     if (!(std::abs(f(q)) <= 1e-9 * size(q))) return false;
   return true;
@@ -204,30 +208,33 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   std::array<int, t::kRows> perm;
   if (!eliminate_template(T.data(), &perm)) return 0;
 
-  // Rows left on P: column-pivoted QR chooses the basis (its last 24 pivot columns).
+  // Rows left on P: LU with complete pivoting chooses the basis — the 24 columns it does not
+  // pivot on (as good as column-pivoted QR here, at half the cost).
   Eigen::Matrix<double, kRest, t::kColsP> S;
   for (int i = 0; i < kRest; ++i)
     for (int k = 0; k < t::kColsP; ++k) S(i, k) = T[perm[kElim + i] * t::kCols + kElim + k];
-  const Eigen::ColPivHouseholderQR<Eigen::Matrix<double, kRest, t::kColsP>> qr(S);
-  const auto& QR = qr.matrixQR();
-  if (!(std::abs(QR(kRest - 1, kRest - 1)) > 1e-13 * std::abs(QR(0, 0)))) return 0;
-  const auto& cols = qr.colsPermutation().indices();
+  const Eigen::FullPivLU<Eigen::Matrix<double, kRest, t::kColsP>> lu(S);
+  const auto& U = lu.matrixLU();
+  if (!(std::abs(U(kRest - 1, kRest - 1)) > 1e-13 * std::abs(U(0, 0)))) return 0;
+  const auto& cols = lu.permutationQ().indices();  // position -> P column
   const Eigen::Matrix<double, kRest, kSolutions> Xe =
-      -QR.leftCols<kRest>().triangularView<Eigen::Upper>().solve(QR.rightCols<kSolutions>());
+      -U.leftCols<kRest>().triangularView<Eigen::Upper>().solve(U.rightCols<kSolutions>());
   // ZP: every P monomial as a combination of the basis monomials.
   Eigen::Matrix<double, t::kColsP, kSolutions> ZP;
   for (int i = 0; i < kRest; ++i) ZP.row(cols(i)) = Xe.row(i);
   for (int j = 0; j < kSolutions; ++j) ZP.row(cols(kRest + j)) = Eigen::Matrix<double, 1, kSolutions>::Unit(j);
-  // ZR: the R rows of the eliminated template, U_RR z_R + U_RP z_P = 0.
+  // ZR from the R rows of the eliminated template, U_RR z_R + U_RP z_P = 0.
   Eigen::Matrix<double, t::kColsR, t::kColsR> URR;
-  Eigen::Matrix<double, t::kColsR, t::kColsP> URP;
+  Eigen::Matrix<double, t::kColsR, kRest> URP_elim;
+  Eigen::Matrix<double, t::kColsR, kSolutions> ZR;
   for (int i = 0; i < t::kColsR; ++i) {
     const double* row = T.data() + perm[t::kColsE + i] * t::kCols;
     for (int k = 0; k < t::kColsR; ++k) URR(i, k) = row[t::kColsE + k];
-    for (int k = 0; k < t::kColsP; ++k) URP(i, k) = row[kElim + k];
+    for (int k = 0; k < kRest; ++k) URP_elim(i, k) = row[kElim + cols(k)];
+    for (int j = 0; j < kSolutions; ++j) ZR(i, j) = -row[kElim + cols(kRest + j)];
   }
-  const Eigen::Matrix<double, t::kColsR, kSolutions> ZR =
-      -URR.triangularView<Eigen::Upper>().solve(URP * ZP);
+  ZR.noalias() -= URP_elim * Xe;
+  URR.triangularView<Eigen::Upper>().solveInPlace(ZR);
 
   // Action matrix of λ1 on the basis: λ1·b_j is a P or an R monomial.
   Eigen::Matrix<double, kSolutions, kSolutions> AM;
