@@ -32,7 +32,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <complex>
 
 #include "solvers/f9l1l2_template.inc"
 
@@ -164,6 +163,106 @@ bool eliminate_template(double* T, std::array<int, t::kRows>* perm) {
   return true;
 }
 
+// LU with complete pivoting of the kRest × |P| block, in place: S becomes [U1 U2] with U1 upper
+// triangular, its columns permuted (cols[position] = original column). The 24 columns never
+// chosen as pivots are the basis. The column maxima for the next pivot search are gathered
+// while the rows are updated.
+bool complete_pivot_lu(Eigen::Matrix<double, kRest, t::kColsP, Eigen::RowMajor>* S, std::array<int, t::kColsP>* cols) {
+  double* A = S->data();
+  constexpr int n = t::kColsP;
+  std::array<double, n> colmax;
+  colmax.fill(0.0);
+  for (int i = 0; i < kRest; ++i)
+    for (int k = 0; k < n; ++k) colmax[k] = std::max(colmax[k], std::abs(A[i * n + k]));
+  for (int k = 0; k < n; ++k) (*cols)[k] = k;
+  const double scale = *std::max_element(colmax.begin(), colmax.end());
+  for (int j = 0; j < kRest; ++j) {
+    const int pc = static_cast<int>(std::max_element(colmax.begin() + j, colmax.end()) - colmax.begin());
+    int pr = j;
+    for (int i = j + 1; i < kRest; ++i)
+      if (std::abs(A[i * n + pc]) > std::abs(A[pr * n + pc])) pr = i;
+    if (!(std::abs(A[pr * n + pc]) > 1e-13 * scale)) return false;
+    if (pr != j)
+      for (int k = 0; k < n; ++k) std::swap(A[pr * n + k], A[j * n + k]);
+    if (pc != j) {
+      for (int i = 0; i < kRest; ++i) std::swap(A[i * n + pc], A[i * n + j]);
+      std::swap((*cols)[pc], (*cols)[j]);
+      std::swap(colmax[pc], colmax[j]);
+    }
+    std::fill(colmax.begin() + j + 1, colmax.end(), 0.0);
+    const double* pivot_row = A + j * n;
+    const double inv = 1.0 / pivot_row[j];
+    for (int i = j + 1; i < kRest; ++i) {
+      double* row = A + i * n;
+      const double factor = row[j] * inv;
+      row[j] = 0.0;
+      for (int k = j + 1; k < n; ++k) {
+        row[k] -= factor * pivot_row[k];
+        colmax[k] = std::max(colmax[k], std::abs(row[k]));
+      }
+    }
+  }
+  return true;
+}
+
+using Mat24 = Eigen::Matrix<double, kSolutions, kSolutions>;
+using Vec24 = Eigen::Matrix<double, kSolutions, 1>;
+
+// Real parts of the eigenvalues of the quasi-triangular Schur form that are real or nearly so
+// (complex pairs with |Im| ≤ 1e-2 (1 + |Re|) count once: inaccurate real roots may come out
+// as such a pair; Newton decides later) and within the λ range.
+int real_eigenvalues(const Mat24& T, std::array<double, kSolutions>* out) {
+  int n = 0;
+  for (int i = 0; i < kSolutions;) {
+    double re, im = 0.0;
+    if (i == kSolutions - 1 || T(i + 1, i) == 0.0) {
+      re = T(i, i);
+      i += 1;
+    } else {
+      const double p = 0.5 * (T(i, i) - T(i + 1, i + 1));
+      const double z = p * p + T(i + 1, i) * T(i, i + 1);
+      re = T(i + 1, i + 1) + p;
+      im = std::sqrt(std::abs(z));
+      if (z >= 0.0) {  // a real pair left in a 2×2 block
+        if (std::abs(re - im) <= 1.1 * kMaxLambda) (*out)[n++] = re - im;
+        im = 0.0;
+        re += std::sqrt(z);
+      }
+      i += 2;
+    }
+    if (std::abs(im) <= 1e-2 * (1.0 + std::abs(re)) && std::abs(re) <= 1.1 * kMaxLambda) (*out)[n++] = re;
+  }
+  return n;
+}
+
+// A null vector of H − μI for upper Hessenberg H and an (approximate) eigenvalue μ: one step of
+// inverse iteration, (H − μI) y = 1, by Gaussian elimination with partial pivoting (O(n²)).
+Vec24 hessenberg_null_vector(const Mat24& H, double mu) {
+  Mat24 A = H;
+  A.diagonal().array() -= mu;
+  Vec24 y = Vec24::Ones();
+  const double tiny = 1e-15 * (1.0 + A.cwiseAbs().maxCoeff());
+  for (int j = 0; j + 1 < kSolutions; ++j) {
+    if (std::abs(A(j + 1, j)) > std::abs(A(j, j))) {
+      for (int k = j; k < kSolutions; ++k) std::swap(A(j, k), A(j + 1, k));
+      std::swap(y(j), y(j + 1));
+    }
+    if (std::abs(A(j, j)) < tiny) A(j, j) = tiny;
+    const double f = A(j + 1, j) / A(j, j);
+    if (f != 0.0) {
+      for (int k = j + 1; k < kSolutions; ++k) A(j + 1, k) -= f * A(j, k);
+      y(j + 1) -= f * y(j);
+    }
+  }
+  if (std::abs(A(kSolutions - 1, kSolutions - 1)) < tiny) A(kSolutions - 1, kSolutions - 1) = tiny;
+  for (int i = kSolutions - 1; i >= 0; --i) {
+    double acc = y(i);
+    for (int k = i + 1; k < kSolutions; ++k) acc -= A(i, k) * y(k);
+    y(i) = acc / A(i, i);
+  }
+  return y / y.norm();
+}
+
 bool same_solution(const TwoViewModel& a, const TwoViewModel& b) {
   return std::abs(a.lambda1 - b.lambda1) <= 1e-9 * (1.0 + std::abs(a.lambda1)) &&
          std::abs(a.lambda2 - b.lambda2) <= 1e-9 * (1.0 + std::abs(a.lambda2)) &&
@@ -210,19 +309,17 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
 
   // Rows left on P: LU with complete pivoting chooses the basis — the 24 columns it does not
   // pivot on (as good as column-pivoted QR here, at half the cost).
-  Eigen::Matrix<double, kRest, t::kColsP> S;
+  std::array<int, t::kColsP> cols;  // position -> P column
+  Eigen::Matrix<double, kRest, t::kColsP, Eigen::RowMajor> S;
   for (int i = 0; i < kRest; ++i)
     for (int k = 0; k < t::kColsP; ++k) S(i, k) = T[perm[kElim + i] * t::kCols + kElim + k];
-  const Eigen::FullPivLU<Eigen::Matrix<double, kRest, t::kColsP>> lu(S);
-  const auto& U = lu.matrixLU();
-  if (!(std::abs(U(kRest - 1, kRest - 1)) > 1e-13 * std::abs(U(0, 0)))) return 0;
-  const auto& cols = lu.permutationQ().indices();  // position -> P column
+  if (!complete_pivot_lu(&S, &cols)) return 0;
   const Eigen::Matrix<double, kRest, kSolutions> Xe =
-      -U.leftCols<kRest>().triangularView<Eigen::Upper>().solve(U.rightCols<kSolutions>());
+      -S.leftCols<kRest>().triangularView<Eigen::Upper>().solve(S.rightCols<kSolutions>());
   // ZP: every P monomial as a combination of the basis monomials.
   Eigen::Matrix<double, t::kColsP, kSolutions> ZP;
-  for (int i = 0; i < kRest; ++i) ZP.row(cols(i)) = Xe.row(i);
-  for (int j = 0; j < kSolutions; ++j) ZP.row(cols(kRest + j)) = Eigen::Matrix<double, 1, kSolutions>::Unit(j);
+  for (int i = 0; i < kRest; ++i) ZP.row(cols[i]) = Xe.row(i);
+  for (int j = 0; j < kSolutions; ++j) ZP.row(cols[kRest + j]) = Eigen::Matrix<double, 1, kSolutions>::Unit(j);
   // ZR from the R rows of the eliminated template, U_RR z_R + U_RP z_P = 0.
   Eigen::Matrix<double, t::kColsR, t::kColsR> URR;
   Eigen::Matrix<double, t::kColsR, kRest> URP_elim;
@@ -230,16 +327,16 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   for (int i = 0; i < t::kColsR; ++i) {
     const double* row = T.data() + perm[t::kColsE + i] * t::kCols;
     for (int k = 0; k < t::kColsR; ++k) URR(i, k) = row[t::kColsE + k];
-    for (int k = 0; k < kRest; ++k) URP_elim(i, k) = row[kElim + cols(k)];
-    for (int j = 0; j < kSolutions; ++j) ZR(i, j) = -row[kElim + cols(kRest + j)];
+    for (int k = 0; k < kRest; ++k) URP_elim(i, k) = row[kElim + cols[k]];
+    for (int j = 0; j < kSolutions; ++j) ZR(i, j) = -row[kElim + cols[kRest + j]];
   }
   ZR.noalias() -= URP_elim * Xe;
   URR.triangularView<Eigen::Upper>().solveInPlace(ZR);
 
   // Action matrix of λ1 on the basis: λ1·b_j is a P or an R monomial.
-  Eigen::Matrix<double, kSolutions, kSolutions> AM;
+  Mat24 AM;
   for (int j = 0; j < kSolutions; ++j) {
-    const int target = t::kActionTarget[cols(kRest + j)];
+    const int target = t::kActionTarget[cols[kRest + j]];
     if (target < t::kColsR)
       AM.row(j) = ZR.row(target);
     else
@@ -247,27 +344,30 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   }
   if (!AM.allFinite()) return 0;
 
-  // 4. Roots from the eigenvectors: the values of 1, a', b', λ1, λ2 are rows of ZP·v.
-  const Eigen::EigenSolver<Eigen::Matrix<double, kSolutions, kSolutions>> es(AM, true);
-  if (es.info() != Eigen::Success) return 0;
-  Eigen::Matrix<double, 5, kSolutions> Zsel;
+  // 4. Roots. λ1 is an eigenvalue of AM and the eigenvector holds the basis monomials at the root.
+  // Only the ~8 real roots of 24 matter: the eigenvalues come from the Hessenberg form by Francis
+  // QR without Schur vectors, and each near-real one in range gets its eigenvector by one step
+  // of inverse iteration (cheaper than a full eigen-decomposition).
+  const Eigen::HessenbergDecomposition<Mat24> hess(AM);
+  const Mat24 H = hess.matrixH();
+  Eigen::RealSchur<Mat24> schur;
+  schur.computeFromHessenberg(H, Mat24::Zero(), false);
+  if (schur.info() != Eigen::Success) return 0;
+  std::array<double, kSolutions> candidates;
+  const int n_candidates = real_eigenvalues(schur.matrixT(), &candidates);
+
+  Eigen::Matrix<double, 5, kSolutions> Zsel;  // rows of ZP for 1, a', b', λ1, λ2
   Zsel.row(0) = ZP.row(t::kPOne);
   for (int v = 0; v < 4; ++v) Zsel.row(1 + v) = ZP.row(t::kPVar[v]);
-  const Eigen::Matrix<std::complex<double>, 5, kSolutions> vals = Zsel.cast<std::complex<double>>() * es.eigenvectors();
-
   const std::array<double, 4> unscale = {s, s, 1.0, 1.0};
-  for (int k = 0; k < kSolutions; ++k) {
-    const std::complex<double> one = vals(0, k);
-    if (!(std::abs(one) > 1e-300)) continue;
+  for (int k = 0; k < n_candidates; ++k) {
+    const Vec24 y = hessenberg_null_vector(H, candidates[k]);
+    const Vec24 v = hess.matrixQ() * y;
+    const Eigen::Matrix<double, 5, 1> vals = Zsel * v;
+    if (!(std::abs(vals(0)) > 1e-300)) continue;
     Eigen::Vector4d x;
-    bool near_real = true;
-    for (int v = 0; v < 4; ++v) {
-      const std::complex<double> z = vals(1 + v, k) / one;
-      // Loose: Newton below decides; a complex pair far from any real root does not converge.
-      if (!(std::abs(z.imag()) <= 1e-2 * (1.0 + std::abs(z.real())))) near_real = false;
-      x(v) = z.real() * unscale[v];
-    }
-    if (!near_real || !polish(c, &x)) continue;
+    for (int i = 0; i < 4; ++i) x(i) = vals(1 + i) / vals(0) * unscale[i];
+    if (!polish(c, &x)) continue;
     const double a = x(0), b = x(1), l1 = x(2), l2 = x(3);
     if (!(std::abs(l1) <= kMaxLambda) || !(std::abs(l2) <= kMaxLambda)) continue;
 
