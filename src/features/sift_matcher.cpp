@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 
 namespace radmatch {
@@ -44,6 +45,9 @@ Described describe(const cv::Mat& grey, const SiftOptions& o) {
 
 // For each row of `query`, its two nearest rows of `train` (approximate, k-d forest).
 void knn2(const cv::Mat& query, const cv::Mat& train, std::vector<std::vector<cv::DMatch>>* out) {
+  // OpenCV's FLANN draws its random split dimensions from std::rand: seed it, so that the same
+  // images give the same matches however much else the process did before.
+  std::srand(0x5EED);
   cv::FlannBasedMatcher matcher(cv::makePtr<cv::flann::KDTreeIndexParams>(4), cv::makePtr<cv::flann::SearchParams>(64));
   matcher.knnMatch(query, train, *out, 2);
 }
