@@ -2,6 +2,7 @@
 // division model (src/imaging/), and export the distortion for OpenCV and COLMAP.
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -11,11 +12,13 @@
 
 #include "cli_common.h"
 #include "imaging/batch.h"
+#include "imaging/folder_lambda.h"
 #include "imaging/lens_export.h"
 #include "imaging/report_distortion.h"
 #include "interrupt.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
+#include "pipeline/folder_pair_lambda.h"
 #include "progress.h"
 
 namespace fs = std::filesystem;
@@ -37,6 +40,8 @@ struct WarpOptions {
   bool overwrite = false, sync = false, inverse = false;
   std::string export_opencv, export_colmap, colmap_model = "RADIAL";
   std::optional<double> focal;
+  bool estimate = false;  // λ from the folder itself (pairs of neighbouring images)
+  int estimate_pairs = 20;
 };
 
 // Where λ and the centre come from, resolved per image size.
@@ -46,6 +51,7 @@ struct Distortion {
   std::optional<ReportDistortion> report;
   std::string report_path;
   int report_image = 1;
+  std::optional<FolderLambda> estimated;  // --estimate: λ is its consensus
 
   DivisionCamera camera_for(int width, int height) const {
     DivisionCamera cam = DivisionCamera::for_image(width, height, 0.0, center);
@@ -79,6 +85,19 @@ struct Distortion {
       j["lambda_px"] = report->lambda / (report->scale * report->scale);
       j["center"] = {report->center.x(), report->center.y()};
     } else {
+      if (estimated) {
+        j["estimated"] = {{"lambda", estimated->lambda},
+                          {"spread", estimated->spread},
+                          {"pairs_tried", estimated->pairs_tried},
+                          {"pairs_estimated", estimated->pairs_estimated},
+                          {"pairs_agreeing", estimated->pairs_agreeing}};
+        nlohmann::json pairs = nlohmann::json::array();
+        for (size_t k = 0; k < estimated->pairs.size(); ++k)
+          pairs.push_back({{"images", {estimated->pairs[k].first, estimated->pairs[k].second}},
+                           {"lambda", estimated->pair_lambdas[k] ? nlohmann::json(*estimated->pair_lambdas[k])
+                                                                 : nlohmann::json(nullptr)}});
+        j["estimated"]["pairs"] = std::move(pairs);
+      }
       if (lambda) j["lambda"] = *lambda;
       if (lambda_px) j["lambda_px"] = *lambda_px;
       j["center"] = center ? nlohmann::json({center->x(), center->y()}) : nlohmann::json(nullptr);
@@ -88,8 +107,9 @@ struct Distortion {
 };
 
 Distortion resolve_distortion(const WarpOptions& o) {
-  const int given = (o.lambda ? 1 : 0) + (o.lambda_px ? 1 : 0) + (o.from.empty() ? 0 : 1);
-  if (given != 1) throw InputError("give the distortion with exactly one of --lambda, --lambda-px or --from");
+  const int given = (o.lambda ? 1 : 0) + (o.lambda_px ? 1 : 0) + (o.from.empty() ? 0 : 1) + (o.estimate ? 1 : 0);
+  if (given != 1)
+    throw InputError("give the distortion with exactly one of --lambda, --lambda-px, --from or --estimate");
   Distortion d;
   d.lambda = o.lambda;
   d.lambda_px = o.lambda_px;
@@ -223,8 +243,42 @@ void print_summary(const char* command, const BatchPlan& plan, const BatchResult
     std::printf("interrupted: %d images not processed; no partial files were left\n", r.not_started);
 }
 
+// --estimate: the consensus λ of neighbouring pairs of the inputs (in the order of their
+// paths), in the normalised units of each image.
+std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPlan& plan) {
+  std::vector<std::string> images;
+  for (const auto& item : plan.todo) images.push_back(item.input);
+  for (const auto& item : plan.existing) images.push_back(item.input);
+  std::sort(images.begin(), images.end());
+  if (images.size() < 2) throw InputError("--estimate: needs at least two input images");
+  FolderLambdaOptions fo;
+  fo.max_pairs = o.estimate_pairs;
+  ProgressBar progress("estimate");
+  const int total = static_cast<int>(neighbour_pairs(static_cast<int>(images.size()), fo.max_pairs).size());
+  int finished = 0;
+  PairOptions po;
+  po.estimate.seed = 1;
+  const PairLambdaEstimator pair_lambda = shared_lambda_estimator(
+      po, [&](const std::string& line) { progress.print_line("radmatch: --estimate: " + line); });
+  auto counted = [&](const std::string& a, const std::string& b) {
+    const auto l = pair_lambda(a, b);
+    progress.update(++finished, total);
+    return l;
+  };
+  const auto folder = estimate_folder_lambda(images, counted, fo);
+  progress.finish();
+  if (!folder) {
+    std::cerr << "radmatch: --estimate: none of the " << total
+              << " pairs of neighbouring images gave a λ (do they overlap?)\n";
+    return std::nullopt;
+  }
+  std::printf("estimated lambda %.6g (spread %.3g; %d of %d pairs agree, %d gave a lambda)\n", folder->lambda,
+              folder->spread, folder->pairs_agreeing, folder->pairs_tried, folder->pairs_estimated);
+  return folder;
+}
+
 int run_warp(const char* command, WarpDirection direction, WarpOptions o) {
-  const Distortion distortion = resolve_distortion(o);
+  Distortion distortion = resolve_distortion(o);
   const FitMode fit = *parse_fit_mode(o.fit);
   const Interpolation interp = *parse_interpolation(o.interp);
   if (o.jobs <= 0) o.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -242,6 +296,12 @@ int run_warp(const char* command, WarpDirection direction, WarpOptions o) {
     if (plan.todo.empty() && plan.existing.empty() && plan.failed.empty())
       throw InputError(std::string(command) + ": no images found in the inputs" +
                        (o.recursive ? "" : " (--recursive descends into subfolders)"));
+  }
+  if (o.estimate) {
+    if (o.inputs.empty()) throw InputError("--estimate: give the images to estimate λ from");
+    distortion.estimated = estimate_lambda(o, plan);
+    if (!distortion.estimated) return kNoModel;
+    distortion.lambda = distortion.estimated->lambda;
   }
   check_export_paths(o, plan);
   write_exports(o, distortion, plan);
@@ -331,6 +391,15 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   cmd->add_option("-j,--jobs", o->jobs, "Images processed at once (default: the number of cores)")->check(CLI::Range(1, 1024));
   cmd->add_flag("--overwrite", o->overwrite, "Replace existing outputs (default: keep them)");
   cmd->add_flag("--sync", o->sync, "fsync every output before it is renamed into place (survives power loss)");
+  if (undistort) {
+    auto* est = cmd->add_flag("--estimate", o->estimate,
+                              "Estimate λ from the inputs: radmatch pair on neighbouring images, consensus by kernel voting");
+    est->excludes(l)->excludes(lp)->excludes(from);
+    cmd->add_option("--estimate-pairs", o->estimate_pairs, "With --estimate: neighbouring pairs used, spread over the sequence")
+        ->check(CLI::Range(1, 100000))
+        ->needs(est)
+        ->capture_default_str();
+  }
   if (undistort) cmd->add_flag("--inverse", o->inverse, "Distort instead (the same as radmatch distort)");
   cmd->add_option("--export-opencv", o->export_opencv, "Write the distortion as an OpenCV camera (YAML: K, k1 k2 k3, fit RMS)");
   cmd->add_option("--export-colmap", o->export_colmap, "Write the distortion as a COLMAP camera line (cameras.txt)");

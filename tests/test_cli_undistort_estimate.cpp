@@ -1,0 +1,78 @@
+// `radmatch undistort --estimate`: λ from the folder itself. The folder holds rendered pairs of
+// three scenes (one lens, λ = −0.3) one after the other, so that two of the five neighbouring
+// pairs show different scenes and must be outvoted.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "support/run.h"
+
+namespace fs = std::filesystem;
+using namespace radmatch::testing;
+
+namespace {
+
+class CliUndistortEstimate : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = make_temp_dir(); }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string p(const std::string& name) const { return dir_ + "/" + name; }
+
+  // shot_K1.png, shot_K2.png for seeds 1..scenes, into photos/.
+  void render_folder(int scenes) {
+    fs::create_directories(p("photos"));
+    for (int k = 1; k <= scenes; ++k) {
+      const std::string out = p("synth" + std::to_string(k));
+      const RunResult r = run_radmatch("synth --render --scene general --lambda1 -0.3 --lambda2 -0.3 --size1 480x360 "
+                                       "--size2 480x360 --seed " + std::to_string(k) + " --out '" + out + "'");
+      ASSERT_EQ(r.exit_code, 0) << r.err;
+      for (int i = 1; i <= 2; ++i)
+        fs::copy_file(out + "/image" + std::to_string(i) + ".png",
+                      p("photos/shot_" + std::to_string(k) + std::to_string(i) + ".png"));
+    }
+  }
+  std::string dir_;
+};
+
+TEST_F(CliUndistortEstimate, RecoversTheLambdaOfTheFolderAndRecordsIt) {
+  render_folder(3);
+  const RunResult r = run_radmatch("undistort --estimate '" + p("photos") + "' --out '" + p("out") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("estimated lambda"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(read_text(p("out/radmatch-undistort.json")));
+  const auto& est = j.at("distortion").at("estimated");
+  const double lambda = est.at("lambda").get<double>();
+  EXPECT_NEAR(lambda, -0.3, 0.03);
+  EXPECT_DOUBLE_EQ(j.at("distortion").at("lambda").get<double>(), lambda);  // what the warp used
+  EXPECT_EQ(est.at("pairs_tried").get<int>(), 5);
+  EXPECT_GE(est.at("pairs_agreeing").get<int>(), 3);  // the three same-scene pairs
+  EXPECT_GE(est.at("spread").get<double>(), 0.0);
+  EXPECT_LT(est.at("spread").get<double>(), 0.03);
+  EXPECT_EQ(est.at("pairs").size(), 5u);
+  EXPECT_NEAR(j.at("sizes").at(0).at("lambda").get<double>(), lambda, 1e-12);
+  EXPECT_EQ(j.at("done").get<int>(), 6);
+}
+
+TEST_F(CliUndistortEstimate, PairLimitAndRefusedUsage) {
+  render_folder(1);
+  // One pair only: the same scene.
+  RunResult r = run_radmatch("undistort --estimate --estimate-pairs 1 '" + p("photos") + "' --out '" + p("out") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(read_text(p("out/radmatch-undistort.json")));
+  EXPECT_EQ(j.at("distortion").at("estimated").at("pairs_tried").get<int>(), 1);
+  EXPECT_NEAR(j.at("distortion").at("lambda").get<double>(), -0.3, 0.03);
+
+  r = run_radmatch("undistort --estimate --lambda -0.2 '" + p("photos") + "' --out '" + p("out2") + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  r = run_radmatch("undistort --estimate '" + p("photos/shot_11.png") + "' --out '" + p("out3") + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("at least two"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(p("out3")));
+  r = run_radmatch("distort --estimate '" + p("photos") + "' --out '" + p("out4") + "'");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace
