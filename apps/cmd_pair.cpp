@@ -8,7 +8,7 @@
 
 #include "cli_common.h"
 #include "features/draw_matches.h"
-#include "features/undistort_image_simple.h"
+#include "imaging/warp_image.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
 #include "pipeline/pair_pipeline.h"
@@ -146,8 +146,8 @@ void add_pair_command(CLI::App& app, Action& run) {
     if ((!opt->draw_undistorted.empty() || !opt->undistort_dir.empty()) && !m)
       text << "no model: --draw-undistorted and --undistort skipped\n";
     if (m && (!opt->draw_undistorted.empty() || !opt->undistort_dir.empty())) {
-      const SimpleUndistortion u1 = undistort_image_simple(im1.colour, camera_of(rep.images[0], m->lambda1));
-      const SimpleUndistortion u2 = undistort_image_simple(im2.colour, camera_of(rep.images[1], m->lambda2));
+      const auto u1 = imaging::undistort_whole_image(im1.colour, camera_of(rep.images[0], m->lambda1));
+      const auto u2 = imaging::undistort_whole_image(im2.colour, camera_of(rep.images[1], m->lambda2));
       if (!opt->draw_undistorted.empty()) {
         std::vector<DrawnMatch> d;
         for (const auto& dm : drawn_matches(rep)) {

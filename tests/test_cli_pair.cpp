@@ -124,15 +124,19 @@ TEST_F(CliPair, PicturesAndUndistortedImages) {
   const cv::Mat d = cv::imread(path("d.png")), u = cv::imread(path("u.png"));
   EXPECT_EQ(d.cols, 960);
   EXPECT_EQ(d.rows, 360);
-  EXPECT_EQ(u.size(), d.size());
   // Inliers are drawn in green: some pixels must be clearly green.
   cv::Mat green;
   cv::inRange(d, cv::Scalar(0, 180, 0), cv::Scalar(120, 255, 120), green);
   EXPECT_GT(cv::countNonZero(green), 500);
   const cv::Mat u1 = cv::imread(path("und/image1_undistorted.png"));
-  EXPECT_EQ(u1.cols, 480);
-  EXPECT_EQ(u1.rows, 360);
-  EXPECT_EQ(u1.at<cv::Vec3b>(180, 0), cv::Vec3b(0, 0, 0));  // barrel undistorted: the edge middles come in
+  // Barrel undistorted with every pixel kept (undistort's --fit full): a larger canvas whose
+  // edge middles are empty, since the corners go out further than the edge middles.
+  EXPECT_GT(u1.cols, 480);
+  EXPECT_GT(u1.rows, 360);
+  EXPECT_EQ(u1.at<cv::Vec3b>(u1.rows / 2, 0), cv::Vec3b(0, 0, 0));
+  EXPECT_NE(u1.at<cv::Vec3b>(u1.rows / 2, u1.cols / 2), cv::Vec3b(0, 0, 0));
+  EXPECT_GE(u.rows, u1.rows);  // the drawing shows the undistorted images side by side
+  EXPECT_GE(u.cols, 2 * u1.cols - 2);
 }
 
 TEST_F(CliPair, GreySixteenBitAndExifRotatedInputsAreReported) {

@@ -15,7 +15,7 @@
 #include "features/keypoints.h"
 #include "features/motion_consensus.h"
 #include "features/ncc_matcher.h"
-#include "features/undistort_image_simple.h"
+#include "imaging/image_file.h"
 #include "io/errors.h"
 #include "support/exif_jpeg.h"
 #include "support/run.h"
@@ -72,18 +72,29 @@ TEST(ImageIo, TruncatedJpegAndSixteenBit) {
   const cv::Mat g = textured(160, 120);
   std::vector<uchar> jpg;
   cv::imencode(".jpg", g, jpg);
-  EXPECT_TRUE(jpeg_is_complete(jpg.data(), jpg.size()));
-  EXPECT_FALSE(jpeg_is_complete(jpg.data(), jpg.size() / 2));
-  EXPECT_FALSE(jpeg_is_complete(jpg.data(), jpg.size() - 2));  // just the end marker missing
+  EXPECT_TRUE(imaging::image_data_complete(std::span<const uchar>(jpg.data(), jpg.size())));
+  EXPECT_FALSE(imaging::image_data_complete(std::span<const uchar>(jpg.data(), jpg.size() / 2)));
+  EXPECT_FALSE(imaging::image_data_complete(std::span<const uchar>(jpg.data(), jpg.size() - 2)));  // just the end marker missing
   std::vector<uchar> trailer = jpg;
   trailer.insert(trailer.end(), 10000, 0x55);  // data after the end marker is allowed
-  EXPECT_TRUE(jpeg_is_complete(trailer.data(), trailer.size()));
+  EXPECT_TRUE(imaging::image_data_complete(std::span<const uchar>(trailer.data(), trailer.size())));
   const auto with_exif = radmatch::testing::jpeg_with_orientation(cv::Mat(g), 3);
-  EXPECT_TRUE(jpeg_is_complete(with_exif.data(), with_exif.size()));
-  EXPECT_FALSE(jpeg_is_complete(with_exif.data(), with_exif.size() - 100));
+  EXPECT_TRUE(imaging::image_data_complete(std::span<const uchar>(with_exif.data(), with_exif.size())));
+  EXPECT_FALSE(imaging::image_data_complete(std::span<const uchar>(with_exif.data(), with_exif.size() - 100)));
   write_bytes(dir + "/cut.jpg", std::vector<uchar>(jpg.begin(), jpg.begin() + jpg.size() / 2));
   EXPECT_THROW(load_image(dir + "/cut.jpg"), InputError);
   EXPECT_THROW(load_image(dir + "/missing.png"), InputError);
+  // The pair loader shares undistort's checks: a PNG cut short is refused too (OpenCV would
+  // decode part of it).
+  std::vector<uchar> png;
+  cv::imencode(".png", g, png);
+  write_bytes(dir + "/cut.png", std::vector<uchar>(png.begin(), png.begin() + png.size() - 30));
+  try {
+    load_image(dir + "/cut.png");
+    ADD_FAILURE() << "a truncated PNG was loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.png: truncated PNG"), std::string::npos) << e.what();
+  }
   // 16 bit with a 12-bit range: stretched to the full 8-bit range, not left nearly black.
   cv::Mat g16;
   g.convertTo(g16, CV_16U, 4095.0 / 255.0);
@@ -155,22 +166,4 @@ TEST(MotionConsensus, KeepsCoherentMotionDropsRandomMatches) {
   for (const auto& q : kept) in += q.i1 % 3 != 0;
   EXPECT_GE(in, 380);                                   // of 400
   EXPECT_LE(static_cast<int>(kept.size()) - in, 10);    // of 200 random ones
-}
-
-TEST(UndistortImageSimple, CornersStayOnCornersAndPointsMapConsistently) {
-  const cv::Mat img(300, 400, CV_8UC3, cv::Scalar(0, 128, 255));
-  const DivisionCamera cam = DivisionCamera::for_image(400, 300, -0.3);
-  const SimpleUndistortion u = undistort_image_simple(img, cam);
-  ASSERT_EQ(u.image.size(), img.size());
-  const auto c = u.map_point(Eigen::Vector2d(0, 0));
-  ASSERT_TRUE(c);
-  EXPECT_NEAR(c->x(), 0.0, 1e-9);
-  EXPECT_NEAR(c->y(), 0.0, 1e-9);
-  // Barrel undistorted with corners fixed: the middle of an edge comes inwards, leaving black
-  // beyond it, while the centre is image.
-  EXPECT_EQ(u.image.at<cv::Vec3b>(150, 200), cv::Vec3b(0, 128, 255));
-  EXPECT_EQ(u.image.at<cv::Vec3b>(150, 1), cv::Vec3b(0, 0, 0));
-  const auto mid = u.map_point(Eigen::Vector2d(0, 149.5));
-  ASSERT_TRUE(mid);
-  EXPECT_GT(mid->x(), 5.0);
 }

@@ -13,6 +13,7 @@
 #include "data-synth/chart.h"
 #include "imaging/remap_table.h"
 #include "imaging/warp_geometry.h"
+#include "imaging/warp_image.h"
 #include "io/errors.h"
 
 using namespace radmatch;
@@ -275,4 +276,39 @@ TEST(Undistort, IsTheInverseOfDistort) {
     EXPECT_LT(max_err, 12.0) << "lambda " << lambda;
     EXPECT_GT(cv::mean(untouched, valid)[0], 5 * mean_err) << "the distortion itself must change the image";
   }
+}
+
+// What `radmatch pair --draw-undistorted/--undistort` shows: the full canvas, and the map of
+// source points onto it (which the drawn matches use) agrees with the pixels.
+TEST(UndistortWholeImage, KeepsEveryPixelAndMapsPointsOntoThem) {
+  cv::Mat img(300, 400, CV_8UC3, cv::Scalar(0, 128, 255));
+  cv::circle(img, cv::Point(60, 50), 6, cv::Scalar(255, 255, 255), cv::FILLED);
+  const DivisionCamera cam = DivisionCamera::for_image(400, 300, -0.3);
+  const WarpedImage u = undistort_whole_image(img, cam);
+  EXPECT_EQ(u.spec.fit, FitMode::Full);
+  EXPECT_GT(u.image.cols, 400);
+  EXPECT_GT(u.image.rows, 300);
+  EXPECT_EQ(u.image.at<cv::Vec3b>(u.image.rows / 2, 0), cv::Vec3b(0, 0, 0));  // edge middles come in
+  const auto centre = u.map_point(cam.center);
+  ASSERT_TRUE(centre);
+  EXPECT_EQ(u.image.at<cv::Vec3b>(static_cast<int>(std::lround(centre->y())), static_cast<int>(std::lround(centre->x()))),
+            cv::Vec3b(0, 128, 255));
+  const auto dot = u.map_point(Eigen::Vector2d(60, 50));
+  ASSERT_TRUE(dot);
+  EXPECT_EQ(u.image.at<cv::Vec3b>(static_cast<int>(std::lround(dot->y())), static_cast<int>(std::lround(dot->x()))),
+            cv::Vec3b(255, 255, 255));
+  // Every source corner lands inside the canvas.
+  for (double x : {0.0, 399.0})
+    for (double y : {0.0, 299.0}) {
+      const auto c = u.map_point(Eigen::Vector2d(x, y));
+      ASSERT_TRUE(c);
+      EXPECT_GE(c->x(), -0.5);
+      EXPECT_GE(c->y(), -0.5);
+      EXPECT_LE(c->x(), u.image.cols - 0.5);
+      EXPECT_LE(c->y(), u.image.rows - 0.5);
+    }
+  // A distortion singular inside the image has no full canvas: the source frame instead.
+  const WarpedImage same = undistort_whole_image(img, DivisionCamera::for_image(400, 300, -0.9));
+  EXPECT_EQ(same.spec.fit, FitMode::Same);
+  EXPECT_EQ(same.image.size(), img.size());
 }

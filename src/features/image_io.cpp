@@ -4,10 +4,9 @@
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <vector>
 
+#include "imaging/image_file.h"
 #include "io/errors.h"
 
 namespace radmatch {
@@ -64,30 +63,6 @@ int exif_orientation(const unsigned char* d, size_t n) {
   return 1;
 }
 
-bool jpeg_is_complete(const unsigned char* d, size_t n) {
-  if (!is_jpeg(d, n)) return true;
-  // Walk the marker segments (an EXIF thumbnail inside APP1 has its own end marker) to the
-  // main image's start of scan; its entropy-coded data stuffs every FF with 00, so an FF D9
-  // after it is the end-of-image marker. Data appended after it (trailers, a second picture)
-  // is allowed.
-  size_t pos = 2;
-  while (pos + 4 <= n && d[pos] == 0xFF) {
-    const unsigned marker = d[pos + 1];
-    if (marker == 0xFF) {  // fill byte
-      ++pos;
-      continue;
-    }
-    if (marker == 0xD9) return true;
-    const size_t len = read16(d + pos + 2, true);
-    if (len < 2 || pos + 2 + len > n) return false;
-    pos += 2 + len;
-    if (marker == 0xDA) break;  // start of scan: entropy-coded data follows
-  }
-  for (size_t i = pos; i + 1 < n; ++i)
-    if (d[i] == 0xFF && d[i + 1] == 0xD9) return true;
-  return false;
-}
-
 LoadedImage image_from_mat(const cv::Mat& image, const std::string& name) {
   CV_Assert(image.depth() == CV_8U && (image.channels() == 1 || image.channels() == 3));
   LoadedImage im;
@@ -107,23 +82,13 @@ LoadedImage load_image(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path + ": no such file");
   if (std::filesystem::is_directory(path, ec)) throw InputError(path + ": is a folder, not an image");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open");
-  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) throw InputError(path + ": empty file, not an image");
-  if (!jpeg_is_complete(bytes.data(), bytes.size())) throw InputError(path + ": truncated JPEG (no end-of-image marker)");
+  const std::vector<unsigned char> bytes = imaging::read_file_bytes(path);
 
   LoadedImage im;
   im.path = path;
   im.exif_orientation = exif_orientation(bytes.data(), bytes.size());
-  cv::Mat raw;
-  try {
-    // Any flags but IMREAD_UNCHANGED make OpenCV apply the EXIF orientation.
-    raw = cv::imdecode(bytes, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  } catch (const cv::Exception&) {
-    raw.release();
-  }
-  if (raw.empty()) throw InputError(path + ": not an image OpenCV can read");
+  // Empty, truncated (JPEG, PNG, BMP) and undecodable data throw there.
+  const cv::Mat raw = imaging::decode_image(bytes, path, /*apply_exif_orientation=*/true);
   if (raw.cols < 1 || raw.rows < 1) throw InputError(path + ": empty image");
   im.source_channels = raw.channels();
   im.source_depth_bits = static_cast<int>(8 * raw.elemSize1());

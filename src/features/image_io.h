@@ -16,7 +16,8 @@ struct LoadedImage {
   int exif_orientation = 1;     // 1–8 (1: none or no EXIF); already applied to the pixels
 };
 
-// Throws InputError: missing file, not an image, a truncated JPEG, an empty image.
+// Throws InputError: missing file, not an image, truncated data, an empty image (the
+// decoding and its checks are imaging::decode_image, shared with `radmatch undistort`).
 LoadedImage load_image(const std::string& path);
 
 // An image already in memory (8-bit grey or BGR), e.g. a rendered one; `name` stands for its path.
@@ -25,9 +26,5 @@ LoadedImage image_from_mat(const cv::Mat& image, const std::string& name);
 // The EXIF Orientation tag (1–8) of a JPEG's APP1 segment; 1 when absent or unreadable.
 // `data` is the start of the file (the APP1 segment is within its first 64 KiB).
 int exif_orientation(const unsigned char* data, size_t size);
-
-// Whether a JPEG file's data reaches the end-of-image marker (FF D9) after its start of scan;
-// false for a JPEG cut short. Non-JPEG data returns true.
-bool jpeg_is_complete(const unsigned char* data, size_t size);
 
 }  // namespace radmatch

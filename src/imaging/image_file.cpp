@@ -105,17 +105,23 @@ bool image_data_complete(std::span<const unsigned char> bytes) {
   return true;
 }
 
-cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path) {
+cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation) {
   if (bytes.empty()) throw InputError(path + ": empty file");
-  if (!image_data_complete(bytes)) throw InputError(path + ": truncated image data (the file ends early)");
+  if (!image_data_complete(bytes)) {
+    const char* what = is_jpeg(bytes) ? "truncated JPEG (no end-of-image marker)"
+                       : is_png(bytes) ? "truncated PNG (no IEND chunk)"
+                                       : "truncated image data (the file ends early)";
+    throw InputError(path + ": " + what);
+  }
   cv::Mat image;
   try {
     const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<unsigned char*>(bytes.data()));
-    image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
+    // Any flags but IMREAD_UNCHANGED make OpenCV apply the EXIF orientation.
+    image = cv::imdecode(buffer, apply_exif_orientation ? cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR : cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot decode: " + e.err);
   }
-  if (image.empty()) throw InputError(path + ": not a readable image (corrupt or unsupported data)");
+  if (image.empty()) throw InputError(path + ": not an image OpenCV can read (corrupt or unsupported data)");
   return image;
 }
 

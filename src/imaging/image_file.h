@@ -30,8 +30,12 @@ std::vector<unsigned char> read_file_bytes(const std::string& path);
 // fill a truncated JPEG with grey silently). Other formats: true.
 bool image_data_complete(std::span<const unsigned char> bytes);
 
-// Decodes as stored. Throws InputError naming `path` for data that is not a complete image.
-cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path);
+// Decodes as stored (or, with `apply_exif_orientation`, turned upright by the EXIF Orientation
+// tag, as `radmatch pair` wants). Throws InputError naming `path` for data that is not a
+// complete image: "PATH: empty file", "PATH: truncated JPEG (...)", "PATH: not an image ...".
+// This is the one decoder of the project (pair's features/image_io.h loads through it too).
+cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path,
+                     bool apply_exif_orientation = false);
 
 // Encodes `image` in `format`. Throws InputError for pixel types the format cannot hold
 // (e.g. 16-bit into JPEG) and IoError if the encoder fails.
