@@ -256,10 +256,8 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   ProgressBar progress("estimate");
   const int total = static_cast<int>(neighbour_pairs(static_cast<int>(images.size()), fo.max_pairs).size());
   int finished = 0;
-  PairOptions po;
-  po.estimate.seed = 1;
   const PairLambdaEstimator pair_lambda = shared_lambda_estimator(
-      po, [&](const std::string& line) { progress.print_line("radmatch: --estimate: " + line); });
+      PairOptions{}, [&](const std::string& line) { progress.print_line("radmatch: --estimate: " + line); });
   auto counted = [&](const std::string& a, const std::string& b) {
     const auto l = pair_lambda(a, b);
     progress.update(++finished, total);
@@ -377,7 +375,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   lp->excludes(from);
   cmd->add_option("--image", o->image, "With --from: whose distortion, image 1 or 2")->check(CLI::IsMember({1, 2}))
       ->needs(from)->capture_default_str();
-  cmd->add_option("--center", o->center, "Distortion centre X,Y in pixels (default: the image centre)")->excludes(from);
+  auto* center = cmd->add_option("--center", o->center, "Distortion centre X,Y in pixels (default: the image centre)")->excludes(from);
   cmd->add_option("--fit", o->fit, "crop (largest rectangle without empty pixels) | full (every source pixel) | same (source size)")
       ->check(CLI::IsMember({"crop", "full", "same"}))
       ->capture_default_str();
@@ -394,7 +392,8 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   if (undistort) {
     auto* est = cmd->add_flag("--estimate", o->estimate,
                               "Estimate λ from the inputs: radmatch pair on neighbouring images, consensus by kernel voting");
-    est->excludes(l)->excludes(lp)->excludes(from);
+    // The pair estimates assume the image centre as the distortion centre.
+    est->excludes(l)->excludes(lp)->excludes(from)->excludes(center);
     cmd->add_option("--estimate-pairs", o->estimate_pairs, "With --estimate: neighbouring pairs used, spread over the sequence")
         ->check(CLI::Range(1, 100000))
         ->needs(est)
