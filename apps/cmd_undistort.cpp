@@ -52,6 +52,7 @@ struct Distortion {
   std::string report_path;
   int report_image = 1;
   std::optional<FolderLambda> estimated;  // --estimate: λ is its consensus
+  std::vector<std::string> estimate_images;  // what its pair indices refer to
 
   DivisionCamera camera_for(int width, int height) const {
     DivisionCamera cam = DivisionCamera::for_image(width, height, 0.0, center);
@@ -93,7 +94,8 @@ struct Distortion {
                           {"pairs_agreeing", estimated->pairs_agreeing}};
         nlohmann::json pairs = nlohmann::json::array();
         for (size_t k = 0; k < estimated->pairs.size(); ++k)
-          pairs.push_back({{"images", {estimated->pairs[k].first, estimated->pairs[k].second}},
+          pairs.push_back({{"images", {estimate_images[estimated->pairs[k].first],
+                                       estimate_images[estimated->pairs[k].second]}},
                            {"lambda", estimated->pair_lambdas[k] ? nlohmann::json(*estimated->pair_lambdas[k])
                                                                  : nlohmann::json(nullptr)}});
         j["estimated"]["pairs"] = std::move(pairs);
@@ -245,8 +247,8 @@ void print_summary(const char* command, const BatchPlan& plan, const BatchResult
 
 // --estimate: the consensus λ of neighbouring pairs of the inputs (in the order of their
 // paths), in the normalised units of each image.
-std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPlan& plan) {
-  std::vector<std::string> images;
+std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPlan& plan,
+                                            std::vector<std::string>& images) {
   for (const auto& item : plan.todo) images.push_back(item.input);
   for (const auto& item : plan.existing) images.push_back(item.input);
   std::sort(images.begin(), images.end());
@@ -297,7 +299,7 @@ int run_warp(const char* command, WarpDirection direction, WarpOptions o) {
   }
   if (o.estimate) {
     if (o.inputs.empty()) throw InputError("--estimate: give the images to estimate λ from");
-    distortion.estimated = estimate_lambda(o, plan);
+    distortion.estimated = estimate_lambda(o, plan, distortion.estimate_images);
     if (!distortion.estimated) return kNoModel;
     distortion.lambda = distortion.estimated->lambda;
   }

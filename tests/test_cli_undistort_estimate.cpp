@@ -52,6 +52,13 @@ TEST_F(CliUndistortEstimate, RecoversTheLambdaOfTheFolderAndRecordsIt) {
   EXPECT_GE(est.at("spread").get<double>(), 0.0);
   EXPECT_LT(est.at("spread").get<double>(), 0.03);
   EXPECT_EQ(est.at("pairs").size(), 5u);
+  // Pair 2 shows scenes 1 and 2 (no common view); pair 1 a scene seen twice.
+  const auto& cross = est.at("pairs").at(1);
+  EXPECT_NE(cross.at("images").at(0).get<std::string>().find("shot_12.png"), std::string::npos);
+  EXPECT_NE(cross.at("images").at(1).get<std::string>().find("shot_21.png"), std::string::npos);
+  const auto& same = est.at("pairs").at(0);
+  ASSERT_FALSE(same.at("lambda").is_null());
+  EXPECT_NEAR(same.at("lambda").get<double>(), -0.3, 0.03);
   EXPECT_NEAR(j.at("sizes").at(0).at("lambda").get<double>(), lambda, 1e-12);
   EXPECT_EQ(j.at("done").get<int>(), 6);
 }
