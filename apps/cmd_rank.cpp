@@ -57,7 +57,8 @@ std::vector<std::string> expand_inputs(const std::vector<std::string>& inputs) {
       std::vector<std::string> files;
       for (const auto& e : fs::directory_iterator(in, ec)) {
         const std::string name = e.path().filename().string();
-        if (name.empty() || name[0] == '.' || !e.is_regular_file(ec) || !imaging::image_format_for(e.path())) continue;
+        std::error_code fe;
+        if (name.empty() || name[0] == '.' || !e.is_regular_file(fe) || !imaging::image_format_for(e.path())) continue;
         files.push_back((fs::path(in) / name).string());
       }
       if (ec) throw IoError(in + ": cannot list the folder: " + ec.message());
@@ -296,8 +297,8 @@ void add_rank_command(CLI::App& app, Action& run) {
       }
     };
     const auto wall0 = std::chrono::steady_clock::now();
-    const int jobs = std::min<int>(opt->jobs > 0 ? opt->jobs : std::max(1u, std::thread::hardware_concurrency()),
-                                   static_cast<int>(pairs.size()));
+    const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    const int jobs = std::min(opt->jobs > 0 ? opt->jobs : cores, static_cast<int>(pairs.size()));
     std::vector<std::thread> pool;
     for (int t = 1; t < jobs; ++t) pool.emplace_back(work);
     work();
