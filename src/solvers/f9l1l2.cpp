@@ -238,27 +238,29 @@ int real_eigenvalues(const Mat24& T, std::array<double, kSolutions>* out) {
 // A null vector of H − μI for upper Hessenberg H and an (approximate) eigenvalue μ: one step of
 // inverse iteration, (H − μI) y = 1, by Gaussian elimination with partial pivoting (O(n²)).
 Vec24 hessenberg_null_vector(const Mat24& H, double mu) {
-  Mat24 A = H;
-  A.diagonal().array() -= mu;
+  constexpr int n = kSolutions;
+  std::array<std::array<double, n>, n> A;  // row-major copy of H − μI
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < n; ++k) A[i][k] = H(i, k) - (i == k ? mu : 0.0);
   Vec24 y = Vec24::Ones();
-  const double tiny = 1e-15 * (1.0 + A.cwiseAbs().maxCoeff());
-  for (int j = 0; j + 1 < kSolutions; ++j) {
-    if (std::abs(A(j + 1, j)) > std::abs(A(j, j))) {
-      for (int k = j; k < kSolutions; ++k) std::swap(A(j, k), A(j + 1, k));
+  const double tiny = 1e-15 * (1.0 + H.cwiseAbs().maxCoeff() + std::abs(mu));
+  for (int j = 0; j + 1 < n; ++j) {
+    if (std::abs(A[j + 1][j]) > std::abs(A[j][j])) {
+      std::swap(A[j], A[j + 1]);
       std::swap(y(j), y(j + 1));
     }
-    if (std::abs(A(j, j)) < tiny) A(j, j) = tiny;
-    const double f = A(j + 1, j) / A(j, j);
+    if (std::abs(A[j][j]) < tiny) A[j][j] = tiny;
+    const double f = A[j + 1][j] / A[j][j];
     if (f != 0.0) {
-      for (int k = j + 1; k < kSolutions; ++k) A(j + 1, k) -= f * A(j, k);
+      for (int k = j + 1; k < n; ++k) A[j + 1][k] -= f * A[j][k];
       y(j + 1) -= f * y(j);
     }
   }
-  if (std::abs(A(kSolutions - 1, kSolutions - 1)) < tiny) A(kSolutions - 1, kSolutions - 1) = tiny;
-  for (int i = kSolutions - 1; i >= 0; --i) {
+  if (std::abs(A[n - 1][n - 1]) < tiny) A[n - 1][n - 1] = tiny;
+  for (int i = n - 1; i >= 0; --i) {
     double acc = y(i);
-    for (int k = i + 1; k < kSolutions; ++k) acc -= A(i, k) * y(k);
-    y(i) = acc / A(i, i);
+    for (int k = i + 1; k < n; ++k) acc -= A[i][k] * y(k);
+    y(i) = acc / A[i][i];
   }
   return y / y.norm();
 }
@@ -356,14 +358,16 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   std::array<double, kSolutions> candidates;
   const int n_candidates = real_eigenvalues(schur.matrixT(), &candidates);
 
-  Eigen::Matrix<double, 5, kSolutions> Zsel;  // rows of ZP for 1, a', b', λ1, λ2
-  Zsel.row(0) = ZP.row(t::kPOne);
-  for (int v = 0; v < 4; ++v) Zsel.row(1 + v) = ZP.row(t::kPVar[v]);
+  // Rows of ZP for 1, a', b', λ1, λ2, times the Hessenberg transformation: W·y are the values
+  // of those monomials for an eigenvector y of H.
+  Eigen::Matrix<double, 5, kSolutions> W;
+  W.row(0) = ZP.row(t::kPOne);
+  for (int v = 0; v < 4; ++v) W.row(1 + v) = ZP.row(t::kPVar[v]);
+  W.applyOnTheRight(hess.matrixQ());
   const std::array<double, 4> unscale = {s, s, 1.0, 1.0};
   for (int k = 0; k < n_candidates; ++k) {
     const Vec24 y = hessenberg_null_vector(H, candidates[k]);
-    const Vec24 v = hess.matrixQ() * y;
-    const Eigen::Matrix<double, 5, 1> vals = Zsel * v;
+    const Eigen::Matrix<double, 5, 1> vals = W * y;
     if (!(std::abs(vals(0)) > 1e-300)) continue;
     Eigen::Vector4d x;
     for (int i = 0; i < 4; ++i) x(i) = vals(1 + i) / vals(0) * unscale[i];
