@@ -10,12 +10,13 @@ int main(int argc, char** argv) {
   CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
   app.require_subcommand(1);
-  Action run_synth, run_estimate, run_undistort, run_distort, run_pair;
+  Action run_synth, run_estimate, run_undistort, run_distort, run_pair, run_rank;
   add_synth_command(app, run_synth);
   add_estimate_command(app, run_estimate);
   add_undistort_command(app, run_undistort);
   add_distort_command(app, run_distort);
   add_pair_command(app, run_pair);
+  add_rank_command(app, run_rank);
 
   try {
     app.parse(argc, argv);
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
       if (sub->get_name() == "undistort") return run_undistort();
       if (sub->get_name() == "distort") return run_distort();
       if (sub->get_name() == "pair") return run_pair();
+      if (sub->get_name() == "rank") return run_rank();
     }
     return kBadInput;
   } catch (const radmatch::InputError& e) {

@@ -14,14 +14,7 @@ int default_ncc_window(int width, int height) {
 
 namespace {
 
-// Zero-mean, unit-norm patches, one row of `dim` floats per keypoint; valid[i] false for
-// points too near the border or on a uniform patch (no correlation is defined there).
-struct PatchSet {
-  int dim = 0;
-  std::vector<float> data;
-  std::vector<char> valid;
-  const float* row(int i) const { return data.data() + static_cast<size_t>(i) * dim; }
-};
+using PatchSet = NccPatches;
 
 cv::Mat smoothed(const cv::Mat& grey) {
   cv::Mat f;
@@ -50,8 +43,14 @@ bool sample_patch(const cv::Mat& f, double x, double y, int r, cv::Mat& patch, f
   return true;
 }
 
-PatchSet extract_patches(const cv::Mat& f, const std::vector<Keypoint>& kps, int r) {
+}  // namespace
+
+NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, int r) {
+  CV_Assert(grey.type() == CV_8UC1);
   PatchSet ps;
+  ps.smoothed = smoothed(grey);
+  const cv::Mat& f = ps.smoothed;
+  ps.radius = r;
   const int side = 2 * r + 1;
   ps.dim = side * side;
   ps.data.assign(kps.size() * ps.dim, 0.0f);
@@ -61,6 +60,8 @@ PatchSet extract_patches(const cv::Mat& f, const std::vector<Keypoint>& kps, int
     ps.valid[i] = sample_patch(f, kps[i].px.x(), kps[i].px.y(), r, patch, ps.data.data() + i * ps.dim);
   return ps;
 }
+
+namespace {
 
 // Points bucketed on a square grid (CSR layout) for window queries.
 struct Grid {
@@ -162,23 +163,30 @@ void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const Pa
 std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
                                      const std::vector<Keypoint>& k2, const NccOptions& o) {
   CV_Assert(grey1.type() == CV_8UC1 && grey2.type() == CV_8UC1);
+  if (k1.empty() || k2.empty()) return {};
+  return match_ncc_prepared(prepare_ncc(grey1, k1, o.patch_radius), k1, prepare_ncc(grey2, k2, o.patch_radius), k2, o);
+}
+
+std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::vector<Keypoint>& k1,
+                                              const NccPatches& p2, const std::vector<Keypoint>& k2,
+                                              const NccOptions& o) {
+  CV_Assert(p1.radius == o.patch_radius && p2.radius == o.patch_radius);
   std::vector<PutativeMatch> result;
   if (k1.empty() || k2.empty()) return result;
-  const int ww = o.window_width > 0 ? o.window_width : default_ncc_window(grey1.cols, grey1.rows);
+  const cv::Mat& f2 = p2.smoothed;
+  const int cols1 = p1.smoothed.cols, rows1 = p1.smoothed.rows;
+  const int ww = o.window_width > 0 ? o.window_width : default_ncc_window(cols1, rows1);
   const int wh = o.window_height > 0 ? o.window_height : ww;
   const double hw = 0.5 * ww, hh = 0.5 * wh;
-  const cv::Mat f1 = smoothed(grey1), f2 = smoothed(grey2);
-  const PatchSet p1 = extract_patches(f1, k1, o.patch_radius);
-  const PatchSet p2 = extract_patches(f2, k2, o.patch_radius);
   const double cell = std::max(16.0, 0.5 * std::max(ww, wh));
-  const Grid g2(k2, p2.valid, grey2.cols, grey2.rows, cell);
+  const Grid g2(k2, p2.valid, f2.cols, f2.rows, cell);
   const int K = o.mutual ? 1 : std::max(1, o.max_candidates);
   std::vector<PutativeMatch> fwd;
   std::vector<int> nfwd;
   best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, K, &fwd, &nfwd);
 
   if (o.mutual) {
-    const Grid g1(k1, p1.valid, grey1.cols, grey1.rows, cell);
+    const Grid g1(k1, p1.valid, cols1, rows1, cell);
     std::vector<PutativeMatch> bwd;
     std::vector<int> nbwd;
     best_partners(k2, p2, k1, p1, g1, hw, hh, o.threshold, 1, &bwd, &nbwd);

@@ -43,6 +43,23 @@ struct NccOptions {
 // 100 px for images up to 1 megapixel, growing with the square root of the area beyond.
 int default_ncc_window(int width, int height);
 
+// The per-image half of the correlation matcher: the lightly smoothed image and one
+// zero-mean, unit-norm patch per keypoint (valid[i] false near the border or on a flat
+// patch). Computed once per image, it serves every pair the image is in.
+struct NccPatches {
+  cv::Mat smoothed;  // CV_32F
+  int radius = 0, dim = 0;
+  std::vector<float> data;  // dim floats per keypoint
+  std::vector<char> valid;
+  const float* row(int i) const { return data.data() + static_cast<size_t>(i) * dim; }
+};
+NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, int patch_radius);
+
+// Matching on prepared images (patch radii must agree); match_ncc prepares both and calls this.
+std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::vector<Keypoint>& k1,
+                                              const NccPatches& p2, const std::vector<Keypoint>& k2,
+                                              const NccOptions& options);
+
 std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
                                      const std::vector<Keypoint>& k2, const NccOptions& options);
 

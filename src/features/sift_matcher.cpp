@@ -16,33 +16,6 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-struct Described {
-  std::vector<Keypoint> kps;
-  cv::Mat desc;
-};
-
-Described describe(const cv::Mat& grey, const SiftOptions& o) {
-  double f = 1.0;
-  cv::Mat work = grey;
-  const int side = std::max(grey.cols, grey.rows);
-  if (o.max_working_side > 0 && side > o.max_working_side) {
-    f = static_cast<double>(o.max_working_side) / side;
-    cv::resize(grey, work, cv::Size(), f, f, cv::INTER_AREA);
-  }
-  auto sift = cv::SIFT::create(o.max_features);
-  std::vector<cv::KeyPoint> kp;
-  Described d;
-  sift->detectAndCompute(work, cv::noArray(), kp, d.desc);
-  d.kps.reserve(kp.size());
-  for (const auto& k : kp) {
-    Keypoint q;
-    q.px = Eigen::Vector2d((k.pt.x + 0.5) / f - 0.5, (k.pt.y + 0.5) / f - 0.5);
-    q.response = k.response;
-    d.kps.push_back(q);
-  }
-  return d;
-}
-
 // For each row of `query`, its two nearest rows of `train` (approximate, k-d forest).
 void knn2(const cv::Mat& query, const cv::Mat& train, std::vector<std::vector<cv::DMatch>>* out) {
   // OpenCV's FLANN draws its random split dimensions from std::rand: seed it, so that the same
@@ -54,17 +27,30 @@ void knn2(const cv::Mat& query, const cv::Mat& train, std::vector<std::vector<cv
 
 }  // namespace
 
-SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOptions& o) {
-  SiftResult r;
-  auto t0 = std::chrono::steady_clock::now();
-  Described d1, d2;
-  std::thread other([&] { d2 = describe(grey2, o); });
-  d1 = describe(grey1, o);
-  other.join();
-  r.detect_ms = ms_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  r.k1 = std::move(d1.kps);
-  r.k2 = std::move(d2.kps);
+SiftFeatures describe_sift(const cv::Mat& grey, const SiftOptions& o) {
+  double f = 1.0;
+  cv::Mat work = grey;
+  const int side = std::max(grey.cols, grey.rows);
+  if (o.max_working_side > 0 && side > o.max_working_side) {
+    f = static_cast<double>(o.max_working_side) / side;
+    cv::resize(grey, work, cv::Size(), f, f, cv::INTER_AREA);
+  }
+  auto sift = cv::SIFT::create(o.max_features);
+  std::vector<cv::KeyPoint> kp;
+  SiftFeatures d;
+  sift->detectAndCompute(work, cv::noArray(), kp, d.desc);
+  d.kps.reserve(kp.size());
+  for (const auto& k : kp) {
+    Keypoint q;
+    q.px = Eigen::Vector2d((k.pt.x + 0.5) / f - 0.5, (k.pt.y + 0.5) / f - 0.5);
+    q.response = k.response;
+    d.kps.push_back(q);
+  }
+  return d;
+}
+
+std::vector<PutativeMatch> match_sift_features(const SiftFeatures& d1, const SiftFeatures& d2, const SiftOptions& o) {
+  std::vector<PutativeMatch> matches;
   if (d1.desc.rows >= 2 && d2.desc.rows >= 2) {
     std::vector<std::vector<cv::DMatch>> fwd, bwd;
     knn2(d1.desc, d2.desc, &fwd);
@@ -73,9 +59,24 @@ SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOpti
       if (m.size() < 2 || !(m[0].distance < o.ratio * m[1].distance)) continue;
       if (o.mutual && (bwd[m[0].trainIdx].empty() || bwd[m[0].trainIdx][0].trainIdx != m[0].queryIdx)) continue;
       const float score = m[1].distance > 0 ? 1.0f - m[0].distance / m[1].distance : 1.0f;
-      r.matches.push_back(PutativeMatch{m[0].queryIdx, m[0].trainIdx, score});
+      matches.push_back(PutativeMatch{m[0].queryIdx, m[0].trainIdx, score});
     }
   }
+  return matches;
+}
+
+SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOptions& o) {
+  SiftResult r;
+  auto t0 = std::chrono::steady_clock::now();
+  SiftFeatures d1, d2;
+  std::thread other([&] { d2 = describe_sift(grey2, o); });
+  d1 = describe_sift(grey1, o);
+  other.join();
+  r.detect_ms = ms_since(t0);
+  t0 = std::chrono::steady_clock::now();
+  r.matches = match_sift_features(d1, d2, o);
+  r.k1 = std::move(d1.kps);
+  r.k2 = std::move(d2.kps);
   r.match_ms = ms_since(t0);
   return r;
 }

@@ -23,6 +23,17 @@ struct SiftResult {
   double detect_ms = 0.0, match_ms = 0.0;
 };
 
+// The per-image half: keypoints (in the image's pixels) and their descriptors.
+struct SiftFeatures {
+  std::vector<Keypoint> kps;
+  cv::Mat desc;
+};
+SiftFeatures describe_sift(const cv::Mat& grey, const SiftOptions& options = {});
+// Matching two described images (ratio test, optionally mutual); match_sift describes both
+// (in parallel) and calls this.
+std::vector<PutativeMatch> match_sift_features(const SiftFeatures& f1, const SiftFeatures& f2,
+                                               const SiftOptions& options = {});
+
 SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOptions& options = {});
 
 }  // namespace radmatch

@@ -17,26 +17,47 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 constexpr int kMinSide = 32;  // below this there is no room for a correlation patch and its search
 
-PairAttempt run_attempt(MatcherKind kind, const LoadedImage& a, const LoadedImage& b, const PairOptions& o,
+PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o,
                         const EstimateOptions& eo) {
   PairAttempt at;
   at.matcher = kind;
-  if (kind == MatcherKind::Ncc) {
-    auto t0 = Clock::now();
-    std::thread other([&] { at.k2 = detect_harris(b.grey, o.harris); });
-    at.k1 = detect_harris(a.grey, o.harris);
+  const LoadedImage& a = fa.image();
+  const LoadedImage& b = fb.image();
+  // Both images' features in parallel (a no-op for those already computed).
+  auto prepare_both = [&](auto&& prepare) {
+    const auto t0 = Clock::now();
+    std::exception_ptr failure;
+    std::thread other([&] {
+      try {
+        prepare(fb);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    });
+    try {
+      prepare(fa);
+    } catch (...) {
+      other.join();
+      throw;
+    }
     other.join();
-    at.detect_ms = ms_since(t0);
-    t0 = Clock::now();
-    at.putative = match_ncc(a.grey, at.k1, b.grey, at.k2, o.ncc);
+    if (failure) std::rethrow_exception(failure);
+    return ms_since(t0);
+  };
+  if (kind == MatcherKind::Ncc) {
+    at.detect_ms = prepare_both([](const ImageFeatures& f) { f.ncc(); });
+    const auto t0 = Clock::now();
+    at.k1 = fa.harris();
+    at.k2 = fb.harris();
+    at.putative = match_ncc_prepared(fa.ncc(), at.k1, fb.ncc(), at.k2, o.ncc);
     at.match_ms = ms_since(t0);
   } else {
-    SiftResult s = match_sift(a.grey, b.grey, o.sift);
-    at.k1 = std::move(s.k1);
-    at.k2 = std::move(s.k2);
-    at.putative = std::move(s.matches);
-    at.detect_ms = s.detect_ms;
-    at.match_ms = s.match_ms;
+    at.detect_ms = prepare_both([](const ImageFeatures& f) { f.sift(); });
+    const auto t0 = Clock::now();
+    at.k1 = fa.sift().kps;
+    at.k2 = fb.sift().kps;
+    at.putative = match_sift_features(fa.sift(), fb.sift(), o.sift);
+    at.match_ms = ms_since(t0);
   }
   at.raw_putative = static_cast<int>(at.putative.size());
   if (o.consensus_filter && kind == MatcherKind::Ncc) {
@@ -122,8 +143,54 @@ double PairAttempt::coverage() const {
   return b ? static_cast<double>(a) / b : 0.0;
 }
 
+ImageFeatures::ImageFeatures(LoadedImage image, const PairOptions& o)
+    : image_(std::move(image)), harris_options_(o.harris), patch_radius_(o.ncc.patch_radius), sift_options_(o.sift) {}
+
+const std::vector<Keypoint>& ImageFeatures::harris() const {
+  std::call_once(harris_once_, [&] {
+    const auto t0 = Clock::now();
+    harris_ = detect_harris(image_.grey, harris_options_);
+    std::lock_guard lock(ms_mutex_);
+    ms_ += ms_since(t0);
+  });
+  return harris_;
+}
+
+const NccPatches& ImageFeatures::ncc() const {
+  const std::vector<Keypoint>& k = harris();
+  std::call_once(ncc_once_, [&] {
+    const auto t0 = Clock::now();
+    ncc_ = prepare_ncc(image_.grey, k, patch_radius_);
+    std::lock_guard lock(ms_mutex_);
+    ms_ += ms_since(t0);
+  });
+  return ncc_;
+}
+
+const SiftFeatures& ImageFeatures::sift() const {
+  std::call_once(sift_once_, [&] {
+    const auto t0 = Clock::now();
+    sift_ = describe_sift(image_.grey, sift_options_);
+    std::lock_guard lock(ms_mutex_);
+    ms_ += ms_since(t0);
+  });
+  return sift_;
+}
+
+double ImageFeatures::detect_ms() const {
+  std::lock_guard lock(ms_mutex_);
+  return ms_;
+}
+
 PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOptions& o) {
+  const ImageFeatures fa(a, o), fb(b, o);
+  return match_pair(fa, fb, o);
+}
+
+PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o) {
   const auto start = Clock::now();
+  const LoadedImage& a = fa.image();
+  const LoadedImage& b = fb.image();
   check_workable(a);
   check_workable(b);
   if (a.grey.size() == b.grey.size() && cv::norm(a.grey, b.grey, cv::NORM_INF) == 0.0)
@@ -133,7 +200,7 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
   if (o.matcher == MatcherKind::Auto) {
     EstimateOptions trial = o.estimate;
     trial.max_iterations = std::min(trial.max_iterations, o.ncc_attempt_max_iterations);
-    PairAttempt ncc = run_attempt(MatcherKind::Ncc, a, b, o, trial);
+    PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial);
     const int v = ncc.verified();
     const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
     const double cover = ncc.coverage();
@@ -147,10 +214,10 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
                     v, ncc.putative.size(), 100 * cover, o.min_verified, 100 * o.min_verified_share, 100 * o.min_coverage);
       out.fallback_reason = why;
       out.abandoned.push_back(std::move(ncc));
-      out.result = run_attempt(MatcherKind::Sift, a, b, o, o.estimate);
+      out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);
     }
   } else {
-    out.result = run_attempt(o.matcher, a, b, o, o.estimate);
+    out.result = run_attempt(o.matcher, fa, fb, o, o.estimate);
   }
 
   // The report: front-end facts under extra, front-end stages ahead of the estimate's.

@@ -4,6 +4,7 @@
 // correlation matcher runs first and SIFT takes over when it verifies too few matches.
 #pragma once
 
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -60,8 +61,39 @@ struct PairOutcome {
   bool found() const { return result.estimate.found; }
 };
 
+// The per-image half of match_pair: Harris corners with their correlation patches, and SIFT
+// features, each computed on first use and kept, so that an image in many pairs (radmatch
+// rank) is worked on once. Thread-safe; not copyable (hold it by pointer).
+class ImageFeatures {
+ public:
+  ImageFeatures(LoadedImage image, const PairOptions& options);
+  ImageFeatures(const ImageFeatures&) = delete;
+  ImageFeatures& operator=(const ImageFeatures&) = delete;
+
+  const LoadedImage& image() const { return image_; }
+  const std::vector<Keypoint>& harris() const;
+  const NccPatches& ncc() const;  // patches of harris()
+  const SiftFeatures& sift() const;
+  // Milliseconds spent computing the features so far.
+  double detect_ms() const;
+
+ private:
+  LoadedImage image_;
+  HarrisOptions harris_options_;
+  int patch_radius_;
+  SiftOptions sift_options_;
+  mutable std::once_flag harris_once_, ncc_once_, sift_once_;
+  mutable std::vector<Keypoint> harris_;
+  mutable NccPatches ncc_;
+  mutable SiftFeatures sift_;
+  mutable std::mutex ms_mutex_;
+  mutable double ms_ = 0.0;
+};
+
 // Throws InputError for images that cannot be worked on (too small, identical).
 PairOutcome match_pair(const LoadedImage& image1, const LoadedImage& image2, const PairOptions& options);
+// The same on features that may already be computed (built with the same options).
+PairOutcome match_pair(const ImageFeatures& image1, const ImageFeatures& image2, const PairOptions& options);
 
 // Loads both images (in parallel), then match_pair; the report gets the decode time too.
 PairOutcome match_pair_files(const std::string& path1, const std::string& path2, const PairOptions& options,

@@ -1,0 +1,210 @@
+// `radmatch rank` end to end on small rendered pairs: the TSV, the ranking, --top/--header,
+// --pairs, a failing pair, determinism.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "data-synth/render.h"
+#include "data-synth/synth.h"
+#include "support/run.h"
+
+using radmatch::testing::make_temp_dir;
+using radmatch::testing::run_radmatch;
+namespace synth = radmatch::synth;
+
+namespace {
+
+std::string q(const std::string& s) {
+  std::string r = "'";
+  r += s;
+  r += "'";
+  return r;
+}
+
+struct Row {
+  double score = 0;
+  int f = 0, h = 0;
+  double l1 = 0, l2 = 0;
+  std::string a, b;
+};
+
+std::vector<Row> parse_tsv(const std::string& text, bool header = false) {
+  std::vector<Row> rows;
+  std::stringstream ss(text);
+  std::string line;
+  bool first = true;
+  while (std::getline(ss, line)) {
+    if (first && header) {
+      EXPECT_EQ(line, "score\tf_inliers\th_inliers\tlambda1\tlambda2\timage1\timage2");
+      first = false;
+      continue;
+    }
+    first = false;
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    std::string f;
+    while (std::getline(ls, f, '\t')) c.push_back(f);
+    EXPECT_EQ(c.size(), 7u) << line;
+    if (c.size() != 7) continue;
+    Row r;
+    r.score = c[0] == "nan" ? NAN : std::stod(c[0]);
+    r.f = std::stoi(c[1]);
+    r.h = std::stoi(c[2]);
+    r.l1 = c[3] == "nan" ? NAN : std::stod(c[3]);
+    r.l2 = c[4] == "nan" ? NAN : std::stod(c[4]);
+    r.a = c[5];
+    r.b = c[6];
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// Rendered pairs shared by all tests (rendering is the slow part): a general 3D scene
+// (g1, g2) and a plane (p1, p2), 400x300, λ1 −0.2, λ2 −0.4.
+class CliRank : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(make_temp_dir());
+    render(synth::SceneType::General, "g", 3);
+    render(synth::SceneType::Plane, "p", 2);
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+  }
+  static void render(synth::SceneType type, const std::string& stem, uint64_t seed) {
+    synth::SceneParams p;
+    p.scene = type;
+    p.width1 = p.width2 = 400;
+    p.height1 = p.height2 = 300;
+    p.lambda1 = -0.2;
+    p.lambda2 = -0.4;
+    p.n = 0;
+    p.seed = seed;
+    synth::RenderOptions ro;
+    ro.supersample = 2;
+    const synth::RenderedScene r = synth::render_scene(synth::generate(p).truth, ro);
+    cv::imwrite(path(stem + "1.png"), r.image1);
+    cv::imwrite(path(stem + "2.png"), r.image2);
+  }
+  static std::string path(const std::string& name) { return *dir_ + "/" + name; }
+  static std::string* dir_;
+};
+std::string* CliRank::dir_ = nullptr;
+
+TEST_F(CliRank, PairsFileRanksGeneralSceneFirstAndPlaneScoresHigh) {
+  {
+    std::ofstream f(path("pairs.txt"));
+    f << "# seed candidates\n" << path("p1.png") << " " << path("p2.png") << "\n\n" << path("g1.png") << "\t" << path("g2.png") << "\n";
+  }
+  const auto r = run_radmatch("rank --pairs " + q(path("pairs.txt")) + " --seed 1 --header --json " + q(path("r.json")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // quiet when stderr is not a terminal
+  const auto rows = parse_tsv(r.out, true);
+  ASSERT_EQ(rows.size(), 2u);
+  // The general scene is the better seed; paths printed exactly as given.
+  EXPECT_EQ(rows[0].a, path("g1.png"));
+  EXPECT_EQ(rows[0].b, path("g2.png"));
+  EXPECT_EQ(rows[1].a, path("p1.png"));
+  EXPECT_LT(rows[0].score, rows[1].score);
+  EXPECT_LE(rows[0].score, 0.5);
+  EXPECT_GE(rows[1].score, 0.85);
+  for (const auto& row : rows) {
+    EXPECT_GE(row.f, 50);
+    EXPECT_NEAR(row.score, static_cast<double>(row.h) / row.f, 1e-4);
+  }
+  // With distortion in the model the plane's λs are found (F's, separate distortion).
+  EXPECT_NEAR(rows[1].l1, -0.2, 0.05);
+  EXPECT_NEAR(rows[1].l2, -0.4, 0.05);
+  // The full reports, in ranking order.
+  std::ifstream jf(path("r.json"));
+  const auto j = nlohmann::json::parse(jf);
+  ASSERT_TRUE(j.is_array());
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0].at("command"), "rank");
+  EXPECT_EQ(j[0].at("models").at("F").at("inliers").get<int>(), rows[0].f);
+  EXPECT_NEAR(j[1].at("seed_score").get<double>(), rows[1].score, 1e-4);
+}
+
+TEST_F(CliRank, PinholeModelsMistakeThePlaneForLessPlanar) {
+  const std::string imgs = q(path("p1.png")) + " " + q(path("p2.png"));
+  const auto aware = run_radmatch("rank " + imgs + " --seed 1");
+  const auto pin = run_radmatch("rank " + imgs + " --seed 1 --pinhole");
+  ASSERT_EQ(aware.exit_code, 0) << aware.err;
+  ASSERT_EQ(pin.exit_code, 0) << pin.err;
+  const auto a = parse_tsv(aware.out), p = parse_tsv(pin.out);
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_LT(p[0].score, a[0].score - 0.2);
+  EXPECT_EQ(p[0].l1, 0.0);
+  EXPECT_EQ(p[0].l2, 0.0);
+}
+
+TEST_F(CliRank, FailingPairGetsNanAndTheRankingGoesOn) {
+  {
+    std::ofstream f(path("broken.png"));
+    f << "not an image";
+  }
+  const auto r = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " " + q(path("broken.png")) +
+                              " --seed 1 --matcher ncc");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = parse_tsv(r.out);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].a, path("g1.png"));
+  EXPECT_EQ(rows[0].b, path("g2.png"));
+  EXPECT_TRUE(std::isfinite(rows[0].score));
+  for (int k : {1, 2}) {
+    EXPECT_TRUE(std::isnan(rows[k].score));
+    EXPECT_EQ(rows[k].b, path("broken.png"));
+  }
+  EXPECT_NE(r.err.find("broken.png"), std::string::npos) << r.err;
+
+  // Nothing scored: exit 1; bad usage: exit 2.
+  const auto none = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("broken.png")));
+  EXPECT_EQ(none.exit_code, 1) << none.err;
+  EXPECT_EQ(parse_tsv(none.out).size(), 1u);
+  EXPECT_EQ(run_radmatch("rank " + q(path("g1.png"))).exit_code, 2);
+  EXPECT_EQ(run_radmatch("rank --pairs " + q(path("missing.txt"))).exit_code, 2);
+}
+
+TEST_F(CliRank, FolderTopWindowAndDeterminism) {
+  const std::string folder = path("set");
+  std::filesystem::create_directories(folder);
+  for (const char* n : {"g1.png", "g2.png", "p1.png", "p2.png"})
+    std::filesystem::copy_file(path(n), folder + "/" + n, std::filesystem::copy_options::overwrite_existing);
+  const auto all = run_radmatch("rank " + q(folder) + " --seed 7 --jobs 2");
+  ASSERT_EQ(all.exit_code, 0) << all.err;
+  const auto rows = parse_tsv(all.out);
+  ASSERT_EQ(rows.size(), 6u);  // every pair of 4
+  // Sorted: pairs with >= 50 F inliers by increasing score first, then the rest.
+  size_t k = 0;
+  for (; k < rows.size() && rows[k].f >= 50 && std::isfinite(rows[k].score); ++k)
+    if (k) EXPECT_LE(rows[k - 1].score, rows[k].score);
+  for (size_t m = k; m < rows.size(); ++m) EXPECT_FALSE(rows[m].f >= 50 && std::isfinite(rows[m].score));
+  EXPECT_EQ(rows[0].a, folder + "/g1.png");
+  EXPECT_EQ(rows[0].b, folder + "/g2.png");
+
+  // The same seed, other job counts: identical output.
+  EXPECT_EQ(run_radmatch("rank " + q(folder) + " --seed 7 --jobs 1").out, all.out);
+  EXPECT_EQ(run_radmatch("rank " + q(folder) + " --seed 7 --jobs 2 --no-feature-cache").out, all.out);
+
+  const auto top = run_radmatch("rank " + q(folder) + " --seed 7 --top 2 --header");
+  ASSERT_EQ(top.exit_code, 0);
+  const auto trows = parse_tsv(top.out, true);
+  ASSERT_EQ(trows.size(), 2u);
+  EXPECT_EQ(trows[0].a, rows[0].a);
+  EXPECT_EQ(trows[1].b, rows[1].b);
+
+  // --window 1: neighbours in sorted order only (g1-g2, g2-p1, p1-p2).
+  const auto win = run_radmatch("rank " + q(folder) + " --seed 7 --window 1");
+  EXPECT_EQ(parse_tsv(win.out).size(), 3u);
+}
+
+}  // namespace
