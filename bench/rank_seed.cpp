@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
         const auto [lo, hi] = std::minmax_element(sc[k].begin(), sc[k].end());
         std::snprintf(cell[k], sizeof cell[k], "%.3f [%.3f, %.3f]", median(sc[k]), *lo, *hi);
       }
-      char th[16];
+      char th[32];
       std::snprintf(th, sizeof th, "%g/%g", t[0], t[1]);
       std::printf("%-9s %-8s | %-26s %7.0f | %-26s %7.0f\n", synth::scene_name(scene), th, cell[0], median(inl[0]),
                   cell[1], median(inl[1]));

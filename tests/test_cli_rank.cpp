@@ -185,8 +185,11 @@ TEST_F(CliRank, FolderTopWindowAndDeterminism) {
   ASSERT_EQ(rows.size(), 6u);  // every pair of 4
   // Sorted: pairs with >= 50 F inliers by increasing score first, then the rest.
   size_t k = 0;
-  for (; k < rows.size() && rows[k].f >= 50 && std::isfinite(rows[k].score); ++k)
-    if (k) EXPECT_LE(rows[k - 1].score, rows[k].score);
+  for (; k < rows.size() && rows[k].f >= 50 && std::isfinite(rows[k].score); ++k) {
+    if (k) {
+      EXPECT_LE(rows[k - 1].score, rows[k].score);
+    }
+  }
   for (size_t m = k; m < rows.size(); ++m) EXPECT_FALSE(rows[m].f >= 50 && std::isfinite(rows[m].score));
   EXPECT_EQ(rows[0].a, folder + "/g1.png");
   EXPECT_EQ(rows[0].b, folder + "/g2.png");

@@ -5,7 +5,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
-#include <cstdlib>
 #include <thread>
 
 namespace radmatch {
@@ -18,11 +17,14 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 // For each row of `query`, its two nearest rows of `train` (approximate, k-d forest).
 void knn2(const cv::Mat& query, const cv::Mat& train, std::vector<std::vector<cv::DMatch>>* out) {
-  // OpenCV's FLANN draws its random split dimensions from std::rand: seed it, so that the same
-  // images give the same matches however much else the process did before.
-  std::srand(0x5EED);
+  // OpenCV's FLANN draws the k-d trees' random split dimensions from this thread's cv::theRNG()
+  // (opencv2/flann/random.h): seed it and put it back after, so that the same images give the
+  // same matches however much else the process, or another thread, did before.
+  const cv::RNG saved = cv::theRNG();
+  cv::theRNG() = cv::RNG(0x5EED);
   cv::FlannBasedMatcher matcher(cv::makePtr<cv::flann::KDTreeIndexParams>(4), cv::makePtr<cv::flann::SearchParams>(64));
   matcher.knnMatch(query, train, *out, 2);
+  cv::theRNG() = saved;
 }
 
 }  // namespace
