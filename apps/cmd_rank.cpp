@@ -116,7 +116,7 @@ void add_rank_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("rank", "Rank image pairs by seed score (H inliers / F inliers) for SfM initialisation");
   struct Options {
     std::vector<std::string> inputs;
-    std::string pairs_file, json, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
+    std::string pairs_file, json, cache_dir, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
                                   lambda_selection = "ransac";
     int window = 0, top = 0, min_inliers = 50, jobs = 0;
     bool header = false, pinhole = false, no_refine = false, no_feature_cache = false, timing = false;
@@ -148,6 +148,8 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->check(CLI::Range(1, 1024));
   cmd->add_flag("--no-feature-cache", opt->no_feature_cache,
                 "Detect features afresh for every pair (slower; for measuring the cache)");
+  cmd->add_option("--cache", opt->cache_dir,
+                  "Also keep features on disk in DIR (created if missing), reused by later runs on the same files");
   cmd->add_flag("--timing", opt->timing, "Print the time split (features, pairs) on stderr");
   cmd->add_option("--matcher", opt->matcher, "ncc | sift | auto, as in `radmatch pair`")
       ->check(CLI::IsMember({"ncc", "sift", "auto"}))
@@ -216,6 +218,10 @@ void add_rank_command(CLI::App& app, Action& run) {
           pairs.emplace_back(slot_of(images[i]), slot_of(images[j]));
     }
     if (pairs.empty()) throw InputError(opt->pairs_file + ": no pairs");
+    if (!opt->cache_dir.empty() && opt->no_feature_cache)
+      throw InputError("--cache: cannot be combined with --no-feature-cache");
+    std::unique_ptr<FeatureDiskCache> disk_cache;
+    if (!opt->cache_dir.empty()) disk_cache = std::make_unique<FeatureDiskCache>(opt->cache_dir);
     if (!opt->json.empty()) {
       std::error_code e;
       for (const auto& s : slots)
@@ -229,7 +235,7 @@ void add_rank_command(CLI::App& app, Action& run) {
         try {
           LoadedImage im = load_image(s.path);
           im.colour.release();  // only the grey image is worked on; many images stay in memory
-          s.features = std::make_unique<ImageFeatures>(std::move(im), po);
+          s.features = std::make_unique<ImageFeatures>(std::move(im), po, disk_cache.get());
         } catch (const std::exception& e) {
           s.error = e.what();
         }
@@ -244,13 +250,14 @@ void add_rank_command(CLI::App& app, Action& run) {
     ProgressBar progress("rank");
     std::atomic<int> next{0}, finished{0};
     std::mutex pair_ms_mutex;
-    double pair_ms = 0.0;
+    double pair_ms = 0.0, pair_feature_ms = 0.0;
     auto work = [&] {
       for (int k; (k = next++) < static_cast<int>(pairs.size());) {
         PairResult& r = results[k];
         r.i = pairs[k].first;
         r.j = pairs[k].second;
         const auto t0 = std::chrono::steady_clock::now();
+        double feature_wait_ms = 0.0;  // this pair's time in feature detection (or waiting for it)
         try {
           std::error_code e1, e2;
           const std::string& p1 = slots[r.i]->path;
@@ -259,12 +266,17 @@ void add_rank_command(CLI::App& app, Action& run) {
             throw InputError(p1 + " and " + p2 + ": the same file twice, there is no motion to estimate");
           PairOutcome out;
           if (opt->no_feature_cache) {
-            out = match_pair(load_image(p1), load_image(p2), po);
+            const auto d0 = std::chrono::steady_clock::now();
+            LoadedImage im1 = load_image(p1), im2 = load_image(p2);
+            feature_wait_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - d0).count();
+            out = match_pair(im1, im2, po);
           } else {
             const ImageFeatures* a = features_of(*slots[r.i]);
             const ImageFeatures* b = features_of(*slots[r.j]);
             out = match_pair(*a, *b, po);
           }
+          feature_wait_ms += out.result.detect_ms;
+          for (const auto& a : out.abandoned) feature_wait_ms += a.detect_ms;
           Report& rep = out.report();
           rep.command = "rank";
           const auto f = rep.models.find("F");
@@ -292,6 +304,7 @@ void add_rank_command(CLI::App& app, Action& run) {
         {
           std::lock_guard lock(pair_ms_mutex);
           pair_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          pair_feature_ms += feature_wait_ms;
         }
         progress.update(++finished, static_cast<int>(pairs.size()));
       }
@@ -334,15 +347,21 @@ void add_rank_command(CLI::App& app, Action& run) {
 
     if (opt->timing) {
       double feature_ms = 0.0, load_ms = 0.0;
+      int disk_hits = 0;
       for (const auto& s : slots) {
-        if (s->features) feature_ms += s->features->detect_ms();
+        if (s->features) {
+          feature_ms += s->features->detect_ms();
+          disk_hits += s->features->disk_hits();
+        }
         load_ms += s->load_ms;
       }
-      char line[256];
+      char line[512];
       std::snprintf(line, sizeof line,
-                    "timing: %zu images, %zu pairs, %d jobs: wall %.1f ms; decode %.1f ms, features %.1f ms (cpu, "
-                    "once per image), pairs %.1f ms (summed over jobs, incl. waiting for features)\n",
-                    slots.size(), pairs.size(), jobs, wall_ms, load_ms, feature_ms, pair_ms);
+                    "timing: %zu images, %zu pairs, %d jobs: wall %.1f ms; decode %.1f ms; features %.1f ms (%d "
+                    "sets read from the disk cache); pairs %.1f ms, of which %.1f ms decoding, detecting or "
+                    "waiting for features and %.1f ms matching and estimating (times summed over jobs)\n",
+                    slots.size(), pairs.size(), jobs, wall_ms, load_ms, feature_ms, disk_hits, pair_ms, pair_feature_ms,
+                    pair_ms - pair_feature_ms);
       std::cerr << line;
     }
     const bool any = std::any_of(results.begin(), results.end(), [](const PairResult& r) { return r.scored; });

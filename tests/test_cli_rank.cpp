@@ -210,4 +210,31 @@ TEST_F(CliRank, FolderTopWindowAndDeterminism) {
   EXPECT_EQ(parse_tsv(win.out).size(), 3u);
 }
 
+TEST_F(CliRank, DiskCacheGivesTheSameRankingAndIsReadBack) {
+  const std::string cache = path("cache");
+  const std::string args = "rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " " + q(path("p1.png")) +
+                           " --seed 3 --timing --cache " + q(cache);
+  const auto plain = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " " + q(path("p1.png")) +
+                                  " --seed 3");
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const auto first = run_radmatch(args);
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  EXPECT_EQ(first.out, plain.out);
+  EXPECT_NE(first.err.find("(0 sets read from the disk cache)"), std::string::npos) << first.err;
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(cache)) files += e.is_regular_file();
+  EXPECT_GE(files, 3);  // at least the Harris corners of each image
+  const auto second = run_radmatch(args);
+  ASSERT_EQ(second.exit_code, 0) << second.err;
+  EXPECT_EQ(second.out, plain.out);
+  EXPECT_EQ(second.err.find("(0 sets read from the disk cache)"), std::string::npos) << second.err;
+
+  EXPECT_EQ(run_radmatch(args + " --no-feature-cache").exit_code, 2);
+  std::ofstream(path("plainfile")) << "x";
+  const auto bad = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " --cache " +
+                                q(path("plainfile") + "/sub"));
+  EXPECT_EQ(bad.exit_code, 3) << bad.err;
+  EXPECT_NE(bad.err.find("plainfile/sub"), std::string::npos) << bad.err;
+}
+
 }  // namespace

@@ -17,6 +17,20 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 constexpr int kMinSide = 32;  // below this there is no room for a correlation patch and its search
 
+// The robust estimation on an attempt's putative matches (replacing any earlier estimate).
+void estimate_attempt(PairAttempt* at, const LoadedImage& a, const LoadedImage& b, const EstimateOptions& eo) {
+  EstimateInput in;
+  in.image1 = image_info_for(a);
+  in.image2 = image_info_for(b);
+  in.x1.reserve(at->putative.size());
+  in.x2.reserve(at->putative.size());
+  for (const auto& m : at->putative) {
+    in.x1.push_back(at->k1[m.i1].px);
+    in.x2.push_back(at->k2[m.i2].px + Eigen::Vector2d(m.dx2, m.dy2));
+  }
+  at->estimate = estimate_two_view(in, eo);
+}
+
 PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o,
                         const EstimateOptions& eo) {
   PairAttempt at;
@@ -65,16 +79,7 @@ PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFe
     at.putative = filter_by_motion_consensus(at.putative, at.k1, at.k2, a.grey.cols, a.grey.rows, o.consensus);
     at.match_ms += ms_since(t0);
   }
-  EstimateInput in;
-  in.image1 = image_info_for(a);
-  in.image2 = image_info_for(b);
-  in.x1.reserve(at.putative.size());
-  in.x2.reserve(at.putative.size());
-  for (const auto& m : at.putative) {
-    in.x1.push_back(at.k1[m.i1].px);
-    in.x2.push_back(at.k2[m.i2].px + Eigen::Vector2d(m.dx2, m.dy2));
-  }
-  at.estimate = estimate_two_view(in, eo);
+  estimate_attempt(&at, a, b, eo);
   return at;
 }
 
@@ -143,15 +148,26 @@ double PairAttempt::coverage() const {
   return b ? static_cast<double>(a) / b : 0.0;
 }
 
-ImageFeatures::ImageFeatures(LoadedImage image, const PairOptions& o)
-    : image_(std::move(image)), harris_options_(o.harris), patch_radius_(o.ncc.patch_radius), sift_options_(o.sift) {}
+ImageFeatures::ImageFeatures(LoadedImage image, const PairOptions& o, const FeatureDiskCache* disk_cache)
+    : image_(std::move(image)),
+      harris_options_(o.harris),
+      patch_radius_(o.ncc.patch_radius),
+      sift_options_(o.sift),
+      disk_cache_(disk_cache) {}
 
 const std::vector<Keypoint>& ImageFeatures::harris() const {
   std::call_once(harris_once_, [&] {
     const auto t0 = Clock::now();
-    harris_ = detect_harris(image_.grey, harris_options_);
+    auto cached = disk_cache_ ? disk_cache_->load_harris(image_.path, harris_options_) : std::nullopt;
+    if (cached) {
+      harris_ = std::move(*cached);
+    } else {
+      harris_ = detect_harris(image_.grey, harris_options_);
+      if (disk_cache_) disk_cache_->store_harris(image_.path, harris_options_, harris_);
+    }
     std::lock_guard lock(ms_mutex_);
     ms_ += ms_since(t0);
+    disk_hits_ += cached.has_value();
   });
   return harris_;
 }
@@ -170,11 +186,23 @@ const NccPatches& ImageFeatures::ncc() const {
 const SiftFeatures& ImageFeatures::sift() const {
   std::call_once(sift_once_, [&] {
     const auto t0 = Clock::now();
-    sift_ = describe_sift(image_.grey, sift_options_);
+    auto cached = disk_cache_ ? disk_cache_->load_sift(image_.path, sift_options_) : std::nullopt;
+    if (cached) {
+      sift_ = std::move(*cached);
+    } else {
+      sift_ = describe_sift(image_.grey, sift_options_);
+      if (disk_cache_) disk_cache_->store_sift(image_.path, sift_options_, sift_);
+    }
     std::lock_guard lock(ms_mutex_);
     ms_ += ms_since(t0);
+    disk_hits_ += cached.has_value();
   });
   return sift_;
+}
+
+int ImageFeatures::disk_hits() const {
+  std::lock_guard lock(ms_mutex_);
+  return disk_hits_;
 }
 
 double ImageFeatures::detect_ms() const {
@@ -198,13 +226,21 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
 
   PairOutcome out;
   if (o.matcher == MatcherKind::Auto) {
+    // The correlation matches are judged at thresholds no looser than the defaults: with a
+    // loose F threshold (radmatch rank's 10-20 px) a wrong epipolar geometry takes in enough
+    // wrong matches to pass, and SIFT would never get its turn.
+    const EstimateOptions defaults;
     EstimateOptions trial = o.estimate;
     trial.max_iterations = std::min(trial.max_iterations, o.ncc_attempt_max_iterations);
+    trial.f_threshold_px = std::min(trial.f_threshold_px, defaults.f_threshold_px);
+    trial.h_threshold_px = std::min(trial.h_threshold_px, defaults.h_threshold_px);
     PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial);
     const int v = ncc.verified();
     const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
     const double cover = ncc.coverage();
     if (v >= o.min_verified && share >= o.min_verified_share && cover >= o.min_coverage) {
+      if (trial.f_threshold_px != o.estimate.f_threshold_px || trial.h_threshold_px != o.estimate.h_threshold_px)
+        estimate_attempt(&ncc, a, b, o.estimate);  // the verified matches, at the thresholds asked for
       out.result = std::move(ncc);
     } else {
       char why[300];

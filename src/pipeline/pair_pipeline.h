@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_cache.h"
 #include "features/image_io.h"
 #include "features/keypoints.h"
 #include "features/motion_consensus.h"
@@ -63,10 +64,11 @@ struct PairOutcome {
 
 // The per-image half of match_pair: Harris corners with their correlation patches, and SIFT
 // features, each computed on first use and kept, so that an image in many pairs (radmatch
-// rank) is worked on once. Thread-safe; not copyable (hold it by pointer).
+// rank) is worked on once. With a disk cache, Harris corners and SIFT features are read from
+// it when there and written to it when computed. Thread-safe; not copyable (hold it by pointer).
 class ImageFeatures {
  public:
-  ImageFeatures(LoadedImage image, const PairOptions& options);
+  ImageFeatures(LoadedImage image, const PairOptions& options, const FeatureDiskCache* disk_cache = nullptr);
   ImageFeatures(const ImageFeatures&) = delete;
   ImageFeatures& operator=(const ImageFeatures&) = delete;
 
@@ -74,20 +76,24 @@ class ImageFeatures {
   const std::vector<Keypoint>& harris() const;
   const NccPatches& ncc() const;  // patches of harris()
   const SiftFeatures& sift() const;
-  // Milliseconds spent computing the features so far.
+  // Milliseconds spent computing (or reading from the disk cache) the features so far.
   double detect_ms() const;
+  // Feature sets read from the disk cache so far.
+  int disk_hits() const;
 
  private:
   LoadedImage image_;
   HarrisOptions harris_options_;
   int patch_radius_;
   SiftOptions sift_options_;
+  const FeatureDiskCache* disk_cache_;
   mutable std::once_flag harris_once_, ncc_once_, sift_once_;
   mutable std::vector<Keypoint> harris_;
   mutable NccPatches ncc_;
   mutable SiftFeatures sift_;
   mutable std::mutex ms_mutex_;
   mutable double ms_ = 0.0;
+  mutable int disk_hits_ = 0;
 };
 
 // Throws InputError for images that cannot be worked on (too small, identical).

@@ -1,0 +1,189 @@
+#include "features/feature_cache.h"
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include "io/atomic_file.h"
+#include "io/errors.h"
+
+namespace radmatch {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kMagic[8] = {'R', 'M', 'F', 'C', 'A', 'C', 'H', '1'};
+
+uint64_t fnv1a(const std::string& s) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : s) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// What the features of `image_path` depend on, as text; empty if the file cannot be stat'ed.
+std::string key_of(const std::string& image_path, const std::string& kind_and_options) {
+  std::error_code ec;
+  const fs::path canonical = fs::canonical(image_path, ec);
+  if (ec) return {};
+  const auto size = fs::file_size(canonical, ec);
+  if (ec) return {};
+  const auto mtime = fs::last_write_time(canonical, ec);
+  if (ec) return {};
+  return canonical.string() + "\n" + std::to_string(size) + "\n" +
+         std::to_string(mtime.time_since_epoch().count()) + "\n" + kind_and_options;
+}
+
+std::string harris_key(const HarrisOptions& o) {
+  return "harris " + std::to_string(o.max_points) + " " + std::to_string(o.grid_cells) + " " +
+         std::to_string(o.cell_share) + " " + std::to_string(o.quality) + " " + std::to_string(o.block_size) + " " +
+         std::to_string(o.nms_radius) + " " + std::to_string(o.max_working_side);
+}
+
+std::string sift_key(const SiftOptions& o) {
+  return "sift " + std::to_string(o.max_features) + " " + std::to_string(o.max_working_side) + " " + CV_VERSION;
+}
+
+std::string file_for(const std::string& dir, const std::string& key, const char* ext) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%016llx.%s", static_cast<unsigned long long>(fnv1a(key)), ext);
+  return (fs::path(dir) / name).string();
+}
+
+// Little helpers over a byte string.
+template <typename T>
+void put(std::string* out, const T& v) {
+  out->append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+struct Reader {
+  const std::string& s;
+  size_t at = 0;
+  template <typename T>
+  bool get(T* v) {
+    if (s.size() - at < sizeof(T)) return false;
+    std::memcpy(v, s.data() + at, sizeof(T));
+    at += sizeof(T);
+    return true;
+  }
+  bool bytes(void* dst, size_t n) {
+    if (s.size() - at < n) return false;
+    std::memcpy(dst, s.data() + at, n);
+    at += n;
+    return true;
+  }
+};
+
+std::string header(const std::string& key) {
+  std::string out(kMagic, sizeof kMagic);
+  put(&out, static_cast<uint64_t>(key.size()));
+  out += key;
+  return out;
+}
+
+void put_keypoints(std::string* out, const std::vector<Keypoint>& kps) {
+  put(out, static_cast<uint64_t>(kps.size()));
+  for (const Keypoint& k : kps) {
+    put(out, k.px.x());
+    put(out, k.px.y());
+    put(out, k.response);
+  }
+}
+
+// The file's body after a header that matches `key`; nullopt on a miss or a damaged file.
+std::optional<std::string> read_body(const std::string& file, const std::string& key) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string h = header(key);
+  if (s.size() < h.size() || s.compare(0, h.size(), h) != 0) return std::nullopt;
+  return s.substr(h.size());
+}
+
+bool get_keypoints(Reader* r, std::vector<Keypoint>* kps) {
+  uint64_t n = 0;
+  if (!r->get(&n) || n > (r->s.size() - r->at) / (2 * sizeof(double) + sizeof(float))) return false;
+  kps->resize(n);
+  for (Keypoint& k : *kps) {
+    double x, y;
+    if (!r->get(&x) || !r->get(&y) || !r->get(&k.response)) return false;
+    k.px = {x, y};
+  }
+  return true;
+}
+
+void store(const std::string& file, const std::string& content) {
+  try {
+    write_file_atomically(file, content);
+  } catch (const IoError&) {
+    // A cache that cannot be written costs time, not results: the features are in memory.
+  }
+}
+
+}  // namespace
+
+FeatureDiskCache::FeatureDiskCache(std::string dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec || !fs::is_directory(dir_, ec)) throw IoError(dir_ + ": cannot create the feature cache folder");
+}
+
+std::optional<std::vector<Keypoint>> FeatureDiskCache::load_harris(const std::string& image_path,
+                                                                   const HarrisOptions& o) const {
+  const std::string key = key_of(image_path, harris_key(o));
+  if (key.empty()) return std::nullopt;
+  const auto body = read_body(file_for(dir_, key, "harris"), key);
+  if (!body) return std::nullopt;
+  Reader r{*body};
+  std::vector<Keypoint> kps;
+  if (!get_keypoints(&r, &kps) || r.at != body->size()) return std::nullopt;
+  return kps;
+}
+
+void FeatureDiskCache::store_harris(const std::string& image_path, const HarrisOptions& o,
+                                    const std::vector<Keypoint>& kps) const {
+  const std::string key = key_of(image_path, harris_key(o));
+  if (key.empty()) return;
+  std::string out = header(key);
+  put_keypoints(&out, kps);
+  store(file_for(dir_, key, "harris"), out);
+}
+
+std::optional<SiftFeatures> FeatureDiskCache::load_sift(const std::string& image_path, const SiftOptions& o) const {
+  const std::string key = key_of(image_path, sift_key(o));
+  if (key.empty()) return std::nullopt;
+  const auto body = read_body(file_for(dir_, key, "sift"), key);
+  if (!body) return std::nullopt;
+  Reader r{*body};
+  SiftFeatures f;
+  int32_t rows = 0, cols = 0, type = 0;
+  if (!get_keypoints(&r, &f.kps) || !r.get(&rows) || !r.get(&cols) || !r.get(&type)) return std::nullopt;
+  if (rows < 0 || cols < 0 || (rows > 0 && type != CV_32F) || static_cast<size_t>(rows) != f.kps.size())
+    return std::nullopt;
+  if (rows > 0) {
+    f.desc.create(rows, cols, type);
+    if (!r.bytes(f.desc.data, f.desc.total() * f.desc.elemSize())) return std::nullopt;
+  }
+  if (r.at != body->size()) return std::nullopt;
+  return f;
+}
+
+void FeatureDiskCache::store_sift(const std::string& image_path, const SiftOptions& o, const SiftFeatures& f) const {
+  const std::string key = key_of(image_path, sift_key(o));
+  if (key.empty()) return;
+  if (!f.desc.empty() && (f.desc.type() != CV_32F || static_cast<size_t>(f.desc.rows) != f.kps.size())) return;
+  std::string out = header(key);
+  put_keypoints(&out, f.kps);
+  const cv::Mat d = f.desc.isContinuous() ? f.desc : f.desc.clone();
+  put(&out, static_cast<int32_t>(d.rows));
+  put(&out, static_cast<int32_t>(d.cols));
+  put(&out, static_cast<int32_t>(d.empty() ? CV_32F : d.type()));
+  out.append(reinterpret_cast<const char*>(d.data), d.total() * d.elemSize());
+  store(file_for(dir_, key, "sift"), out);
+}
+
+}  // namespace radmatch
