@@ -190,6 +190,8 @@ void add_rank_command(CLI::App& app, Action& run) {
     po.estimate = to_estimate_options(ec);
     po.estimate.f_threshold_px = opt->f_threshold;
     po.estimate.h_threshold_px = opt->h_threshold;
+    // A pair with fewer matches than --min-inliers cannot rank among the seeds: not estimated.
+    po.estimate.min_correspondences = opt->min_inliers;
     po.matcher = opt->matcher == "ncc" ? MatcherKind::Ncc : opt->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
 
     // The images and the pairs.

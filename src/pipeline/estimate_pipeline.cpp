@@ -70,6 +70,7 @@ ModelReport to_model_report(const FamilyResult& r, ModelKind kind, const Estimat
   }
   m.threshold_px = threshold_for(kind, o);
   m.iterations = r.iterations;
+  m.distortion_test = r.distortion_test;
   return m;
 }
 
@@ -186,12 +187,14 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       return p;
     };
     Polished polished = polish(best, inliers, mode);
-    if (kind == ModelKind::F && mode != DistortionMode::None && !settings.fixed_lambda) {
-      // A second start from a pinhole RANSAC, refined without and then with λ. On nearly
-      // undistorted real pairs with a dominant plane, the distortion family's best F can sit
-      // in a basin next to a wrong epipolar geometry; the pinhole search does not see it.
+    std::optional<Polished> pinhole;  // the refined pinhole model, for the distortion test
+    if (mode != DistortionMode::None && !settings.fixed_lambda) {
+      // A pinhole RANSAC, refined without λ. For F it is also a second start, refined then
+      // with λ: on nearly undistorted real pairs with a dominant plane, the distortion
+      // family's best F can sit in a basin next to a wrong epipolar geometry that the pinhole
+      // search does not see.
       EstimatorSettings pin_settings = settings_for(kind, DistortionMode::None, o);
-      pin_settings.non_minimal = find_solver("f8");
+      if (kind == ModelKind::F) pin_settings.non_minimal = find_solver("f8");
       const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
       TwoViewEstimator pin_est(*d, pin_solver, pin_settings);
       // No more samples than the main search drew: under strong distortion the pinhole model
@@ -200,10 +203,25 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       pin_ro.max_iterations = std::max(1, r.iterations);
       const auto pin = ransac(pin_est, pin_ro);
       if (pin.found && static_cast<int>(pin.inliers.size()) > pin_solver.sample_size) {
-        const Polished p0 = polish(pin.model, pin.inliers, DistortionMode::None);
-        const Polished p1 = polish(p0.h, p0.inliers, mode);
-        if (p1.cost < polished.cost) polished = p1;
+        pinhole = polish(pin.model, pin.inliers, DistortionMode::None);
+        if (kind == ModelKind::F) {
+          const Polished p1 = polish(pinhole->h, pinhole->inliers, mode);
+          if (p1.cost < polished.cost) polished = p1;
+        }
       }
+    }
+    if (pinhole && o.distortion_test) {
+      // BIC (Schwarz): the extra λ parameters must buy more than ln(n) σ̂² each.
+      const int extra = mode == DistortionMode::Shared ? 1 : 2;
+      const int n = std::max<int>(2, static_cast<int>(polished.inliers.size()));
+      const double sigma = rms_of(est, polished.h, polished.inliers);
+      DistortionTest t;
+      t.pinhole_cost = pinhole->cost;
+      t.distortion_cost = polished.cost;
+      t.penalty = extra * std::max(sigma * sigma, 1e-6) * std::log(static_cast<double>(n));
+      t.distortion_kept = pinhole->cost - polished.cost > t.penalty;
+      if (!t.distortion_kept) polished = *pinhole;
+      r.distortion_test = t;
     }
     r.refined = polished.h.model.M != best.model.M || polished.h.model.lambda1 != best.model.lambda1;
     best = polished.h;
@@ -249,6 +267,12 @@ EstimateOutcome estimate_two_view(const EstimateInput& in, const EstimateOptions
     return r;
   };
 
+  if (static_cast<int>(data.size()) < o.min_correspondences) {
+    out.failure = "too few matches: " + std::to_string(data.size()) + ", fewer than the " +
+                  std::to_string(o.min_correspondences) + " asked for";
+    rep.timing_ms.emplace_back("total", elapsed_ms(start));
+    return out;
+  }
   std::vector<std::string> failures;
   if (o.model == ModelRequest::F || o.model == ModelRequest::H) {
     const ModelKind kind = o.model == ModelRequest::F ? ModelKind::F : ModelKind::H;

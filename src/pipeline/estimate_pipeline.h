@@ -31,6 +31,12 @@ struct EstimateOptions {
   bool refine = true;
   double lambda_min = -2.0, lambda_max = 1.0;
   double seed_score_cutoff = 0.8;  // auto: H when H inliers / F inliers reaches this
+  // With distortion estimated by RANSAC: keep λ only when it lowers the cost by more than the
+  // BIC penalty for its extra parameters, else report the refined pinhole model (λ = 0).
+  bool distortion_test = true;
+  // Fewer correspondences than this: no estimation at all ("too few matches"), e.g. radmatch
+  // rank's pairs that could not reach --min-inliers anyway.
+  int min_correspondences = 0;
 };
 
 struct EstimateInput {
@@ -63,6 +69,7 @@ struct FamilyResult {
   bool refined = false;
   std::string solver;
   std::optional<Eigen::Vector2d> voted_lambda;
+  std::optional<DistortionTest> distortion_test;
 };
 FamilyResult estimate_family(const TwoViewData& data, const std::vector<int>& subset, ModelKind kind,
                              DistortionMode mode, const EstimateOptions& options);

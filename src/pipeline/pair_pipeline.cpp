@@ -229,18 +229,25 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     // The correlation matches are judged at thresholds no looser than the defaults: with a
     // loose F threshold (radmatch rank's 10-20 px) a wrong epipolar geometry takes in enough
     // wrong matches to pass, and SIFT would never get its turn.
+    // With fewer putative matches than min_verified the attempt cannot pass: it is not
+    // estimated. Separate distortion is verified with the shared-λ model (f9l, some 20 times
+    // faster than f9l1l2); an accepted attempt is then estimated as asked.
     const EstimateOptions defaults;
     EstimateOptions trial = o.estimate;
     trial.max_iterations = std::min(trial.max_iterations, o.ncc_attempt_max_iterations);
     trial.f_threshold_px = std::min(trial.f_threshold_px, defaults.f_threshold_px);
     trial.h_threshold_px = std::min(trial.h_threshold_px, defaults.h_threshold_px);
+    trial.min_correspondences = std::max(trial.min_correspondences, o.min_verified);
+    const DistortionMode asked = o.estimate.distortion.value_or(default_distortion(image_info_for(a), image_info_for(b)));
+    if (asked == DistortionMode::Separate && o.estimate.solver.empty()) trial.distortion = DistortionMode::Shared;
     PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial);
     const int v = ncc.verified();
     const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
     const double cover = ncc.coverage();
     if (v >= o.min_verified && share >= o.min_verified_share && cover >= o.min_coverage) {
-      if (trial.f_threshold_px != o.estimate.f_threshold_px || trial.h_threshold_px != o.estimate.h_threshold_px)
-        estimate_attempt(&ncc, a, b, o.estimate);  // the verified matches, at the thresholds asked for
+      if (trial.f_threshold_px != o.estimate.f_threshold_px || trial.h_threshold_px != o.estimate.h_threshold_px ||
+          trial.distortion != o.estimate.distortion)
+        estimate_attempt(&ncc, a, b, o.estimate);  // the verified matches, estimated as asked
       out.result = std::move(ncc);
     } else {
       char why[300];

@@ -33,6 +33,11 @@ nlohmann::json Report::to_json() const {
                          {"inlier_indices", m.inlier_indices}};
     if (m.rms_px_initial) mj["rms_px_initial"] = *m.rms_px_initial;
     if (m.inliers_initial) mj["inliers_initial"] = *m.inliers_initial;
+    if (m.distortion_test)
+      mj["distortion_test"] = {{"pinhole_cost_px2", m.distortion_test->pinhole_cost},
+                               {"distortion_cost_px2", m.distortion_test->distortion_cost},
+                               {"penalty_px2", m.distortion_test->penalty},
+                               {"kept", m.distortion_test->distortion_kept ? "distortion" : "pinhole"}};
     j["models"][kind] = std::move(mj);
   }
   j["seed_score"] = seed_score ? nlohmann::json(*seed_score) : nlohmann::json(nullptr);

@@ -22,6 +22,15 @@ struct ImageInfo {
   double scale = 1.0;
 };
 
+// Is the estimated distortion worth its parameters? MSAC costs (px², over all
+// correspondences, at the model's threshold) of the refined pinhole and distortion models; the
+// distortion is kept when the cost drops by more than the penalty (BIC: extra parameters ×
+// σ̂² × ln(inliers), σ̂ the distortion model's RMS inlier error).
+struct DistortionTest {
+  double pinhole_cost = 0.0, distortion_cost = 0.0, penalty = 0.0;
+  bool distortion_kept = true;
+};
+
 struct ModelReport {
   Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // DEVELOPERS.md convention, unit norm
   double lambda1 = 0.0, lambda2 = 0.0;               // normalised units
@@ -34,6 +43,7 @@ struct ModelReport {
   double threshold_px = 0.0;
   int iterations = 0;
   std::vector<int> inlier_indices;        // into the report's matches
+  std::optional<DistortionTest> distortion_test;
 };
 
 struct MatchRecord {
