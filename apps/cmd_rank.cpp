@@ -192,6 +192,7 @@ void add_rank_command(CLI::App& app, Action& run) {
     po.estimate.h_threshold_px = opt->h_threshold;
     // A pair with fewer matches than --min-inliers cannot rank among the seeds: not estimated.
     po.estimate.min_correspondences = opt->min_inliers;
+    po.estimate.f_min_inliers_of_interest = opt->min_inliers;
     po.matcher = opt->matcher == "ncc" ? MatcherKind::Ncc : opt->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
 
     // The images and the pairs.

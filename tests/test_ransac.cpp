@@ -118,3 +118,23 @@ TEST(Sampler, DrawsDistinctIndicesInRange) {
   }
   for (int c : counts) EXPECT_NEAR(c, 1800, 120);  // each index in 9/10 of the samples
 }
+
+TEST(Ransac, MinInliersOfInterestStopsEarlyOnlyWhenNoSuchModelIsFound) {
+  radmatch::RansacOptions opt;
+  opt.threshold = 0.5;
+  opt.seed = 3;
+  opt.max_iterations = 5000;
+  // No line at all: without a floor the search runs towards the cap; with "at least half
+  // the points" it stops after ⌈log(0.001) / log(1 - 0.5²)⌉ = 25 iterations.
+  const LineEstimator noise = make_data(0, 200, 0.0, 4);
+  EXPECT_GT(radmatch::ransac(noise, opt).iterations, 1000);
+  opt.min_inliers_of_interest = 100;
+  EXPECT_LE(radmatch::ransac(noise, opt).iterations, 25);
+  // A line with 60 % of the points is still found, with all its inliers.
+  const LineEstimator line = make_data(120, 80, 0.1, 5);
+  const auto r = radmatch::ransac(line, opt);
+  ASSERT_TRUE(r.found);
+  int true_in = 0;
+  for (int i : r.inliers) true_in += i < 120;
+  EXPECT_GE(true_in, 118);
+}

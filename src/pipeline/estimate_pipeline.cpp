@@ -142,6 +142,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   ro.confidence = o.confidence;
   ro.max_iterations = o.max_iterations;
   ro.seed = o.seed;
+  if (kind == ModelKind::F) ro.min_inliers_of_interest = o.f_min_inliers_of_interest;
   const auto result = ransac(est, ro);
   r.iterations = result.iterations;
   if (!result.found || static_cast<int>(result.inliers.size()) <= m) {

@@ -37,6 +37,9 @@ struct EstimateOptions {
   // Fewer correspondences than this: no estimation at all ("too few matches"), e.g. radmatch
   // rank's pairs that could not reach --min-inliers anyway.
   int min_correspondences = 0;
+  // F's RANSAC stops early when no F with this many inliers is likely to exist
+  // (RansacOptions::min_inliers_of_interest); 0: off.
+  int f_min_inliers_of_interest = 0;
 };
 
 struct EstimateInput {

@@ -238,6 +238,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     trial.f_threshold_px = std::min(trial.f_threshold_px, defaults.f_threshold_px);
     trial.h_threshold_px = std::min(trial.h_threshold_px, defaults.h_threshold_px);
     trial.min_correspondences = std::max(trial.min_correspondences, o.min_verified);
+    trial.f_min_inliers_of_interest = std::max(trial.f_min_inliers_of_interest, o.min_verified);
     const DistortionMode asked = o.estimate.distortion.value_or(default_distortion(image_info_for(a), image_info_for(b)));
     if (asked == DistortionMode::Separate && o.estimate.solver.empty()) trial.distortion = DistortionMode::Shared;
     PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial);

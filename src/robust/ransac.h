@@ -39,6 +39,11 @@ struct RansacOptions {
   int max_local_steps = 3;  // LO repeats while it improves the score
   bool sprt = true;
   double sprt_A = 1000.0;
+  // Models with fewer inliers than this are of no interest (e.g. radmatch rank's
+  // --min-inliers): while the best has fewer, the adaptive termination counts as if it had
+  // this many, so the search stops once a model this good would have been found with the
+  // given confidence, instead of running to the iteration cap on an unrelated pair.
+  int min_inliers_of_interest = 0;
 };
 
 template <typename Model>
@@ -143,7 +148,11 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   UniformSampler sampler(n, opt.seed);
   std::vector<int> sample(m), inliers;
   std::vector<Model> models, lo_models;
-  int needed = opt.max_iterations;
+  auto iterations_needed = [&](int inliers_found) {
+    return ransac_iterations_needed(std::max(inliers_found, opt.min_inliers_of_interest), n, m, opt.confidence,
+                                    opt.max_iterations);
+  };
+  int needed = opt.min_inliers_of_interest > 0 ? iterations_needed(0) : opt.max_iterations;
   // A fixed random order of the points for the sequential test.
   std::vector<int> order(n);
   for (int i = 0; i < n; ++i) order[i] = i;
@@ -189,8 +198,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     detail::collect_inliers(est, best.model, t2, &best.inliers);
     if (opt.local_optimization) local_optimize();
     if (opt.sprt) sprt.set(static_cast<double>(best.inliers.size()) / n);
-    needed = ransac_iterations_needed(static_cast<int>(best.inliers.size()), n, m, opt.confidence,
-                                      opt.max_iterations);
+    needed = iterations_needed(static_cast<int>(best.inliers.size()));
   }
   if (best.found) detail::collect_inliers(est, best.model, t2, &best.inliers);
   return best;
