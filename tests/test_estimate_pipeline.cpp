@@ -137,3 +137,45 @@ TEST(EstimatePipeline, KernelVotingOnFewOutliers) {
   EXPECT_NEAR(H.lambda1, -0.3, 0.01);
   EXPECT_GE(quality(d, H.inlier_indices).recall, 0.97);
 }
+
+// The BIC distortion test: on undistorted data a free λ only fits the noise; for H the
+// refined pinhole model is reported (λ = 0 exactly); F, whose λ's trade against the matrix,
+// may keep a λ but only a tiny one. A real distortion, even a mild one, is always kept.
+TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    for (auto type : {synth::SceneType::General, synth::SceneType::Plane}) {
+      const bool is_f = type == synth::SceneType::General;
+      const char* name = is_f ? "F" : "H";
+      EstimateOptions o;
+      o.model = is_f ? ModelRequest::F : ModelRequest::H;
+      o.seed = seed;
+      o.distortion = DistortionMode::Separate;
+      const auto clean = estimate_two_view(make(type, 0.0, 0.0, 0.3, seed).input, o);
+      ASSERT_TRUE(clean.found) << clean.failure;
+      const ModelReport& c = clean.report.models.at(name);
+      ASSERT_TRUE(c.distortion_test.has_value());
+      const DistortionTest& ct = *c.distortion_test;
+      EXPECT_EQ(ct.distortion_kept, ct.pinhole_cost - ct.distortion_cost > ct.penalty);
+      if (!is_f) {
+        EXPECT_FALSE(ct.distortion_kept) << "seed " << seed;
+      }
+      if (!ct.distortion_kept) {
+        EXPECT_EQ(c.lambda1, 0.0);
+        EXPECT_EQ(c.lambda2, 0.0);
+      }
+      EXPECT_LE(std::abs(c.lambda1), 0.01) << name << " seed " << seed;
+      EXPECT_LE(std::abs(c.lambda2), 0.01) << name << " seed " << seed;
+
+      const auto mild = estimate_two_view(make(type, -0.05, -0.1, 0.3, seed).input, o);
+      ASSERT_TRUE(mild.found) << mild.failure;
+      const ModelReport& m = mild.report.models.at(name);
+      ASSERT_TRUE(m.distortion_test.has_value());
+      EXPECT_TRUE(m.distortion_test->distortion_kept) << name << " seed " << seed;
+      // The pinhole model costs more than twice as much: not a close call.
+      EXPECT_GT(m.distortion_test->pinhole_cost, 2 * m.distortion_test->distortion_cost);
+      const double tol = is_f ? 0.07 : 0.01;  // separate λ's are weakly determined by F
+      EXPECT_NEAR(m.lambda1, -0.05, tol) << name << " seed " << seed;
+      EXPECT_NEAR(m.lambda2, -0.1, tol) << name << " seed " << seed;
+    }
+  }
+}
