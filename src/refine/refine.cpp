@@ -133,7 +133,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   if (opt.distortion == DistortionMode::None) problem.SetParameterBlockConstant(lambda);
 
   ceres::Solver::Options sopt;
-  sopt.linear_solver_type = ceres::DENSE_QR;
+  sopt.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 10 or fewer parameters: JᵀJ is tiny
   sopt.max_num_iterations = opt.max_iterations;
   sopt.num_threads = 1;
   sopt.logging_type = ceres::SILENT;
