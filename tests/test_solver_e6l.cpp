@@ -53,12 +53,6 @@ CalibratedInstance make_calibrated(SceneType scene, int n, double lambda, uint64
   return out;
 }
 
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  for (const auto& m : models)
-    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  return true;
-}
-
 double lambda_error(const TwoViewModel& m, const Instance& inst) {
   return std::max(lambda_relative_error(m.lambda1, inst.lambda1), matrix_relative_error(m.M, inst.M));
 }

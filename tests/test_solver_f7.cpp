@@ -15,16 +15,6 @@ using radmatch::TwoViewModel;
 using radmatch::synth::SceneType;
 using namespace radmatch::testing;
 
-namespace {
-
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  for (const auto& m : models)
-    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  return true;
-}
-
-}  // namespace
-
 TEST(SolverF7, StableGeneral) {
   StabilityStats stats("f7", /*check_lambda=*/false);
   std::vector<TwoViewModel> models;

@@ -15,12 +15,6 @@ using namespace radmatch::testing;
 
 namespace {
 
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  for (const auto& m : models)
-    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  return true;
-}
-
 // Reference: Hartley normalisation, the dense n×9 system solved by a full SVD, rank 2 by SVD.
 Eigen::Matrix3d reference_f8(const std::vector<Eigen::Vector2d>& x1, const std::vector<Eigen::Vector2d>& x2) {
   auto normaliser = [](const std::vector<Eigen::Vector2d>& x) {

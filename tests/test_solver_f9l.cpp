@@ -18,12 +18,6 @@ using namespace radmatch::testing;
 
 namespace {
 
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  for (const auto& m : models)
-    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  return true;
-}
-
 // Every returned model satisfies the constraints it was built from, up to rounding.
 double max_epipolar_residual(const TwoViewModel& m, const Instance& inst) {
   double worst = 0.0;

@@ -18,14 +18,9 @@ using radmatch::testing::Instance;
 using radmatch::testing::make_instance;
 using radmatch::testing::StabilityStats;
 using radmatch::testing::Truth;
+using radmatch::testing::all_finite;
 
 namespace {
-
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  return std::all_of(models.begin(), models.end(), [](const TwoViewModel& m) {
-    return m.M.allFinite() && std::isfinite(m.lambda1) && std::isfinite(m.lambda2);
-  });
-}
 
 int solve(const std::vector<Eigen::Vector2d>& x1, const std::vector<Eigen::Vector2d>& x2,
           std::vector<TwoViewModel>* models) {

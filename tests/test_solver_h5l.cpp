@@ -20,12 +20,6 @@ namespace {
 
 double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
 
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  for (const auto& m : models)
-    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  return true;
-}
-
 void run_stability(SceneType scene, const char* name, int n_instances, uint64_t seed0) {
   StabilityStats stats(name);
   std::vector<TwoViewModel> models;

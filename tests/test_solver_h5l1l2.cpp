@@ -18,12 +18,6 @@ using namespace radmatch::testing;
 
 namespace {
 
-bool all_finite(const std::vector<TwoViewModel>& models) {
-  for (const auto& m : models)
-    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  return true;
-}
-
 // Transfer residual of the sample under a model: max |p2 × H p1| on unit vectors.
 double max_transfer_residual(const TwoViewModel& m, const Instance& inst) {
   double worst = 0.0;

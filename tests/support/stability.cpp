@@ -7,6 +7,13 @@
 
 namespace radmatch::testing {
 
+bool all_finite(const std::vector<TwoViewModel>& models) {
+  for (const auto& m : models)
+    if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
+  return true;
+}
+
+
 Instance make_instance(synth::SceneType scene, Truth truth, int n, double lambda1, double lambda2,
                        uint64_t seed, double noise_px) {
   synth::SceneParams p;

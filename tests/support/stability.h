@@ -24,6 +24,9 @@ enum class Truth { F, H };
 Instance make_instance(synth::SceneType scene, Truth truth, int n, double lambda1, double lambda2,
                        uint64_t seed, double noise_px = 0.0);
 
+// Every solution's matrix and λ's are finite (solvers must never return NaN models).
+bool all_finite(const std::vector<TwoViewModel>& models);
+
 // ‖A/‖A‖ − ±B/‖B‖‖ (Frobenius), the sign chosen to make it smallest.
 double matrix_relative_error(const Eigen::Matrix3d& estimate, const Eigen::Matrix3d& truth);
 // |λ − λ_true| / |λ_true| (absolute error where λ_true = 0).
