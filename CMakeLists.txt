@@ -14,6 +14,8 @@ option(RADMATCH_NATIVE "Optimise for this machine (-march=native)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
+find_package(JPEG REQUIRED)
+find_package(PNG REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -35,10 +37,25 @@ endif()
 file(GLOB_RECURSE RADMATCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
 add_library(radmatch_lib STATIC ${RADMATCH_SOURCES})
 target_include_directories(radmatch_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+# Not imgcodecs: its ~140 shared libraries cost ~90 ms at every start. JPEG and PNG are
+# decoded through libjpeg and libpng (src/imaging/codecs.cpp); other formats and all encoding
+# go through the module below, loaded on first use.
 target_link_libraries(radmatch_lib
-  PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Ceres::ceres nlohmann_json::nlohmann_json
-  PRIVATE radmatch_warnings radmatch_opt)
+  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d opencv_flann Ceres::ceres
+         nlohmann_json::nlohmann_json
+  PRIVATE JPEG::JPEG PNG::PNG ${CMAKE_DL_LIBS} radmatch_warnings radmatch_opt)
+target_include_directories(radmatch_lib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(radmatch_lib PUBLIC RADMATCH_VERSION="${PROJECT_VERSION}")
+
+# OpenCV's imgcodecs behind two C functions (plugins/opencv_codecs.cpp), dlopen'ed by the
+# library from the executable's folder (or from where the build put it).
+add_library(radmatch_opencv_codecs MODULE ${CMAKE_SOURCE_DIR}/plugins/opencv_codecs.cpp)
+set_target_properties(radmatch_opencv_codecs PROPERTIES PREFIX "lib" OUTPUT_NAME radmatch_opencv_codecs
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(radmatch_opencv_codecs PRIVATE opencv_imgcodecs opencv_core radmatch_warnings radmatch_opt)
+target_include_directories(radmatch_opencv_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(radmatch_lib PRIVATE RADMATCH_CODECS_MODULE_PATH="$<TARGET_FILE:radmatch_opencv_codecs>")
+add_dependencies(radmatch_lib radmatch_opencv_codecs)
 
 # Synthetic scenes with ground truth.
 file(GLOB RADMATCH_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data-synth/*.cpp)
@@ -57,7 +74,7 @@ include(GoogleTest)
 file(GLOB RADMATCH_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/support/*.cpp)
 add_library(radmatch_test_support STATIC ${RADMATCH_TEST_SUPPORT})
 target_include_directories(radmatch_test_support PUBLIC ${CMAKE_SOURCE_DIR}/tests)
-target_link_libraries(radmatch_test_support PUBLIC radmatch_synth GTest::gtest PRIVATE radmatch_warnings)
+target_link_libraries(radmatch_test_support PUBLIC radmatch_synth ${OpenCV_LIBS} GTest::gtest PRIVATE radmatch_warnings)
 target_compile_definitions(radmatch_test_support PRIVATE RADMATCH_BINARY="$<TARGET_FILE:radmatch>")
 file(GLOB RADMATCH_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
 foreach(test_src ${RADMATCH_TESTS})
@@ -75,13 +92,13 @@ endforeach()
 file(GLOB RADMATCH_BENCH_SOLVERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/solvers/*.cpp)
 if(RADMATCH_BENCH_SOLVERS)
   add_executable(radmatch_bench_solvers ${RADMATCH_BENCH_SOLVERS})
-  target_link_libraries(radmatch_bench_solvers PRIVATE radmatch_synth benchmark::benchmark benchmark::benchmark_main radmatch_warnings radmatch_opt)
+  target_link_libraries(radmatch_bench_solvers PRIVATE radmatch_synth ${OpenCV_LIBS} benchmark::benchmark benchmark::benchmark_main radmatch_warnings radmatch_opt)
 endif()
 file(GLOB RADMATCH_BENCH_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 foreach(bench_src ${RADMATCH_BENCH_PROGRAMS})
   get_filename_component(bench_name ${bench_src} NAME_WE)
   add_executable(bench_${bench_name} ${bench_src})
-  target_link_libraries(bench_${bench_name} PRIVATE radmatch_synth radmatch_warnings radmatch_opt)
+  target_link_libraries(bench_${bench_name} PRIVATE radmatch_synth ${OpenCV_LIBS} radmatch_warnings radmatch_opt)
   target_compile_definitions(bench_${bench_name} PRIVATE RADMATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
 

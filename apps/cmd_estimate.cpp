@@ -1,12 +1,13 @@
 // `radmatch estimate MATCHES`: robust two-view estimation from a correspondence file.
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "cli_common.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
+#include "imaging/image_file.h"
 #include "io/matches_file.h"
 #include "pipeline/estimate_pipeline.h"
 
@@ -32,8 +33,8 @@ ImageInfo image_info(const std::string& path, int width, int height, const std::
 }
 
 void read_image_size(const std::string& path, int* w, int* h) {
-  const cv::Mat im = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (im.empty()) throw InputError(path + ": cannot read as an image");
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  const cv::Mat im = imaging::decode_image(imaging::read_file_bytes(path), path, /*apply_exif_orientation=*/false);
   *w = im.cols;
   *h = im.rows;
 }

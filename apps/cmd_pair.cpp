@@ -1,6 +1,5 @@
 // `radmatch pair A B`: two photos in; verified matches, the two-view geometry and the lens
 // distortion out (src/pipeline/pair_pipeline.h), with pictures to look at.
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +7,7 @@
 
 #include "cli_common.h"
 #include "features/draw_matches.h"
+#include "imaging/codecs.h"
 #include "imaging/warp_image.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 void check_output_image(const std::string& out, const std::string& option, const std::vector<std::string>& inputs) {
   if (out.empty()) return;
-  if (!cv::haveImageWriter(out)) throw InputError(option + " " + out + ": not an image format OpenCV writes (use .png or .jpg)");
+  if (!imaging::have_image_writer(out)) throw InputError(option + " " + out + ": not an image format OpenCV writes (use .png or .jpg)");
   std::error_code ec;
   for (const auto& in : inputs)
     if (fs::exists(out, ec) && fs::equivalent(out, in, ec)) throw InputError(option + " " + out + ": would overwrite an input");
@@ -30,7 +30,7 @@ void check_output_image(const std::string& out, const std::string& option, const
 void write_image(const std::string& path, const cv::Mat& image) {
   std::vector<uchar> buf;
   const std::string ext = fs::path(path).extension().string();
-  if (!cv::imencode(ext, image, buf)) throw IoError(path + ": cannot encode the image");
+  if (!imaging::encode_bytes(ext, image, &buf)) throw IoError(path + ": cannot encode the image");
   write_file_atomically(path, std::string(buf.begin(), buf.end()));
 }
 

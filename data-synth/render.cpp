@@ -1,6 +1,6 @@
 #include "data-synth/render.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgcodecs.hpp>  // IMWRITE_* constants only
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "data-synth/rng.h"
+#include "imaging/codecs.h"
 #include "io/atomic_file.h"
 
 namespace radmatch::synth {
@@ -240,7 +241,7 @@ void write_rendered_scene(const std::string& dir, const Scene& scene, const Rend
   if (ext == "jpg" || ext == "jpeg") params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
   for (int k = 0; k < 2; ++k) {
     std::vector<uchar> buf;
-    if (!cv::imencode("." + ext, k == 0 ? rendered.image1 : rendered.image2, buf, params))
+    if (!imaging::encode_bytes("." + ext, k == 0 ? rendered.image1 : rendered.image2, &buf, params))
       throw std::runtime_error("synth: cannot encode a ." + ext + " image");
     write_file_atomically(dir + "/image" + std::to_string(k + 1) + "." + ext, std::string(buf.begin(), buf.end()));
   }

@@ -5,6 +5,8 @@
 #include <opencv2/core.hpp>
 #include <string>
 
+#include "imaging/exif.h"  // exif_orientation
+
 namespace radmatch {
 
 struct LoadedImage {
@@ -22,9 +24,5 @@ LoadedImage load_image(const std::string& path);
 
 // An image already in memory (8-bit grey or BGR), e.g. a rendered one; `name` stands for its path.
 LoadedImage image_from_mat(const cv::Mat& image, const std::string& name);
-
-// The EXIF Orientation tag (1–8) of a JPEG's APP1 segment; 1 when absent or unreadable.
-// `data` is the start of the file (the APP1 segment is within its first 64 KiB).
-int exif_orientation(const unsigned char* data, size_t size);
 
 }  // namespace radmatch

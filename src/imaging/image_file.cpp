@@ -1,6 +1,8 @@
 #include "imaging/image_file.h"
 
-#include <opencv2/imgcodecs.hpp>
+#include "imaging/codecs.h"
+
+#include <opencv2/imgcodecs.hpp>  // IMREAD_* and IMWRITE_* constants only
 
 #include <algorithm>
 #include <cctype>
@@ -115,9 +117,8 @@ cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& pa
   }
   cv::Mat image;
   try {
-    const cv::Mat buffer(1, static_cast<int>(bytes.size()), CV_8U, const_cast<unsigned char*>(bytes.data()));
     // Any flags but IMREAD_UNCHANGED make OpenCV apply the EXIF orientation.
-    image = cv::imdecode(buffer, apply_exif_orientation ? cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR : cv::IMREAD_UNCHANGED);
+    image = decode_bytes(bytes, apply_exif_orientation ? cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR : cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot decode: " + e.err);
   }
@@ -151,7 +152,7 @@ std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format
   std::vector<unsigned char> out;
   bool ok = false;
   try {
-    ok = cv::imencode(ext, image, out, params);
+    ok = encode_bytes(ext, image, &out, params);
   } catch (const cv::Exception& e) {
     throw IoError(path + ": cannot encode: " + e.err);
   }

@@ -1,0 +1,244 @@
+#include "imaging/codecs.h"
+
+#include <dlfcn.h>
+#include <png.h>
+#include <unistd.h>
+
+#include <csetjmp>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <mutex>
+
+// jpeglib.h needs size_t and FILE declared first.
+#include <jpeglib.h>
+
+#include "imaging/exif.h"
+#include "io/errors.h"
+
+namespace radmatch::imaging {
+
+namespace {
+
+thread_local const char* g_last_decoder = "none";
+
+// ---------------------------------------------------------------------------------------
+// The codec module (libradmatch_opencv_codecs.so, plugins/opencv_codecs.cpp).
+
+using DecodeFn = int (*)(const unsigned char*, size_t, int, cv::Mat*, char*, size_t);
+using EncodeFn = int (*)(const char*, const cv::Mat*, const int*, size_t, std::vector<unsigned char>*, char*, size_t);
+using HaveWriterFn = int (*)(const char*);
+
+struct Module {
+  DecodeFn decode = nullptr;
+  EncodeFn encode = nullptr;
+  HaveWriterFn have_writer = nullptr;
+  std::string error;  // why it could not be loaded
+};
+
+constexpr const char* kModuleName = "libradmatch_opencv_codecs.so";
+
+const Module& module() {
+  static Module m;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // Next to the executable (the build tree, or an install's bin/), then where the build
+    // put it, then the loader's search path; RADMATCH_CODECS_MODULE overrides them all.
+    std::vector<std::string> candidates;
+    if (const char* env = std::getenv("RADMATCH_CODECS_MODULE")) candidates.emplace_back(env);
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) {
+      candidates.push_back((exe.parent_path() / kModuleName).string());
+      candidates.push_back((exe.parent_path() / ".." / "lib" / kModuleName).string());
+    }
+#ifdef RADMATCH_CODECS_MODULE_PATH
+    candidates.emplace_back(RADMATCH_CODECS_MODULE_PATH);
+#endif
+    candidates.emplace_back(kModuleName);
+    std::string errors;
+    for (const auto& c : candidates) {
+      void* h = dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (!h) {
+        if (const char* e = dlerror()) errors = e;
+        continue;
+      }
+      m.decode = reinterpret_cast<DecodeFn>(dlsym(h, "radmatch_codecs_decode"));
+      m.encode = reinterpret_cast<EncodeFn>(dlsym(h, "radmatch_codecs_encode"));
+      m.have_writer = reinterpret_cast<HaveWriterFn>(dlsym(h, "radmatch_codecs_have_writer"));
+      if (m.decode && m.encode && m.have_writer) return;
+      errors = c + ": not radmatch's codec module";
+      m.decode = nullptr;
+      m.encode = nullptr;
+      m.have_writer = nullptr;
+    }
+    m.error = "cannot load the image codec module " + std::string(kModuleName) + " (" + errors + ")";
+  });
+  return m;
+}
+
+const Module& loaded_module() {
+  const Module& m = module();
+  if (!m.decode) throw IoError(m.error);
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------
+// JPEG through libjpeg(-turbo), with the defaults OpenCV's decoder uses (islow DCT, fancy
+// upsampling, BGR output), so the pixels are the ones imdecode gives.
+
+struct JpegError {
+  jpeg_error_mgr mgr;
+  std::jmp_buf jump;
+};
+
+void jpeg_fail(j_common_ptr cinfo) {
+  std::longjmp(reinterpret_cast<JpegError*>(cinfo->err)->jump, 1);
+}
+void jpeg_quiet(j_common_ptr, int) {}
+
+// nullopt-like: returns false when this decoder does not handle the data (CMYK, YCCK, …) or
+// it is corrupt; the caller then asks the module, which reports like imdecode does.
+bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) {
+  jpeg_decompress_struct cinfo;
+  JpegError err;
+  cinfo.err = jpeg_std_error(&err.mgr);
+  err.mgr.error_exit = jpeg_fail;
+  err.mgr.emit_message = jpeg_quiet;
+  cv::Mat image;  // declared before setjmp: its state after a longjmp is only destroyed
+  if (setjmp(err.jump)) {
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  jpeg_create_decompress(&cinfo);
+  jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
+  if (jpeg_read_header(&cinfo, TRUE) != JPEG_HEADER_OK) {
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  int channels = 0;
+  if (cinfo.num_components == 1 && cinfo.jpeg_color_space == JCS_GRAYSCALE) {
+    cinfo.out_color_space = JCS_GRAYSCALE;
+    channels = 1;
+  } else if (cinfo.num_components == 3 && (cinfo.jpeg_color_space == JCS_YCbCr || cinfo.jpeg_color_space == JCS_RGB)) {
+    cinfo.out_color_space = JCS_EXT_BGR;
+    channels = 3;
+  } else {
+    jpeg_destroy_decompress(&cinfo);
+    return false;  // CMYK / YCCK: the module's decoder converts those
+  }
+  jpeg_start_decompress(&cinfo);
+  image.create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), CV_8UC(channels));
+  while (cinfo.output_scanline < cinfo.output_height) {
+    JSAMPROW row = image.ptr<unsigned char>(static_cast<int>(cinfo.output_scanline));
+    jpeg_read_scanlines(&cinfo, &row, 1);
+  }
+  jpeg_finish_decompress(&cinfo);
+  jpeg_destroy_decompress(&cinfo);
+  // imread applies the EXIF orientation for any flags but IMREAD_UNCHANGED.
+  if (flags != cv::IMREAD_UNCHANGED) apply_exif_orientation(exif_orientation(bytes.data(), bytes.size()), &image);
+  *out = image;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------
+// PNG through libpng: 8/16-bit grey or RGB without transparency and without an eXIf chunk
+// (what photos and radmatch's own outputs are). Palette, alpha, low bit depths and EXIF go to
+// the module, whose channel rules (alpha kept only with IMREAD_UNCHANGED, …) then apply.
+
+struct PngSource {
+  std::span<const unsigned char> bytes;
+  size_t at = 0;
+};
+
+void png_read_memory(png_structp png, png_bytep dst, png_size_t n) {
+  auto* src = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (src->bytes.size() - src->at < n) png_error(png, "read past the end");
+  std::memcpy(dst, src->bytes.data() + src->at, n);
+  src->at += n;
+}
+void png_quiet(png_structp, png_const_charp) {}
+
+bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, png_quiet, png_quiet);
+  if (!png) return false;
+  png_infop info = png_create_info_struct(png);
+  if (!info) {
+    png_destroy_read_struct(&png, nullptr, nullptr);
+    return false;
+  }
+  PngSource src{bytes};
+  cv::Mat image;
+  std::vector<png_bytep> rows;
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  png_set_read_fn(png, &src, png_read_memory);
+  png_read_info(png, info);
+  const int color = png_get_color_type(png, info), depth = png_get_bit_depth(png, info);
+  png_bytep exif = nullptr;
+  png_uint_32 exif_size = 0;
+  const bool has_exif = png_get_eXIf_1(png, info, &exif_size, &exif) != 0;
+  if ((color != PNG_COLOR_TYPE_GRAY && color != PNG_COLOR_TYPE_RGB) || (depth != 8 && depth != 16) ||
+      png_get_valid(png, info, PNG_INFO_tRNS) || has_exif) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    return false;
+  }
+  const int channels = color == PNG_COLOR_TYPE_RGB ? 3 : 1;
+  if (depth == 16) png_set_swap(png);  // PNG is big-endian; cv::Mat holds native uint16
+  if (channels == 3) png_set_bgr(png);
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  const int w = static_cast<int>(png_get_image_width(png, info)), h = static_cast<int>(png_get_image_height(png, info));
+  image.create(h, w, CV_MAKETYPE(depth == 16 ? CV_16U : CV_8U, channels));
+  rows.resize(h);
+  for (int y = 0; y < h; ++y) rows[y] = image.ptr<png_byte>(y);
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  *out = image;
+  return true;
+}
+
+bool starts_with(std::span<const unsigned char> b, std::initializer_list<unsigned char> sig) {
+  if (b.size() < sig.size()) return false;
+  return std::equal(sig.begin(), sig.end(), b.begin());
+}
+
+}  // namespace
+
+cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags) {
+  cv::Mat out;
+  const bool ours = flags == cv::IMREAD_UNCHANGED || flags == (cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (ours && starts_with(bytes, {0xFF, 0xD8, 0xFF}) && decode_jpeg(bytes, flags, &out)) {
+    g_last_decoder = "jpeg";
+    return out;
+  }
+  if (ours && starts_with(bytes, {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'}) && decode_png(bytes, &out)) {
+    g_last_decoder = "png";
+    return out;
+  }
+  const Module& m = loaded_module();
+  char err[512] = "";
+  g_last_decoder = "module";
+  const int r = m.decode(bytes.data(), bytes.size(), flags, &out, err, sizeof err);
+  if (r < 0) throw cv::Exception(cv::Error::StsError, err, "imdecode", __FILE__, __LINE__);
+  return out;
+}
+
+bool encode_bytes(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>* out,
+                  const std::vector<int>& params) {
+  const Module& m = loaded_module();
+  char err[512] = "";
+  const int r = m.encode(ext.c_str(), &image, params.data(), params.size(), out, err, sizeof err);
+  if (r < 0) throw cv::Exception(cv::Error::StsError, err, "imencode", __FILE__, __LINE__);
+  return r == 1;
+}
+
+bool have_image_writer(const std::string& filename) { return loaded_module().have_writer(filename.c_str()) == 1; }
+
+const char* last_decoder() { return g_last_decoder; }
+
+}  // namespace radmatch::imaging

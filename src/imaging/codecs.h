@@ -1,0 +1,35 @@
+// Image decoding and encoding without linking OpenCV's imgcodecs into the executable.
+// imgcodecs drags in some 140 shared libraries (GDAL, poppler, GDCM, …) whose loading and
+// static initialisation take ~90 ms at every process start — more than radmatch needs to match
+// a small pair. So the formats photos come in are decoded here directly (JPEG through libjpeg,
+// with the EXIF orientation applied as imread does; 8/16-bit grey or RGB PNG through libpng),
+// and everything else — other formats and every encoding — goes through
+// libradmatch_opencv_codecs.so, a small module over imgcodecs loaded on first use.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>  // the IMREAD_* / IMWRITE_* constants (no imgcodecs code is linked)
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace radmatch::imaging {
+
+// `flags` as for cv::imdecode; radmatch uses IMREAD_UNCHANGED and IMREAD_ANYDEPTH |
+// IMREAD_ANYCOLOR (the latter applies the EXIF orientation). An empty Mat when the data is
+// not an image; throws IoError when the codec module is needed and cannot be loaded.
+cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags);
+
+// cv::imencode through the codec module. Throws IoError when the module cannot be loaded.
+bool encode_bytes(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>* out,
+                  const std::vector<int>& params = {});
+
+// cv::haveImageWriter through the codec module: can a file of this name be written?
+bool have_image_writer(const std::string& filename);
+
+// Which decoder handled the last decode_bytes call on this thread (for tests): "jpeg",
+// "png" or "module".
+const char* last_decoder();
+
+}  // namespace radmatch::imaging
