@@ -4,7 +4,7 @@
 // Accuracy: the mean ground-truth error of each model on the label-1 points (real_eval.h),
 // radmatch through the library (match_pair_files, matcher auto, the pair's model kind and
 // distortion setting). Speed: each end to end as a process, image decoding included —
-// `radmatch pair A B` (auto, then --matcher sift) and the baseline program —
+// `radmatch pair A B` (auto, --matcher ncc forced, --matcher sift) and the baseline program —
 // median of RUNS runs, in one run of this program, and the ratio radmatch / baseline; and the
 // same in-process (no process start-up: the pipelines alone, decoding included).
 // The baseline is bench/baseline/pair_baseline_opencv.cpp, a program linked to OpenCV only.
@@ -67,11 +67,11 @@ int main(int argc, char** argv) {
   const fs::path radmatch = self.parent_path() / "radmatch";
   const fs::path baseline = self.parent_path() / "bench_pair_baseline_opencv";
   const fs::path matrix_file = fs::temp_directory_path() / ("pair_real_baseline_" + std::to_string(::getpid()) + ".txt");
-  std::printf("%-24s %-4s | %-4s %5s %5s %8s %8s %8s | %8s %8s | %7s %7s %7s %6s %6s | %6s %6s %6s\n", "pair", "kind",
-              "mtch", "puta", "inl", "rm_err", "lambda1", "lambda2", "cv_err", "winner", "auto_ms", "sift_ms", "cv_ms",
-              "r_auto", "r_sift", "in_rm", "in_cv", "r_in");
+  std::printf("%-24s %-4s | %-4s %5s %5s %8s %8s %8s | %8s %8s | %7s %7s %7s %7s %6s %6s %6s | %6s %6s %6s\n", "pair",
+              "kind", "mtch", "puta", "inl", "rm_err", "lambda1", "lambda2", "cv_err", "winner", "auto_ms", "ncc_ms",
+              "sift_ms", "cv_ms", "r_auto", "r_ncc", "r_sift", "in_rm", "in_cv", "r_in");
   int dist_better = 0, dist_n = 0, clean_ok = 0, clean_n = 0;
-  std::vector<double> r_ncc, r_auto_fallback, r_sift, r_auto_all, ri_ncc, ri_fallback;
+  std::vector<double> r_ncc, r_ncc_forced, r_auto_fallback, r_sift, r_auto_all, ri_ncc, ri_fallback;
   for (const fs::path& dir : pair_dirs(root)) {
     if (!only.empty() && dir.string().find(only) == std::string::npos) continue;
     const Pair p = load(dir);
@@ -125,9 +125,10 @@ int main(int argc, char** argv) {
     const std::string common = " pair " + quoted(a) + " " + quoted(b) + " --model " + p.kind + " --distortion " +
                                (p.separate ? "separate" : "shared");
     const double t_auto = median_ms_of(quoted(radmatch) + common, runs);
+    const double t_ncc = median_ms_of(quoted(radmatch) + common + " --matcher ncc", runs);
     const double t_sift = median_ms_of(quoted(radmatch) + common + " --matcher sift", runs);
     const double t_cv = median_ms_of(quoted(baseline) + " " + quoted(a) + " " + quoted(b) + " " + p.kind, runs);
-    const double ra = t_auto / t_cv, rs = t_sift / t_cv;
+    const double ra = t_auto / t_cv, rn = t_ncc / t_cv, rs = t_sift / t_cv;
     // In-process: the pipelines alone.
     const double i_rm = median_ms([&] { match_pair_files(a.string(), b.string(), o); }, runs);
     const double i_cv = median_ms([&] { opencv_baseline(a.string(), b.string(), is_f); }, runs);
@@ -135,18 +136,22 @@ int main(int argc, char** argv) {
     (used == "ncc" ? r_ncc : r_auto_fallback).push_back(ra);
     r_auto_all.push_back(ra);
     r_sift.push_back(rs);
-    std::printf("%-24s %-4s | %-4s %5zu %5d %8.3f %8.4f %8.4f | %8.3f %8s | %7.0f %7.0f %7.0f %6.2f %6.2f | %6.0f %6.0f %6.2f\n",
-                p.name.c_str(), p.kind.c_str(), used.c_str(), putative, inliers, rm_err, l1, l2, cv_err, winner, t_auto,
-                t_sift, t_cv, ra, rs, i_rm, i_cv, i_rm / i_cv);
+    r_ncc_forced.push_back(rn);
+    std::printf(
+        "%-24s %-4s | %-4s %5zu %5d %8.3f %8.4f %8.4f | %8.3f %8s | %7.0f %7.0f %7.0f %7.0f %6.2f %6.2f %6.2f | %6.0f %6.0f "
+        "%6.2f\n",
+        p.name.c_str(), p.kind.c_str(), used.c_str(), putative, inliers, rm_err, l1, l2, cv_err, winner, t_auto, t_ncc,
+        t_sift, t_cv, ra, rn, rs, i_rm, i_cv, i_rm / i_cv);
     std::fflush(stdout);
   }
   fs::remove(matrix_file);
   std::printf("distorted: radmatch lower error on %d of %d pairs; clean: no worse on %d of %d\n", dist_better, dist_n,
               clean_ok, clean_n);
   std::printf("time ratio radmatch/baseline (median of %d runs each): ncc path (auto, ncc ran) median %.2f over %zu "
-              "pairs; auto with sift fallback median %.2f over %zu; auto overall %.2f; sift path median %.2f over %zu\n",
+              "pairs; auto with sift fallback median %.2f over %zu; auto overall %.2f; --matcher ncc median %.2f over %zu; sift "
+              "path median %.2f over %zu\n",
               runs, median(r_ncc), r_ncc.size(), median(r_auto_fallback), r_auto_fallback.size(), median(r_auto_all),
-              median(r_sift), r_sift.size());
+              median(r_ncc_forced), r_ncc_forced.size(), median(r_sift), r_sift.size());
   std::printf("in-process (auto): ncc path median ratio %.2f over %zu pairs; with sift fallback %.2f over %zu\n",
               median(ri_ncc), ri_ncc.size(), median(ri_fallback), ri_fallback.size());
   return 0;

@@ -29,13 +29,15 @@ struct PairOptions {
   bool consensus_filter = true;  // NCC: drop matches whose motion no neighbour shares
   ConsensusOptions consensus;
   // auto: the correlation matcher's result stands when the selected model has at least this
-  // many inliers and they are at least this share of the putative matches.
-  // and cover at least this share of the 8×8 grid cells of image 1 that hold keypoints (the
-  // correlation window can verify a region of small motion and miss the rest of the scene,
-  // which leaves F poorly determined).
+  // many inliers, they are at least this share of the putative matches, and they cover at
+  // least this share of the 8×8 grid cells of image 1 that hold keypoints (the correlation
+  // window can verify a region of small motion and miss the rest of the scene, which leaves
+  // the model poorly determined: on the real pairs, NCC models covering 55-58 % of the cells
+  // had 2-3× the ground-truth error of SIFT's, e.g. barrsmith 3.1 vs 0.94 px, adam 1.3 vs
+  // 0.63 px; those covering 64 % and more were as good).
   int min_verified = 50;
   double min_verified_share = 0.5;
-  double min_coverage = 0.5;
+  double min_coverage = 0.6;
   // auto: RANSAC's iteration cap on the correlation attempt (a failing attempt would
   // otherwise run to the full cap before SIFT gets its turn).
   int ncc_attempt_max_iterations = 2000;
