@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <csetjmp>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -98,8 +99,12 @@ void jpeg_fail(j_common_ptr cinfo) {
 }
 void jpeg_quiet(j_common_ptr, int) {}
 
-// nullopt-like: returns false when this decoder does not handle the data (CMYK, YCCK, …) or
-// it is corrupt; the caller then asks the module, which reports like imdecode does.
+// OpenCV's own limit (CV_IO_MAX_IMAGE_PIXELS): larger images are left to the module, which
+// refuses them as imdecode does, rather than allocated here from a header's say-so.
+constexpr uint64_t kMaxPixels = uint64_t{1} << 30;
+
+// Returns false when this decoder does not handle the data (CMYK, YCCK, huge) or it is
+// corrupt; the caller then asks the module, which reports like imdecode does.
 bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) {
   jpeg_decompress_struct cinfo;
   JpegError err;
@@ -118,6 +123,10 @@ bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) 
     return false;
   }
   int channels = 0;
+  if (uint64_t{cinfo.image_width} * cinfo.image_height > kMaxPixels) {
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
   if (cinfo.num_components == 1 && cinfo.jpeg_color_space == JCS_GRAYSCALE) {
     cinfo.out_color_space = JCS_GRAYSCALE;
     channels = 1;
@@ -182,7 +191,8 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
   png_uint_32 exif_size = 0;
   const bool has_exif = png_get_eXIf_1(png, info, &exif_size, &exif) != 0;
   if ((color != PNG_COLOR_TYPE_GRAY && color != PNG_COLOR_TYPE_RGB) || (depth != 8 && depth != 16) ||
-      png_get_valid(png, info, PNG_INFO_tRNS) || has_exif) {
+      png_get_valid(png, info, PNG_INFO_tRNS) || has_exif ||
+      uint64_t{png_get_image_width(png, info)} * png_get_image_height(png, info) > kMaxPixels) {
     png_destroy_read_struct(&png, &info, nullptr);
     return false;
   }
