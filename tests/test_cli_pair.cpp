@@ -19,17 +19,11 @@
 
 using radmatch::testing::make_temp_dir;
 using radmatch::testing::run_radmatch;
+using radmatch::testing::shell_quote;
 namespace synth = radmatch::synth;
 
 namespace {
 
-// 'text' for the shell (GCC 12 warns falsely on "'" + std::string temporaries).
-std::string q(const std::string& s) {
-  std::string r = "'";
-  r += s;
-  r += "'";
-  return r;
-}
 
 class CliPair : public ::testing::Test {
  protected:
@@ -55,7 +49,7 @@ class CliPair : public ::testing::Test {
     cv::imwrite(path("image2.jpg"), r.image2, {cv::IMWRITE_JPEG_QUALITY, 92});
     return truth;
   }
-  std::string images() const { return q(path("image1.jpg")) + " " + q(path("image2.jpg")); }
+  std::string images() const { return shell_quote(path("image1.jpg")) + " " + shell_quote(path("image2.jpg")); }
 
   std::string dir_;
 };
@@ -117,8 +111,8 @@ TEST_F(CliPair, PlaneRecoversSeparateLambdasBothMatchers) {
 
 TEST_F(CliPair, PicturesAndUndistortedImages) {
   render(synth::SceneType::Plane, -0.25, -0.25, 3);
-  const auto r = run_radmatch("pair " + images() + " --model H --draw " + q(path("d.png")) + " --draw-undistorted " +
-                              q(path("u.png")) + " --undistort " + q(path("und")));
+  const auto r = run_radmatch("pair " + images() + " --model H --draw " + shell_quote(path("d.png")) + " --draw-undistorted " +
+                              shell_quote(path("u.png")) + " --undistort " + shell_quote(path("und")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("H:"), std::string::npos);
   const cv::Mat d = cv::imread(path("d.png")), u = cv::imread(path("u.png"));
@@ -144,7 +138,7 @@ TEST_F(CliPair, GreySixteenBitAndExifRotatedInputsAreReported) {
   cv::Mat a = cv::imread(path("image1.jpg"), cv::IMREAD_GRAYSCALE), a16;
   a.convertTo(a16, CV_16U, 257.0);
   cv::imwrite(path("a16.png"), a16);
-  const auto r = run_radmatch("pair " + q(path("a16.png")) + " " + q(path("image2.jpg")) + " --model H --json -");
+  const auto r = run_radmatch("pair " + shell_quote(path("a16.png")) + " " + shell_quote(path("image2.jpg")) + " --model H --json -");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("source_depth_bits"), nlohmann::json({16, 8}));
@@ -154,7 +148,7 @@ TEST_F(CliPair, GreySixteenBitAndExifRotatedInputsAreReported) {
   cv::rotate(colour, stored, cv::ROTATE_90_COUNTERCLOCKWISE);
   const auto bytes = radmatch::testing::jpeg_with_orientation(stored, 6);
   std::ofstream(path("turned.jpg"), std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  const auto t = run_radmatch("pair " + q(path("turned.jpg")) + " " + q(path("image2.jpg")) + " --model H --json -");
+  const auto t = run_radmatch("pair " + shell_quote(path("turned.jpg")) + " " + shell_quote(path("image2.jpg")) + " --model H --json -");
   ASSERT_EQ(t.exit_code, 0) << t.err;
   const auto jt = nlohmann::json::parse(t.out);
   EXPECT_EQ(jt.at("exif_orientation"), nlohmann::json({6, 1}));
@@ -174,20 +168,20 @@ TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {
     std::ofstream(path("cut.jpg"), std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
   cv::imwrite(path("tiny.png"), cv::Mat(20, 20, CV_8UC1, cv::Scalar(7)));
-  const std::string b = q(path("image2.jpg"));
+  const std::string b = shell_quote(path("image2.jpg"));
   struct Case {
     std::string args, needle;
   };
   const Case cases[] = {
-      {q(path("missing.jpg")) + " " + b, "missing.jpg: no such file"},
-      {q(path("text.png")) + " " + b, "text.png: not an image"},
-      {q(path("empty.jpg")) + " " + b, "empty.jpg: empty file"},
-      {q(path("cut.jpg")) + " " + b, "cut.jpg: truncated JPEG"},
-      {q(path("tiny.png")) + " " + b, "tiny.png: image is 20x20"},
+      {shell_quote(path("missing.jpg")) + " " + b, "missing.jpg: no such file"},
+      {shell_quote(path("text.png")) + " " + b, "text.png: not an image"},
+      {shell_quote(path("empty.jpg")) + " " + b, "empty.jpg: empty file"},
+      {shell_quote(path("cut.jpg")) + " " + b, "cut.jpg: truncated JPEG"},
+      {shell_quote(path("tiny.png")) + " " + b, "tiny.png: image is 20x20"},
       {b + " " + b, "the same file twice"},
-      {q(path("image1.jpg")) + " " + b + " --draw " + q(path("out.xyz")), "not an image format"},
-      {q(path("image1.jpg")) + " " + b + " --draw " + b, "would overwrite an input"},
-      {q(path("image1.jpg")) + " " + b + " --window 0x5", "--window"},
+      {shell_quote(path("image1.jpg")) + " " + b + " --draw " + shell_quote(path("out.xyz")), "not an image format"},
+      {shell_quote(path("image1.jpg")) + " " + b + " --draw " + b, "would overwrite an input"},
+      {shell_quote(path("image1.jpg")) + " " + b + " --window 0x5", "--window"},
   };
   for (const auto& c : cases) {
     const auto r = run_radmatch("pair " + c.args);
@@ -197,7 +191,7 @@ TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {
   }
   // The same picture under two names: no motion to estimate.
   std::filesystem::copy_file(path("image2.jpg"), path("copy.jpg"));
-  auto r = run_radmatch("pair " + b + " " + q(path("copy.jpg")));
+  auto r = run_radmatch("pair " + b + " " + shell_quote(path("copy.jpg")));
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("identical"), std::string::npos) << r.err;
 }
@@ -205,7 +199,7 @@ TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {
 TEST_F(CliPair, UniformOrTooSmallForTheWindowIsNoModel) {
   cv::imwrite(path("flat1.png"), cv::Mat(200, 300, CV_8UC3, cv::Scalar(90, 90, 90)));
   cv::imwrite(path("flat2.png"), cv::Mat(200, 300, CV_8UC3, cv::Scalar(91, 91, 91)));
-  auto r = run_radmatch("pair " + q(path("flat1.png")) + " " + q(path("flat2.png")) + " --json " + q(path("r.json")));
+  auto r = run_radmatch("pair " + shell_quote(path("flat1.png")) + " " + shell_quote(path("flat2.png")) + " --json " + shell_quote(path("r.json")));
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.out.find("no model"), std::string::npos) << r.out;
   const auto j = nlohmann::json::parse(radmatch::testing::read_text(path("r.json")));

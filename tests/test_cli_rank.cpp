@@ -17,16 +17,10 @@
 
 using radmatch::testing::make_temp_dir;
 using radmatch::testing::run_radmatch;
+using radmatch::testing::shell_quote;
 namespace synth = radmatch::synth;
 
 namespace {
-
-std::string q(const std::string& s) {
-  std::string r = "'";
-  r += s;
-  r += "'";
-  return r;
-}
 
 struct Row {
   double score = 0;
@@ -104,7 +98,7 @@ TEST_F(CliRank, PairsFileRanksGeneralSceneFirstAndPlaneScoresHigh) {
     std::ofstream f(path("pairs.txt"));
     f << "# seed candidates\n" << path("p1.png") << " " << path("p2.png") << "\n\n" << path("g1.png") << "\t" << path("g2.png") << "\n";
   }
-  const auto r = run_radmatch("rank --pairs " + q(path("pairs.txt")) + " --seed 1 --header --json " + q(path("r.json")));
+  const auto r = run_radmatch("rank --pairs " + shell_quote(path("pairs.txt")) + " --seed 1 --header --json " + shell_quote(path("r.json")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");  // quiet when stderr is not a terminal
   const auto rows = parse_tsv(r.out, true);
@@ -134,7 +128,7 @@ TEST_F(CliRank, PairsFileRanksGeneralSceneFirstAndPlaneScoresHigh) {
 }
 
 TEST_F(CliRank, PinholeModelsMistakeThePlaneForLessPlanar) {
-  const std::string imgs = q(path("p1.png")) + " " + q(path("p2.png"));
+  const std::string imgs = shell_quote(path("p1.png")) + " " + shell_quote(path("p2.png"));
   const auto aware = run_radmatch("rank " + imgs + " --seed 1");
   const auto pin = run_radmatch("rank " + imgs + " --seed 1 --pinhole");
   ASSERT_EQ(aware.exit_code, 0) << aware.err;
@@ -152,7 +146,7 @@ TEST_F(CliRank, FailingPairGetsNanAndTheRankingGoesOn) {
     std::ofstream f(path("broken.png"));
     f << "not an image";
   }
-  const auto r = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " " + q(path("broken.png")) +
+  const auto r = run_radmatch("rank " + shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " " + shell_quote(path("broken.png")) +
                               " --seed 1 --matcher ncc");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto rows = parse_tsv(r.out);
@@ -167,11 +161,11 @@ TEST_F(CliRank, FailingPairGetsNanAndTheRankingGoesOn) {
   EXPECT_NE(r.err.find("broken.png"), std::string::npos) << r.err;
 
   // Nothing scored: exit 1; bad usage: exit 2.
-  const auto none = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("broken.png")));
+  const auto none = run_radmatch("rank " + shell_quote(path("g1.png")) + " " + shell_quote(path("broken.png")));
   EXPECT_EQ(none.exit_code, 1) << none.err;
   EXPECT_EQ(parse_tsv(none.out).size(), 1u);
-  EXPECT_EQ(run_radmatch("rank " + q(path("g1.png"))).exit_code, 2);
-  EXPECT_EQ(run_radmatch("rank --pairs " + q(path("missing.txt"))).exit_code, 2);
+  EXPECT_EQ(run_radmatch("rank " + shell_quote(path("g1.png"))).exit_code, 2);
+  EXPECT_EQ(run_radmatch("rank --pairs " + shell_quote(path("missing.txt"))).exit_code, 2);
 }
 
 TEST_F(CliRank, FolderTopWindowAndDeterminism) {
@@ -179,7 +173,7 @@ TEST_F(CliRank, FolderTopWindowAndDeterminism) {
   std::filesystem::create_directories(folder);
   for (const char* n : {"g1.png", "g2.png", "p1.png", "p2.png"})
     std::filesystem::copy_file(path(n), folder + "/" + n, std::filesystem::copy_options::overwrite_existing);
-  const auto all = run_radmatch("rank " + q(folder) + " --seed 7 --jobs 2");
+  const auto all = run_radmatch("rank " + shell_quote(folder) + " --seed 7 --jobs 2");
   ASSERT_EQ(all.exit_code, 0) << all.err;
   const auto rows = parse_tsv(all.out);
   ASSERT_EQ(rows.size(), 6u);  // every pair of 4
@@ -195,10 +189,10 @@ TEST_F(CliRank, FolderTopWindowAndDeterminism) {
   EXPECT_EQ(rows[0].b, folder + "/g2.png");
 
   // The same seed, other job counts: identical output.
-  EXPECT_EQ(run_radmatch("rank " + q(folder) + " --seed 7 --jobs 1").out, all.out);
-  EXPECT_EQ(run_radmatch("rank " + q(folder) + " --seed 7 --jobs 2 --no-feature-cache").out, all.out);
+  EXPECT_EQ(run_radmatch("rank " + shell_quote(folder) + " --seed 7 --jobs 1").out, all.out);
+  EXPECT_EQ(run_radmatch("rank " + shell_quote(folder) + " --seed 7 --jobs 2 --no-feature-cache").out, all.out);
 
-  const auto top = run_radmatch("rank " + q(folder) + " --seed 7 --top 2 --header");
+  const auto top = run_radmatch("rank " + shell_quote(folder) + " --seed 7 --top 2 --header");
   ASSERT_EQ(top.exit_code, 0);
   const auto trows = parse_tsv(top.out, true);
   ASSERT_EQ(trows.size(), 2u);
@@ -206,15 +200,15 @@ TEST_F(CliRank, FolderTopWindowAndDeterminism) {
   EXPECT_EQ(trows[1].b, rows[1].b);
 
   // --window 1: neighbours in sorted order only (g1-g2, g2-p1, p1-p2).
-  const auto win = run_radmatch("rank " + q(folder) + " --seed 7 --window 1");
+  const auto win = run_radmatch("rank " + shell_quote(folder) + " --seed 7 --window 1");
   EXPECT_EQ(parse_tsv(win.out).size(), 3u);
 }
 
 TEST_F(CliRank, DiskCacheGivesTheSameRankingAndIsReadBack) {
   const std::string cache = path("cache");
-  const std::string args = "rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " " + q(path("p1.png")) +
-                           " --seed 3 --timing --cache " + q(cache);
-  const auto plain = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " " + q(path("p1.png")) +
+  const std::string args = "rank " + shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " " + shell_quote(path("p1.png")) +
+                           " --seed 3 --timing --cache " + shell_quote(cache);
+  const auto plain = run_radmatch("rank " + shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " " + shell_quote(path("p1.png")) +
                                   " --seed 3");
   ASSERT_EQ(plain.exit_code, 0) << plain.err;
   const auto first = run_radmatch(args);
@@ -231,8 +225,8 @@ TEST_F(CliRank, DiskCacheGivesTheSameRankingAndIsReadBack) {
 
   EXPECT_EQ(run_radmatch(args + " --no-feature-cache").exit_code, 2);
   std::ofstream(path("plainfile")) << "x";
-  const auto bad = run_radmatch("rank " + q(path("g1.png")) + " " + q(path("g2.png")) + " --cache " +
-                                q(path("plainfile") + "/sub"));
+  const auto bad = run_radmatch("rank " + shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " --cache " +
+                                shell_quote(path("plainfile") + "/sub"));
   EXPECT_EQ(bad.exit_code, 3) << bad.err;
   EXPECT_NE(bad.err.find("plainfile/sub"), std::string::npos) << bad.err;
 }

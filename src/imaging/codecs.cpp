@@ -212,21 +212,23 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
   return true;
 }
 
-bool starts_with(std::span<const unsigned char> b, std::initializer_list<unsigned char> sig) {
-  if (b.size() < sig.size()) return false;
-  return std::equal(sig.begin(), sig.end(), b.begin());
-}
-
 }  // namespace
+
+bool is_jpeg_data(std::span<const unsigned char> b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
+
+bool is_png_data(std::span<const unsigned char> b) {
+  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  return b.size() >= 8 && std::memcmp(b.data(), sig, 8) == 0;
+}
 
 cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags) {
   cv::Mat out;
   const bool ours = flags == cv::IMREAD_UNCHANGED || flags == (cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (ours && starts_with(bytes, {0xFF, 0xD8, 0xFF}) && decode_jpeg(bytes, flags, &out)) {
+  if (ours && is_jpeg_data(bytes) && decode_jpeg(bytes, flags, &out)) {
     g_last_decoder = "jpeg";
     return out;
   }
-  if (ours && starts_with(bytes, {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'}) && decode_png(bytes, &out)) {
+  if (ours && is_png_data(bytes) && decode_png(bytes, &out)) {
     g_last_decoder = "png";
     return out;
   }

@@ -16,6 +16,10 @@
 
 namespace radmatch::imaging {
 
+// The files' signatures: JPEG (FF D8 FF) and PNG (89 'PNG' 0D 0A 1A 0A).
+bool is_jpeg_data(std::span<const unsigned char> bytes);
+bool is_png_data(std::span<const unsigned char> bytes);
+
 // `flags` as for cv::imdecode; radmatch uses IMREAD_UNCHANGED and IMREAD_ANYDEPTH |
 // IMREAD_ANYCOLOR (the latter applies the EXIF orientation). An empty Mat when the data is
 // not an image; throws IoError when the codec module is needed and cannot be loaded.

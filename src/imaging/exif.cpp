@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "imaging/codecs.h"
+
 namespace radmatch {
 
 namespace {
@@ -36,12 +38,10 @@ int tiff_orientation(const unsigned char* t, size_t n) {
   return 1;
 }
 
-bool is_jpeg(const unsigned char* d, size_t n) { return n >= 3 && d[0] == 0xFF && d[1] == 0xD8 && d[2] == 0xFF; }
-
 }  // namespace
 
 int exif_orientation(const unsigned char* d, size_t n) {
-  if (!is_jpeg(d, n)) return 1;
+  if (!imaging::is_jpeg_data({d, n})) return 1;
   size_t pos = 2;
   // Walk the marker segments before the image data (SOS, FF DA).
   while (pos + 4 <= n && d[pos] == 0xFF) {

@@ -87,18 +87,13 @@ bool png_complete(std::span<const unsigned char> b) {
   return false;
 }
 
-bool is_jpeg(std::span<const unsigned char> b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
-bool is_png(std::span<const unsigned char> b) {
-  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  return b.size() >= 8 && std::memcmp(b.data(), sig, 8) == 0;
-}
 bool is_bmp(std::span<const unsigned char> b) { return b.size() >= 6 && b[0] == 'B' && b[1] == 'M'; }
 
 }  // namespace
 
 bool image_data_complete(std::span<const unsigned char> bytes) {
-  if (is_jpeg(bytes)) return jpeg_complete(bytes);
-  if (is_png(bytes)) return png_complete(bytes);
+  if (is_jpeg_data(bytes)) return jpeg_complete(bytes);
+  if (is_png_data(bytes)) return png_complete(bytes);
   if (is_bmp(bytes)) {
     const uint32_t declared = uint32_t{bytes[2]} | (uint32_t{bytes[3]} << 8) | (uint32_t{bytes[4]} << 16) |
                               (uint32_t{bytes[5]} << 24);
@@ -110,8 +105,8 @@ bool image_data_complete(std::span<const unsigned char> bytes) {
 cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation) {
   if (bytes.empty()) throw InputError(path + ": empty file");
   if (!image_data_complete(bytes)) {
-    const char* what = is_jpeg(bytes) ? "truncated JPEG (no end-of-image marker)"
-                       : is_png(bytes) ? "truncated PNG (no IEND chunk)"
+    const char* what = is_jpeg_data(bytes) ? "truncated JPEG (no end-of-image marker)"
+                       : is_png_data(bytes) ? "truncated PNG (no IEND chunk)"
                                        : "truncated image data (the file ends early)";
     throw InputError(path + ": " + what);
   }

@@ -165,9 +165,7 @@ const std::vector<Keypoint>& ImageFeatures::harris() const {
       harris_ = detect_harris(image_.grey, harris_options_);
       if (disk_cache_) disk_cache_->store_harris(image_.path, harris_options_, harris_);
     }
-    std::lock_guard lock(ms_mutex_);
-    ms_ += ms_since(t0);
-    disk_hits_ += cached.has_value();
+    account(t0, cached.has_value());
   });
   return harris_;
 }
@@ -177,8 +175,7 @@ const NccPatches& ImageFeatures::ncc() const {
   std::call_once(ncc_once_, [&] {
     const auto t0 = Clock::now();
     ncc_ = prepare_ncc(image_.grey, k, patch_radius_);
-    std::lock_guard lock(ms_mutex_);
-    ms_ += ms_since(t0);
+    account(t0, false);
   });
   return ncc_;
 }
@@ -193,11 +190,15 @@ const SiftFeatures& ImageFeatures::sift() const {
       sift_ = describe_sift(image_.grey, sift_options_);
       if (disk_cache_) disk_cache_->store_sift(image_.path, sift_options_, sift_);
     }
-    std::lock_guard lock(ms_mutex_);
-    ms_ += ms_since(t0);
-    disk_hits_ += cached.has_value();
+    account(t0, cached.has_value());
   });
   return sift_;
+}
+
+void ImageFeatures::account(std::chrono::steady_clock::time_point since, bool disk_hit) const {
+  std::lock_guard lock(ms_mutex_);
+  ms_ += ms_since(since);
+  disk_hits_ += disk_hit;
 }
 
 int ImageFeatures::disk_hits() const {

@@ -4,6 +4,7 @@
 // correlation matcher runs first and SIFT takes over when it verifies too few matches.
 #pragma once
 
+#include <chrono>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -89,6 +90,8 @@ class ImageFeatures {
   int patch_radius_;
   SiftOptions sift_options_;
   const FeatureDiskCache* disk_cache_;
+  // Adds the time since `since` (and a disk-cache hit) to the counters.
+  void account(std::chrono::steady_clock::time_point since, bool disk_hit) const;
   mutable std::once_flag harris_once_, ncc_once_, sift_once_;
   mutable std::vector<Keypoint> harris_;
   mutable NccPatches ncc_;

@@ -27,10 +27,19 @@ std::string make_temp_dir() {
   return tmpl;
 }
 
+std::string shell_quote(const std::string& text) {
+  // Appended piecewise: GCC 12 warns falsely on "'" + std::string temporaries.
+  std::string r = "'";
+  r += text;
+  r += "'";
+  return r;
+}
+
 RunResult run_radmatch(const std::string& args) {
   const std::string dir = make_temp_dir();
   const std::string out = dir + "/stdout", err = dir + "/stderr";
-  const std::string cmd = std::string("'") + RADMATCH_BINARY + "' " + args + " </dev/null >'" + out + "' 2>'" + err + "'";
+  const std::string cmd =
+      shell_quote(RADMATCH_BINARY) + " " + args + " </dev/null >" + shell_quote(out) + " 2>" + shell_quote(err);
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -13,6 +13,9 @@ struct RunResult {
   std::string out, err;
 };
 
+// 'text' for the shell, for paths in ARGS below (no quotes inside: test paths have none).
+std::string shell_quote(const std::string& text);
+
 // Runs `radmatch ARGS` through the shell (ARGS is shell text) with stdin from /dev/null.
 RunResult run_radmatch(const std::string& args);
 
