@@ -33,19 +33,49 @@ if(RADMATCH_NATIVE)
   target_compile_options(radmatch_opt INTERFACE -march=native)
 endif()
 
-# The library: every .cpp under src/, one folder per concern.
-file(GLOB_RECURSE RADMATCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-add_library(radmatch_lib STATIC ${RADMATCH_SOURCES})
-target_include_directories(radmatch_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+# The library: one static target per folder of src/, linked in layers (docs/architecture.md):
+#   geometry <- camera, solvers <- refine <- robust <- pipeline <- report
+#   io <- imaging <- features <- pipeline
+# Each target sees only its own headers and those of the targets it links: its include root
+# is a folder of the build holding one link to its source folder, so `#include "robust/x.h"`
+# from a folder that does not link radmatch_robust fails to compile.
+function(radmatch_layer name)
+  cmake_parse_arguments(L "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.cpp)
+  set(root ${CMAKE_BINARY_DIR}/layers/${name})
+  file(MAKE_DIRECTORY ${root})
+  file(CREATE_LINK ${CMAKE_SOURCE_DIR}/src/${name} ${root}/${name} SYMBOLIC)
+  if(sources)
+    add_library(radmatch_${name} STATIC ${sources})
+    target_include_directories(radmatch_${name} PUBLIC ${root})
+    target_link_libraries(radmatch_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE} radmatch_warnings radmatch_opt)
+  else()
+    add_library(radmatch_${name} INTERFACE)
+    target_include_directories(radmatch_${name} INTERFACE ${root})
+    target_link_libraries(radmatch_${name} INTERFACE ${L_PUBLIC})
+  endif()
+endfunction()
+
+radmatch_layer(geometry PUBLIC Eigen3::Eigen)
+target_compile_definitions(radmatch_geometry PUBLIC RADMATCH_VERSION="${PROJECT_VERSION}")
+radmatch_layer(camera PUBLIC radmatch_geometry)
+radmatch_layer(solvers PUBLIC radmatch_geometry)
+radmatch_layer(refine PUBLIC radmatch_geometry PRIVATE Ceres::ceres)
+radmatch_layer(robust PUBLIC radmatch_refine radmatch_solvers radmatch_camera)
+radmatch_layer(io PUBLIC Eigen3::Eigen)
 # Not imgcodecs: its ~140 shared libraries cost ~90 ms at every start. JPEG and PNG are
 # decoded through libjpeg and libpng (src/imaging/codecs.cpp); other formats and all encoding
 # go through the module below, loaded on first use.
-target_link_libraries(radmatch_lib
-  PUBLIC Eigen3::Eigen opencv_core opencv_imgproc opencv_features2d opencv_flann Ceres::ceres
-         nlohmann_json::nlohmann_json
-  PRIVATE JPEG::JPEG PNG::PNG ${CMAKE_DL_LIBS} radmatch_warnings radmatch_opt)
-target_include_directories(radmatch_lib SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(radmatch_lib PUBLIC RADMATCH_VERSION="${PROJECT_VERSION}")
+radmatch_layer(imaging PUBLIC radmatch_io radmatch_camera opencv_core opencv_imgproc
+               PRIVATE JPEG::JPEG PNG::PNG ${CMAKE_DL_LIBS})
+target_include_directories(radmatch_imaging SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+radmatch_layer(features PUBLIC radmatch_imaging radmatch_io opencv_core opencv_features2d opencv_flann)
+radmatch_layer(report PUBLIC radmatch_geometry radmatch_io nlohmann_json::nlohmann_json)
+radmatch_layer(pipeline PUBLIC radmatch_robust radmatch_features radmatch_imaging radmatch_report)
+
+# Everything, for the command-line tool, the tests and the benchmarks.
+add_library(radmatch_lib INTERFACE)
+target_link_libraries(radmatch_lib INTERFACE radmatch_pipeline radmatch_report)
 
 # OpenCV's imgcodecs behind two C functions (plugins/opencv_codecs.cpp), dlopen'ed by the
 # library from the executable's folder (or from where the build put it).
@@ -54,8 +84,8 @@ set_target_properties(radmatch_opencv_codecs PROPERTIES PREFIX "lib" OUTPUT_NAME
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(radmatch_opencv_codecs PRIVATE opencv_imgcodecs opencv_core radmatch_warnings radmatch_opt)
 target_include_directories(radmatch_opencv_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_compile_definitions(radmatch_lib PRIVATE RADMATCH_CODECS_MODULE_PATH="$<TARGET_FILE:radmatch_opencv_codecs>")
-add_dependencies(radmatch_lib radmatch_opencv_codecs)
+target_compile_definitions(radmatch_imaging PRIVATE RADMATCH_CODECS_MODULE_PATH="$<TARGET_FILE:radmatch_opencv_codecs>")
+add_dependencies(radmatch_imaging radmatch_opencv_codecs)
 
 # Synthetic scenes with ground truth.
 file(GLOB RADMATCH_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data-synth/*.cpp)

@@ -17,10 +17,8 @@ namespace {
 
 ImageInfo image_info(const std::string& path, int width, int height, const std::string& center) {
   ImageInfo im;
+  static_cast<ImageFrame&>(im) = ImageFrame::for_image(width, height);
   im.path = path;
-  im.width = width;
-  im.height = height;
-  im.center = Eigen::Vector2d((width - 1) / 2.0, (height - 1) / 2.0);
   if (!center.empty()) {
     double cx = 0, cy = 0;
     char rest = 0;
@@ -28,7 +26,6 @@ ImageInfo image_info(const std::string& path, int width, int height, const std::
       throw InputError("--center: expected X,Y in pixels, got '" + center + "'");
     im.center = Eigen::Vector2d(cx, cy);
   }
-  im.scale = std::max(width, height) / 2.0;
   return im;
 }
 

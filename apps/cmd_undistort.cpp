@@ -12,9 +12,9 @@
 
 #include "cli_common.h"
 #include "imaging/batch.h"
-#include "imaging/folder_lambda.h"
+#include "pipeline/folder_lambda.h"
 #include "imaging/lens_export.h"
-#include "imaging/report_distortion.h"
+#include "report/report_distortion.h"
 #include "interrupt.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"

@@ -13,7 +13,7 @@
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
 #include "pipeline/pair_pipeline.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 
 using namespace radmatch;
 

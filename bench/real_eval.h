@@ -20,7 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "camera/division_model.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 
 namespace radmatch::bench {
 

@@ -13,7 +13,7 @@
 
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 #include "support/exif_jpeg.h"
 #include "support/run.h"
 

@@ -9,7 +9,7 @@
 #include <random>
 #include <sstream>
 
-#include "imaging/folder_lambda.h"
+#include "pipeline/folder_lambda.h"
 #include "imaging/lens_export.h"
 
 using namespace radmatch;

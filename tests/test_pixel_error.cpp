@@ -1,4 +1,4 @@
-// The inlier errors (robust/pixel_error.h): zero on exact data, the textbook Sampson distance
+// The inlier errors (geometry/pixel_error.h): zero on exact data, the textbook Sampson distance
 // without distortion, σ-sized under σ noise through strong distortion, undefined off-domain.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "data-synth/synth.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 
 using radmatch::f_distance2;
 using radmatch::h_distance2;

@@ -8,7 +8,7 @@
 
 #include "data-synth/synth.h"
 #include "refine/refine.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 #include "support/stability.h"
 
 using namespace radmatch;

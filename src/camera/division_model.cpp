@@ -86,10 +86,7 @@ int distort(std::span<const Eigen::Vector2d> p_n, double lambda, std::span<Eigen
 DivisionCamera DivisionCamera::for_image(int width, int height, double lambda,
                                          std::optional<Eigen::Vector2d> center) {
   DivisionCamera cam;
-  cam.width = width;
-  cam.height = height;
-  cam.center = center.value_or(Eigen::Vector2d((width - 1) / 2.0, (height - 1) / 2.0));
-  cam.scale = std::max(width, height) / 2.0;
+  static_cast<ImageFrame&>(cam) = ImageFrame::for_image(width, height, center);
   cam.lambda = lambda;
   return cam;
 }

@@ -13,6 +13,8 @@
 #include <optional>
 #include <span>
 
+#include "geometry/image_frame.h"
+
 namespace radmatch {
 
 // Normalised point maps (single points).
@@ -35,20 +37,15 @@ int undistort(std::span<const Eigen::Vector2d> x_n, double lambda, std::span<Eig
 int distort(std::span<const Eigen::Vector2d> p_n, double lambda, std::span<Eigen::Vector2d> out,
             std::span<bool> valid);
 
-// One image's distortion: centre and scale from its size, λ in normalised units.
-struct DivisionCamera {
-  int width = 0;
-  int height = 0;
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  double scale = 1.0;
+// One image's distortion: its frame (centre and scale, geometry/image_frame.h) and λ in
+// normalised units.
+struct DivisionCamera : ImageFrame {
   double lambda = 0.0;
 
   static DivisionCamera for_image(int width, int height, double lambda = 0.0,
                                   std::optional<Eigen::Vector2d> center = std::nullopt);
 
-  Eigen::Vector2d normalize(const Eigen::Vector2d& px) const { return (px - center) / scale; }
-  Eigen::Vector2d denormalize(const Eigen::Vector2d& n) const { return center + scale * n; }
-  double lambda_px() const { return lambda / (scale * scale); }
+  double lambda_px() const { return ImageFrame::lambda_px(lambda); }
 
   // Pixel maps: distorted pixel -> undistorted pixel (same c and s) and back.
   std::optional<Eigen::Vector2d> undistort_px(const Eigen::Vector2d& px) const;

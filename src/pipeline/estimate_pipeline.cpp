@@ -8,7 +8,7 @@
 
 #include "io/errors.h"
 #include "robust/kernel_voting.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 #include "robust/ransac.h"
 #include "robust/two_view_estimator.h"
 

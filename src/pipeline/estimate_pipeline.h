@@ -10,7 +10,7 @@
 
 #include "refine/refine.h"
 #include "report/report.h"
-#include "robust/model_family.h"
+#include "solvers/registry.h"
 
 namespace radmatch {
 

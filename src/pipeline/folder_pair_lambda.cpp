@@ -4,7 +4,7 @@
 
 namespace radmatch {
 
-imaging::PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink on_failure) {
+PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink on_failure) {
   options.estimate.distortion = DistortionMode::Shared;
   return [options, on_failure](const std::string& a, const std::string& b) -> std::optional<double> {
     auto fail = [&](const std::string& why) -> std::optional<double> {

@@ -7,7 +7,7 @@
 #include <functional>
 #include <string>
 
-#include "imaging/folder_lambda.h"
+#include "pipeline/folder_lambda.h"
 #include "pipeline/pair_pipeline.h"
 
 namespace radmatch {
@@ -17,6 +17,6 @@ using PairFailureSink = std::function<void(const std::string&)>;
 
 // Pairs of images of different sizes, images that cannot be read and pairs without a model
 // give no λ (reported to `on_failure`), so that the folder's consensus outvotes them.
-imaging::PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink on_failure = {});
+PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink on_failure = {});
 
 }  // namespace radmatch

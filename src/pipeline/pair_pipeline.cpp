@@ -103,11 +103,8 @@ const char* matcher_name(MatcherKind kind) {
 
 ImageInfo image_info_for(const LoadedImage& image) {
   ImageInfo i;
+  static_cast<ImageFrame&>(i) = ImageFrame::for_image(image.grey.cols, image.grey.rows);
   i.path = image.path;
-  i.width = image.grey.cols;
-  i.height = image.grey.rows;
-  i.center = Eigen::Vector2d((i.width - 1) / 2.0, (i.height - 1) / 2.0);
-  i.scale = std::max(i.width, i.height) / 2.0;
   return i;
 }
 

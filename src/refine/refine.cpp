@@ -7,7 +7,7 @@
 #include <cmath>
 #include <memory>
 
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 
 namespace radmatch {
 namespace {

@@ -1,5 +1,5 @@
 // Levenberg–Marquardt refinement (Ceres) of F or H together with the distortion, on a set of
-// correspondences, minimising the pixel residuals of robust/pixel_error.h under a robust loss.
+// correspondences, minimising the pixel residuals of geometry/pixel_error.h under a robust loss.
 // F keeps rank 2 through the orthonormal representation F = U diag(1, σ, 0) Vᵀ (U, V unit
 // quaternions); H lives on the unit sphere in R⁹. λ is one parameter (shared), two
 // (separate) or held at zero (none).
@@ -9,17 +9,11 @@
 #include <span>
 #include <vector>
 
-#include "robust/model_family.h"
-#include "solvers/two_view_model.h"
+#include "geometry/model_kind.h"
+#include "geometry/two_view_data.h"
+#include "geometry/two_view_model.h"
 
 namespace radmatch {
-
-// Correspondences in normalised distorted coordinates, with each image's scale in pixels.
-struct TwoViewData {
-  std::vector<Eigen::Vector2d> x1, x2;
-  double s1 = 1.0, s2 = 1.0;
-  int size() const { return static_cast<int>(x1.size()); }
-};
 
 struct RefineOptions {
   ModelKind kind = ModelKind::F;

@@ -11,15 +11,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "geometry/image_frame.h"
+
 namespace radmatch {
 
 inline constexpr int kReportVersion = 1;
 
-struct ImageInfo {
+// An image as the report describes it: its path and its frame.
+struct ImageInfo : ImageFrame {
   std::string path;
-  int width = 0, height = 0;
-  Eigen::Vector2d center = Eigen::Vector2d::Zero();
-  double scale = 1.0;
 };
 
 // Is the estimated distortion worth its parameters? MSAC costs (px², over all

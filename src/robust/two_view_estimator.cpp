@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "camera/division_model.h"
-#include "robust/pixel_error.h"
+#include "geometry/pixel_error.h"
 
 namespace radmatch {
 

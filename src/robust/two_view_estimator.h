@@ -1,6 +1,6 @@
 // The RANSAC estimator for every two-view family (robust/ransac.h's interface): hypotheses
 // from a minimal solver of the registry, residuals in distorted pixels
-// (robust/pixel_error.h), local optimisation by a short LM refinement on the inliers.
+// (geometry/pixel_error.h), local optimisation by a short LM refinement on the inliers.
 #pragma once
 
 #include <array>
@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "refine/refine.h"
-#include "robust/model_family.h"
-#include "robust/pixel_error.h"
+#include "solvers/registry.h"
+#include "geometry/pixel_error.h"
 
 namespace radmatch {
 

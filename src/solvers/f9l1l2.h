@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "solvers/two_view_model.h"
+#include "geometry/two_view_model.h"
 
 namespace radmatch {
 

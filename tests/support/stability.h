@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "data-synth/synth.h"
-#include "solvers/two_view_model.h"
+#include "geometry/two_view_model.h"
 
 namespace radmatch::testing {
 

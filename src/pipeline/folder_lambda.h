@@ -1,5 +1,5 @@
 // λ of a whole folder (a shoot or a video with one lens): the pair pipeline runs on pairs of
-// neighbouring images, and the per-pair λ's are pooled by kernel voting (robust/kernel_voting.h),
+// neighbouring images, and the per-pair λ's are pooled by kernel voting (robust/kernel_peak.h),
 // so that pairs that failed or fooled the estimator (no overlap, a moving subject) are outvoted.
 // The pair estimator is passed in: `radmatch undistort --estimate` plugs the feature front end
 // (radmatch pair) in here.
@@ -11,7 +11,7 @@
 #include <utility>
 #include <vector>
 
-namespace radmatch::imaging {
+namespace radmatch {
 
 // λ (normalised units of the images) estimated from two images, or nothing if the pair failed.
 using PairLambdaEstimator = std::function<std::optional<double>(const std::string& image1, const std::string& image2)>;
@@ -38,4 +38,4 @@ std::optional<FolderLambda> estimate_folder_lambda(const std::vector<std::string
                                                    const PairLambdaEstimator& estimate_pair,
                                                    const FolderLambdaOptions& options);
 
-}  // namespace radmatch::imaging
+}  // namespace radmatch

@@ -1,10 +1,10 @@
-#include "imaging/folder_lambda.h"
+#include "pipeline/folder_lambda.h"
 
 #include <algorithm>
 
-#include "robust/kernel_voting.h"
+#include "robust/kernel_peak.h"
 
-namespace radmatch::imaging {
+namespace radmatch {
 
 std::vector<std::pair<int, int>> neighbour_pairs(int n, int max_pairs) {
   std::vector<std::pair<int, int>> pairs;
@@ -40,4 +40,4 @@ std::optional<FolderLambda> estimate_folder_lambda(const std::vector<std::string
   return out;
 }
 
-}  // namespace radmatch::imaging
+}  // namespace radmatch

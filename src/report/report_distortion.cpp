@@ -1,13 +1,14 @@
-#include "imaging/report_distortion.h"
+#include "report/report_distortion.h"
 
 #include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <fstream>
 
+#include "geometry/image_frame.h"
 #include "io/errors.h"
 
-namespace radmatch::imaging {
+namespace radmatch {
 
 ReportDistortion read_report_distortion(const std::string& path, int image) {
   if (image != 1 && image != 2) throw InputError("--image: expected 1 or 2");
@@ -46,7 +47,7 @@ ReportDistortion read_report_distortion(const std::string& path, int image) {
     d.width = im.at("width").get<int>();
     d.height = im.at("height").get<int>();
     d.center = Eigen::Vector2d(im.at("center").at(0).get<double>(), im.at("center").at(1).get<double>());
-    d.scale = im.value("scale", std::max(d.width, d.height) / 2.0);
+    d.scale = im.value("scale", ImageFrame::default_scale(d.width, d.height));
     if (!std::isfinite(d.lambda) || d.width <= 0 || d.height <= 0 || !d.center.allFinite())
       throw InputError(path + ": invalid distortion for image " + std::to_string(image));
     return d;
@@ -55,4 +56,4 @@ ReportDistortion read_report_distortion(const std::string& path, int image) {
   }
 }
 
-}  // namespace radmatch::imaging
+}  // namespace radmatch

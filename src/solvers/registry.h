@@ -1,5 +1,5 @@
-// What RANSAC estimates: the model kind (F or H), how distortion is modelled, and the
-// registry of minimal solvers that generate hypotheses for each.
+// The registry of the hypothesis generators: every solver RANSAC can use, with its model kind,
+// its distortion family and its minimal sample.
 #pragma once
 
 #include <Eigen/Core>
@@ -9,16 +9,10 @@
 #include <string_view>
 #include <vector>
 
-#include "solvers/two_view_model.h"
+#include "geometry/model_kind.h"
+#include "geometry/two_view_model.h"
 
 namespace radmatch {
-
-enum class ModelKind { F, H };
-enum class DistortionMode { None, Shared, Separate };
-
-const char* model_kind_name(ModelKind kind);
-const char* distortion_mode_name(DistortionMode mode);
-std::optional<DistortionMode> parse_distortion_mode(std::string_view name);
 
 using SolverFn = int (*)(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
                          std::vector<TwoViewModel>* models);

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 #include <string>
 
-namespace radmatch::imaging {
+namespace radmatch {
 
 struct ReportDistortion {
   std::string model;  // "F" or "H"
@@ -18,4 +18,4 @@ struct ReportDistortion {
 // image: 1 or 2. Throws InputError naming the file for unreadable or incomplete reports.
 ReportDistortion read_report_distortion(const std::string& path, int image);
 
-}  // namespace radmatch::imaging
+}  // namespace radmatch

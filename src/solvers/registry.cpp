@@ -1,4 +1,4 @@
-#include "robust/model_family.h"
+#include "solvers/registry.h"
 
 #include <array>
 #include <stdexcept>
@@ -13,24 +13,6 @@
 #include "solvers/h6l1l2.h"
 
 namespace radmatch {
-
-const char* model_kind_name(ModelKind kind) { return kind == ModelKind::F ? "F" : "H"; }
-
-const char* distortion_mode_name(DistortionMode mode) {
-  switch (mode) {
-    case DistortionMode::None: return "none";
-    case DistortionMode::Shared: return "shared";
-    case DistortionMode::Separate: return "separate";
-  }
-  return "?";
-}
-
-std::optional<DistortionMode> parse_distortion_mode(std::string_view name) {
-  if (name == "none") return DistortionMode::None;
-  if (name == "shared") return DistortionMode::Shared;
-  if (name == "separate") return DistortionMode::Separate;
-  return std::nullopt;
-}
 
 namespace {
 // Every hypothesis generator RANSAC can use, with its family and minimal sample.
