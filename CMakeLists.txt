@@ -137,3 +137,17 @@ add_executable(bench_pair_baseline_opencv ${CMAKE_SOURCE_DIR}/bench/baseline/pai
 target_link_libraries(bench_pair_baseline_opencv PRIVATE ${OpenCV_LIBS} radmatch_warnings radmatch_opt)
 target_include_directories(bench_pair_baseline_opencv SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(bench_pair_real bench_pair_baseline_opencv radmatch)
+
+# The layers hold: a lower layer cannot include an upper one's headers (Layering.UpwardInclude
+# expects the build to fail), while the same file builds once the upper layer is linked
+# (Layering.UpwardIncludeControl), so the failure is the layering's and not a typo.
+add_executable(layering_upward_include EXCLUDE_FROM_ALL ${CMAKE_SOURCE_DIR}/tests/layering/upward_include.cpp)
+target_link_libraries(layering_upward_include PRIVATE radmatch_solvers)
+add_executable(layering_upward_include_control EXCLUDE_FROM_ALL ${CMAKE_SOURCE_DIR}/tests/layering/upward_include.cpp)
+target_link_libraries(layering_upward_include_control PRIVATE radmatch_solvers radmatch_refine)
+add_test(NAME Layering.UpwardInclude
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_upward_include)
+set_tests_properties(Layering.UpwardInclude PROPERTIES WILL_FAIL TRUE RESOURCE_LOCK layering)
+add_test(NAME Layering.UpwardIncludeControl
+         COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target layering_upward_include_control)
+set_tests_properties(Layering.UpwardIncludeControl PROPERTIES RESOURCE_LOCK layering)

@@ -47,7 +47,7 @@ struct SceneTruth {
   double focal1_px = 0.0, focal2_px = 0.0;  // pinhole focal lengths, undistorted pixels
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // X2 = R X1 + t (camera frames)
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  // In the DEVELOPERS.md convention, unit Frobenius norm. F does not exist for a pure
+  // In the convention of docs/conventions.md, unit Frobenius norm. F does not exist for a pure
   // rotation (t = 0); H exists for plane and rotation scenes.
   std::optional<Eigen::Matrix3d> F;
   std::optional<Eigen::Matrix3d> H;

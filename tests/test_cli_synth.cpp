@@ -1,5 +1,5 @@
 // `radmatch synth` end to end (issue 2's acceptance): the files it writes reproduce every
-// correspondence to 1e-9, checked here from the files alone with the DEVELOPERS.md conventions.
+// correspondence to 1e-9, checked here from the files alone with the conventions of docs/conventions.md.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

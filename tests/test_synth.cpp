@@ -1,5 +1,5 @@
 // data-synth: the ground truth reproduces the noise-free correspondences (issue 2), checked
-// with the DEVELOPERS.md conventions written out here, independently of the camera module.
+// with the conventions of docs/conventions.md written out here, independently of the camera module.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

@@ -4,27 +4,23 @@
 #include <opencv2/flann.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <chrono>
-#include <thread>
-
 namespace radmatch {
 
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // For each row of `query`, its two nearest rows of `train` (approximate, k-d forest).
 void knn2(const cv::Mat& query, const cv::Mat& train, std::vector<std::vector<cv::DMatch>>* out) {
   // OpenCV's FLANN draws the k-d trees' random split dimensions from this thread's cv::theRNG()
   // (opencv2/flann/random.h): seed it and put it back after, so that the same images give the
   // same matches however much else the process, or another thread, did before.
-  const cv::RNG saved = cv::theRNG();
+  // The guard puts it back on every exit, exceptions included.
+  struct RngGuard {
+    cv::RNG saved = cv::theRNG();
+    ~RngGuard() { cv::theRNG() = saved; }
+  } guard;
   cv::theRNG() = cv::RNG(0x5EED);
   cv::FlannBasedMatcher matcher(cv::makePtr<cv::flann::KDTreeIndexParams>(4), cv::makePtr<cv::flann::SearchParams>(64));
   matcher.knnMatch(query, train, *out, 2);
-  cv::theRNG() = saved;
 }
 
 }  // namespace
@@ -65,22 +61,6 @@ std::vector<PutativeMatch> match_sift_features(const SiftFeatures& d1, const Sif
     }
   }
   return matches;
-}
-
-SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOptions& o) {
-  SiftResult r;
-  auto t0 = std::chrono::steady_clock::now();
-  SiftFeatures d1, d2;
-  std::thread other([&] { d2 = describe_sift(grey2, o); });
-  d1 = describe_sift(grey1, o);
-  other.join();
-  r.detect_ms = ms_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  r.matches = match_sift_features(d1, d2, o);
-  r.k1 = std::move(d1.kps);
-  r.k2 = std::move(d2.kps);
-  r.match_ms = ms_since(t0);
-  return r;
 }
 
 }  // namespace radmatch

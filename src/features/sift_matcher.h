@@ -17,23 +17,14 @@ struct SiftOptions {
   int max_working_side = 2000;  // larger images are described at a reduced size
 };
 
-struct SiftResult {
-  std::vector<Keypoint> k1, k2;
-  std::vector<PutativeMatch> matches;
-  double detect_ms = 0.0, match_ms = 0.0;
-};
-
 // The per-image half: keypoints (in the image's pixels) and their descriptors.
 struct SiftFeatures {
   std::vector<Keypoint> kps;
   cv::Mat desc;
 };
 SiftFeatures describe_sift(const cv::Mat& grey, const SiftOptions& options = {});
-// Matching two described images (ratio test, optionally mutual); match_sift describes both
-// (in parallel) and calls this.
+// Matching two described images (ratio test, optionally mutual).
 std::vector<PutativeMatch> match_sift_features(const SiftFeatures& f1, const SiftFeatures& f2,
                                                const SiftOptions& options = {});
-
-SiftResult match_sift(const cv::Mat& grey1, const cv::Mat& grey2, const SiftOptions& options = {});
 
 }  // namespace radmatch

@@ -1,4 +1,4 @@
-// Errors that reach the user as one line and an exit code (DEVELOPERS.md):
+// Errors that reach the user as one line and an exit code (docs/conventions.md):
 // InputError → 2 (bad usage or input), IoError → 3 (I/O failure). what() names the file.
 #pragma once
 

@@ -32,7 +32,7 @@ struct DistortionTest {
 };
 
 struct ModelReport {
-  Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // DEVELOPERS.md convention, unit norm
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // docs/conventions.md, unit norm
   double lambda1 = 0.0, lambda2 = 0.0;               // normalised units
   double lambda_px1 = 0.0, lambda_px2 = 0.0;         // λ / s²
   std::string solver;

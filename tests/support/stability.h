@@ -13,7 +13,7 @@
 namespace radmatch::testing {
 
 struct Instance {
-  std::vector<Eigen::Vector2d> x1, x2;  // normalised distorted points (DEVELOPERS.md)
+  std::vector<Eigen::Vector2d> x1, x2;  // normalised distorted points (docs/conventions.md)
   Eigen::Matrix3d M;                    // true F or H (unit Frobenius norm)
   double lambda1 = 0.0, lambda2 = 0.0;
 };
