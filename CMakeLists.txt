@@ -70,8 +70,9 @@ radmatch_layer(imaging PUBLIC radmatch_io radmatch_camera opencv_core opencv_img
                PRIVATE JPEG::JPEG PNG::PNG ${CMAKE_DL_LIBS})
 target_include_directories(radmatch_imaging SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 radmatch_layer(features PUBLIC radmatch_imaging radmatch_io opencv_core opencv_features2d opencv_flann)
-radmatch_layer(report PUBLIC radmatch_geometry radmatch_io nlohmann_json::nlohmann_json)
-radmatch_layer(pipeline PUBLIC radmatch_robust radmatch_features radmatch_imaging radmatch_report)
+
+radmatch_layer(pipeline PUBLIC radmatch_robust radmatch_features radmatch_imaging)
+radmatch_layer(report PUBLIC radmatch_pipeline radmatch_io nlohmann_json::nlohmann_json)
 
 # Everything, for the command-line tool, the tests and the benchmarks.
 add_library(radmatch_lib INTERFACE)

@@ -31,8 +31,9 @@ struct EstimateCliOptions {
 };
 void add_estimate_options(CLI::App* cmd, EstimateCliOptions* options);
 EstimateOptions to_estimate_options(const EstimateCliOptions& options);
-void print_summary(std::ostream& out, const EstimateOutcome& result, int n_matches);
-void write_report(const std::string& json_path, const Report& report);
+void print_summary(std::ostream& out, const TwoViewEstimate& result, int n_matches, double total_ms);
+// The "total" stage of a stage list, 0 if none.
+double total_ms(const StageTimes& timing);
 
 // "WxH" → (W, H); throws CLI::ValidationError-compatible messages via the validator below.
 bool parse_size(const std::string& text, int& width, int& height);

@@ -5,11 +5,11 @@
 #include <iostream>
 
 #include "cli_common.h"
-#include "io/atomic_file.h"
 #include "io/errors.h"
 #include "imaging/image_file.h"
 #include "io/matches_file.h"
 #include "pipeline/estimate_pipeline.h"
+#include "report/report.h"
 
 namespace radmatch::cli {
 
@@ -75,14 +75,13 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   return o;
 }
 
-void print_summary(std::ostream& out, const EstimateOutcome& r, int n_matches) {
-  const Report& rep = r.report;
+void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches, double total_ms) {
   char line[512];
   std::snprintf(line, sizeof line, "%d correspondences, distortion %s\n", n_matches,
-                rep.extra.value("distortion", std::string("?")).c_str());
+                distortion_mode_name(rep.distortion));
   out << line;
   for (const auto& [kind, m] : rep.models) {
-    std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", kind.c_str(),
+    std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", model_kind_name(kind),
                   m.inliers, n_matches ? 100.0 * m.inliers / n_matches : 0.0, m.lambda1, m.lambda2, m.rms_px);
     out << line;
     if (m.rms_px_initial) {
@@ -95,23 +94,16 @@ void print_summary(std::ostream& out, const EstimateOutcome& r, int n_matches) {
     std::snprintf(line, sizeof line, "seed score %.3f (H inliers / F inliers)\n", *rep.seed_score);
     out << line;
   }
-  if (rep.selected_model) out << "selected " << *rep.selected_model << ": " << rep.selection_reason.value_or("") << "\n";
-  if (!r.found) out << "no model: " << r.failure << "\n";
-  for (const auto& [stage, ms] : rep.timing_ms)
-    if (stage == "total") {
-      std::snprintf(line, sizeof line, "time %.1f ms\n", ms);
-      out << line;
-    }
+  if (rep.selection) out << "selected " << model_kind_name(rep.selection->kind) << ": " << rep.selection->reason << "\n";
+  if (!rep.found) out << "no model: " << rep.failure << "\n";
+  std::snprintf(line, sizeof line, "time %.1f ms\n", total_ms);
+  out << line;
 }
 
-void write_report(const std::string& json_path, const Report& report) {
-  if (json_path.empty()) return;
-  const std::string text = report.to_json().dump(2) + "\n";
-  if (json_path == "-") {
-    std::cout << text;
-  } else {
-    write_file_atomically(json_path, text);
-  }
+double total_ms(const StageTimes& timing) {
+  for (const auto& [stage, ms] : timing)
+    if (stage == "total") return ms;
+  return 0.0;
 }
 
 void add_estimate_command(CLI::App& app, Action& run) {
@@ -153,11 +145,11 @@ void add_estimate_command(CLI::App& app, Action& run) {
     if (m.size() < need)
       throw InputError(opt->matches + ": " + std::to_string(m.size()) + " correspondences, fewer than the " +
                        std::to_string(need) + " a minimal sample needs");
-    EstimateOutcome r = estimate_two_view(in, eo);
-    r.report.command = "estimate";
-    r.report.extra["matches_file"] = opt->matches;
-    write_report(opt->est.json, r.report);
-    print_summary(opt->est.json == "-" ? std::cerr : std::cout, r, m.size());
+    const TwoViewEstimate r = estimate_two_view(in, eo);
+    ReportContext context("estimate");
+    context.matches_file = opt->matches;
+    write_report(opt->est.json, estimate_report_json(r, context));
+    print_summary(opt->est.json == "-" ? std::cerr : std::cout, r, m.size(), total_ms(r.timing_ms));
     return r.found ? kOk : kNoModel;
   };
 }

@@ -12,6 +12,7 @@
 #include "io/atomic_file.h"
 #include "io/errors.h"
 #include "pipeline/pair_pipeline.h"
+#include "report/report.h"
 
 namespace radmatch::cli {
 
@@ -34,18 +35,11 @@ void write_image(const std::string& path, const cv::Mat& image) {
   write_file_atomically(path, std::string(buf.begin(), buf.end()));
 }
 
-// The model whose inliers the pictures show: the selected one, else the one requested.
-const ModelReport* shown_model(const Report& r) {
-  if (r.selected_model) return &r.models.at(*r.selected_model);
-  if (r.models.count("F")) return &r.models.at("F");
-  if (r.models.count("H")) return &r.models.at("H");
-  return nullptr;
-}
-
-std::vector<DrawnMatch> drawn_matches(const Report& r) {
+// The pictures show the inliers of the reported model (TwoViewEstimate::reported_model).
+std::vector<DrawnMatch> drawn_matches(const TwoViewEstimate& r) {
   std::vector<DrawnMatch> d(r.matches.size());
   for (size_t i = 0; i < d.size(); ++i) d[i] = {r.matches[i].x1, r.matches[i].x2, false};
-  if (const ModelReport* m = shown_model(r))
+  if (const ModelEstimate* m = r.reported_model())
     for (int i : m->inlier_indices) d[i].inlier = true;
   return d;
 }
@@ -129,7 +123,8 @@ void add_pair_command(CLI::App& app, Action& run) {
 
     LoadedImage im1, im2;
     PairOutcome out = match_pair_files(opt->a, opt->b, po, &im1, &im2);
-    Report& rep = out.report();
+    const TwoViewEstimate& rep = out.estimate();
+    ReportContext context("pair");
     std::ostream& text = opt->est.json == "-" ? std::cerr : std::cout;
     char line[512];
     std::snprintf(line, sizeof line, "matcher %s%s: %zu and %zu keypoints, %zu putative matches\n",
@@ -142,7 +137,7 @@ void add_pair_command(CLI::App& app, Action& run) {
 
     // Pictures.
     if (!opt->draw.empty()) write_image(opt->draw, draw_matches(im1.colour, im2.colour, drawn_matches(rep)));
-    const ModelReport* m = shown_model(rep);
+    const ModelEstimate* m = rep.reported_model();
     if ((!opt->draw_undistorted.empty() || !opt->undistort_dir.empty()) && !m)
       text << "no model: --draw-undistorted and --undistort skipped\n";
     if (m && (!opt->draw_undistorted.empty() || !opt->undistort_dir.empty())) {
@@ -173,13 +168,13 @@ void add_pair_command(CLI::App& app, Action& run) {
         }
         write_image(p1, u1.image);
         write_image(p2, u2.image);
-        rep.extra["undistorted_images"] = {p1, p2};
+        context.undistorted_images = std::array<std::string, 2>{p1, p2};
       }
     }
-    write_report(opt->est.json, rep);
-    print_summary(text, out.result.estimate, static_cast<int>(rep.matches.size()));
+    write_report(opt->est.json, pair_report_json(out, context));
+    print_summary(text, rep, static_cast<int>(rep.matches.size()), total_ms(out.timing_ms));
     std::string stages;
-    for (const auto& [stage, ms] : rep.timing_ms) {
+    for (const auto& [stage, ms] : out.timing_ms) {
       if (stage == "total") continue;
       std::snprintf(line, sizeof line, "%s%s %.1f", stages.empty() ? "stages (ms): " : ", ", stage.c_str(), ms);
       stages += line;

@@ -23,6 +23,7 @@
 #include "io/errors.h"
 #include "pipeline/pair_pipeline.h"
 #include "progress.h"
+#include "report/report.h"
 
 namespace radmatch::cli {
 
@@ -280,22 +281,21 @@ void add_rank_command(CLI::App& app, Action& run) {
           }
           feature_wait_ms += out.result.detect_ms;
           for (const auto& a : out.abandoned) feature_wait_ms += a.detect_ms;
-          Report& rep = out.report();
-          rep.command = "rank";
-          const auto f = rep.models.find("F");
+          const TwoViewEstimate& rep = out.estimate();
+          const auto f = rep.models.find(ModelKind::F);
           if (f == rep.models.end()) {
             r.error = p1 + " and " + p2 + ": no F: " + out.result.estimate.failure;
           } else {
             r.scored = true;
             r.f_inliers = f->second.inliers;
-            const auto h = rep.models.find("H");
+            const auto h = rep.models.find(ModelKind::H);
             r.h_inliers = h == rep.models.end() ? 0 : h->second.inliers;
             r.score = rep.seed_score.value_or(r.f_inliers ? static_cast<double>(r.h_inliers) / r.f_inliers : NAN);
             r.scored = std::isfinite(r.score);
             r.lambda1 = f->second.lambda1;
             r.lambda2 = f->second.lambda2;
           }
-          r.report = rep.to_json();
+          r.report = pair_report_json(out, ReportContext("rank"));
         } catch (const std::exception& e) {
           r.error = e.what();
         }

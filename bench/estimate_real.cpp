@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;
     o.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
     if (argc > 4) o.distortion = parse_distortion_mode(argv[4]);
-    EstimateOutcome r;
+    TwoViewEstimate r;
     double rm_ms = 0.0;
     try {
       rm_ms = median_ms([&] { r = estimate_two_view(in, o); });
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     }
     double rm_err = INFINITY, l1 = NAN, l2 = NAN;
     if (r.found) {
-      const auto& m = r.report.models.at(p.kind);
+      const auto& m = r.models.at(kind);
       l1 = m.lambda1;
       l2 = m.lambda2;
       rm_err = gt_error(p, m.matrix, l1, l2);

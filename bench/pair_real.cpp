@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
       used = matcher_name(out.result.matcher);
       putative = out.result.putative.size();
       if (out.found()) {
-        const ModelReport& m = out.report().models.at(p.kind);
+        const ModelEstimate& m = out.estimate().models.at(is_f ? ModelKind::F : ModelKind::H);
         l1 = m.lambda1;
         l2 = m.lambda2;
         inliers = m.inliers;

@@ -64,14 +64,14 @@ int main(int argc, char** argv) {
         std::printf("%-8s %4d | failed: %s\n", c.name, seed, e.what());
         continue;
       }
-      const Report& rep = out.report();
+      const TwoViewEstimate& rep = out.estimate();
       if (!out.found()) {
         std::printf("%-8s %4d | %-7s no model: %s\n", c.name, seed, matcher_name(out.result.matcher),
                     out.result.estimate.failure.c_str());
         continue;
       }
-      const std::string kind = rep.selected_model.value_or(c.model == ModelRequest::H ? "H" : "F");
-      const ModelReport& m = rep.models.at(kind);
+      const ModelKind kind = rep.selection ? rep.selection->kind : c.model == ModelRequest::H ? ModelKind::H : ModelKind::F;
+      const ModelEstimate& m = rep.models.at(kind);
       // Truth for each inlier: through the true λs and the true F (every pixel of a rigid
       // scene) or H (the plane).
       const auto& t = scene.truth;
@@ -93,7 +93,7 @@ int main(int argc, char** argv) {
         if (stage == "total") ms = v;
       std::printf("%-8s %4d | %-7s %6zu %6zu %5d | %-5s %8.4f %8.4f %8.4f %8.4f | %6.1f%% %7.0f %s\n", c.name, seed,
                   matcher_name(out.result.matcher), out.result.k1.size(), out.result.putative.size(), m.inliers,
-                  kind.c_str(), m.lambda1, m.lambda2, e1, e2, share, ms, pass ? "" : "FAIL");
+                  model_kind_name(kind), m.lambda1, m.lambda2, e1, e2, share, ms, pass ? "" : "FAIL");
     }
   std::printf("%d of %d scenes: lambda within 0.02 and >= 90%% of the inliers true\n", ok, total);
   return 0;

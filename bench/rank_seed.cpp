@@ -29,10 +29,10 @@ double median(std::vector<double> v) {
 }
 
 double score_of(const PairOutcome& out) {
-  const Report& r = out.result.estimate.report;
-  const auto f = r.models.find("F");
+  const TwoViewEstimate& r = out.estimate();
+  const auto f = r.models.find(ModelKind::F);
   if (f == r.models.end() || f->second.inliers == 0) return NAN;
-  const auto h = r.models.find("H");
+  const auto h = r.models.find(ModelKind::H);
   return (h == r.models.end() ? 0.0 : h->second.inliers) / static_cast<double>(f->second.inliers);
 }
 
@@ -81,8 +81,8 @@ int main(int argc, char** argv) {
           o.estimate.seed = 1;
           const PairOutcome out = match_pair(*f1[s], *f2[s], o);
           sc[pinhole].push_back(score_of(out));
-          const auto& m = out.result.estimate.report.models;
-          inl[pinhole].push_back(m.count("F") ? m.at("F").inliers : 0);
+          const ModelEstimate* f = out.estimate().model(ModelKind::F);
+          inl[pinhole].push_back(f ? f->inliers : 0);
         }
       char cell[2][64];
       for (int k = 0; k < 2; ++k) {

@@ -60,7 +60,7 @@ TEST(EstimatePipeline, FundamentalWithSharedDistortion) {
     o.seed = seed;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
-    const ModelReport& F = r.report.models.at("F");
+    const ModelEstimate& F = r.models.at(ModelKind::F);
     // One seed in three lands 0.014 off (a local minimum next to the truth): F pins λ down less
     // than H does. The benchmark's median over 50 seeds is the accuracy claim.
     EXPECT_NEAR(F.lambda1, -0.3, 0.02);
@@ -80,7 +80,7 @@ TEST(EstimatePipeline, HomographyWithSeparateDistortion) {
     o.seed = seed;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
-    const ModelReport& H = r.report.models.at("H");
+    const ModelEstimate& H = r.models.at(ModelKind::H);
     EXPECT_NEAR(H.lambda1, -0.2, 0.01);
     EXPECT_NEAR(H.lambda2, -0.4, 0.01);
     const Quality q = quality(d, H.inlier_indices);
@@ -98,8 +98,8 @@ TEST(EstimatePipeline, PinholeBaselineLosesMostInliersUnderDistortion) {
   o.distortion = DistortionMode::None;
   const auto pinhole = estimate_two_view(d.input, o);
   ASSERT_TRUE(aware.found);
-  const double r_aware = quality(d, aware.report.models.at("H").inlier_indices).recall;
-  const double r_pin = pinhole.found ? quality(d, pinhole.report.models.at("H").inlier_indices).recall : 0.0;
+  const double r_aware = quality(d, aware.models.at(ModelKind::H).inlier_indices).recall;
+  const double r_pin = pinhole.found ? quality(d, pinhole.models.at(ModelKind::H).inlier_indices).recall : 0.0;
   EXPECT_GE(r_aware, 0.97);
   EXPECT_LT(r_pin, r_aware - 0.3);
 }
@@ -112,15 +112,15 @@ TEST(EstimatePipeline, SeedScoreSelectsHForPlanesAndRotationsAndFForStructure) {
     o.seed = 2;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
-    ASSERT_TRUE(r.report.seed_score.has_value());
+    ASSERT_TRUE(r.seed_score.has_value());
     if (type == synth::SceneType::General) {
-      EXPECT_LE(*r.report.seed_score, 0.5);
-      EXPECT_EQ(r.report.selected_model.value(), "F");
+      EXPECT_LE(*r.seed_score, 0.5);
+      EXPECT_EQ(r.selection.value().kind, ModelKind::F);
     } else {
-      EXPECT_GE(*r.report.seed_score, 0.85) << synth::scene_name(type);
-      EXPECT_EQ(r.report.selected_model.value(), "H") << synth::scene_name(type);
+      EXPECT_GE(*r.seed_score, 0.85) << synth::scene_name(type);
+      EXPECT_EQ(r.selection.value().kind, ModelKind::H) << synth::scene_name(type);
     }
-    EXPECT_FALSE(r.report.selection_reason.value_or("").empty());
+    EXPECT_FALSE(r.selection.value().reason.empty());
   }
 }
 
@@ -132,7 +132,7 @@ TEST(EstimatePipeline, KernelVotingOnFewOutliers) {
   o.seed = 3;
   const auto r = estimate_two_view(d.input, o);
   ASSERT_TRUE(r.found) << r.failure;
-  const ModelReport& H = r.report.models.at("H");
+  const ModelEstimate& H = r.models.at(ModelKind::H);
   EXPECT_NE(H.solver.find("voting"), std::string::npos);
   EXPECT_NEAR(H.lambda1, -0.3, 0.01);
   EXPECT_GE(quality(d, H.inlier_indices).recall, 0.97);
@@ -146,13 +146,14 @@ TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
     for (auto type : {synth::SceneType::General, synth::SceneType::Plane}) {
       const bool is_f = type == synth::SceneType::General;
       const char* name = is_f ? "F" : "H";
+      const ModelKind kind = is_f ? ModelKind::F : ModelKind::H;
       EstimateOptions o;
       o.model = is_f ? ModelRequest::F : ModelRequest::H;
       o.seed = seed;
       o.distortion = DistortionMode::Separate;
       const auto clean = estimate_two_view(make(type, 0.0, 0.0, 0.3, seed).input, o);
       ASSERT_TRUE(clean.found) << clean.failure;
-      const ModelReport& c = clean.report.models.at(name);
+      const ModelEstimate& c = clean.models.at(kind);
       ASSERT_TRUE(c.distortion_test.has_value());
       const DistortionTest& ct = *c.distortion_test;
       EXPECT_EQ(ct.distortion_kept, ct.pinhole_cost - ct.distortion_cost > ct.penalty);
@@ -168,7 +169,7 @@ TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
 
       const auto mild = estimate_two_view(make(type, -0.05, -0.1, 0.3, seed).input, o);
       ASSERT_TRUE(mild.found) << mild.failure;
-      const ModelReport& m = mild.report.models.at(name);
+      const ModelEstimate& m = mild.models.at(kind);
       ASSERT_TRUE(m.distortion_test.has_value());
       EXPECT_TRUE(m.distortion_test->distortion_kept) << name << " seed " << seed;
       // The pinhole model costs more than twice as much: not a close call.

@@ -52,14 +52,14 @@ double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vecto
   return std::sqrt(sum / idx.size());
 }
 
-ModelReport to_model_report(const FamilyResult& r, ModelKind kind, const EstimateOptions& o, const ImageInfo& a,
-                            const ImageInfo& b) {
-  ModelReport m;
+ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const EstimateOptions& o, const ImageInfo& a,
+                                const ImageInfo& b) {
+  ModelEstimate m;
   m.matrix = r.model.M;
   m.lambda1 = r.model.lambda1;
   m.lambda2 = r.model.lambda2;
-  m.lambda_px1 = r.model.lambda1 / (a.scale * a.scale);
-  m.lambda_px2 = r.model.lambda2 / (b.scale * b.scale);
+  m.lambda_px1 = a.lambda_px(r.model.lambda1);
+  m.lambda_px2 = b.lambda_px(r.model.lambda2);
   m.solver = r.solver;
   m.inliers = static_cast<int>(r.inliers.size());
   m.inlier_indices = r.inliers;
@@ -71,6 +71,7 @@ ModelReport to_model_report(const FamilyResult& r, ModelKind kind, const Estimat
   m.threshold_px = threshold_for(kind, o);
   m.iterations = r.iterations;
   m.distortion_test = r.distortion_test;
+  m.voted_lambda = r.voted_lambda;
   return m;
 }
 
@@ -237,10 +238,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   return r;
 }
 
-EstimateOutcome estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
+TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  EstimateOutcome out;
-  Report& rep = out.report;
+  TwoViewEstimate out;
+  TwoViewEstimate& rep = out;
   rep.images = {in.image1, in.image2};
   TwoViewData data;
   data.s1 = in.image1.scale;
@@ -251,20 +252,17 @@ EstimateOutcome estimate_two_view(const EstimateInput& in, const EstimateOptions
     rep.matches.push_back({in.x1[i], in.x2[i]});
   }
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
-  rep.extra["distortion"] = distortion_mode_name(mode);
-  rep.extra["lambda_selection"] = o.lambda_selection == LambdaSelection::Voting ? "voting" : "ransac";
+  rep.distortion = mode;
+  rep.lambda_selection = o.lambda_selection;
 
   auto run = [&](ModelKind kind, const std::vector<int>& subset) {
     const auto t = std::chrono::steady_clock::now();
     FamilyResult r = estimate_family(data, subset, kind, mode, o);
     rep.timing_ms.emplace_back(std::string("estimate_") + model_kind_name(kind), elapsed_ms(t));
-    if (r.found) {
-      rep.models[model_kind_name(kind)] = to_model_report(r, kind, o, in.image1, in.image2);
-      if (r.voted_lambda)
-        rep.extra["voted_lambda"][model_kind_name(kind)] = {r.voted_lambda->x(), r.voted_lambda->y()};
-    } else {
-      rep.extra["failures"][model_kind_name(kind)] = r.failure;
-    }
+    if (r.found)
+      rep.models[kind] = to_model_estimate(r, kind, o, in.image1, in.image2);
+    else
+      rep.failures[kind] = r.failure;
     return r;
   };
 
@@ -290,31 +288,29 @@ EstimateOutcome estimate_two_view(const EstimateInput& in, const EstimateOptions
       if (!f.found) out.failure = f.failure;
     } else {
       char why[200];
+      std::optional<ModelKind> selected;
       if (rep.seed_score && *rep.seed_score >= o.seed_score_cutoff) {
-        rep.selected_model = "H";
+        selected = ModelKind::H;
         std::snprintf(why, sizeof why,
                       "seed score %.3f >= %.2f: the F inliers are explained by a homography (a plane or a "
                       "pure rotation), so F is not determined",
                       *rep.seed_score, o.seed_score_cutoff);
       } else if (rep.seed_score) {
-        rep.selected_model = "F";
+        selected = ModelKind::F;
         std::snprintf(why, sizeof why, "seed score %.3f < %.2f: the scene has 3D structure", *rep.seed_score,
                       o.seed_score_cutoff);
       } else if (f.found) {
-        rep.selected_model = "F";
+        selected = ModelKind::F;
         std::snprintf(why, sizeof why, "no homography among the F inliers");
       } else if (h.found) {
-        rep.selected_model = "H";
+        selected = ModelKind::H;
         std::snprintf(why, sizeof why, "no F found; H on all correspondences");
-      } else {
-        why[0] = '\0';
       }
-      if (rep.selected_model) rep.selection_reason = why;
-      out.found = rep.selected_model.has_value();
+      if (selected) rep.selection = ModelSelection{*selected, why};
+      out.found = rep.selection.has_value();
       if (!out.found) out.failure = f.failure + "; " + h.failure;
     }
   }
-  if (!out.found) rep.extra["error"] = out.failure;
   rep.timing_ms.emplace_back("total", elapsed_ms(start));
   return out;
 }

@@ -8,14 +8,13 @@
 #include <string>
 #include <vector>
 
-#include "refine/refine.h"
-#include "report/report.h"
+#include "geometry/two_view_data.h"
+#include "pipeline/two_view_estimate.h"
 #include "solvers/registry.h"
 
 namespace radmatch {
 
 enum class ModelRequest { F, H, FH, Auto };
-enum class LambdaSelection { Ransac, Voting };
 
 struct EstimateOptions {
   ModelRequest model = ModelRequest::Auto;
@@ -47,18 +46,12 @@ struct EstimateInput {
   std::vector<Eigen::Vector2d> x1, x2;   // pixels of the original images
 };
 
-struct EstimateOutcome {
-  Report report;
-  bool found = false;    // the requested model (for auto: the selected one) was found
-  std::string failure;   // why not, when !found
-};
-
 DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b);
 // The solver a family uses under these options; throws InputError for an unknown solver or
 // one that does not fit the family.
 const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& options);
 
-EstimateOutcome estimate_two_view(const EstimateInput& input, const EstimateOptions& options);
+TwoViewEstimate estimate_two_view(const EstimateInput& input, const EstimateOptions& options);
 
 // One family on a subset of the correspondences (all when `subset` is empty).
 struct FamilyResult {

@@ -13,14 +13,10 @@ PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink
     };
     try {
       PairOutcome out = match_pair_files(a, b, options);
-      const Report& rep = out.report();
-      if (rep.images.size() == 2 &&
-          (rep.images[0].width != rep.images[1].width || rep.images[0].height != rep.images[1].height))
-        return fail("the images differ in size");
-      const ModelReport* m = nullptr;
-      if (rep.selected_model && rep.models.count(*rep.selected_model)) m = &rep.models.at(*rep.selected_model);
-      else if (rep.models.count("F")) m = &rep.models.at("F");
-      if (!m) return fail(out.result.estimate.failure.empty() ? "no model" : out.result.estimate.failure);
+      const TwoViewEstimate& est = out.estimate();
+      if (est.images.size() == 2 && !est.images[0].same_size(est.images[1])) return fail("the images differ in size");
+      const ModelEstimate* m = est.reported_model();
+      if (!m) return fail(est.failure.empty() ? "no model" : est.failure);
       return m->lambda1;
     } catch (const InputError& e) {
       return fail(e.what());

@@ -108,26 +108,15 @@ ImageInfo image_info_for(const LoadedImage& image) {
   return i;
 }
 
-namespace {
-const ModelReport* reported_model(const EstimateOutcome& e) {
-  const Report& r = e.report;
-  if (!e.found) return nullptr;
-  const char* kind = r.models.count("F") ? "F" : "H";
-  if (r.selected_model) kind = r.selected_model->c_str();
-  const auto it = r.models.find(kind);
-  return it == r.models.end() ? nullptr : &it->second;
-}
-}  // namespace
-
 int PairAttempt::verified() const {
-  const ModelReport* m = reported_model(estimate);
+  const ModelEstimate* m = estimate.found ? estimate.reported_model() : nullptr;
   return m ? m->inliers : 0;
 }
 
 double PairAttempt::coverage() const {
-  const ModelReport* m = reported_model(estimate);
-  if (!m || k1.empty() || estimate.report.images.empty()) return 0.0;
-  const ImageInfo& im = estimate.report.images[0];
+  const ModelEstimate* m = estimate.found ? estimate.reported_model() : nullptr;
+  if (!m || k1.empty() || estimate.images.empty()) return 0.0;
+  const ImageInfo& im = estimate.images[0];
   constexpr int kCells = 8;
   auto cell = [&](const Eigen::Vector2d& p) {
     const int cx = std::clamp(static_cast<int>(p.x() * kCells / im.width), 0, kCells - 1);
@@ -136,7 +125,7 @@ double PairAttempt::coverage() const {
   };
   std::vector<char> has_kp(kCells * kCells, 0), has_inlier(kCells * kCells, 0);
   for (const auto& k : k1) has_kp[cell(k.px)] = 1;
-  for (int i : m->inlier_indices) has_inlier[cell(estimate.report.matches[i].x1)] = 1;
+  for (int i : m->inlier_indices) has_inlier[cell(estimate.matches[i].x1)] = 1;
   int a = 0, b = 0;
   for (int c = 0; c < kCells * kCells; ++c) {
     a += has_inlier[c] && has_kp[c];
@@ -262,45 +251,32 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     out.result = run_attempt(o.matcher, fa, fb, o, o.estimate);
   }
 
-  // The report: front-end facts under extra, front-end stages ahead of the estimate's.
-  Report& rep = out.report();
-  rep.command = "pair";
-  PairAttempt& r = out.result;
-  rep.extra["matcher"] = matcher_name(r.matcher);
-  rep.extra["matcher_requested"] = matcher_name(o.matcher);
-  rep.extra["keypoints"] = {r.k1.size(), r.k2.size()};
-  rep.extra["putative_matches"] = r.putative.size();
-  rep.extra["putative_matches_before_consensus"] = r.raw_putative;
-  rep.extra["inlier_coverage"] = r.coverage();
-  rep.extra["exif_orientation"] = {a.exif_orientation, b.exif_orientation};
-  rep.extra["source_depth_bits"] = {a.source_depth_bits, b.source_depth_bits};
+  // The front-end facts, and the stages: the front end's ahead of the estimate's.
+  const PairAttempt& r = out.result;
+  out.matcher_requested = o.matcher;
+  out.exif_orientation = {a.exif_orientation, b.exif_orientation};
+  out.source_depth_bits = {a.source_depth_bits, b.source_depth_bits};
   if (r.matcher == MatcherKind::Ncc) {
     const int ww = o.ncc.window_width > 0 ? o.ncc.window_width : default_ncc_window(a.grey.cols, a.grey.rows);
-    rep.extra["ncc_window"] = {ww, o.ncc.window_height > 0 ? o.ncc.window_height : ww};
+    out.ncc_window = std::array<int, 2>{ww, o.ncc.window_height > 0 ? o.ncc.window_height : ww};
   }
-  std::vector<std::pair<std::string, double>> timing;
+  StageTimes timing;
   for (const auto& at : out.abandoned) {
     std::string p = matcher_name(at.matcher);
     p.append("_attempt_");
     timing.emplace_back(p + "detect", at.detect_ms);
     timing.emplace_back(p + "match", at.match_ms);
     double est = 0.0;
-    for (const auto& [stage, ms] : at.estimate.report.timing_ms)
+    for (const auto& [stage, ms] : at.estimate.timing_ms)
       if (stage == "total") est = ms;
     timing.emplace_back(p + "estimate", est);
-    rep.extra["abandoned_attempt"] = {{"matcher", matcher_name(at.matcher)},
-                                      {"keypoints", {at.k1.size(), at.k2.size()}},
-                                      {"putative_matches", at.putative.size()},
-                                      {"verified", at.verified()},
-                                      {"coverage", at.coverage()},
-                                      {"reason", out.fallback_reason}};
   }
   timing.emplace_back("detect", r.detect_ms);
   timing.emplace_back("match", r.match_ms);
-  for (const auto& st : rep.timing_ms)
+  for (const auto& st : r.estimate.timing_ms)
     if (st.first != "total") timing.push_back(st);
   timing.emplace_back("total", ms_since(start));
-  rep.timing_ms = std::move(timing);
+  out.timing_ms = std::move(timing);
   return out;
 }
 
@@ -330,7 +306,7 @@ PairOutcome match_pair_files(const std::string& path1, const std::string& path2,
   if (failure2) std::rethrow_exception(failure2);
   const double decode_ms = ms_since(start);
   PairOutcome out = match_pair(a, b, o);
-  auto& t = out.report().timing_ms;
+  auto& t = out.timing_ms;
   t.insert(t.begin(), {"decode", decode_ms});
   t.back().second = ms_since(start);
   if (image1) *image1 = std::move(a);

@@ -4,8 +4,10 @@
 // correlation matcher runs first and SIFT takes over when it verifies too few matches.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -51,7 +53,7 @@ struct PairAttempt {
   std::vector<Keypoint> k1, k2;
   std::vector<PutativeMatch> putative;  // what the estimation saw
   int raw_putative = 0;                 // before the consensus filter
-  EstimateOutcome estimate;
+  TwoViewEstimate estimate;
   double detect_ms = 0.0, match_ms = 0.0;
   int verified() const;  // inliers of the selected (or requested) model; 0 if none
   double coverage() const;  // see PairOptions::min_coverage
@@ -61,7 +63,16 @@ struct PairOutcome {
   PairAttempt result;                   // the attempt whose model is reported
   std::vector<PairAttempt> abandoned;   // auto: the correlation attempt SIFT replaced
   std::string fallback_reason;
-  Report& report() { return result.estimate.report; }
+  // Front-end facts of the reported attempt.
+  MatcherKind matcher_requested = MatcherKind::Auto;
+  std::array<int, 2> exif_orientation{1, 1};
+  std::array<int, 2> source_depth_bits{8, 8};
+  std::optional<std::array<int, 2>> ncc_window;  // the correlation search window, when it ran
+  // The whole pair's stages: decode (match_pair_files), the abandoned attempt's, the front
+  // end's, the estimate's; "total" last.
+  StageTimes timing_ms;
+
+  const TwoViewEstimate& estimate() const { return result.estimate; }
   bool found() const { return result.estimate.found; }
 };
 

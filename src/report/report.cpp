@@ -1,6 +1,39 @@
 #include "report/report.h"
 
+#include <iostream>
+
+#include "io/atomic_file.h"
+
 namespace radmatch {
+namespace {
+
+nlohmann::json model_json(const ModelEstimate& m) {
+  nlohmann::json mj = {{"matrix", matrix_to_json(m.matrix)},
+                       {"lambda", {m.lambda1, m.lambda2}},
+                       {"lambda_px", {m.lambda_px1, m.lambda_px2}},
+                       {"solver", m.solver},
+                       {"inliers", m.inliers},
+                       {"rms_px", m.rms_px},
+                       {"threshold_px", m.threshold_px},
+                       {"iterations", m.iterations},
+                       {"inlier_indices", m.inlier_indices}};
+  if (m.rms_px_initial) mj["rms_px_initial"] = *m.rms_px_initial;
+  if (m.inliers_initial) mj["inliers_initial"] = *m.inliers_initial;
+  if (m.distortion_test)
+    mj["distortion_test"] = {{"pinhole_cost_px2", m.distortion_test->pinhole_cost},
+                             {"distortion_cost_px2", m.distortion_test->distortion_cost},
+                             {"penalty_px2", m.distortion_test->penalty},
+                             {"kept", m.distortion_test->distortion_kept ? "distortion" : "pinhole"}};
+  return mj;
+}
+
+nlohmann::json timing_json(const StageTimes& timing) {
+  nlohmann::json t = nlohmann::json::object();
+  for (const auto& [stage, ms] : timing) t[stage] = ms;
+  return t;
+}
+
+}  // namespace
 
 nlohmann::json matrix_to_json(const Eigen::Matrix3d& M) {
   nlohmann::json rows = nlohmann::json::array();
@@ -8,51 +41,73 @@ nlohmann::json matrix_to_json(const Eigen::Matrix3d& M) {
   return rows;
 }
 
-nlohmann::json Report::to_json() const {
+nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContext& context) {
   nlohmann::json j;
   j["report_version"] = kReportVersion;
   j["radmatch_version"] = RADMATCH_VERSION;
-  j["command"] = command;
+  j["command"] = context.command;
   j["images"] = nlohmann::json::array();
-  for (const auto& im : images)
+  for (const auto& im : e.images)
     j["images"].push_back({{"path", im.path},
                            {"width", im.width},
                            {"height", im.height},
                            {"center", {im.center.x(), im.center.y()}},
                            {"scale", im.scale}});
+  j["distortion"] = distortion_mode_name(e.distortion);
+  j["lambda_selection"] = lambda_selection_name(e.lambda_selection);
   j["models"] = nlohmann::json::object();
-  for (const auto& [kind, m] : models) {
-    nlohmann::json mj = {{"matrix", matrix_to_json(m.matrix)},
-                         {"lambda", {m.lambda1, m.lambda2}},
-                         {"lambda_px", {m.lambda_px1, m.lambda_px2}},
-                         {"solver", m.solver},
-                         {"inliers", m.inliers},
-                         {"rms_px", m.rms_px},
-                         {"threshold_px", m.threshold_px},
-                         {"iterations", m.iterations},
-                         {"inlier_indices", m.inlier_indices}};
-    if (m.rms_px_initial) mj["rms_px_initial"] = *m.rms_px_initial;
-    if (m.inliers_initial) mj["inliers_initial"] = *m.inliers_initial;
-    if (m.distortion_test)
-      mj["distortion_test"] = {{"pinhole_cost_px2", m.distortion_test->pinhole_cost},
-                               {"distortion_cost_px2", m.distortion_test->distortion_cost},
-                               {"penalty_px2", m.distortion_test->penalty},
-                               {"kept", m.distortion_test->distortion_kept ? "distortion" : "pinhole"}};
-    j["models"][kind] = std::move(mj);
+  for (const auto& [kind, m] : e.models) {
+    j["models"][model_kind_name(kind)] = model_json(m);
+    if (m.voted_lambda) j["voted_lambda"][model_kind_name(kind)] = {m.voted_lambda->x(), m.voted_lambda->y()};
   }
-  j["seed_score"] = seed_score ? nlohmann::json(*seed_score) : nlohmann::json(nullptr);
-  if (selected_model) {
-    j["selected_model"] = *selected_model;
-    j["selection_reason"] = selection_reason.value_or("");
+  for (const auto& [kind, why] : e.failures) j["failures"][model_kind_name(kind)] = why;
+  j["seed_score"] = e.seed_score ? nlohmann::json(*e.seed_score) : nlohmann::json(nullptr);
+  if (e.selection) {
+    j["selected_model"] = model_kind_name(e.selection->kind);
+    j["selection_reason"] = e.selection->reason;
   }
   nlohmann::json mj = nlohmann::json::array();
-  for (const auto& m : matches) mj.push_back({m.x1.x(), m.x1.y(), m.x2.x(), m.x2.y()});
+  for (const auto& m : e.matches) mj.push_back({m.x1.x(), m.x1.y(), m.x2.x(), m.x2.y()});
   j["matches"] = std::move(mj);
-  nlohmann::json t = nlohmann::json::object();
-  for (const auto& [stage, ms] : timing_ms) t[stage] = ms;
-  j["timing_ms"] = std::move(t);
-  for (const auto& [k, v] : extra.items()) j[k] = v;
+  j["timing_ms"] = timing_json(e.timing_ms);
+  if (!e.found) j["error"] = e.failure;
+  if (context.matches_file) j["matches_file"] = *context.matches_file;
+  if (context.undistorted_images) j["undistorted_images"] = *context.undistorted_images;
   return j;
+}
+
+nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& context) {
+  nlohmann::json j = estimate_report_json(p.estimate(), context);
+  const PairAttempt& r = p.result;
+  j["matcher"] = matcher_name(r.matcher);
+  j["matcher_requested"] = matcher_name(p.matcher_requested);
+  j["keypoints"] = {r.k1.size(), r.k2.size()};
+  j["putative_matches"] = r.putative.size();
+  j["putative_matches_before_consensus"] = r.raw_putative;
+  j["inlier_coverage"] = r.coverage();
+  j["exif_orientation"] = p.exif_orientation;
+  j["source_depth_bits"] = p.source_depth_bits;
+  if (p.ncc_window) j["ncc_window"] = *p.ncc_window;
+  if (!p.abandoned.empty()) {
+    const PairAttempt& at = p.abandoned.back();
+    j["abandoned_attempt"] = {{"matcher", matcher_name(at.matcher)},
+                              {"keypoints", {at.k1.size(), at.k2.size()}},
+                              {"putative_matches", at.putative.size()},
+                              {"verified", at.verified()},
+                              {"coverage", at.coverage()},
+                              {"reason", p.fallback_reason}};
+  }
+  j["timing_ms"] = timing_json(p.timing_ms);
+  return j;
+}
+
+void write_report(const std::string& path, const nlohmann::json& report) {
+  if (path.empty()) return;
+  const std::string text = report.dump(2) + "\n";
+  if (path == "-")
+    std::cout << text;
+  else
+    write_file_atomically(path, text);
 }
 
 }  // namespace radmatch

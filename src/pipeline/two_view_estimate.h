@@ -1,0 +1,91 @@
+// The typed result of a two-view estimate (pipeline/estimate_pipeline.h): the models found,
+// by kind, with their λ's, inliers and errors, the seed score, the model selection with its
+// reason, the correspondences seen and the stage times. JSON is made from it only in
+// src/report/ (the README's "The JSON report").
+#pragma once
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "geometry/image_frame.h"
+#include "geometry/model_kind.h"
+
+namespace radmatch {
+
+// An image of the estimate: its path (for the report) and its frame.
+struct ImageInfo : ImageFrame {
+  std::string path;
+};
+
+// Is the estimated distortion worth its parameters? MSAC costs (px², over all
+// correspondences, at the model's threshold) of the refined pinhole and distortion models; the
+// distortion is kept when the cost drops by more than the penalty (BIC: extra parameters ×
+// σ̂² × ln(inliers), σ̂ the distortion model's RMS inlier error).
+struct DistortionTest {
+  double pinhole_cost = 0.0, distortion_cost = 0.0, penalty = 0.0;
+  bool distortion_kept = true;
+};
+
+// One estimated model (F or H) in the convention of docs/conventions.md.
+struct ModelEstimate {
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // unit Frobenius norm
+  double lambda1 = 0.0, lambda2 = 0.0;               // normalised units
+  double lambda_px1 = 0.0, lambda_px2 = 0.0;         // λ / s²
+  std::string solver;
+  int inliers = 0;
+  double rms_px = 0.0;                    // RMS inlier error, distorted pixels
+  std::optional<double> rms_px_initial;   // before refinement, when refinement ran
+  std::optional<int> inliers_initial;
+  double threshold_px = 0.0;
+  int iterations = 0;
+  std::vector<int> inlier_indices;        // into the estimate's matches
+  std::optional<DistortionTest> distortion_test;
+  std::optional<Eigen::Vector2d> voted_lambda;  // kernel voting's (λ1, λ2), when it chose λ
+};
+
+struct MatchRecord {
+  Eigen::Vector2d x1, x2;  // pixels of the original images
+};
+
+// `auto`: which model and why.
+struct ModelSelection {
+  ModelKind kind = ModelKind::F;
+  std::string reason;
+};
+
+// Stage name and milliseconds, in order; "total" last.
+using StageTimes = std::vector<std::pair<std::string, double>>;
+
+enum class LambdaSelection { Ransac, Voting };
+const char* lambda_selection_name(LambdaSelection s);
+
+struct TwoViewEstimate {
+  std::vector<ImageInfo> images;  // the two images
+  DistortionMode distortion = DistortionMode::Shared;
+  LambdaSelection lambda_selection = LambdaSelection::Ransac;
+  std::map<ModelKind, ModelEstimate> models;
+  std::map<ModelKind, std::string> failures;  // why a family found no model
+  std::optional<double> seed_score;           // H inliers / F inliers
+  std::optional<ModelSelection> selection;
+  std::vector<MatchRecord> matches;  // every correspondence the estimate saw
+  StageTimes timing_ms;
+  bool found = false;    // the requested model (for auto: the selected one) was found
+  std::string failure;   // why not, when !found
+
+  const ModelEstimate* model(ModelKind kind) const {
+    const auto it = models.find(kind);
+    return it == models.end() ? nullptr : &it->second;
+  }
+  // The model a user acts on: the selected one, else F, else H; none if nothing was found.
+  std::optional<ModelKind> reported_kind() const;
+  const ModelEstimate* reported_model() const {
+    const auto k = reported_kind();
+    return k ? model(*k) : nullptr;
+  }
+};
+
+}  // namespace radmatch
