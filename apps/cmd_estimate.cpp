@@ -47,9 +47,9 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
   cmd->add_option("--solver", o->solver, "Force a minimal solver: f7 f8 f9l f9l1l2 h4 h5l h5l1l2 h6l1l2");
   cmd->add_option("--threshold", o->threshold, "Inlier threshold in pixels (default: 2 for F, 3 for H)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--confidence", o->est.confidence, "RANSAC confidence")->check(CLI::Range(0.5, 0.999999))->capture_default_str();
-  cmd->add_option("--max-iterations", o->est.max_iterations, "RANSAC iteration cap")->check(CLI::Range(1, 10000000))->capture_default_str();
-  cmd->add_option("--seed", o->est.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--confidence", o->est.ransac.confidence, "RANSAC confidence")->check(CLI::Range(0.5, 0.999999))->capture_default_str();
+  cmd->add_option("--max-iterations", o->est.ransac.max_iterations, "RANSAC iteration cap")->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--seed", o->est.ransac.seed, "Random seed")->capture_default_str();
   cmd->add_option("--lambda-selection", o->lambda_selection, "ransac | voting (kernel voting, Kukelova & Pajdla §4)")
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();
@@ -63,15 +63,15 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   o.model = c.model == "F" ? ModelRequest::F : c.model == "H" ? ModelRequest::H : c.model == "FH" ? ModelRequest::FH : ModelRequest::Auto;
   if (!c.distortion.empty()) o.distortion = parse_distortion_mode(c.distortion);
   o.solver = c.solver;
-  if (c.threshold) o.f_threshold_px = o.h_threshold_px = *c.threshold;
+  if (c.threshold) o.threshold.f_px = o.threshold.h_px = *c.threshold;
   o.lambda_selection = c.lambda_selection == "voting" ? LambdaSelection::Voting : LambdaSelection::Ransac;
-  o.refine = !c.no_refine;
+  o.refinement.enabled = !c.no_refine;
   double lo = 0, hi = 0;
   char rest = 0;
   if (std::sscanf(c.lambda_range.c_str(), "%lf,%lf%c", &lo, &hi, &rest) != 2 || !(lo < hi))
     throw InputError("--lambda-range: expected MIN,MAX with MIN < MAX, got '" + c.lambda_range + "'");
-  o.lambda_min = lo;
-  o.lambda_max = hi;
+  o.lambda_range = {lo, hi};
+  o.check();
   return o;
 }
 

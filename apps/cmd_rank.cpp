@@ -165,13 +165,13 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(CLI::Range(0.1, 1.0))->capture_default_str();
-  cmd->add_option("--confidence", opt->pair.estimate.confidence, "RANSAC confidence")
+  cmd->add_option("--confidence", opt->pair.estimate.ransac.confidence, "RANSAC confidence")
       ->check(CLI::Range(0.5, 0.999999))
       ->capture_default_str();
-  cmd->add_option("--max-iterations", opt->pair.estimate.max_iterations, "RANSAC iteration cap")
+  cmd->add_option("--max-iterations", opt->pair.estimate.ransac.max_iterations, "RANSAC iteration cap")
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
-  cmd->add_option("--seed", opt->pair.estimate.seed, "Random seed (the same for every pair)")->capture_default_str();
+  cmd->add_option("--seed", opt->pair.estimate.ransac.seed, "Random seed (the same for every pair)")->capture_default_str();
   cmd->add_option("--lambda-selection", opt->lambda_selection, "ransac | voting")
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();
@@ -189,11 +189,11 @@ void add_rank_command(CLI::App& app, Action& run) {
     ec.no_refine = opt->no_refine;
     PairOptions po = opt->pair;
     po.estimate = to_estimate_options(ec);
-    po.estimate.f_threshold_px = opt->f_threshold;
-    po.estimate.h_threshold_px = opt->h_threshold;
+    po.estimate.threshold.f_px = opt->f_threshold;
+    po.estimate.threshold.h_px = opt->h_threshold;
     // A pair with fewer matches than --min-inliers cannot rank among the seeds: not estimated.
     po.estimate.min_correspondences = opt->min_inliers;
-    po.estimate.f_min_inliers_of_interest = opt->min_inliers;
+    po.estimate.ransac.f_min_inliers_of_interest = opt->min_inliers;
     po.matcher = opt->matcher == "ncc" ? MatcherKind::Ncc : opt->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
 
     // The images and the pairs.

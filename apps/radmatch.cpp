@@ -1,9 +1,26 @@
 // radmatch: the command-line front end. Parses arguments, calls the library, prints.
 #include <iostream>
+#include <string>
 #include <stdexcept>
 
 #include "cli_common.h"
 #include "io/errors.h"
+
+namespace {
+
+// The flag that sets a library option (io/errors.h's OptionError names options as the library
+// does: words joined by '_').
+std::string flag_of(const CLI::App& app, const std::string& option) {
+  const auto subs = app.get_subcommands();
+  const std::string command = subs.empty() ? "" : subs.front()->get_name();
+  if ((option == "f_threshold" || option == "h_threshold") && command != "rank") return "--threshold";
+  std::string flag = "--" + option;
+  for (char& c : flag)
+    if (c == '_') c = '-';
+  return flag;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace radmatch::cli;
@@ -40,6 +57,9 @@ int main(int argc, char** argv) {
       if (sub->get_name() == "pair") return run_pair();
       if (sub->get_name() == "rank") return run_rank();
     }
+    return kBadInput;
+  } catch (const radmatch::OptionError& e) {
+    std::cerr << "radmatch: " << flag_of(app, e.option) << ": " << e.what() << "\n";
     return kBadInput;
   } catch (const radmatch::InputError& e) {
     std::cerr << "radmatch: " << e.what() << "\n";

@@ -45,8 +45,8 @@ int main(int argc, char** argv) {
     in.x1 = p.in1;
     in.x2 = p.in2;
     EstimateOptions o;
-    if (argc > 2) o.f_threshold_px = std::atof(argv[2]);
-    if (argc > 3) o.h_threshold_px = std::atof(argv[3]);
+    if (argc > 2) o.threshold.f_px = std::atof(argv[2]);
+    if (argc > 3) o.threshold.h_px = std::atof(argv[3]);
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;
     o.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
     if (argc > 4) o.distortion = parse_distortion_mode(argv[4]);
@@ -72,8 +72,8 @@ int main(int argc, char** argv) {
     }
     cv::Mat cvm;
     const double cv_ms = median_ms([&] {
-      cvm = kind == ModelKind::F ? cv::findFundamentalMat(a, b, cv::USAC_MAGSAC, o.f_threshold_px, 0.999, 10000)
-                                 : cv::findHomography(a, b, cv::USAC_MAGSAC, o.h_threshold_px, cv::noArray(), 10000, 0.999);
+      cvm = kind == ModelKind::F ? cv::findFundamentalMat(a, b, cv::USAC_MAGSAC, o.threshold.f_px, 0.999, 10000)
+                                 : cv::findHomography(a, b, cv::USAC_MAGSAC, o.threshold.h_px, cv::noArray(), 10000, 0.999);
     });
     const double cv_err = cvm.rows == 3 && cvm.cols == 3 ? gt_error(p, to_normalised(cvm, p, kind == ModelKind::F), 0, 0) : INFINITY;
     const char* winner = rm_err < cv_err ? "radmatch" : rm_err > cv_err ? "opencv" : "tie";

@@ -57,7 +57,7 @@ void run(const Config& c, DistortionMode mode, int seeds) {
       n_true += m.inlier;
     }
     EstimateOptions o;
-    o.seed = static_cast<uint64_t>(seed);
+    o.ransac.seed = static_cast<uint64_t>(seed);
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     FamilyResult r;

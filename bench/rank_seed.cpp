@@ -76,9 +76,9 @@ int main(int argc, char** argv) {
           PairOptions o = po;
           o.estimate.model = ModelRequest::FH;
           o.estimate.distortion = pinhole ? DistortionMode::None : DistortionMode::Separate;
-          o.estimate.f_threshold_px = t[0];
-          o.estimate.h_threshold_px = t[1];
-          o.estimate.seed = 1;
+          o.estimate.threshold.f_px = t[0];
+          o.estimate.threshold.h_px = t[1];
+          o.estimate.ransac.seed = 1;
           const PairOutcome out = match_pair(*f1[s], *f2[s], o);
           sc[pinhole].push_back(score_of(out));
           const ModelEstimate* f = out.estimate().model(ModelKind::F);

@@ -57,7 +57,7 @@ TEST(EstimatePipeline, FundamentalWithSharedDistortion) {
     const Data d = make(synth::SceneType::General, -0.3, -0.3, 0.5, seed);
     EstimateOptions o;
     o.model = ModelRequest::F;
-    o.seed = seed;
+    o.ransac.seed = seed;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
     const ModelEstimate& F = r.models.at(ModelKind::F);
@@ -77,7 +77,7 @@ TEST(EstimatePipeline, HomographyWithSeparateDistortion) {
     EstimateOptions o;
     o.model = ModelRequest::H;
     o.distortion = DistortionMode::Separate;
-    o.seed = seed;
+    o.ransac.seed = seed;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
     const ModelEstimate& H = r.models.at(ModelKind::H);
@@ -93,7 +93,7 @@ TEST(EstimatePipeline, PinholeBaselineLosesMostInliersUnderDistortion) {
   const Data d = make(synth::SceneType::Plane, -0.3, -0.3, 0.3, 5);
   EstimateOptions o;
   o.model = ModelRequest::H;
-  o.seed = 5;
+  o.ransac.seed = 5;
   const auto aware = estimate_two_view(d.input, o);
   o.distortion = DistortionMode::None;
   const auto pinhole = estimate_two_view(d.input, o);
@@ -109,7 +109,7 @@ TEST(EstimatePipeline, SeedScoreSelectsHForPlanesAndRotationsAndFForStructure) {
     const Data d = make(type, -0.25, -0.25, 0.3, 11);
     EstimateOptions o;
     o.model = ModelRequest::Auto;
-    o.seed = 2;
+    o.ransac.seed = 2;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
     ASSERT_TRUE(r.seed_score.has_value());
@@ -129,7 +129,7 @@ TEST(EstimatePipeline, KernelVotingOnFewOutliers) {
   EstimateOptions o;
   o.model = ModelRequest::H;
   o.lambda_selection = LambdaSelection::Voting;
-  o.seed = 3;
+  o.ransac.seed = 3;
   const auto r = estimate_two_view(d.input, o);
   ASSERT_TRUE(r.found) << r.failure;
   const ModelEstimate& H = r.models.at(ModelKind::H);
@@ -149,7 +149,7 @@ TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
       const ModelKind kind = is_f ? ModelKind::F : ModelKind::H;
       EstimateOptions o;
       o.model = is_f ? ModelRequest::F : ModelRequest::H;
-      o.seed = seed;
+      o.ransac.seed = seed;
       o.distortion = DistortionMode::Separate;
       const auto clean = estimate_two_view(make(type, 0.0, 0.0, 0.3, seed).input, o);
       ASSERT_TRUE(clean.found) << clean.failure;

@@ -19,30 +19,13 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
-double threshold_for(ModelKind kind, const EstimateOptions& o) {
-  return kind == ModelKind::F ? o.f_threshold_px : o.h_threshold_px;
-}
-
 EstimatorSettings settings_for(ModelKind kind, DistortionMode mode, const EstimateOptions& o) {
   EstimatorSettings s;
   s.kind = kind;
   s.distortion = mode;
-  s.lambda_min = o.lambda_min;
-  s.lambda_max = o.lambda_max;
-  s.threshold_px = threshold_for(kind, o);
+  s.lambda_range = o.lambda_range;
+  s.threshold_px = o.threshold.of(kind);
   return s;
-}
-
-std::vector<int> inliers_of(const TwoViewEstimator& est, const Hypothesis& h, double threshold) {
-  std::vector<int> in;
-  const double t2 = threshold * threshold;
-  for (int i = 0; i < est.num_data(); ++i)
-    if (est.residual2(h, i) < t2) in.push_back(i);
-  return in;
-}
-
-double msac_cost(const TwoViewEstimator& est, const Hypothesis& h, double threshold) {
-  return detail::msac_cost(est, h, threshold * threshold, std::numeric_limits<double>::infinity());
 }
 
 double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vector<int>& idx) {
@@ -68,7 +51,7 @@ ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const Est
     m.rms_px_initial = r.rms_initial;
     m.inliers_initial = r.inliers_initial;
   }
-  m.threshold_px = threshold_for(kind, o);
+  m.threshold_px = o.threshold.of(kind);
   m.iterations = r.iterations;
   m.distortion_test = r.distortion_test;
   m.voted_lambda = r.voted_lambda;
@@ -84,12 +67,31 @@ DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b) {
 const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& o) {
   if (o.solver.empty()) return default_solver(kind, mode);
   const SolverInfo* s = find_solver(o.solver);
-  if (!s) throw InputError("--solver: unknown solver '" + o.solver + "'");
+  if (!s) throw OptionError("solver", "unknown solver '" + o.solver + "'");
   if (s->kind != kind) return default_solver(kind, mode);  // the forced solver is for the other model
   if (s->distortion != mode)
-    throw InputError("--solver " + o.solver + " estimates " + distortion_mode_name(s->distortion) +
-                     " distortion, but --distortion is " + distortion_mode_name(mode));
+    throw OptionError("solver", o.solver + " estimates " + distortion_mode_name(s->distortion) +
+                                    " distortion, but the distortion asked for is " + distortion_mode_name(mode));
   return *s;
+}
+
+void EstimateOptions::check() const {
+  auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
+  if (!positive(threshold.f_px)) throw OptionError("f_threshold", "must be a positive number of pixels");
+  if (!positive(threshold.h_px)) throw OptionError("h_threshold", "must be a positive number of pixels");
+  if (!(ransac.confidence > 0.0 && ransac.confidence < 1.0))
+    throw OptionError("confidence", "must be in (0, 1)");
+  if (ransac.max_iterations < 1) throw OptionError("max_iterations", "must be at least 1");
+  if (!lambda_range.valid()) throw OptionError("lambda_range", "must be MIN,MAX, finite, with MIN < MAX");
+  if (voting_samples < 1) throw OptionError("voting_samples", "must be at least 1");
+  if (!(seed_score_cutoff >= 0.0 && seed_score_cutoff <= 1.0))
+    throw OptionError("seed_score_cutoff", "must be in [0, 1]");
+  if (refinement.max_iterations < 1) throw OptionError("refinement_iterations", "must be at least 1");
+  if (!solver.empty()) {
+    const SolverInfo* s = find_solver(solver);
+    if (!s) throw OptionError("solver", "unknown solver '" + solver + "'");
+    if (distortion) choose_solver(s->kind, *distortion, *this);
+  }
 }
 
 FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& subset, ModelKind kind,
@@ -117,9 +119,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;
     kv.samples = o.voting_samples;
-    kv.lambda_min = o.lambda_min;
-    kv.lambda_max = o.lambda_max;
-    kv.seed = o.seed;
+    kv.lambda_range = o.lambda_range;
+    kv.seed = o.ransac.seed;
     const auto peak = kernel_vote_lambda(*d, solver, kv);
     if (!peak) {
       r.failure = std::string("kernel voting with ") + solver.name + " found no real root in the λ range";
@@ -140,10 +141,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   TwoViewEstimator est(*d, *sampler_solver, settings);
   RansacOptions ro;
   ro.threshold = settings.threshold_px;
-  ro.confidence = o.confidence;
-  ro.max_iterations = o.max_iterations;
-  ro.seed = o.seed;
-  if (kind == ModelKind::F) ro.min_inliers_of_interest = o.f_min_inliers_of_interest;
+  ro.confidence = o.ransac.confidence;
+  ro.max_iterations = o.ransac.max_iterations;
+  ro.seed = o.ransac.seed;
+  if (kind == ModelKind::F) ro.min_inliers_of_interest = o.ransac.f_min_inliers_of_interest;
   const auto result = ransac(est, ro);
   r.iterations = result.iterations;
   if (!result.found || static_cast<int>(result.inliers.size()) <= m) {
@@ -156,7 +157,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   r.inliers_initial = static_cast<int>(inliers.size());
   r.rms_initial = rms_of(est, best, inliers);
 
-  if (o.refine) {
+  if (o.refinement.enabled) {
     // Refine, re-evaluate the inliers, and once more on the new set if it changed. A result
     // is kept only if it lowers the MSAC cost over all correspondences, the criterion RANSAC
     // chose by: the refinement sees only the inliers and could trade some of them for λ.
@@ -166,13 +167,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       double cost;
     };
     auto polish = [&](const Hypothesis& from, const std::vector<int>& from_inliers, DistortionMode refine_mode) {
-      RefineOptions ropt;
-      ropt.kind = kind;
-      ropt.distortion = refine_mode;
-      ropt.max_iterations = 100;
-      ropt.loss_scale_px = settings.threshold_px;
-      ropt.lambda_min = o.lambda_min;
-      ropt.lambda_max = o.lambda_max;
+      const RefineOptions ropt = RefineOptions::for_family(kind, refine_mode, settings.threshold_px, o.lambda_range,
+                                                           o.refinement.max_iterations);
       Polished p{from, from_inliers, msac_cost(est, from, settings.threshold_px)};
       for (int round = 0; round < 2; ++round) {
         RefineSummary summary;
@@ -239,6 +235,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
 }
 
 TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
+  o.check();
   const auto start = std::chrono::steady_clock::now();
   TwoViewEstimate out;
   TwoViewEstimate& rep = out;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "geometry/lambda_range.h"
 #include "geometry/two_view_data.h"
 #include "pipeline/two_view_estimate.h"
 #include "solvers/registry.h"
@@ -16,19 +17,40 @@ namespace radmatch {
 
 enum class ModelRequest { F, H, FH, Auto };
 
+// Inlier thresholds in pixels of the distorted images (geometry/pixel_error.h).
+struct Thresholds {
+  double f_px = 2.0;  // F: Sampson-corrected distance through distortion
+  double h_px = 3.0;  // H: RMS of the two transfer errors
+  double of(ModelKind kind) const { return kind == ModelKind::F ? f_px : h_px; }
+};
+
+// The random search (robust/ransac.h): adaptive termination, its cap, the seed.
+struct SearchOptions {
+  double confidence = 0.999;
+  int max_iterations = 10000;
+  uint64_t seed = 0;
+  // F's RANSAC stops early when no F with this many inliers is likely to exist
+  // (RansacOptions::min_inliers_of_interest); 0: off.
+  int f_min_inliers_of_interest = 0;
+};
+
+// The final Levenberg–Marquardt refinement (refine/refine.h).
+struct RefinementOptions {
+  bool enabled = true;
+  int max_iterations = 100;
+};
+
+// Every option of the robust estimation, one tree; check() is called by estimate_two_view.
 struct EstimateOptions {
   ModelRequest model = ModelRequest::Auto;
   std::optional<DistortionMode> distortion;  // default: shared for equal sizes, else separate
   std::string solver;                        // force a solver (for the family of its kind)
-  double f_threshold_px = 2.0;               // Sampson-corrected distance through distortion
-  double h_threshold_px = 3.0;               // RMS of the two transfer errors
-  double confidence = 0.999;
-  int max_iterations = 10000;
-  uint64_t seed = 0;
+  Thresholds threshold;
+  LambdaRange lambda_range;
+  SearchOptions ransac;
+  RefinementOptions refinement;
   LambdaSelection lambda_selection = LambdaSelection::Ransac;
   int voting_samples = 1000;
-  bool refine = true;
-  double lambda_min = -2.0, lambda_max = 1.0;
   double seed_score_cutoff = 0.8;  // auto: H when H inliers / F inliers reaches this
   // With distortion estimated by RANSAC: keep λ only when it lowers the cost by more than the
   // BIC penalty for its extra parameters, else report the refined pinhole model (λ = 0).
@@ -36,9 +58,11 @@ struct EstimateOptions {
   // Fewer correspondences than this: no estimation at all ("too few matches"), e.g. radmatch
   // rank's pairs that could not reach --min-inliers anyway.
   int min_correspondences = 0;
-  // F's RANSAC stops early when no F with this many inliers is likely to exist
-  // (RansacOptions::min_inliers_of_interest); 0: off.
-  int f_min_inliers_of_interest = 0;
+
+  // Throws OptionError (io/errors.h) naming the first option out of its range: thresholds
+  // finite and positive, confidence in (0, 1), iterations and voting samples ≥ 1, a valid λ
+  // range, the seed-score cutoff in [0, 1], a known solver that fits the distortion.
+  void check() const;
 };
 
 struct EstimateInput {

@@ -32,7 +32,7 @@ std::optional<FolderLambda> estimate_folder_lambda(const std::vector<std::string
     ++out.pairs_estimated;
     votes.push_back(*l);
   }
-  const auto peak = kernel_peak_1d(votes, options.bandwidth, options.lambda_min, options.lambda_max);
+  const auto peak = kernel_peak_1d(votes, options.bandwidth, options.lambda_range.min, options.lambda_range.max);
   if (!peak) return std::nullopt;
   out.lambda = peak->lambda.x();
   out.spread = peak->spread;

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/lambda_range.h"
+
 namespace radmatch {
 
 // λ (normalised units of the images) estimated from two images, or nothing if the pair failed.
@@ -19,7 +21,7 @@ using PairLambdaEstimator = std::function<std::optional<double>(const std::strin
 struct FolderLambdaOptions {
   int max_pairs = 50;        // neighbouring pairs, spread evenly over the sequence
   double bandwidth = 0.01;   // kernel width, normalised λ
-  double lambda_min = -2.0, lambda_max = 1.0;
+  LambdaRange lambda_range;
 };
 
 struct FolderLambda {

@@ -197,12 +197,28 @@ double ImageFeatures::detect_ms() const {
   return ms_;
 }
 
+void PairOptions::check() const {
+  if (harris.max_points < 1) throw OptionError("max_points", "must be at least 1");
+  if (!(ncc.threshold >= -1.0f && ncc.threshold <= 1.0f)) throw OptionError("ncc_threshold", "must be in [-1, 1]");
+  if (ncc.patch_radius < 1) throw OptionError("patch_radius", "must be at least 1");
+  if (ncc.window_width < 0 || ncc.window_height < 0) throw OptionError("window", "must be positive");
+  if (ncc.max_candidates < 1) throw OptionError("candidates", "must be at least 1");
+  if (!(sift.ratio > 0.0 && sift.ratio <= 1.0)) throw OptionError("ratio", "must be in (0, 1]");
+  if (sift.max_features < 0) throw OptionError("max_features", "must not be negative");
+  if (min_verified < 0) throw OptionError("min_verified", "must not be negative");
+  if (!(min_verified_share >= 0.0 && min_verified_share <= 1.0) || !(min_coverage >= 0.0 && min_coverage <= 1.0))
+    throw OptionError("min_verified", "shares must be in [0, 1]");
+  if (ncc_attempt_max_iterations < 1) throw OptionError("max_iterations", "must be at least 1");
+  estimate.check();
+}
+
 PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOptions& o) {
   const ImageFeatures fa(a, o), fb(b, o);
   return match_pair(fa, fb, o);
 }
 
 PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o) {
+  o.check();
   const auto start = Clock::now();
   const LoadedImage& a = fa.image();
   const LoadedImage& b = fb.image();
@@ -221,11 +237,11 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     // faster than f9l1l2); an accepted attempt is then estimated as asked.
     const EstimateOptions defaults;
     EstimateOptions trial = o.estimate;
-    trial.max_iterations = std::min(trial.max_iterations, o.ncc_attempt_max_iterations);
-    trial.f_threshold_px = std::min(trial.f_threshold_px, defaults.f_threshold_px);
-    trial.h_threshold_px = std::min(trial.h_threshold_px, defaults.h_threshold_px);
+    trial.ransac.max_iterations = std::min(trial.ransac.max_iterations, o.ncc_attempt_max_iterations);
+    trial.threshold.f_px = std::min(trial.threshold.f_px, defaults.threshold.f_px);
+    trial.threshold.h_px = std::min(trial.threshold.h_px, defaults.threshold.h_px);
     trial.min_correspondences = std::max(trial.min_correspondences, o.min_verified);
-    trial.f_min_inliers_of_interest = std::max(trial.f_min_inliers_of_interest, o.min_verified);
+    trial.ransac.f_min_inliers_of_interest = std::max(trial.ransac.f_min_inliers_of_interest, o.min_verified);
     const DistortionMode asked = o.estimate.distortion.value_or(default_distortion(image_info_for(a), image_info_for(b)));
     if (asked == DistortionMode::Separate && o.estimate.solver.empty()) trial.distortion = DistortionMode::Shared;
     PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial);
@@ -233,7 +249,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
     const double cover = ncc.coverage();
     if (v >= o.min_verified && share >= o.min_verified_share && cover >= o.min_coverage) {
-      if (trial.f_threshold_px != o.estimate.f_threshold_px || trial.h_threshold_px != o.estimate.h_threshold_px ||
+      if (trial.threshold.f_px != o.estimate.threshold.f_px || trial.threshold.h_px != o.estimate.threshold.h_px ||
           trial.distortion != o.estimate.distortion)
         estimate_attempt(&ncc, a, b, o.estimate);  // the verified matches, estimated as asked
       out.result = std::move(ncc);
@@ -282,6 +298,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
 
 PairOutcome match_pair_files(const std::string& path1, const std::string& path2, const PairOptions& o,
                              LoadedImage* image1, LoadedImage* image2) {
+  o.check();
   const auto start = Clock::now();
   std::error_code ec1, ec2;
   const auto c1 = std::filesystem::weakly_canonical(path1, ec1), c2 = std::filesystem::weakly_canonical(path2, ec2);

@@ -45,6 +45,10 @@ struct PairOptions {
   // otherwise run to the full cap before SIFT gets its turn).
   int ncc_attempt_max_iterations = 2000;
   EstimateOptions estimate;
+
+  // Throws OptionError (io/errors.h) naming the first option out of its range (the front
+  // end's, then estimate.check()); called by match_pair.
+  void check() const;
 };
 
 // One matcher's attempt: keypoints, putative matches, the estimate on them.

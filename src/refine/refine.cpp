@@ -153,8 +153,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   out.lambda1 = lambda[0];
   out.lambda2 = separate ? lambda[1] : lambda[0];
   const double norm = out.M.norm();
-  auto in_range = [&](double l) { return std::isfinite(l) && l >= opt.lambda_min && l <= opt.lambda_max; };
-  if (!s.IsSolutionUsable() || !out.M.allFinite() || !(norm > 0) || !in_range(out.lambda1) || !in_range(out.lambda2))
+  if (!s.IsSolutionUsable() || !out.M.allFinite() || !(norm > 0) || !opt.lambda_range.contains(out))
     return model;
   out.M /= norm;
   sum.usable = true;

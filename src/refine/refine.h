@@ -9,6 +9,7 @@
 #include <span>
 #include <vector>
 
+#include "geometry/lambda_range.h"
 #include "geometry/model_kind.h"
 #include "geometry/two_view_data.h"
 #include "geometry/two_view_model.h"
@@ -20,7 +21,19 @@ struct RefineOptions {
   DistortionMode distortion = DistortionMode::Shared;
   int max_iterations = 50;
   double loss_scale_px = 1.0;  // Huber loss scale on the pixel residuals; ≤ 0: plain least squares
-  double lambda_min = -2.0, lambda_max = 1.0;
+  LambdaRange lambda_range;
+
+  // The refinement of a family's model: Huber scale at its inlier threshold.
+  static RefineOptions for_family(ModelKind kind, DistortionMode distortion, double threshold_px,
+                                  const LambdaRange& range, int max_iterations) {
+    RefineOptions o;
+    o.kind = kind;
+    o.distortion = distortion;
+    o.max_iterations = max_iterations;
+    o.loss_scale_px = threshold_px;
+    o.lambda_range = range;
+    return o;
+  }
 };
 
 struct RefineSummary {

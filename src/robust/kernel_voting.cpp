@@ -33,8 +33,8 @@ std::optional<KernelPeak> kernel_vote_lambda(const TwoViewData& data, const Solv
     }
   }
   if (solver.distortion == DistortionMode::Shared)
-    return kernel_peak_1d(votes1, opt.bandwidth, opt.lambda_min, opt.lambda_max);
-  return kernel_peak_2d(votes2, opt.bandwidth, opt.lambda_min, opt.lambda_max);
+    return kernel_peak_1d(votes1, opt.bandwidth, opt.lambda_range.min, opt.lambda_range.max);
+  return kernel_peak_2d(votes2, opt.bandwidth, opt.lambda_range.min, opt.lambda_range.max);
 }
 
 }  // namespace radmatch

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "geometry/lambda_range.h"
 #include "geometry/two_view_data.h"
 #include "robust/kernel_peak.h"
 #include "solvers/registry.h"
@@ -16,7 +17,7 @@ namespace radmatch {
 struct KernelVotingOptions {
   int samples = 1000;
   double bandwidth = 0.01;  // normalised λ units
-  double lambda_min = -2.0, lambda_max = 1.0;
+  LambdaRange lambda_range;
   uint64_t seed = 0;
 };
 

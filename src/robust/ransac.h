@@ -138,6 +138,20 @@ void collect_inliers(const E& est, const typename E::Model& m, double t2, std::v
 
 }  // namespace detail
 
+// The MSAC cost of a model over all the data, Σ min(r², t²), with t the threshold.
+template <class E>
+double msac_cost(const E& est, const typename E::Model& m, double threshold) {
+  return detail::msac_cost(est, m, threshold * threshold, std::numeric_limits<double>::infinity());
+}
+
+// The data with a residual below the threshold.
+template <class E>
+std::vector<int> inliers_of(const E& est, const typename E::Model& m, double threshold) {
+  std::vector<int> inliers;
+  detail::collect_inliers(est, m, threshold * threshold, &inliers);
+  return inliers;
+}
+
 template <class E>
 RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   using Model = typename E::Model;

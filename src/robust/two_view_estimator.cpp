@@ -18,9 +18,7 @@ Hypothesis make_hypothesis(const TwoViewModel& model, ModelKind kind) {
 }
 
 bool TwoViewEstimator::plausible(const TwoViewModel& m) const {
-  if (!m.M.allFinite() || !std::isfinite(m.lambda1) || !std::isfinite(m.lambda2)) return false;
-  const double lo = settings_.lambda_min, hi = settings_.lambda_max;
-  return m.lambda1 >= lo && m.lambda1 <= hi && m.lambda2 >= lo && m.lambda2 <= hi;
+  return m.M.allFinite() && settings_.lambda_range.contains(m);
 }
 
 void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>* models) const {
@@ -69,13 +67,8 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
   } else {
     for (size_t j = 0; j < cap; ++j) lo_points_.push_back(inliers[j * n / cap]);
   }
-  RefineOptions opt;
-  opt.kind = settings_.kind;
-  opt.distortion = settings_.distortion;
-  opt.max_iterations = settings_.lo_iterations;
-  opt.loss_scale_px = settings_.threshold_px;
-  opt.lambda_min = settings_.lambda_min;
-  opt.lambda_max = settings_.lambda_max;
+  const RefineOptions opt = RefineOptions::for_family(settings_.kind, settings_.distortion, settings_.threshold_px,
+                                                      settings_.lambda_range, settings_.lo_iterations);
   auto refine_from = [&](const TwoViewModel& start) {
     RefineSummary summary;
     const TwoViewModel refined = refine_model(start, data_, lo_points_, opt, &summary);

@@ -24,7 +24,7 @@ Hypothesis make_hypothesis(const TwoViewModel& model, ModelKind kind);
 struct EstimatorSettings {
   ModelKind kind = ModelKind::F;
   DistortionMode distortion = DistortionMode::Shared;  // what LO refines
-  double lambda_min = -2.0, lambda_max = 1.0;           // plausible range
+  LambdaRange lambda_range;                              // plausible λ
   double threshold_px = 2.0;
   // λ held fixed (kernel voting): sample points are undistorted with it and the solver (a
   // pinhole one) sees them as distortion-free.
