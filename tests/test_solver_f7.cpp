@@ -8,7 +8,7 @@
 #include <random>
 
 #include "solvers/f7.h"
-#include "solvers/polynomial.h"
+#include "solvers/algebra/polynomial.h"
 #include "support/stability.h"
 
 using radmatch::TwoViewModel;

@@ -6,9 +6,9 @@
 #include <complex>
 #include <random>
 
-#include "solvers/eigenvalues.h"
-#include "solvers/givens.h"
-#include "solvers/null_space.h"
+#include "solvers/algebra/eigenvalues.h"
+#include "solvers/algebra/givens.h"
+#include "solvers/algebra/null_space.h"
 
 using namespace radmatch::linalg;
 

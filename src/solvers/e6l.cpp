@@ -36,6 +36,10 @@
 #include <cmath>
 #include <complex>
 
+#include "solvers/algebra/action_matrix.h"
+#include "solvers/algebra/dense_polynomial.h"
+#include "solvers/algebra/elimination_template.h"
+#include "solvers/algebra/newton_polish.h"
 #include "solvers/e6l_template.h"
 
 namespace radmatch {
@@ -43,68 +47,13 @@ namespace {
 
 namespace tpl = e6l_template;
 
-// ------------------------------------------------------------------ dense polynomials in a, b, c, L
-constexpr int kMaxDeg = 6;
-constexpr int kMonos = 210;  // monomials of degree ≤ 6 in 4 variables
+// Polynomials in (a, b, c, L) up to degree 6 (the degree of P2..P10).
+using Poly = poly::DensePoly4<6>;
+constexpr int kMonos = Poly::kMonomials;
+static_assert(kMonos == 210);
+constexpr const auto& kTable = poly::kMonomialTable4<6>;
 
-struct MonoTable {
-  unsigned char exp[kMonos][4] = {};
-  short idx[kMaxDeg + 1][kMaxDeg + 1][kMaxDeg + 1][kMaxDeg + 1] = {};
-  int upto[kMaxDeg + 1] = {};  // monomials of degree ≤ d are the first upto[d]
-};
-
-constexpr MonoTable make_table() {
-  MonoTable t;
-  for (int a = 0; a <= kMaxDeg; ++a)
-    for (int b = 0; b <= kMaxDeg; ++b)
-      for (int c = 0; c <= kMaxDeg; ++c)
-        for (int d = 0; d <= kMaxDeg; ++d) t.idx[a][b][c][d] = -1;
-  int n = 0;
-  for (int deg = 0; deg <= kMaxDeg; ++deg) {
-    for (int a = deg; a >= 0; --a)
-      for (int b = deg - a; b >= 0; --b)
-        for (int c = deg - a - b; c >= 0; --c) {
-          const int d = deg - a - b - c;
-          t.exp[n][0] = static_cast<unsigned char>(a);
-          t.exp[n][1] = static_cast<unsigned char>(b);
-          t.exp[n][2] = static_cast<unsigned char>(c);
-          t.exp[n][3] = static_cast<unsigned char>(d);
-          t.idx[a][b][c][d] = static_cast<short>(n++);
-        }
-    t.upto[deg] = n;
-  }
-  return t;
-}
-constexpr MonoTable kTable = make_table();
-static_assert(kTable.upto[kMaxDeg] == kMonos);
-
-struct Poly {
-  std::array<double, kMonos> c{};
-  int deg = 0;
-};
-
-// out += s · p · q (deg p + deg q ≤ 6).
-void mul_add(Poly& out, const Poly& p, const Poly& q, double s) {
-  const int np = kTable.upto[p.deg], nq = kTable.upto[q.deg];
-  for (int i = 0; i < np; ++i) {
-    if (p.c[i] == 0.0) continue;
-    const double pi = s * p.c[i];
-    const unsigned char* ei = kTable.exp[i];
-    for (int j = 0; j < nq; ++j) {
-      if (q.c[j] == 0.0) continue;
-      const unsigned char* ej = kTable.exp[j];
-      out.c[kTable.idx[ei[0] + ej[0]][ei[1] + ej[1]][ei[2] + ej[2]][ei[3] + ej[3]]] += pi * q.c[j];
-    }
-  }
-  out.deg = std::max(out.deg, p.deg + q.deg);
-}
-
-void add(Poly& out, const Poly& p, double s) {
-  for (int i = 0; i < kTable.upto[p.deg]; ++i) out.c[i] += s * p.c[i];
-  out.deg = std::max(out.deg, p.deg);
-}
-
-int mono(int a, int b, int c, int d) { return kTable.idx[a][b][c][d]; }
+int mono(int a, int b, int c, int d) { return Poly::monomial(a, b, c, d); }
 
 // The last 9 monomials of X as (a, b, c, L) exponents: aL bL cL L² a b c L 1.
 constexpr unsigned char kGMonos[9][4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2}, {1, 0, 0, 0},
@@ -119,12 +68,7 @@ Poly g_poly(const Mat6x9& g, int k, double sign) {
   return p;
 }
 
-Poly variable(int v) {
-  Poly p;
-  p.deg = 1;
-  p.c[mono(v == 0, v == 1, v == 2, v == 3)] = 1.0;
-  return p;
-}
+Poly variable(int v) { return Poly::variable(v); }
 
 // P0..P10 of step 2.
 std::array<Poly, 11> system_polys(const Mat6x9& g) {
@@ -136,28 +80,28 @@ std::array<Poly, 11> system_polys(const Mat6x9& g) {
   std::array<Poly, 11> P;
   // P0 = g5 − L g6
   P[0] = g_poly(g, 4, 1);
-  mul_add(P[0], variable(3), g_poly(g, 5, 1), -1.0);
+  poly::mul_add(P[0], variable(3), g_poly(g, 5, 1), -1.0);
   // P1 = det E by cofactors of the first row.
   for (int j = 0; j < 3; ++j) {
     const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
     Poly minor;
-    mul_add(minor, E[1][j1], E[2][j2], 1.0);
-    mul_add(minor, E[1][j2], E[2][j1], -1.0);
-    mul_add(P[1], E[0][j], minor, 1.0);
+    poly::mul_add(minor, E[1][j1], E[2][j2], 1.0);
+    poly::mul_add(minor, E[1][j2], E[2][j1], -1.0);
+    poly::mul_add(P[1], E[0][j], minor, 1.0);
   }
   // P2..P10 = 2 EEᵀE − tr(EEᵀ) E
   std::array<std::array<Poly, 3>, 3> EEt;
   Poly tr;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      for (int k = 0; k < 3; ++k) mul_add(EEt[i][j], E[i][k], E[j][k], 1.0);
-      if (i == j) add(tr, EEt[i][i], 1.0);
+      for (int k = 0; k < 3; ++k) poly::mul_add(EEt[i][j], E[i][k], E[j][k], 1.0);
+      if (i == j) poly::add(tr, EEt[i][i], 1.0);
     }
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
       Poly& t = P[2 + 3 * i + j];
-      for (int k = 0; k < 3; ++k) mul_add(t, EEt[i][k], E[k][j], 2.0);
-      mul_add(t, tr, E[i][j], -1.0);
+      for (int k = 0; k < 3; ++k) poly::mul_add(t, EEt[i][k], E[k][j], 2.0);
+      poly::mul_add(t, tr, E[i][j], -1.0);
     }
   return P;
 }
@@ -180,71 +124,45 @@ constexpr double kSigma = 5.0;
 // roots into complex pairs); a seed is kept only if it converges.
 constexpr int kPolishIterations = 15;
 using ActionMatrix = Eigen::Matrix<double, tpl::kB, tpl::kB>;
+using Template = algebra::DenseTemplate<tpl::kE, tpl::kR, tpl::kB>;
+static_assert(Template::kRows == tpl::kRows && Template::kCols == tpl::kCols);
 
-struct Workspace {
-  Eigen::MatrixXd T = Eigen::MatrixXd::Zero(tpl::kRows, tpl::kCols);
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu{tpl::kRows};
-  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(tpl::kRows, tpl::kB);
-};
-
-// Values of all monomials of degree ≤ 6 at x = (a, b, c, L), and their partial derivatives.
-struct MonoValues {
-  std::array<double, kMonos> v;
-  std::array<std::array<double, kMonos>, 4> d;
-};
-
-void monomial_values(const double x[4], MonoValues& mv) {
-  double pw[4][kMaxDeg + 1];
-  for (int k = 0; k < 4; ++k) {
-    pw[k][0] = 1.0;
-    for (int e = 1; e <= kMaxDeg; ++e) pw[k][e] = pw[k][e - 1] * x[k];
-  }
-  for (int i = 0; i < kMonos; ++i) {
-    const unsigned char* e = kTable.exp[i];
-    mv.v[i] = pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]];
-    for (int k = 0; k < 4; ++k) {
-      if (e[k] == 0) {
-        mv.d[k][i] = 0.0;
-        continue;
-      }
-      double p = e[k];
-      for (int q = 0; q < 4; ++q) p *= pw[q][q == k ? e[q] - 1 : e[q]];
-      mv.d[k][i] = p;
+// P0..P10 at x = (a, b, c, L), each scaled to unit max-norm, for Gauss-Newton; returns the
+// residual relative to the sum of the absolute values of the terms (0 = exact), the worst of the
+// eleven.
+double system_residual(const std::array<Poly, 11>& P, const double scale[11], const Eigen::Vector4d& x,
+                       Eigen::Matrix<double, 11, 1>* r, Eigen::Matrix<double, 11, 4>* J) {
+  poly::MonomialValues4<6> mv;
+  poly::monomial_values(x.data(), mv);
+  double worst = 0.0;
+  for (int k = 0; k < 11; ++k) {
+    double v = 0.0, mag = 0.0;
+    double g[4] = {0, 0, 0, 0};
+    for (int i = 0; i < kTable.upto[P[k].deg]; ++i) {
+      const double c = P[k].c[i];
+      if (c == 0.0) continue;
+      v += c * mv.v[i];
+      mag += std::abs(c * mv.v[i]);
+      for (int q = 0; q < 4; ++q) g[q] += c * mv.d[q][i];
     }
+    (*r)(k) = v / scale[k];
+    if (J)
+      for (int q = 0; q < 4; ++q) (*J)(k, q) = g[q] / scale[k];
+    worst = std::max(worst, mag > 0.0 ? std::abs(v) / mag : 0.0);
   }
+  return worst;
 }
 
-// Gauss-Newton on P0..P10 (each scaled to unit max-norm) from x; returns the final residual
-// relative to the sum of the absolute values of the terms (0 = exact).
-double polish(const std::array<Poly, 11>& P, const double scale[11], double x[4], int iterations) {
-  MonoValues mv;
-  double rel = 1.0;
-  for (int it = 0; it <= iterations; ++it) {
-    monomial_values(x, mv);
-    Eigen::Matrix<double, 11, 1> r;
-    Eigen::Matrix<double, 11, 4> J;
-    double worst = 0.0;
-    for (int k = 0; k < 11; ++k) {
-      double v = 0.0, mag = 0.0;
-      double g[4] = {0, 0, 0, 0};
-      for (int i = 0; i < kTable.upto[P[k].deg]; ++i) {
-        const double c = P[k].c[i];
-        if (c == 0.0) continue;
-        v += c * mv.v[i];
-        mag += std::abs(c * mv.v[i]);
-        for (int q = 0; q < 4; ++q) g[q] += c * mv.d[q][i];
-      }
-      r(k) = v / scale[k];
-      for (int q = 0; q < 4; ++q) J(k, q) = g[q] / scale[k];
-      worst = std::max(worst, mag > 0.0 ? std::abs(v) / mag : 0.0);
-    }
-    rel = worst;
-    if (it == iterations || rel < 1e-15 || (it >= 6 && rel > 1e-4)) break;  // converged / hopeless
-    const Eigen::Matrix<double, 4, 1> dx = J.colPivHouseholderQr().solve(-r);
-    if (!dx.allFinite()) break;
-    for (int q = 0; q < 4; ++q) x[q] += dx(q);
-  }
-  return rel;
+// Gauss-Newton from every seed (converged: relative residual < 1e-15; hopeless: > 1e-4 after 6
+// steps); a non-finite step ends the iteration where it is.
+algebra::NewtonOptions polish_options() {
+  algebra::NewtonOptions o;
+  o.max_steps = kPolishIterations;
+  o.residual_tol = 1e-15;
+  o.hopeless_after = 6;
+  o.hopeless_residual = 1e-4;
+  o.fail_on_bad_step = false;
+  return o;
 }
 
 }  // namespace
@@ -292,33 +210,30 @@ int e6l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
   }
 
   // Step 3: the template, one LU of its square block, the action matrix.
-  thread_local Workspace ws;
-  ws.T.setZero();
-  for (const auto& en : tpl::kTemplate) ws.T(en.row, en.col) = coef[en.eq][en.coeff];
-  ws.lu.compute(ws.T.leftCols(tpl::kRows));
-  ws.X.noalias() = ws.lu.solve(ws.T.rightCols(tpl::kB));
-  if (!ws.X.allFinite()) return 0;
-  ActionMatrix A = ActionMatrix::Zero();
-  for (int i = 0; i < tpl::kB; ++i) {
-    const int j = tpl::kAction[i];
-    if (j >= 0)
-      A(i, j) = 1.0;
-    else
-      A.row(i) = -ws.X.row(tpl::kE + ~j);
-  }
+  thread_local Template tmpl;
+  Eigen::MatrixXd& T = tmpl.matrix();
+  T.setZero();
+  for (const auto& en : tpl::kTemplate) T(en.row, en.col) = coef[en.eq][en.coeff];
+  if (!tmpl.reduce()) return 0;
+  const ActionMatrix A = algebra::fixed_basis_action_matrix<tpl::kB>(tpl::kAction, tmpl.reducible());
 
   // Step 4: eigenvectors → (a, b, c, λ) → E.
   const Eigen::EigenSolver<ActionMatrix> es(A, true);
   if (es.info() != Eigen::Success) return 0;
   const auto& vals = es.eigenvalues();
   const auto vecs = es.eigenvectors();
+  const algebra::NewtonOptions polish = polish_options();
   for (int s = 0; s < tpl::kB; ++s) {
     const std::complex<double> l = vals(s);
     const std::complex<double> v1 = vecs(kB1, s);
     if (std::abs(v1) < 1e-14 * vecs.col(s).norm()) continue;  // solution at infinity
     const double a = kSigma * (vecs(kBa, s) / v1).real(), b = kSigma * (vecs(kBb, s) / v1).real(), c = kSigma * (vecs(kBc, s) / v1).real();
-    double x[4] = {a, b, c, l.real()};
-    const double rel = polish(P, pscale, x, kPolishIterations);
+    Eigen::Vector4d x(a, b, c, l.real());
+    const double rel = algebra::newton_polish<11, 4>(
+        [&](const Eigen::Vector4d& y, Eigen::Matrix<double, 11, 1>* r, Eigen::Matrix<double, 11, 4>* J) {
+          return system_residual(P, pscale, y, r, J);
+        },
+        &x, polish);
     if (!(rel < 1e-10)) continue;
     const double L = x[3];
     bool dup = false;

@@ -11,8 +11,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "solvers/null_space.h"
-#include "solvers/polynomial.h"
+#include "solvers/algebra/null_space.h"
+#include "solvers/algebra/polynomial.h"
 
 namespace radmatch {
 namespace {

@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "solvers/givens.h"
-#include "solvers/null_space.h"
+#include "solvers/algebra/givens.h"
+#include "solvers/algebra/null_space.h"
 
 namespace radmatch {
 namespace {

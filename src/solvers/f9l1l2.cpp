@@ -32,7 +32,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
+#include "solvers/algebra/action_matrix.h"
+#include "solvers/algebra/elimination_template.h"
+#include "solvers/algebra/newton_polish.h"
+#include "solvers/algebra/real_eigenpairs.h"
 #include "solvers/f9l1l2_template.inc"
 
 namespace radmatch {
@@ -41,9 +46,9 @@ namespace {
 namespace t = f9l1l2_detail;
 
 constexpr int kSolutions = 24;
-constexpr int kElim = t::kColsE + t::kColsR;  // columns removed by Gaussian elimination
-constexpr int kRest = t::kRows - kElim;       // rows left on the P columns
-static_assert(kRest == t::kColsP - kSolutions, "the template leaves |P| - 24 rows on P");
+using Template = algebra::BasisSelectingTemplate<t::kRows, t::kColsE, t::kColsR, t::kColsP, kSolutions>;
+static_assert(Template::kCols == t::kCols);
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 constexpr double kMaxLambda = 10.0;
 
@@ -114,156 +119,33 @@ void evaluate(const Coeffs& c, const Eigen::Vector4d& x, Eigen::Vector4d* f, Eig
   }
 }
 
-// Newton's method on the four equations; true when x converged to a root (relative residual).
-// The action-matrix roots are accurate to about 1e-8, so two or three steps suffice.
-bool polish(const Coeffs& c, Eigen::Vector4d* x) {
-  Eigen::Vector4d f, size;
-  Eigen::Matrix4d J;
-  for (int it = 0; it < 10; ++it) {
-    evaluate(c, *x, &f, &J, &size);
-    const Eigen::Vector4d dx = J.partialPivLu().solve(f);
-    if (!dx.allFinite()) return false;
-    *x -= dx;
-    if (!x->allFinite() || x->cwiseAbs().maxCoeff() > 1e8) return false;
-    // Quadratic convergence: after a step this small the next would be below rounding.
-    if (dx.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + x->cwiseAbs().maxCoeff())) break;
-  }
-  evaluate(c, *x, &f, nullptr, &size);
-  for (int q = 0; q < 4; ++q)
-    if (!(std::abs(f(q)) <= 1e-9 * size(q))) return false;
-  return true;
+// Newton's method on the four equations (the action-matrix roots are accurate to about 1e-8, so
+// two or three steps suffice); a root when every equation vanishes to 1e-9 of the sum of its
+// terms' magnitudes.
+constexpr double kRootResidual = 1e-9;
+algebra::NewtonOptions polish_options() {
+  algebra::NewtonOptions o;
+  o.max_steps = 10;
+  o.step_tol = 1e-10;
+  o.max_abs = 1e8;
+  return o;
 }
 
-// Gaussian elimination with partial pivoting of the template columns [0, kElim). T is
-// row-major; rows are permuted through perm. Exact zeros are skipped (the template is sparse).
-bool eliminate_template(double* T, std::array<int, t::kRows>* perm) {
-  for (int i = 0; i < t::kRows; ++i) (*perm)[i] = i;
-  for (int j = 0; j < kElim; ++j) {
-    int p = j;
-    double best = std::abs(T[(*perm)[j] * t::kCols + j]);
-    for (int i = j + 1; i < t::kRows; ++i) {
-      const double v = std::abs(T[(*perm)[i] * t::kCols + j]);
-      if (v > best) {
-        best = v;
-        p = i;
-      }
-    }
-    if (!(best > 1e-14)) return false;  // rows are scaled to max |entry| 1
-    std::swap((*perm)[j], (*perm)[p]);
-    const double* pivot_row = T + (*perm)[j] * t::kCols;
-    const double inv = 1.0 / pivot_row[j];
-    for (int i = j + 1; i < t::kRows; ++i) {
-      double* row = T + (*perm)[i] * t::kCols;
-      if (row[j] == 0.0) continue;
-      const double factor = row[j] * inv;
-      row[j] = 0.0;
-      for (int k = j + 1; k < t::kCols; ++k) row[k] -= factor * pivot_row[k];
-    }
+// The residual of the four equations at x relative to their terms' magnitudes (the worst one).
+double relative_residual(const Coeffs& c, const Eigen::Vector4d& x, Eigen::Vector4d* f, Eigen::Matrix4d* J) {
+  Eigen::Vector4d size;
+  evaluate(c, x, f, J, &size);
+  double worst = 0.0;
+  for (int q = 0; q < 4; ++q) {
+    const double a = std::abs((*f)(q));
+    const double rel = size(q) > 0.0 ? a / size(q) : a == 0.0 ? 0.0 : kInf;
+    worst = std::isnan(rel) ? kInf : std::max(worst, rel);
   }
-  return true;
-}
-
-// LU with complete pivoting of the kRest × |P| block, in place: S becomes [U1 U2] with U1 upper
-// triangular, its columns permuted (cols[position] = original column). The 24 columns never
-// chosen as pivots are the basis. The column maxima for the next pivot search are gathered
-// while the rows are updated.
-bool complete_pivot_lu(Eigen::Matrix<double, kRest, t::kColsP, Eigen::RowMajor>* S, std::array<int, t::kColsP>* cols) {
-  double* A = S->data();
-  constexpr int n = t::kColsP;
-  std::array<double, n> colmax;
-  colmax.fill(0.0);
-  for (int i = 0; i < kRest; ++i)
-    for (int k = 0; k < n; ++k) colmax[k] = std::max(colmax[k], std::abs(A[i * n + k]));
-  for (int k = 0; k < n; ++k) (*cols)[k] = k;
-  const double scale = *std::max_element(colmax.begin(), colmax.end());
-  for (int j = 0; j < kRest; ++j) {
-    const int pc = static_cast<int>(std::max_element(colmax.begin() + j, colmax.end()) - colmax.begin());
-    int pr = j;
-    for (int i = j + 1; i < kRest; ++i)
-      if (std::abs(A[i * n + pc]) > std::abs(A[pr * n + pc])) pr = i;
-    if (!(std::abs(A[pr * n + pc]) > 1e-13 * scale)) return false;
-    if (pr != j)
-      for (int k = 0; k < n; ++k) std::swap(A[pr * n + k], A[j * n + k]);
-    if (pc != j) {
-      for (int i = 0; i < kRest; ++i) std::swap(A[i * n + pc], A[i * n + j]);
-      std::swap((*cols)[pc], (*cols)[j]);
-      std::swap(colmax[pc], colmax[j]);
-    }
-    std::fill(colmax.begin() + j + 1, colmax.end(), 0.0);
-    const double* pivot_row = A + j * n;
-    const double inv = 1.0 / pivot_row[j];
-    for (int i = j + 1; i < kRest; ++i) {
-      double* row = A + i * n;
-      const double factor = row[j] * inv;
-      row[j] = 0.0;
-      for (int k = j + 1; k < n; ++k) {
-        row[k] -= factor * pivot_row[k];
-        colmax[k] = std::max(colmax[k], std::abs(row[k]));
-      }
-    }
-  }
-  return true;
+  return worst;
 }
 
 using Mat24 = Eigen::Matrix<double, kSolutions, kSolutions>;
 using Vec24 = Eigen::Matrix<double, kSolutions, 1>;
-
-// Real parts of the eigenvalues of the quasi-triangular Schur form that are real or nearly so
-// (complex pairs with |Im| ≤ 1e-2 (1 + |Re|) count once: inaccurate real roots may come out
-// as such a pair; Newton decides later) and within the λ range.
-int real_eigenvalues(const Mat24& T, std::array<double, kSolutions>* out) {
-  int n = 0;
-  for (int i = 0; i < kSolutions;) {
-    double re, im = 0.0;
-    if (i == kSolutions - 1 || T(i + 1, i) == 0.0) {
-      re = T(i, i);
-      i += 1;
-    } else {
-      const double p = 0.5 * (T(i, i) - T(i + 1, i + 1));
-      const double z = p * p + T(i + 1, i) * T(i, i + 1);
-      re = T(i + 1, i + 1) + p;
-      im = std::sqrt(std::abs(z));
-      if (z >= 0.0) {  // a real pair left in a 2×2 block
-        if (std::abs(re - im) <= 1.1 * kMaxLambda) (*out)[n++] = re - im;
-        im = 0.0;
-        re += std::sqrt(z);
-      }
-      i += 2;
-    }
-    if (std::abs(im) <= 1e-2 * (1.0 + std::abs(re)) && std::abs(re) <= 1.1 * kMaxLambda) (*out)[n++] = re;
-  }
-  return n;
-}
-
-// A null vector of H − μI for upper Hessenberg H and an (approximate) eigenvalue μ: one step of
-// inverse iteration, (H − μI) y = 1, by Gaussian elimination with partial pivoting (O(n²)).
-Vec24 hessenberg_null_vector(const Mat24& H, double mu) {
-  constexpr int n = kSolutions;
-  std::array<std::array<double, n>, n> A;  // row-major copy of H − μI
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < n; ++k) A[i][k] = H(i, k) - (i == k ? mu : 0.0);
-  Vec24 y = Vec24::Ones();
-  const double tiny = 1e-15 * (1.0 + H.cwiseAbs().maxCoeff() + std::abs(mu));
-  for (int j = 0; j + 1 < n; ++j) {
-    if (std::abs(A[j + 1][j]) > std::abs(A[j][j])) {
-      std::swap(A[j], A[j + 1]);
-      std::swap(y(j), y(j + 1));
-    }
-    if (std::abs(A[j][j]) < tiny) A[j][j] = tiny;
-    const double f = A[j + 1][j] / A[j][j];
-    if (f != 0.0) {
-      for (int k = j + 1; k < n; ++k) A[j + 1][k] -= f * A[j][k];
-      y(j + 1) -= f * y(j);
-    }
-  }
-  if (std::abs(A[n - 1][n - 1]) < tiny) A[n - 1][n - 1] = tiny;
-  for (int i = n - 1; i >= 0; --i) {
-    double acc = y(i);
-    for (int k = i + 1; k < n; ++k) acc -= A[i][k] * y(k);
-    y(i) = acc / A[i][i];
-  }
-  return y / y.norm();
-}
 
 bool same_solution(const TwoViewModel& a, const TwoViewModel& b) {
   return std::abs(a.lambda1 - b.lambda1) <= 1e-9 * (1.0 + std::abs(a.lambda1)) &&
@@ -302,76 +184,45 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     for (int k = t::kEquationOffset[q]; k < t::kEquationOffset[q + 1]; ++k) cs[k] /= m;
   }
 
-  // 3. The template (about 120 kB: thread-local rather than on the stack) and its elimination.
+  // 3. The template (about 120 kB: thread-local rather than on the stack) and its elimination;
+  // LU with complete pivoting of the rows left on P chooses the basis — the 24 columns it does
+  // not pivot on (as good as column-pivoted QR here, at half the cost).
   thread_local std::array<double, t::kRows * t::kCols> T;
   T.fill(0.0);
   for (const auto& e : t::kScatter) T[e.row * t::kCols + e.col] = cs[e.coeff];
-  std::array<int, t::kRows> perm;
-  if (!eliminate_template(T.data(), &perm)) return 0;
-
-  // Rows left on P: LU with complete pivoting chooses the basis — the 24 columns it does not
-  // pivot on (as good as column-pivoted QR here, at half the cost).
-  std::array<int, t::kColsP> cols;  // position -> P column
-  Eigen::Matrix<double, kRest, t::kColsP, Eigen::RowMajor> S;
-  for (int i = 0; i < kRest; ++i)
-    for (int k = 0; k < t::kColsP; ++k) S(i, k) = T[perm[kElim + i] * t::kCols + kElim + k];
-  if (!complete_pivot_lu(&S, &cols)) return 0;
-  const Eigen::Matrix<double, kRest, kSolutions> Xe =
-      -S.leftCols<kRest>().triangularView<Eigen::Upper>().solve(S.rightCols<kSolutions>());
-  // ZP: every P monomial as a combination of the basis monomials.
-  Eigen::Matrix<double, t::kColsP, kSolutions> ZP;
-  for (int i = 0; i < kRest; ++i) ZP.row(cols[i]) = Xe.row(i);
-  for (int j = 0; j < kSolutions; ++j) ZP.row(cols[kRest + j]) = Eigen::Matrix<double, 1, kSolutions>::Unit(j);
-  // ZR from the R rows of the eliminated template, U_RR z_R + U_RP z_P = 0.
-  Eigen::Matrix<double, t::kColsR, t::kColsR> URR;
-  Eigen::Matrix<double, t::kColsR, kRest> URP_elim;
-  Eigen::Matrix<double, t::kColsR, kSolutions> ZR;
-  for (int i = 0; i < t::kColsR; ++i) {
-    const double* row = T.data() + perm[t::kColsE + i] * t::kCols;
-    for (int k = 0; k < t::kColsR; ++k) URR(i, k) = row[t::kColsE + k];
-    for (int k = 0; k < kRest; ++k) URP_elim(i, k) = row[kElim + cols[k]];
-    for (int j = 0; j < kSolutions; ++j) ZR(i, j) = -row[kElim + cols[kRest + j]];
-  }
-  ZR.noalias() -= URP_elim * Xe;
-  URR.triangularView<Eigen::Upper>().solveInPlace(ZR);
+  Template tmpl;
+  if (!tmpl.reduce(T.data(), 1e-14, 1e-13)) return 0;  // rows are scaled to max |entry| 1
 
   // Action matrix of λ1 on the basis: λ1·b_j is a P or an R monomial.
-  Mat24 AM;
-  for (int j = 0; j < kSolutions; ++j) {
-    const int target = t::kActionTarget[cols[kRest + j]];
-    if (target < t::kColsR)
-      AM.row(j) = ZR.row(target);
-    else
-      AM.row(j) = ZP.row(target - t::kColsR);
-  }
+  const Mat24 AM = algebra::action_matrix<kSolutions>(
+      [&](int j) { return tmpl.monomial(t::kActionTarget[tmpl.basis_column(j)]); });
   if (!AM.allFinite()) return 0;
 
   // 4. Roots. λ1 is an eigenvalue of AM and the eigenvector holds the basis monomials at the root.
-  // Only the ~8 real roots of 24 matter: the eigenvalues come from the Hessenberg form by Francis
-  // QR without Schur vectors, and each near-real one in range gets its eigenvector by one step
-  // of inverse iteration (cheaper than a full eigen-decomposition).
-  const Eigen::HessenbergDecomposition<Mat24> hess(AM);
-  const Mat24 H = hess.matrixH();
-  Eigen::RealSchur<Mat24> schur;
-  schur.computeFromHessenberg(H, Mat24::Zero(), false);
-  if (schur.info() != Eigen::Success) return 0;
+  // Only the ~8 real roots of 24 matter (algebra/real_eigenpairs.h).
+  algebra::RealEigenpairs<kSolutions> eig;
+  if (!eig.compute(AM)) return 0;
   std::array<double, kSolutions> candidates;
-  const int n_candidates = real_eigenvalues(schur.matrixT(), &candidates);
+  const int n_candidates = eig.near_real_eigenvalues(1.1 * kMaxLambda, 1e-2, &candidates);
 
   // Rows of ZP for 1, a', b', λ1, λ2, times the Hessenberg transformation: W·y are the values
   // of those monomials for an eigenvector y of H.
   Eigen::Matrix<double, 5, kSolutions> W;
-  W.row(0) = ZP.row(t::kPOne);
-  for (int v = 0; v < 4; ++v) W.row(1 + v) = ZP.row(t::kPVar[v]);
-  W.applyOnTheRight(hess.matrixQ());
+  W.row(0) = tmpl.p_monomials().row(t::kPOne);
+  for (int v = 0; v < 4; ++v) W.row(1 + v) = tmpl.p_monomials().row(t::kPVar[v]);
+  eig.to_hessenberg_basis(&W);
   const std::array<double, 4> unscale = {s, s, 1.0, 1.0};
+  const algebra::NewtonOptions polish = polish_options();
   for (int k = 0; k < n_candidates; ++k) {
-    const Vec24 y = hessenberg_null_vector(H, candidates[k]);
+    const Vec24 y = eig.hessenberg_eigenvector(candidates[k]);
     const Eigen::Matrix<double, 5, 1> vals = W * y;
     if (!(std::abs(vals(0)) > 1e-300)) continue;
     Eigen::Vector4d x;
     for (int i = 0; i < 4; ++i) x(i) = vals(1 + i) / vals(0) * unscale[i];
-    if (!polish(c, &x)) continue;
+    const double residual = algebra::newton_polish<4, 4>(
+        [&](const Eigen::Vector4d& z, Eigen::Vector4d* f, Eigen::Matrix4d* J) { return relative_residual(c, z, f, J); },
+        &x, polish);
+    if (!(residual <= kRootResidual)) continue;
     const double a = x(0), b = x(1), l1 = x(2), l2 = x(3);
     if (!(std::abs(l1) <= kMaxLambda) || !(std::abs(l2) <= kMaxLambda)) continue;
 

@@ -34,8 +34,8 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "solvers/eigenvalues.h"
-#include "solvers/null_space.h"
+#include "solvers/algebra/eigenvalues.h"
+#include "solvers/algebra/null_space.h"
 
 namespace radmatch {
 namespace {

@@ -36,6 +36,12 @@
 #include <cmath>
 #include <limits>
 
+#include "solvers/algebra/action_matrix.h"
+#include "solvers/algebra/elimination_template.h"
+#include "solvers/algebra/gaussian_elimination.h"
+#include "solvers/algebra/newton_polish.h"
+#include "solvers/algebra/null_space.h"
+#include "solvers/algebra/real_roots.h"
 #include "solvers/h5l1l2_template.h"
 
 namespace radmatch {
@@ -110,224 +116,6 @@ static_assert(tpl::kB == 5 && tpl::kR == 3);
 static_assert(tpl::kAction[tpl::kOne] == tpl::kL && tpl::kAction[tpl::kL] == tpl::kL2);
 static_assert(tpl::kAction[tpl::kG] < 0 && tpl::kAction[tpl::kLp] < 0 && tpl::kAction[tpl::kL2] < 0);
 
-// Forward elimination with partial pivoting of the square block T(:, 0:kRows); the last kR rows
-// then hold R_j + (…)·B with an upper triangular R block, solved here into XR. False if the
-// block is (numerically) singular.
-bool reduce_template(Template* Tp, Eigen::Matrix<double, tpl::kR, tpl::kB>* XR) {
-  Template& T = *Tp;
-  double pmax = 0.0, pmin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < tpl::kRows; ++k) {
-    int p = k;
-    double best = std::abs(T(k, k));
-    for (int i = k + 1; i < tpl::kRows; ++i) {
-      const double v = std::abs(T(i, k));
-      if (v > best) best = v, p = i;
-    }
-    if (!(best > 0.0)) return false;
-    pmax = std::max(pmax, best);
-    pmin = std::min(pmin, best);
-    if (p != k) T.row(k).swap(T.row(p));
-    const double inv = 1.0 / T(k, k);
-    for (int i = k + 1; i < tpl::kRows; ++i) {
-      const double f = T(i, k) * inv;
-      // Whole rows (fixed size, vectorised): the columns < k of row k hold stale values that
-      // only ever land in columns that are never read again.
-      if (f != 0.0) T.row(i) -= f * T.row(k);
-    }
-  }
-  if (!(pmin > kPivotTol * pmax)) return false;
-  for (int r = tpl::kR - 1; r >= 0; --r) {  // back substitution inside the R block only
-    const int row = tpl::kE + r;
-    RowB x = T.block<1, tpl::kB>(row, tpl::kRows);
-    for (int q = r + 1; q < tpl::kR; ++q) x -= T(row, tpl::kE + q) * XR->row(q);
-    XR->row(r) = x / T(row, row);
-  }
-  return XR->allFinite();
-}
-
-// An orthonormal basis of null(Aᵀ) for A 8×5: the last three columns of Q in the Householder
-// QR of A (Q = H0 H1 … H4 applied to e5, e6, e7). False if A is rank deficient.
-bool null_space(Eigen::Matrix<double, 8, 5> A, Eigen::Matrix<double, 8, 3>* N) {
-  double beta[5], rmax = 0.0, rmin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < 5; ++k) {
-    auto x = A.col(k);
-    double sigma = 0.0;
-    for (int i = k; i < 8; ++i) sigma += x(i) * x(i);
-    const double norm = std::sqrt(sigma);
-    if (!(norm > 0.0)) return false;
-    const double alpha = x(k) >= 0.0 ? -norm : norm;  // R(k, k)
-    rmax = std::max(rmax, norm);
-    rmin = std::min(rmin, norm);
-    // v = x(k:8) − α e_k stored in place; H_k = I − β v vᵀ.
-    x(k) -= alpha;
-    beta[k] = 1.0 / (norm * (norm + std::abs(x(k) + alpha)));  // 2 / |v|² = 1 / (|x|(|x| + |x_k|))
-    for (int j = k + 1; j < 5; ++j) {
-      double d = 0.0;
-      for (int i = k; i < 8; ++i) d += x(i) * A(i, j);
-      d *= beta[k];
-      for (int i = k; i < 8; ++i) A(i, j) -= d * x(i);
-    }
-  }
-  if (!(rmin > kPivotTol * rmax)) return false;
-  N->setZero();
-  (*N)(5, 0) = (*N)(6, 1) = (*N)(7, 2) = 1.0;
-  for (int k = 4; k >= 0; --k) {
-    for (int j = 0; j < 3; ++j) {
-      double d = 0.0;
-      for (int i = k; i < 8; ++i) d += A(i, k) * (*N)(i, j);
-      d *= beta[k];
-      for (int i = k; i < 8; ++i) (*N)(i, j) -= d * A(i, k);
-    }
-  }
-  return N->allFinite();
-}
-
-// Gauss-Jordan elimination with partial pivoting of a row-major R×C matrix on its first R
-// columns, to [I | X]. False if that block is (numerically) singular.
-template <int R, int C>
-bool gauss_jordan(Eigen::Matrix<double, R, C, Eigen::RowMajor>* Mp) {
-  auto& M = *Mp;
-  double pmax = 0.0, pmin = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < R; ++k) {
-    int p = k;
-    double best = std::abs(M(k, k));
-    for (int i = k + 1; i < R; ++i) {
-      const double v = std::abs(M(i, k));
-      if (v > best) best = v, p = i;
-    }
-    if (!(best > 0.0)) return false;
-    pmax = std::max(pmax, best);
-    pmin = std::min(pmin, best);
-    if (p != k) M.row(k).swap(M.row(p));
-    M.row(k) *= 1.0 / M(k, k);
-    for (int i = 0; i < R; ++i) {
-      const double v = M(i, k);
-      if (i != k && v != 0.0) M.row(i) -= v * M.row(k);  // whole rows: columns < k are done
-    }
-  }
-  return pmin > kPivotTol * pmax;
-}
-
-// p(t) = Σ c[i] tⁱ, p'(t) and p''(t)/2, by Horner.
-template <int N>
-void horner(const double (&c)[N + 1], double t, double* p, double* dp, double* hdp2) {
-  double v = c[N], d = 0.0, h = 0.0;
-  for (int i = N - 1; i >= 0; --i) {
-    h = h * t + d;
-    d = d * t + v;
-    v = v * t + c[i];
-  }
-  *p = v;
-  *dp = d;
-  *hdp2 = h;
-}
-
-template <int N>
-double eval(const double (&c)[N + 1], double t) {
-  double v = c[N];
-  for (int i = N - 1; i >= 0; --i) v = v * t + c[i];
-  return v;
-}
-
-// The root of p in the bracket [lo, hi] where p changes sign (p(lo) = plo, p(hi) = phi):
-// Laguerre's method from the regula falsi point
-// (cubically convergent, and fast from far away, unlike Newton on a quintic), safeguarded by
-// bisection whenever a step leaves the bracket. It ends after a relative step ≤ tol: the error
-// after it is then about tol³ (cubic convergence).
-template <int N>
-double bracketed_root(const double (&c)[N + 1], double lo, double hi, double plo, double phi, double tol) {
-  double t = lo + (hi - lo) * (plo / (plo - phi));  // regula falsi start
-  if (!(t > lo && t < hi)) t = 0.5 * (lo + hi);
-  for (int it = 0; it < 60; ++it) {
-    double p, dp, hdp2;
-    horner<N>(c, t, &p, &dp, &hdp2);
-    if (p == 0.0) return t;
-    if ((p < 0.0) == (plo < 0.0)) lo = t, plo = p; else hi = t;
-    // t − N p / (p' ± √((N−1)((N−1)p'² − N p p''))), the sign that makes the step smallest.
-    const double disc = (N - 1) * ((N - 1) * dp * dp - 2.0 * N * p * hdp2);
-    const double den = disc >= 0.0 ? dp + std::copysign(std::sqrt(disc), dp) : N * dp;  // else Newton
-    double next = t - N * p / den;
-    // Converged (checked before the safeguard: at the root, rounding may point either way).
-    if (std::abs(next - t) <= tol * std::abs(t) + 1e-300) return next;
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // also catches 0/0 and NaN
-    if (next == lo || next == hi) return next;
-    t = next;
-  }
-  return t;
-}
-
-// The real roots of Σ c[i] tⁱ (c[N] ≠ 0) in (−bound, bound), ascending: the real roots of the
-// derivative split the line into intervals where p is monotonic, each holding at most one.
-// Top: the roots themselves (error about 1e-15, and the Newton polish on (20) follows); the
-// derivatives' roots only bracket and need less (about 1e-9).
-template <int N, bool Top = true>
-int real_roots(const double (&c)[N + 1], double bound, double* roots) {
-  if constexpr (N == 3 && !Top) {  // only ever the inflection points of the quintic: closed form
-    // Viète / Cardano on t³ + a t² + b t + d, then one Newton step each.
-    const double a = c[2] / c[3], b = c[1] / c[3], d = c[0] / c[3];
-    const double Q = (a * a - 3.0 * b) / 9.0, R = (2.0 * a * a * a - 9.0 * a * b + 27.0 * d) / 54.0;
-    const double Q3 = Q * Q * Q;
-    double r[3];
-    int m;
-    if (R * R < Q3) {
-      const double theta = std::acos(std::clamp(R / std::sqrt(Q3), -1.0, 1.0));
-      const double s = -2.0 * std::sqrt(Q), tp = 2.0943951023931957;  // 2π/3
-      r[0] = s * std::cos(theta / 3.0) - a / 3.0;
-      r[1] = s * std::cos(theta / 3.0 + tp) - a / 3.0;
-      r[2] = s * std::cos(theta / 3.0 - tp) - a / 3.0;
-      m = 3;
-    } else {
-      const double A = -std::copysign(std::cbrt(std::abs(R) + std::sqrt(R * R - Q3)), R);
-      r[0] = A + (A != 0.0 ? Q / A : 0.0) - a / 3.0;
-      m = 1;
-    }
-    for (int i = 0; i < m; ++i) {
-      double p, dp, hdp2;
-      horner<3>(c, r[i], &p, &dp, &hdp2);
-      if (dp != 0.0 && std::abs(p / dp) < 1e-3 * (1.0 + std::abs(r[i]))) r[i] -= p / dp;
-    }
-    if (m == 3) {  // sort three
-      if (r[0] > r[1]) std::swap(r[0], r[1]);
-      if (r[1] > r[2]) std::swap(r[1], r[2]);
-      if (r[0] > r[1]) std::swap(r[0], r[1]);
-    }
-    int n = 0;
-    for (int i = 0; i < m; ++i)
-      if (std::abs(r[i]) < bound) roots[n++] = r[i];
-    return n;
-  } else if constexpr (N == 2) {
-    const double disc = c[1] * c[1] - 4.0 * c[2] * c[0];
-    if (!(disc >= 0.0)) return 0;
-    const double q = -0.5 * (c[1] + std::copysign(std::sqrt(disc), c[1]));
-    double r0 = q / c[2], r1 = q != 0.0 ? c[0] / q : r0;
-    if (r0 > r1) std::swap(r0, r1);
-    int n = 0;
-    if (std::abs(r0) < bound) roots[n++] = r0;
-    if (std::abs(r1) < bound) roots[n++] = r1;
-    return n;
-  } else {
-    double d[N];
-    for (int i = 1; i <= N; ++i) d[i - 1] = i * c[i];
-    double crit[N + 1];
-    crit[0] = -bound;
-    const int nc = real_roots<N - 1, false>(d, bound, crit + 1);
-    crit[nc + 1] = bound;
-    int n = 0;
-    double plo = eval<N>(c, crit[0]);
-    for (int i = 0; i <= nc; ++i) {
-      const double phi = eval<N>(c, crit[i + 1]);
-      if (plo == 0.0) {
-        if (n == 0 || roots[n - 1] != crit[i]) roots[n++] = crit[i];
-      } else if ((plo < 0.0) != (phi < 0.0) && phi != 0.0) {
-        roots[n++] = bracketed_root<N>(c, crit[i], crit[i + 1], plo, phi, Top ? 1e-5 : 1e-3);
-      }
-      plo = phi;
-    }
-    if (plo == 0.0 && crit[nc + 1] != -bound) roots[n++] = crit[nc + 1];
-    return n;
-  }
-}
-
 // The eigenvalues of the action matrix: with λ·γ2 = a·B, λ·λ' = b·B, λ³ = c·B and
 // B = (1, λ, γ2, λ', λ²), eliminating γ2 and λ' from the first two (a 2×2 linear system in
 // them, determinant D(t)) turns the third into det(tI − A) = 0, a monic quintic:
@@ -360,7 +148,7 @@ int action_eigenvalues(const RowB& a, const RowB& b, const RowB& c, double* root
                            std::sqrt(std::sqrt(std::abs(p[1]))), q0 > 1.0 ? std::sqrt(std::sqrt(q0)) : 1.0});
   bound = 2.0 * bound * (1.0 + 1e-12);
   if (!std::isfinite(bound)) return 0;
-  return real_roots<5>(p, bound, roots);
+  return poly::real_roots_in<5>(p, bound, roots);
 }
 
 // γ2 and λ' at an eigenvalue t: the eigenvector equations (A − tI)B = 0 for the rows of γ2, λ'
@@ -391,8 +179,8 @@ bool action_eigenvector(const RowB& a, const RowB& b, const RowB& c, double t, d
 // One Newton step on (20) from the action-matrix solution: the eigenvector read-out (γ2, λ'
 // from a 2×2 system at the root) can lose digits that the polynomial system itself does not.
 // (20) is evaluated through the f_k: F_k = f_k·[λ'γ2 λγ2 λ' λ γ2 1] and its gradient, then
-// E1 = λF3 − F4, E2 = λ'F7 − F5, E3 = λF7 − F6. The step is taken only if it is small (a
-// nearly singular Jacobian could throw a spurious, ill-conditioned root anywhere).
+// E1 = λF3 − F4, E2 = λ'F7 − F5, E3 = λF7 − F6. The step is taken only if it is small,
+// |step| ≤ 1e-3 (1 + |(λ, λ', γ2)|) (algebra::guarded_newton_step).
 void polish20(const Mat76& f, double* l1, double* l2, double* g2) {
   const double L = *l1, Lp = *l2, G = *g2;
   double F[7], dF[7][3];  // value and ∂/∂(λ, λ', γ2)
@@ -413,13 +201,9 @@ void polish20(const Mat76& f, double* l1, double* l2, double* g2) {
   J(0, 0) += F[2];
   J(1, 1) += F[6];
   J(2, 0) += F[6];
-  // Cramer's rule with the cofactors (J⁻¹ = adj(J)/det J).
-  const Eigen::Vector3d c0 = J.row(1).cross(J.row(2)), c1 = J.row(2).cross(J.row(0)),
-                        c2 = J.row(0).cross(J.row(1));
-  const double det = J.row(0).dot(c0);
-  const Eigen::Vector3d step = -(c0 * E(0) + c1 * E(1) + c2 * E(2)) / det;
-  if (!step.allFinite() || !(step.norm() <= 1e-3 * (1.0 + std::sqrt(L * L + Lp * Lp + G * G)))) return;
-  *l1 += step(0), *l2 += step(1), *g2 += step(2);
+  Eigen::Vector3d x(L, Lp, G);
+  if (!algebra::guarded_newton_step(E, J, 1e-3, &x)) return;
+  *l1 = x(0), *l2 = x(1), *g2 = x(2);
 }
 
 }  // namespace
@@ -439,7 +223,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   }
   if (!M1t.allFinite()) return 0;
   Eigen::Matrix<double, 8, 3> N;  // columns n1, n2, n3
-  if (!null_space(M1t, &N)) return 0;
+  if (!linalg::orthonormal_null_space(M1t, &N, kPivotTol)) return 0;
   const Vec8 n1 = N.col(0), n2 = N.col(1), n3 = N.col(2);
 
   // 2–4. The 7×13 matrix M2 on v2 = [h31 h32 h33 λh33 λ'γ1 | λγ1 γ1 | λ'γ2 λγ2 λ' λ γ2 1] and
@@ -456,7 +240,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     K.row(j) << -n1(b), n1(a), 0.0, -n2(b), 0.0, -n3(b), n2(a), n3(a);
     K.row(j) *= 1.0 / K.row(j).norm();
   }
-  if (!K.allFinite() || !gauss_jordan(&K)) return 0;
+  if (!K.allFinite() || !algebra::gauss_jordan(&K, kPivotTol)) return 0;
   // The point rows on [h31 h32 h33 λh33 λ'γ1 | λ'γ2 λγ2 λ' λ γ2 1], with the γ1 column (s1)
   // moved to the right-hand side through γ1 = −f7·m.
   Eigen::Matrix<double, 5, 11, Eigen::RowMajor> P;
@@ -470,7 +254,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     P.row(i).tail<6>() -= s1 * K.row(1).tail<6>();
     P.row(i) *= 1.0 / P.row(i).norm();
   }
-  if (!P.allFinite() || !gauss_jordan(&P)) return 0;
+  if (!P.allFinite() || !algebra::gauss_jordan(&P, kPivotTol)) return 0;
   Mat76 f;  // rows f1 … f7 on [λ'γ2 λγ2 λ' λ γ2 1]
   f.topRows<5>() = P.rightCols<6>();
   f.bottomRows<2>() = K.rightCols<6>();
@@ -479,18 +263,20 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   system20(f, e1, e2, e3);
 
   // 5. The template (h5l1l2_template.h). Forward elimination (partial pivoting) of its square
-  // block leaves, in the last kR rows, the reducible monomials in terms of B alone.
+  // block leaves, in the last kR rows, the reducible monomials in terms of B alone
+  // (algebra/elimination_template.h).
   Template T = Template::Zero();
   tpl::fill(T, e1, e2, e3);
   if (!T.allFinite()) return 0;
   Eigen::Matrix<double, tpl::kR, tpl::kB> XR;  // R_j + XR(j, :)·B = 0
-  if (!reduce_template(&T, &XR)) return 0;
+  if (!algebra::reduce_fixed_basis<tpl::kE, tpl::kR, tpl::kB>(T.data(), kPivotTol, &XR)) return 0;
 
   // Action matrix of multiplication by λ on B = (1, λ, γ2, λ', λ²): the rows for 1 and λ are
   // trivial (λ·1 = λ, λ·λ = λ²); the others are the rows of −XR for λγ2, λλ', λ³.
-  const auto a = (-XR.row(~tpl::kAction[tpl::kG])).eval();   // λ·γ2 = a·B
-  const auto b = (-XR.row(~tpl::kAction[tpl::kLp])).eval();  // λ·λ' = b·B
-  const auto c = (-XR.row(~tpl::kAction[tpl::kL2])).eval();  // λ·λ² = c·B
+  const auto A = algebra::fixed_basis_action_matrix<tpl::kB>(tpl::kAction, XR);
+  const RowB a = A.row(tpl::kG);   // λ·γ2 = a·B
+  const RowB b = A.row(tpl::kLp);  // λ·λ' = b·B
+  const RowB c = A.row(tpl::kL2);  // λ·λ² = c·B
   double lambdas[5];
   const int n_roots = action_eigenvalues(a, b, c, lambdas);
 

@@ -23,9 +23,9 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "solvers/givens.h"
-#include "solvers/null_space.h"
-#include "solvers/polynomial.h"
+#include "solvers/algebra/givens.h"
+#include "solvers/algebra/null_space.h"
+#include "solvers/algebra/polynomial.h"
 
 namespace radmatch {
 namespace {

@@ -1,4 +1,4 @@
-#include "solvers/polynomial.h"
+#include "solvers/algebra/polynomial.h"
 
 #include <cmath>
 #include <numbers>

@@ -1,11 +1,14 @@
-// Null space of a small fixed-size R×C matrix (R < C, full row rank expected) by Gauss–Jordan
-// elimination with complete pivoting — cheaper than a Householder QR for the minimal solvers'
-// 6×8 … 8×9 systems, and as stable in practice: every multiplier is at most 1 and the pivot
-// order follows the data, so no particular unknown is assumed to be non-zero.
+// Null spaces of small fixed-size matrices. null_space: R×C (R < C, full row rank expected) by
+// Gauss–Jordan elimination with complete pivoting — cheaper than a Householder QR for the minimal
+// solvers' 6×8 … 8×9 systems, and as stable in practice: every multiplier is at most 1 and the
+// pivot order follows the data, so no particular unknown is assumed to be non-zero. Below it: the
+// null vector of a singular square matrix, and an orthonormal null space by Householder QR.
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 namespace radmatch::linalg {
@@ -109,6 +112,52 @@ bool null_vector_singular(const Eigen::Matrix<double, N, N>& A_in, Eigen::Matrix
   if (!std::isfinite(inv)) return false;
   for (int i = 0; i < N; ++i) (*v)(perm[i]) = y[i] * inv;
   return true;
+}
+
+}  // namespace radmatch::linalg
+
+namespace radmatch::linalg {
+
+// An orthonormal basis of null(Aᵀ) for a tall C×R matrix A (R < C; its columns are the R
+// constraint rows): the last C−R columns of Q in the Householder QR of A (Q = H0 H1 … H_{R−1}
+// applied to e_R … e_{C−1}). Unlike the echelon basis of null_space() above it has no
+// structural zeros. False if A is rank deficient (a column norm of the reduced matrix not above
+// rel_tol times the largest), or on non-finite input.
+template <int C, int R>
+bool orthonormal_null_space(Eigen::Matrix<double, C, R> A, Eigen::Matrix<double, C, C - R>* N, double rel_tol) {
+  static_assert(R < C, "orthonormal_null_space needs a tall matrix");
+  double beta[R], rmax = 0.0, rmin = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < R; ++k) {
+    auto x = A.col(k);
+    double sigma = 0.0;
+    for (int i = k; i < C; ++i) sigma += x(i) * x(i);
+    const double norm = std::sqrt(sigma);
+    if (!(norm > 0.0)) return false;
+    const double alpha = x(k) >= 0.0 ? -norm : norm;  // R(k, k)
+    rmax = std::max(rmax, norm);
+    rmin = std::min(rmin, norm);
+    // v = x(k:C) − α e_k stored in place; H_k = I − β v vᵀ.
+    x(k) -= alpha;
+    beta[k] = 1.0 / (norm * (norm + std::abs(x(k) + alpha)));  // 2 / |v|² = 1 / (|x|(|x| + |x_k|))
+    for (int j = k + 1; j < R; ++j) {
+      double d = 0.0;
+      for (int i = k; i < C; ++i) d += x(i) * A(i, j);
+      d *= beta[k];
+      for (int i = k; i < C; ++i) A(i, j) -= d * x(i);
+    }
+  }
+  if (!(rmin > rel_tol * rmax)) return false;
+  N->setZero();
+  for (int j = 0; j < C - R; ++j) (*N)(R + j, j) = 1.0;
+  for (int k = R - 1; k >= 0; --k) {
+    for (int j = 0; j < C - R; ++j) {
+      double d = 0.0;
+      for (int i = k; i < C; ++i) d += A(i, k) * (*N)(i, j);
+      d *= beta[k];
+      for (int i = k; i < C; ++i) (*N)(i, j) -= d * A(i, k);
+    }
+  }
+  return N->allFinite();
 }
 
 }  // namespace radmatch::linalg
