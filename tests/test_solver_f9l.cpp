@@ -99,13 +99,7 @@ TEST(F9l, PinholeDataWithLambdaExactlyZero) {
   }
 }
 
-TEST(F9l, TooFewPointsGiveNoSolution) {
-  const Instance inst = make_instance(SceneType::General, Truth::F, 9, -0.3, -0.3, 7);
-  std::vector<TwoViewModel> models(3);
-  EXPECT_EQ(radmatch::f9l(std::span(inst.x1).first(8), std::span(inst.x2).first(8), &models), 0);
-  EXPECT_TRUE(models.empty());
-  EXPECT_EQ(radmatch::f9l(std::span(inst.x1), std::span(inst.x2).first(8), &models), 0);
-}
+// Too few points: tests/test_solver_contract.cpp.
 
 TEST(F9l, DegenerateSamplesGiveNoNaN) {
   std::vector<TwoViewModel> models;

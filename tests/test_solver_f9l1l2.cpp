@@ -72,8 +72,7 @@ TEST(SolverF9l1l2, DegenerateSamplesGiveNoNaN) {
   std::vector<TwoViewModel> models;
   const Instance base = make_instance(SceneType::General, Truth::F, 9, -0.2, -0.4, 5);
 
-  // Too few points, non-finite input.
-  EXPECT_EQ(radmatch::f9l1l2(std::span(base.x1).first(8), std::span(base.x2).first(8), &models), 0);
+  // Non-finite input (too few points: tests/test_solver_contract.cpp).
   auto nan1 = base.x1;
   nan1[3].x() = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(solve(nan1, base.x2, &models), 0);

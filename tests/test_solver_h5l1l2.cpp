@@ -106,13 +106,7 @@ TEST(H5l1l2, NoDistortion) {
   }
 }
 
-TEST(H5l1l2, TooFewPointsGiveNoSolution) {
-  const Instance inst = make_instance(SceneType::Plane, Truth::H, 5, -0.3, -0.1, 7);
-  std::vector<TwoViewModel> models(3);
-  EXPECT_EQ(radmatch::h5l1l2(std::span(inst.x1).first(4), std::span(inst.x2).first(4), &models), 0);
-  EXPECT_TRUE(models.empty());
-  EXPECT_EQ(radmatch::h5l1l2(std::span(inst.x1), std::span(inst.x2).first(4), &models), 0);
-}
+// Too few points: tests/test_solver_contract.cpp.
 
 TEST(H5l1l2, DegenerateSamplesGiveNoNaN) {
   std::vector<TwoViewModel> models;
