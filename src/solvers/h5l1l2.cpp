@@ -269,7 +269,7 @@ int h5l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
   tpl::fill(T, e1, e2, e3);
   if (!T.allFinite()) return 0;
   Eigen::Matrix<double, tpl::kR, tpl::kB> XR;  // R_j + XR(j, :)·B = 0
-  if (!algebra::reduce_fixed_basis<tpl::kE, tpl::kR, tpl::kB>(T.data(), kPivotTol, &XR)) return 0;
+  if (!algebra::reduce_fixed_basis<tpl::kE, tpl::kR, tpl::kB>(&T, kPivotTol, &XR)) return 0;
 
   // Action matrix of multiplication by λ on B = (1, λ, γ2, λ', λ²): the rows for 1 and λ are
   // trivial (λ·1 = λ, λ·λ = λ²); the others are the rows of −XR for λγ2, λλ', λ³.

@@ -15,29 +15,51 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "solvers/algebra/gaussian_elimination.h"
 
 namespace radmatch::algebra {
 
-// T: the Rows × (Rows + B) row-major template with Rows = E + R (raw storage). Eliminates the
-// square block with partial pivoting and solves the R rows into XR: R_j + XR(j, :)·B = 0. False
-// if the block is numerically singular (a pivot not above rel_tol times the largest) or the
-// result is not finite. T is overwritten.
+// T: the (E + R) × (E + R + B) row-major template. Eliminates the square block with partial
+// pivoting and solves the R rows into XR: R_j + XR(j, :)·B = 0. False if the block is
+// numerically singular (a zero pivot, or one not above rel_tol times the largest) or the result
+// is not finite. T is overwritten.
 template <int E, int R, int B>
-bool reduce_fixed_basis(double* T, double rel_tol, Eigen::Matrix<double, R, B>* XR) {
-  constexpr int kRows = E + R, kCols = kRows + B;
-  std::array<int, kRows> perm;
+bool reduce_fixed_basis(Eigen::Matrix<double, E + R, E + R + B, Eigen::RowMajor>* Tp, double rel_tol,
+                        Eigen::Matrix<double, R, B>* XR) {
+  constexpr int kRows = E + R;
+  auto& T = *Tp;
   PivotRange range;
-  if (!eliminate_columns<kRows, kCols, kRows>(T, &perm, 0.0, &range)) return false;
+  for (int k = 0; k < kRows; ++k) {
+    int p = k;
+    double best = std::abs(T(k, k));
+    for (int i = k + 1; i < kRows; ++i) {
+      const double v = std::abs(T(i, k));
+      if (v > best) best = v, p = i;
+    }
+    if (!(best > 0.0)) return false;
+    range.largest = std::max(range.largest, best);
+    range.smallest = std::min(range.smallest, best);
+    if (p != k) T.row(k).swap(T.row(p));
+    const double inv = 1.0 / T(k, k);
+    for (int i = k + 1; i < kRows; ++i) {
+      const double f = T(i, k) * inv;
+      // Whole rows (fixed size, vectorised; rows are moved, not permuted, for the same reason):
+      // the columns < k of row k hold stale values that only ever land in columns never read
+      // again.
+      if (f != 0.0) T.row(i) -= f * T.row(k);
+    }
+  }
   if (!range.regular(rel_tol)) return false;
-  // The rows at positions E… are upper triangular in the R columns: back substitution.
+  // The last R rows are upper triangular in the R columns: back substitution.
   for (int r = R - 1; r >= 0; --r) {
-    const double* row = T + perm[E + r] * kCols;
-    Eigen::Matrix<double, 1, B> x = Eigen::Map<const Eigen::Matrix<double, 1, B>>(row + kRows);
-    for (int q = r + 1; q < R; ++q) x -= row[E + q] * XR->row(q);
-    XR->row(r) = x / row[E + r];
+    const int row = E + r;
+    Eigen::Matrix<double, 1, B> x = T.template block<1, B>(row, kRows);
+    for (int q = r + 1; q < R; ++q) x -= T(row, E + q) * XR->row(q);
+    XR->row(r) = x / T(row, row);
   }
   return XR->allFinite();
 }
