@@ -1,0 +1,20 @@
+// Pairs files, like COLMAP's pair lists: two image paths a line, separated by tabs when the
+// line has one (so that paths may hold spaces), else by whitespace; blank lines and lines
+// starting with # are skipped.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "io/errors.h"
+
+namespace radmatch {
+
+using ImagePathPair = std::pair<std::string, std::string>;
+
+// Throws InputError for a file that cannot be opened or a line without exactly two paths
+// ("FILE:LINE: ..."), IoError for a read error.
+std::vector<ImagePathPair> read_pairs_file(const std::string& path);
+
+}  // namespace radmatch

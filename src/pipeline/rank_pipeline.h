@@ -1,0 +1,82 @@
+// Ranking image pairs for structure-from-motion initialisation (`radmatch rank`): the seed
+// score of Kukelova et al. 2015 §5.2.2 for many pairs. For every pair: F with distortion on all
+// matches (loose threshold), then H with λ1, λ2 among the F inliers; the score is H inliers /
+// F inliers, low for a pair with 3D structure (a good seed), near 1 for a plane or a rotation.
+// Each image is read and its features detected once, on first use (ImageFeatures), and shared
+// by all its pairs; pairs run on a pool of workers.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/pairs_file.h"
+#include "pipeline/pair_pipeline.h"
+
+namespace radmatch {
+
+// The pairs to rank, over distinct image paths (as given).
+struct RankInput {
+  std::vector<std::string> images;
+  std::vector<std::pair<int, int>> pairs;  // indices into images
+
+  // Every pair of `images` (in their order), or only those at most `window` apart (0: all).
+  static RankInput all_pairs(const std::vector<std::string>& images, int window = 0);
+  // The listed pairs (e.g. read_pairs_file), their images in order of first appearance.
+  static RankInput listed_pairs(const std::vector<ImagePathPair>& pairs);
+};
+
+struct RankOptions {
+  PairOptions pair;     // the front end and the estimation (F and H)
+  int min_inliers = 50;  // pairs with fewer F inliers rank after the others
+  int jobs = 0;          // pairs in parallel (0: the number of cores)
+  bool feature_cache = true;  // false: every pair loads and detects afresh
+  std::string disk_cache_dir;  // also keep features on disk here (empty: not)
+  // Called from the workers (serialised by the caller if needed).
+  std::function<void(const std::string& error)> on_failure;      // a pair failed: its error
+  std::function<void(int finished, int total)> on_progress;       // after every pair
+  std::function<bool()> should_stop;  // checked before each pair: true starts no new pair
+};
+
+// One pair's line of the ranking.
+struct RankRow {
+  std::string image1, image2;  // as given
+  bool scored = false;         // a finite score (else the failure tier)
+  double score = NAN;          // H inliers / F inliers
+  int f_inliers = 0, h_inliers = 0;
+  double lambda1 = NAN, lambda2 = NAN;  // of F, normalised units
+  std::string error;           // why the pair failed (empty if it did not)
+  nlohmann::json report;       // the pair's report (command "rank"), or {command, images, error}
+  int tier = 2;                // 0: scored with >= min_inliers F inliers, 1: other scored, 2: failed
+};
+
+struct RankTiming {
+  int images = 0, pairs = 0, jobs = 0;
+  double wall_ms = 0;
+  double decode_ms = 0;        // loading images for the feature cache
+  double feature_ms = 0;       // detecting features (or reading them from the disk cache), once per image
+  int disk_hits = 0;           // feature sets read from the disk cache
+  double pair_ms = 0;          // the pairs' time, summed over workers
+  double pair_feature_ms = 0;  // of which decoding, detecting or waiting for features
+};
+
+struct RankResult {
+  std::vector<RankRow> rows;  // in ranking order: tier, then increasing score, then more F inliers, then input order
+  RankTiming timing;
+  bool interrupted = false;  // should_stop stopped it (rows of pairs not started are failures)
+  bool any_scored() const;
+};
+
+// Throws IoError if the disk cache cannot be created; a failing pair is a failed row.
+RankResult rank_pairs(const RankInput& input, const RankOptions& options);
+
+// The one place where a pair's outcome becomes its row and its JSON: `outcome` is the pair's
+// estimate (nullptr when it failed before one), `error` why it failed (empty if it did not).
+RankRow rank_row(const std::string& image1, const std::string& image2, PairOutcome* outcome, std::string error,
+                 int min_inliers);
+
+}  // namespace radmatch

@@ -1,0 +1,156 @@
+// The ranking in-process (src/pipeline/rank_pipeline.h) on small rendered pairs: the tiers'
+// order, a failing pair's row, determinism across jobs, the stop callback.
+#include <gtest/gtest.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "data-synth/render.h"
+#include "data-synth/synth.h"
+#include "pipeline/rank_pipeline.h"
+#include "support/run.h"
+
+namespace synth = radmatch::synth;
+using radmatch::RankInput;
+using radmatch::RankOptions;
+using radmatch::RankResult;
+
+namespace {
+
+// A general 3D scene (g1, g2) and a plane (p1, p2), 400x300, λ1 −0.2, λ2 −0.4, as in
+// test_cli_rank.cpp.
+class RankPipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(radmatch::testing::make_temp_dir());
+    render(synth::SceneType::General, "g", 3);
+    render(synth::SceneType::Plane, "p", 2);
+  }
+  static void TearDownTestSuite() {
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+  }
+  static void render(synth::SceneType type, const std::string& stem, uint64_t seed) {
+    synth::SceneParams p;
+    p.scene = type;
+    p.width1 = p.width2 = 400;
+    p.height1 = p.height2 = 300;
+    p.lambda1 = -0.2;
+    p.lambda2 = -0.4;
+    p.n = 0;
+    p.seed = seed;
+    synth::RenderOptions ro;
+    ro.supersample = 2;
+    const synth::RenderedScene r = synth::render_scene(synth::generate(p).truth, ro);
+    cv::imwrite(path(stem + "1.png"), r.image1);
+    cv::imwrite(path(stem + "2.png"), r.image2);
+  }
+  static std::string path(const std::string& name) { return *dir_ + "/" + name; }
+
+  // What `radmatch rank` sets up by default (seed 1).
+  static RankOptions options() {
+    RankOptions o;
+    o.pair.estimate.model = radmatch::ModelRequest::FH;
+    o.pair.estimate.distortion = radmatch::DistortionMode::Separate;
+    o.pair.estimate.f_threshold_px = 10.0;
+    o.pair.estimate.h_threshold_px = 3.0;
+    o.pair.estimate.seed = 1;
+    o.pair.estimate.min_correspondences = o.min_inliers;
+    o.pair.estimate.f_min_inliers_of_interest = o.min_inliers;
+    return o;
+  }
+  static RankInput input() {
+    return RankInput::listed_pairs(
+        {{path("p1.png"), path("p2.png")}, {path("g1.png"), path("missing.png")}, {path("g1.png"), path("g2.png")}});
+  }
+  static std::string* dir_;
+};
+std::string* RankPipeline::dir_ = nullptr;
+
+TEST_F(RankPipeline, ListedPairsShareTheirImages) {
+  const RankInput in = input();
+  ASSERT_EQ(in.images.size(), 4u);  // p1, p2, g1, missing (g1 once)
+  EXPECT_EQ(in.pairs[1].first, in.pairs[2].first);
+  const RankInput all = RankInput::all_pairs({"a", "b", "c", "d"}, 2);
+  EXPECT_EQ(all.pairs, (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {1, 2}, {1, 3}, {2, 3}}));
+}
+
+TEST_F(RankPipeline, TiersThenScoreThenFailures) {
+  std::vector<std::string> failures;
+  RankOptions o = options();
+  o.on_failure = [&](const std::string& e) { failures.push_back(e); };
+  const RankResult r = rank_pairs(input(), o);
+  ASSERT_EQ(r.rows.size(), 3u);
+  EXPECT_TRUE(r.any_scored());
+  EXPECT_FALSE(r.interrupted);
+  // The general scene is the better seed, then the plane, then the failure.
+  EXPECT_EQ(r.rows[0].image2, path("g2.png"));
+  EXPECT_EQ(r.rows[1].image2, path("p2.png"));
+  EXPECT_EQ(r.rows[0].tier, 0);
+  EXPECT_EQ(r.rows[1].tier, 0);
+  EXPECT_LT(r.rows[0].score, r.rows[1].score);
+  EXPECT_NEAR(r.rows[1].score, static_cast<double>(r.rows[1].h_inliers) / r.rows[1].f_inliers, 1e-9);
+  EXPECT_EQ(r.rows[0].report.at("command"), "rank");
+  // The failing pair: nan scores, its error, {command, images, error} as its report.
+  const auto& bad = r.rows[2];
+  EXPECT_EQ(bad.tier, 2);
+  EXPECT_FALSE(bad.scored);
+  EXPECT_TRUE(std::isnan(bad.score));
+  EXPECT_NE(bad.error.find("missing.png"), std::string::npos) << bad.error;
+  EXPECT_EQ(bad.report.at("error"), bad.error);
+  EXPECT_EQ(bad.report.at("images")[1], path("missing.png"));
+  ASSERT_EQ(failures.size(), 1u);
+  EXPECT_EQ(failures[0], bad.error);
+  EXPECT_EQ(r.timing.pairs, 3);
+  EXPECT_EQ(r.timing.images, 4);
+
+  // A pair below min_inliers ranks after those above it, whatever its score.
+  o.min_inliers = std::max(r.rows[0].f_inliers, r.rows[1].f_inliers);
+  const bool plane_has_more = r.rows[1].f_inliers > r.rows[0].f_inliers;
+  if (r.rows[0].f_inliers != r.rows[1].f_inliers) {
+    const RankResult t = rank_pairs(input(), o);
+    EXPECT_EQ(t.rows[0].tier, 0);
+    EXPECT_EQ(t.rows[1].tier, 1);
+    EXPECT_EQ(t.rows[0].image2, path(plane_has_more ? "p2.png" : "g2.png"));
+  }
+}
+
+TEST_F(RankPipeline, DeterministicWhateverTheJobsAndTheCache) {
+  RankOptions o = options();
+  o.jobs = 1;
+  const RankResult one = rank_pairs(input(), o);
+  o.jobs = 3;
+  const RankResult three = rank_pairs(input(), o);
+  o.feature_cache = false;
+  const RankResult uncached = rank_pairs(input(), o);
+  for (const RankResult* other : {&three, &uncached}) {
+    ASSERT_EQ(other->rows.size(), one.rows.size());
+    for (size_t k = 0; k < one.rows.size(); ++k) {
+      const auto &a = one.rows[k], &b = other->rows[k];
+      EXPECT_EQ(a.image1, b.image1);
+      EXPECT_EQ(a.image2, b.image2);
+      EXPECT_EQ(a.f_inliers, b.f_inliers);
+      EXPECT_EQ(a.h_inliers, b.h_inliers);
+      EXPECT_EQ(std::isnan(a.score), std::isnan(b.score));
+      if (a.scored) {
+        EXPECT_EQ(a.score, b.score);
+        EXPECT_EQ(a.lambda1, b.lambda1);
+        EXPECT_EQ(a.lambda2, b.lambda2);
+      }
+    }
+  }
+}
+
+TEST_F(RankPipeline, StopStartsNoPair) {
+  RankOptions o = options();
+  o.should_stop = [] { return true; };
+  const RankResult r = rank_pairs(input(), o);
+  EXPECT_TRUE(r.interrupted);
+  ASSERT_EQ(r.rows.size(), 3u);
+  EXPECT_FALSE(r.any_scored());
+  for (const auto& row : r.rows) EXPECT_EQ(row.tier, 2);
+}
+
+}  // namespace
