@@ -11,6 +11,7 @@
 #include "imaging/warp_image.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
+#include "io/paths.h"
 #include "pipeline/pair_pipeline.h"
 
 namespace radmatch::cli {
@@ -22,9 +23,7 @@ namespace fs = std::filesystem;
 void check_output_image(const std::string& out, const std::string& option, const std::vector<std::string>& inputs) {
   if (out.empty()) return;
   if (!imaging::have_image_writer(out)) throw InputError(option + " " + out + ": not an image format OpenCV writes (use .png or .jpg)");
-  std::error_code ec;
-  for (const auto& in : inputs)
-    if (fs::exists(out, ec) && fs::equivalent(out, in, ec)) throw InputError(option + " " + out + ": would overwrite an input");
+  refuse_overwriting_input(out, inputs, option + " " + out);
 }
 
 void write_image(const std::string& path, const cv::Mat& image) {
@@ -120,12 +119,7 @@ void add_pair_command(CLI::App& app, Action& run) {
     po.estimate = to_estimate_options(opt->est);
     check_output_image(opt->draw, "--draw", {opt->a, opt->b});
     check_output_image(opt->draw_undistorted, "--draw-undistorted", {opt->a, opt->b});
-    if (!opt->est.json.empty() && opt->est.json != "-") {
-      std::error_code ec;
-      for (const auto& in : {opt->a, opt->b})
-        if (fs::exists(opt->est.json, ec) && fs::equivalent(opt->est.json, in, ec))
-          throw InputError("--json " + opt->est.json + ": would overwrite an input");
-    }
+    if (opt->est.json != "-") refuse_overwriting_input(opt->est.json, {opt->a, opt->b}, "--json " + opt->est.json);
 
     LoadedImage im1, im2;
     PairOutcome out = match_pair_files(opt->a, opt->b, po, &im1, &im2);
@@ -167,10 +161,8 @@ void add_pair_command(CLI::App& app, Action& run) {
         }
         const std::string p1 = opt->undistort_dir + "/" + s1 + "_undistorted.png";
         const std::string p2 = opt->undistort_dir + "/" + s2 + "_undistorted.png";
-        for (const auto& [p, src] : {std::pair{p1, opt->a}, std::pair{p2, opt->b}}) {
-          std::error_code e;
-          if (fs::exists(p, e) && fs::equivalent(p, src, e)) throw InputError(p + ": would overwrite an input");
-        }
+        refuse_overwriting_input(p1, {opt->a});
+        refuse_overwriting_input(p2, {opt->b});
         write_image(p1, u1.image);
         write_image(p2, u2.image);
         rep.extra["undistorted_images"] = {p1, p2};

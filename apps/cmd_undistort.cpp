@@ -1,27 +1,18 @@
-// `radmatch undistort` and `radmatch distort`: warp images and folders of images by the
-// division model (src/imaging/), and export the distortion for OpenCV and COLMAP.
-#include <opencv2/imgcodecs.hpp>
-
-#include <algorithm>
+// `radmatch undistort` and `radmatch distort`: flags → the warp run over images and folders
+// (src/pipeline/undistort_run.h), the exports for OpenCV and COLMAP, the summary, exit codes.
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include "cli_common.h"
-#include "imaging/batch.h"
-#include "pipeline/folder_lambda.h"
+#include "cli_errors.h"
 #include "imaging/lens_export.h"
-#include "report/report_distortion.h"
 #include "interrupt.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
-#include "pipeline/folder_pair_lambda.h"
+#include "io/paths.h"
+#include "pipeline/undistort_run.h"
 #include "progress.h"
-
-namespace fs = std::filesystem;
 
 namespace radmatch::cli {
 namespace {
@@ -44,75 +35,11 @@ struct WarpOptions {
   int estimate_pairs = 20;
 };
 
-// Where λ and the centre come from, resolved per image size.
-struct Distortion {
-  std::optional<double> lambda, lambda_px;
-  std::optional<Eigen::Vector2d> center;
-  std::optional<ReportDistortion> report;
-  std::string report_path;
-  int report_image = 1;
-  std::optional<FolderLambda> estimated;  // --estimate: λ is its consensus
-  std::vector<std::string> estimate_images;  // what its pair indices refer to
-
-  DivisionCamera camera_for(int width, int height) const {
-    DivisionCamera cam = DivisionCamera::for_image(width, height, 0.0, center);
-    if (report) {
-      if (width != report->width || height != report->height)
-        throw InputError("size " + std::to_string(width) + "x" + std::to_string(height) + " differs from image " +
-                         std::to_string(report_image) + " of " + report_path + " (" + std::to_string(report->width) +
-                         "x" + std::to_string(report->height) + ")");
-      cam.center = report->center;
-      // The report's λ is in its own normalised units (scale s_r): the same model in pixels.
-      cam.lambda = report->lambda * (cam.scale * cam.scale) / (report->scale * report->scale);
-    } else if (lambda_px) {
-      cam.lambda = *lambda_px * cam.scale * cam.scale;
-    } else {
-      cam.lambda = *lambda;
-    }
-    if (!(cam.center.x() >= -0.5 && cam.center.y() >= -0.5 && cam.center.x() <= width - 0.5 &&
-          cam.center.y() <= height - 0.5))
-      throw InputError("the distortion centre lies outside the " + std::to_string(width) + "x" +
-                       std::to_string(height) + " image");
-    return cam;
-  }
-
-  nlohmann::json to_json() const {
-    nlohmann::json j;
-    if (report) {
-      j["from"] = report_path;
-      j["image"] = report_image;
-      j["model"] = report->model;
-      j["lambda"] = report->lambda;
-      j["lambda_px"] = report->lambda / (report->scale * report->scale);
-      j["center"] = {report->center.x(), report->center.y()};
-    } else {
-      if (estimated) {
-        j["estimated"] = {{"lambda", estimated->lambda},
-                          {"spread", estimated->spread},
-                          {"pairs_tried", estimated->pairs_tried},
-                          {"pairs_estimated", estimated->pairs_estimated},
-                          {"pairs_agreeing", estimated->pairs_agreeing}};
-        nlohmann::json pairs = nlohmann::json::array();
-        for (size_t k = 0; k < estimated->pairs.size(); ++k)
-          pairs.push_back({{"images", {estimate_images[estimated->pairs[k].first],
-                                       estimate_images[estimated->pairs[k].second]}},
-                           {"lambda", estimated->pair_lambdas[k] ? nlohmann::json(*estimated->pair_lambdas[k])
-                                                                 : nlohmann::json(nullptr)}});
-        j["estimated"]["pairs"] = std::move(pairs);
-      }
-      if (lambda) j["lambda"] = *lambda;
-      if (lambda_px) j["lambda_px"] = *lambda_px;
-      j["center"] = center ? nlohmann::json({center->x(), center->y()}) : nlohmann::json(nullptr);
-    }
-    return j;
-  }
-};
-
-Distortion resolve_distortion(const WarpOptions& o) {
+DistortionSource resolve_distortion(const WarpOptions& o) {
   const int given = (o.lambda ? 1 : 0) + (o.lambda_px ? 1 : 0) + (o.from.empty() ? 0 : 1) + (o.estimate ? 1 : 0);
   if (given != 1)
     throw InputError("give the distortion with exactly one of --lambda, --lambda-px, --from or --estimate");
-  Distortion d;
+  DistortionSource d;
   d.lambda = o.lambda;
   d.lambda_px = o.lambda_px;
   if (!o.center.empty()) {
@@ -131,7 +58,7 @@ Distortion resolve_distortion(const WarpOptions& o) {
 }
 
 // The image size the exports describe: --size, else the report's image, else the first input.
-DivisionCamera export_camera(const WarpOptions& o, const Distortion& d, const BatchPlan& plan) {
+DivisionCamera export_camera(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan) {
   int w = 0, h = 0;
   if (!o.size.empty()) {
     parse_size(o.size, w, h);
@@ -150,7 +77,7 @@ DivisionCamera export_camera(const WarpOptions& o, const Distortion& d, const Ba
   return d.camera_for(w, h);
 }
 
-void write_exports(const WarpOptions& o, const Distortion& d, const BatchPlan& plan) {
+void write_exports(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan) {
   if (o.export_opencv.empty() && o.export_colmap.empty()) return;
   const DivisionCamera cam = export_camera(o, d, plan);
   const bool nominal = !o.focal;
@@ -171,59 +98,12 @@ void write_exports(const WarpOptions& o, const Distortion& d, const BatchPlan& p
 
 // Refuses exports that would replace an input image or the report.
 void check_export_paths(const WarpOptions& o, const BatchPlan& plan) {
-  for (const std::string* path : {&o.export_opencv, &o.export_colmap}) {
-    if (path->empty()) continue;
-    std::error_code ec;
-    if (!fs::exists(*path, ec)) continue;
-    auto same = [&](const std::string& other) { return fs::equivalent(*path, other, ec); };
-    bool clash = !o.from.empty() && same(o.from);
-    for (const auto& item : plan.todo) clash = clash || same(item.input);
-    for (const auto& item : plan.existing) clash = clash || same(item.input);
-    if (clash) throw InputError(*path + ": the export would replace an input");
-  }
-}
-
-nlohmann::json sidecar_json(const char* command, const WarpOptions& o, const Distortion& d, const BatchPlan& plan,
-                            const BatchResult& r, const RemapTableCache& tables) {
-  nlohmann::json j;
-  j["radmatch_version"] = RADMATCH_VERSION;
-  j["command"] = command;
-  j["distortion"] = d.to_json();
-  j["fit"] = o.fit;
-  j["interp"] = o.interp;
-  j["jpeg_quality"] = o.quality;
-  nlohmann::json sizes = nlohmann::json::array();
-  for (const auto& b : tables.built()) {
-    const Eigen::Vector2d oc = output_center(b.spec, b.frame);
-    sizes.push_back({{"input_size", {b.spec.camera.width, b.spec.camera.height}},
-                     {"center", {b.spec.camera.center.x(), b.spec.camera.center.y()}},
-                     {"scale", b.spec.camera.scale},
-                     {"lambda", b.spec.camera.lambda},
-                     {"lambda_px", b.spec.camera.lambda_px()},
-                     {"output_size", {b.frame.width, b.frame.height}},
-                     {"output_offset", {b.frame.offset.x(), b.frame.offset.y()}},
-                     {"output_center", {oc.x(), oc.y()}},
-                     {"empty_pixels", b.empty_pixels}});
-  }
-  j["sizes"] = std::move(sizes);
-  j["done"] = r.done;
-  j["skipped"] = static_cast<int>(plan.existing.size()) + r.skipped;
-  nlohmann::json failed = nlohmann::json::array();
-  for (const auto& f : plan.failed) failed.push_back({{"path", f.path}, {"error", f.message}});
-  for (const auto& f : r.failures) failed.push_back({{"path", f.path}, {"error", f.message}});
-  j["failed"] = std::move(failed);
-  j["not_started"] = r.not_started;
-  j["interrupted"] = r.interrupted;
-  j["wall_seconds"] = r.wall_seconds;
-  j["images_per_second"] = r.wall_seconds > 0 ? r.done / r.wall_seconds : 0.0;
-  j["jobs"] = o.jobs;
-  j["stage_seconds"] = {{"read", r.seconds.read},
-                        {"decode", r.seconds.decode},
-                        {"table", r.seconds.table},
-                        {"remap", r.seconds.remap},
-                        {"encode", r.seconds.encode},
-                        {"write", r.seconds.write}};
-  return j;
+  InputFiles inputs;
+  if (!o.from.empty()) inputs.add(o.from);
+  for (const auto* items : {&plan.todo, &plan.existing})
+    for (const auto& item : *items) inputs.add(item.input);
+  for (const std::string* path : {&o.export_opencv, &o.export_colmap})
+    if (!path->empty() && inputs.overwritten_by(*path)) throw InputError(*path + ": the export would replace an input");
 }
 
 void print_summary(const char* command, const BatchPlan& plan, const BatchResult& r, const std::string& out) {
@@ -249,26 +129,18 @@ void print_summary(const char* command, const BatchPlan& plan, const BatchResult
 // paths), in the normalised units of each image.
 std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPlan& plan,
                                             std::vector<std::string>& images) {
-  for (const auto& item : plan.todo) images.push_back(item.input);
-  for (const auto& item : plan.existing) images.push_back(item.input);
-  std::sort(images.begin(), images.end());
+  images = images_by_path(plan);
   if (images.size() < 2) throw InputError("--estimate: needs at least two input images");
-  FolderLambdaOptions fo;
-  fo.max_pairs = o.estimate_pairs;
   ProgressBar progress("estimate");
-  const int total = static_cast<int>(neighbour_pairs(static_cast<int>(images.size()), fo.max_pairs).size());
-  int finished = 0;
-  const PairLambdaEstimator pair_lambda = shared_lambda_estimator(
-      PairOptions{}, [&](const std::string& line) { progress.print_line("radmatch: --estimate: " + line); });
-  auto counted = [&](const std::string& a, const std::string& b) {
-    const auto l = pair_lambda(a, b);
-    progress.update(++finished, total);
-    return l;
-  };
-  const auto folder = estimate_folder_lambda(images, counted, fo);
+  InputsLambdaOptions lo;
+  lo.max_pairs = o.estimate_pairs;
+  lo.on_pair_failure = [&](const std::string& line) { progress.print_line("radmatch: --estimate: " + line); };
+  lo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+  const auto folder = estimate_inputs_lambda(images, lo);
   progress.finish();
   if (!folder) {
-    std::cerr << "radmatch: --estimate: none of the " << total
+    std::cerr << "radmatch: --estimate: none of the "
+              << neighbour_pairs(static_cast<int>(images.size()), o.estimate_pairs).size()
               << " pairs of neighbouring images gave a λ (do they overlap?)\n";
     return std::nullopt;
   }
@@ -277,26 +149,43 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   return folder;
 }
 
-int run_warp(const char* command, WarpDirection direction, WarpOptions o) {
-  Distortion distortion = resolve_distortion(o);
-  const FitMode fit = *parse_fit_mode(o.fit);
-  const Interpolation interp = *parse_interpolation(o.interp);
-  if (o.jobs <= 0) o.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+BatchPlan plan_inputs(const char* command, const WarpOptions& o) {
+  if (o.inputs.empty()) return {};
+  PlanOptions po;
+  po.out_dir = o.out;
+  po.recursive = o.recursive;
+  po.overwrite = o.overwrite;
+  BatchPlan plan;
+  try {
+    plan = plan_batch(o.inputs, po);
+  } catch (const PlanError& e) {
+    throw with_out_hint(e);
+  }
+  if (plan.todo.empty() && plan.existing.empty() && plan.failed.empty())
+    throw InputError(std::string(command) + ": no images found in the inputs" +
+                     (o.recursive ? "" : " (--recursive descends into subfolders)"));
+  return plan;
+}
+
+int run_warp_command(const char* command, WarpDirection direction, WarpOptions o) {
+  DistortionSource distortion = resolve_distortion(o);
+  WarpRunOptions wo;
+  wo.command = command;
+  wo.out_dir = o.out;
+  wo.direction = direction;
+  wo.fit = *parse_fit_mode(o.fit);
+  BatchOptions& bo = wo.batch;
+  bo.interp = *parse_interpolation(o.interp);
+  bo.jobs = o.jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  bo.encode.jpeg_quality = o.quality;
+  bo.encode.png_compression = o.png_compression;
+  bo.overwrite = o.overwrite;
+  bo.sync = o.sync;
   if (o.inputs.empty() && o.export_opencv.empty() && o.export_colmap.empty())
     throw InputError(std::string(command) + ": no input images (and no export asked for)");
   if (!o.inputs.empty() && o.out.empty()) throw InputError(std::string(command) + ": give the output folder with --out DIR");
 
-  BatchPlan plan;
-  if (!o.inputs.empty()) {
-    PlanOptions po;
-    po.out_dir = o.out;
-    po.recursive = o.recursive;
-    po.overwrite = o.overwrite;
-    plan = plan_batch(o.inputs, po);
-    if (plan.todo.empty() && plan.existing.empty() && plan.failed.empty())
-      throw InputError(std::string(command) + ": no images found in the inputs" +
-                       (o.recursive ? "" : " (--recursive descends into subfolders)"));
-  }
+  const BatchPlan plan = plan_inputs(command, o);
   if (o.estimate) {
     if (o.inputs.empty()) throw InputError("--estimate: give the images to estimate λ from");
     distortion.estimated = estimate_lambda(o, plan, distortion.estimate_images);
@@ -307,57 +196,31 @@ int run_warp(const char* command, WarpDirection direction, WarpOptions o) {
   write_exports(o, distortion, plan);
   if (o.inputs.empty()) return kOk;
 
-  std::error_code ec;
-  fs::create_directories(o.out, ec);
-  if (ec || !fs::is_directory(o.out)) throw IoError(o.out + ": cannot create the output folder: " + (ec ? ec.message() : "not a folder"));
-
   ProgressBar progress(command);
-  for (const auto& f : plan.failed) progress.print_line("radmatch: " + f.message);
-
-  RemapTableCache tables(
-      [&](int w, int h) {
-        WarpSpec spec;
-        spec.camera = distortion.camera_for(w, h);
-        spec.direction = direction;
-        spec.fit = fit;
-        return spec;
-      },
-      o.jobs);
+  bo.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
+  bo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+  bo.describe_error = cli_message;
   TempFileRegistry temps;
-  BatchResult result;
+  WarpRun run;
   {
     InterruptGuard guard(&temps);
-    BatchOptions bo;
-    bo.jobs = o.jobs;
-    bo.interp = interp;
-    bo.encode.jpeg_quality = o.quality;
-    bo.encode.png_compression = o.png_compression;
-    bo.overwrite = o.overwrite;
-    bo.sync = o.sync;
     bo.stop = &InterruptGuard::stop_flag();
     bo.temps = &temps;
-    bo.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
-    bo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
-    result = run_batch(plan.todo, tables, bo);
+    run = run_warp(plan, distortion, wo);
     progress.finish();
   }
 
-  const std::string sidecar = (fs::path(o.out) / (std::string("radmatch-") + command + ".json")).string();
   bool sidecar_failed = false;
   try {
-    write_file_atomically(sidecar, sidecar_json(command, o, distortion, plan, result, tables).dump(2) + "\n");
+    write_file_atomically(sidecar_path(wo), warp_sidecar_json(wo, distortion, plan, run).dump(2) + "\n");
   } catch (const IoError& e) {
     std::cerr << "radmatch: " << e.what() << "\n";
     sidecar_failed = true;
   }
-  print_summary(command, plan, result, o.out);
-
-  if (result.interrupted) return kInterruptedExit;
-  bool output_failed = sidecar_failed || !result.unavailable.empty();
-  bool input_failed = !plan.failed.empty();
-  for (const auto& f : result.failures) (f.output_side ? output_failed : input_failed) = true;
-  if (output_failed) return kIoFailure;
-  if (input_failed) return kBadInput;
+  print_summary(command, plan, run.batch, o.out);
+  if (run.batch.interrupted) return kInterruptedExit;
+  if (sidecar_failed || run.output_failed()) return kIoFailure;
+  if (run.input_failed(plan)) return kBadInput;
   return kOk;
 }
 
@@ -413,7 +276,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
       ->check(size_validator());
   run = [o, direction]() -> int {
     const WarpDirection d = o->inverse ? WarpDirection::Distort : direction;
-    return run_warp(d == WarpDirection::Undistort ? "undistort" : "distort", d, *o);
+    return run_warp_command(d == WarpDirection::Undistort ? "undistort" : "distort", d, *o);
   };
 }
 

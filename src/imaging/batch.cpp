@@ -1,7 +1,5 @@
 #include "imaging/batch.h"
 
-#include <sys/stat.h>
-
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
@@ -14,59 +12,30 @@
 #include <thread>
 #include <utility>
 
+#include "imaging/image_folder.h"
 #include "io/errors.h"
+#include "io/paths.h"
 
 namespace fs = std::filesystem;
 
 namespace radmatch::imaging {
 namespace {
 
-bool hidden(const fs::path& p) {
-  const std::string name = p.filename().string();
-  return !name.empty() && name[0] == '.';
-}
-
 struct Planner {
   const PlanOptions& options;
   BatchPlan plan;
   std::vector<BatchItem> items;
-  std::error_code out_status_ec;
 
-  bool is_output_folder(const fs::path& dir) {
-    std::error_code ec;
-    return fs::exists(options.out_dir, ec) && fs::equivalent(dir, options.out_dir, ec);
-  }
-
-  void add_folder(const fs::path& root, const fs::path& dir) {
-    std::error_code ec;
-    fs::directory_iterator it(dir, ec);
-    if (ec) {
-      plan.failed.push_back({dir.string(), dir.string() + ": cannot read folder: " + ec.message(), false});
-      return;
-    }
-    std::vector<fs::directory_entry> entries;
-    for (; it != fs::directory_iterator(); it.increment(ec)) {
-      if (ec) {
-        plan.failed.push_back({dir.string(), dir.string() + ": cannot read folder: " + ec.message(), false});
-        break;
-      }
-      entries.push_back(*it);
-    }
-    std::sort(entries.begin(), entries.end(),
-              [](const fs::directory_entry& a, const fs::directory_entry& b) { return a.path() < b.path(); });
-    for (const auto& e : entries) {
-      if (hidden(e.path())) continue;
-      std::error_code sec;
-      if (e.is_directory(sec)) {
-        // Symbolic links to folders are not followed (no loops); nor is the output folder.
-        if (options.recursive && !e.is_symlink(sec) && !is_output_folder(e.path())) add_folder(root, e.path());
-      } else if (e.is_regular_file(sec)) {
-        if (image_format_for(e.path()))
-          items.push_back({e.path().string(), (fs::path(options.out_dir) / e.path().lexically_relative(root)).string()});
-        else
-          ++plan.ignored;
-      }
-    }
+  void add_folder(const std::string& root) {
+    FolderWalkOptions walk;
+    walk.recursive = options.recursive;
+    walk.skip_folder = [&](const fs::path& dir) { return same_file(dir.string(), options.out_dir); };
+    const FolderListing listing = list_image_folder(root, walk);
+    for (const auto& e : listing.errors)
+      plan.failed.push_back({e.folder, e.folder + ": cannot read folder: " + e.message, false});
+    for (const auto& image : listing.images)
+      items.push_back({image.string(), (fs::path(options.out_dir) / image.lexically_relative(root)).string()});
+    plan.ignored += listing.ignored;
   }
 
   void add_input(const std::string& input) {
@@ -75,7 +44,7 @@ struct Planner {
     if (ec || !fs::exists(st)) {
       plan.failed.push_back({input, input + ": no such file or folder", false});
     } else if (fs::is_directory(st)) {
-      add_folder(input, input);
+      add_folder(input);
     } else if (!image_format_for(input)) {
       plan.failed.push_back(
           {input, input + ": not an image by its name (expected .jpg, .jpeg, .png, .tif, .tiff or .bmp)", false});
@@ -88,27 +57,22 @@ struct Planner {
 }  // namespace
 
 BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& options) {
-  Planner p{options, {}, {}, {}};
+  Planner p{options, {}, {}};
   for (const auto& in : inputs) p.add_input(in);
 
-  // Every input's identity (device, inode): an output that is one of them is refused, whatever
-  // the path spelling (links, "..", symbolic links).
-  std::set<std::pair<dev_t, ino_t>> input_ids;
-  for (const auto& item : p.items) {
-    struct stat st {};
-    if (::stat(item.input.c_str(), &st) == 0) input_ids.insert({st.st_dev, st.st_ino});
-  }
+  // An output that is one of the inputs is refused, whatever the path spelling (io/paths.h).
+  InputFiles input_files;
+  for (const auto& item : p.items) input_files.add(item.input);
   std::map<std::string, std::string> output_owner;
   for (const auto& item : p.items) {
     const std::string key = fs::path(item.output).lexically_normal().string();
     auto [it, fresh] = output_owner.emplace(key, item.input);
     if (!fresh)
-      throw InputError(item.output + ": two inputs would be written here (" + it->second + " and " + item.input +
-                       "); give them separately with different --out folders");
-    struct stat st {};
-    if (::stat(item.output.c_str(), &st) == 0) {
-      if (input_ids.count({st.st_dev, st.st_ino}))
-        throw InputError(item.output + ": the output would replace an input; choose another --out folder");
+      throw PlanError(PlanError::Kind::SharedOutput,
+                      item.output + ": two inputs would be written here (" + it->second + " and " + item.input + ")");
+    if (file_id(item.output)) {
+      if (input_files.overwritten_by(item.output))
+        throw PlanError(PlanError::Kind::OutputIsInput, item.output + ": the output would replace an input");
       if (!options.overwrite) {
         p.plan.existing.push_back(item);
         continue;
@@ -178,7 +142,8 @@ struct Runner {
     try {
       table = tables.get(src.cols, src.rows);
     } catch (const InputError& e) {
-      throw InputError(item.input + ": " + e.what());  // the size's problem, named by this file
+      // The size's problem, named by this file.
+      throw InputError(item.input + ": " + (options.describe_error ? options.describe_error(e) : e.what()));
     }
     s.table += seconds_since(t);
     table->apply(src, dst, options.interp);

@@ -11,6 +11,7 @@
 #include "imaging/image_file.h"
 #include "imaging/output_file.h"
 #include "imaging/remap_table.h"
+#include "io/errors.h"
 
 namespace radmatch::imaging {
 
@@ -30,6 +31,14 @@ struct BatchPlan {
   int ignored = 0;                  // files in the folders that are not images by their names
 };
 
+// plan_batch's refusals; what() names the output and the problem (not how to avoid it, which
+// depends on the caller's options).
+struct PlanError : InputError {
+  enum class Kind { SharedOutput, OutputIsInput };
+  PlanError(Kind k, const std::string& message) : InputError(message), kind(k) {}
+  Kind kind;
+};
+
 struct PlanOptions {
   std::string out_dir;
   bool recursive = false;
@@ -39,7 +48,7 @@ struct PlanOptions {
 // Files are taken as given (they must be images by name); folders contribute their images
 // (hidden names skipped; subfolders with `recursive`, except the output folder). A file's
 // output is OUT/NAME, a folder's files go to OUT/PATH-RELATIVE-TO-THE-FOLDER.
-// Throws InputError when an output is one of the inputs, or two inputs share an output.
+// Throws PlanError when an output is one of the inputs, or two inputs share an output.
 BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& options);
 
 struct StageSeconds {
@@ -57,6 +66,8 @@ struct BatchOptions {
   TempFileRegistry* temps = nullptr;
   // One line per failed image (serialised; called from worker threads).
   std::function<void(const std::string& line)> on_error;
+  // The wording of an image size's error (e.g. a FitError in the caller's terms); default what().
+  std::function<std::string(const InputError& error)> describe_error;
   // From the calling thread about ten times a second, and once at the end.
   std::function<void(int finished, int total)> on_progress;
 };

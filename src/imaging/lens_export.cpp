@@ -14,7 +14,7 @@ namespace radmatch::imaging {
 
 BrownConradyFit fit_brown_conrady(const DivisionCamera& cam, double f, int coefficients) {
   if (coefficients != 2 && coefficients != 3) throw InputError("Brown-Conrady fit: 2 or 3 coefficients");
-  if (!(f > 0.0)) throw InputError("--focal: must be positive");
+  if (!(f > 0.0)) throw InputError("the focal length must be positive");
   // The model is radial about c, so each grid point gives one equation in its radius:
   //   f·ρ·(1 + k1 ρ² + k2 ρ⁴ + k3 ρ⁶) = s·r,   ρ = s·r_p / f (ideal radius over f),
   // with r the point's distorted normalised radius and r_p = r / (1 + λr²) its ideal one.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "io/errors.h"
@@ -24,6 +25,37 @@ const char* fit_mode_name(FitMode fit) {
     case FitMode::Same: return "same";
   }
   return "?";
+}
+
+namespace {
+
+// FitError's one wording, with the fit modes named by `name`.
+std::string fit_error_text(const FitError& e, const std::function<std::string(FitMode)>& name) {
+  const std::string instead = "; use " + name(FitMode::Crop) + " or " + name(FitMode::Same);
+  switch (e.reason) {
+    case FitError::Reason::NoInverseAtCorners:
+      return name(e.fit) + ": the distortion (" + e.distortion + ") has no inverse at the image's corners" + instead;
+    case FitError::Reason::CanvasTooLarge:
+      return name(e.fit) + ": the distortion (" + e.distortion + ") would need a " + std::to_string(e.canvas_width) +
+             "x" + std::to_string(e.canvas_height) + " canvas" + instead;
+    case FitError::Reason::NothingVisible:
+      return name(e.fit) + ": no output pixel sees the image (" + e.distortion + ")";
+  }
+  return name(e.fit) + ": cannot be applied (" + e.distortion + ")";
+}
+
+std::string neutral_fit_name(FitMode m) { return std::string(fit_mode_name(m)) + " fit"; }
+
+}  // namespace
+
+FitError::FitError(FitMode fit_mode, Reason why, std::string distortion_text, int width, int height)
+    : InputError(fit_mode_name(fit_mode)), fit(fit_mode), reason(why), distortion(std::move(distortion_text)),
+      canvas_width(width), canvas_height(height) {
+  static_cast<std::runtime_error&>(*this) = std::runtime_error(fit_error_text(*this, neutral_fit_name));
+}
+
+std::string FitError::message(const std::function<std::string(FitMode)>& name) const {
+  return fit_error_text(*this, name);
 }
 
 std::optional<Eigen::Vector2d> source_position(const WarpSpec& spec, const Eigen::Vector2d& plane_px) {
@@ -103,12 +135,10 @@ OutputFrame fit_full(const WarpSpec& spec) {
   bool complete = false;
   const Box box = outline_image(spec, &complete);
   if (!complete)
-    throw InputError("--fit full: the distortion (" + describe(spec) +
-                     ") has no inverse at the image's corners; use --fit crop or --fit same");
+    throw FitError(FitMode::Full, FitError::Reason::NoInverseAtCorners, describe(spec));
   const OutputFrame f = frame_from_box(box);
   if (f.width > kMaxCanvasFactor * spec.camera.width || f.height > kMaxCanvasFactor * spec.camera.height)
-    throw InputError("--fit full: the distortion (" + describe(spec) + ") would need a " + std::to_string(f.width) +
-                     "x" + std::to_string(f.height) + " canvas; use --fit crop or --fit same");
+    throw FitError(FitMode::Full, FitError::Reason::CanvasTooLarge, describe(spec), f.width, f.height);
   return f;
 }
 
@@ -164,7 +194,7 @@ OutputFrame fit_crop(const WarpSpec& spec) {
   box.y1 = std::min(box.y1, cap.y1);
   const OutputFrame canvas = frame_from_box(box);
   if (canvas.width <= 0 || canvas.height <= 0)
-    throw InputError("--fit crop: no output pixel sees the image (" + describe(spec) + ")");
+    throw FitError(FitMode::Crop, FitError::Reason::NothingVisible, describe(spec));
 
   const PlaneToSource map(spec);
   RectSearch search(canvas.width);
@@ -177,7 +207,7 @@ OutputFrame fit_crop(const WarpSpec& spec) {
     }
     search.add_row(y, valid);
   }
-  if (search.best_area == 0) throw InputError("--fit crop: no output pixel sees the image (" + describe(spec) + ")");
+  if (search.best_area == 0) throw FitError(FitMode::Crop, FitError::Reason::NothingVisible, describe(spec));
   OutputFrame f;
   f.offset = canvas.offset + Eigen::Vector2i(search.best_x, search.best_y);
   f.width = search.best_w;

@@ -12,11 +12,13 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
 
 #include "camera/division_model.h"
+#include "io/errors.h"
 
 namespace radmatch::imaging {
 
@@ -29,6 +31,18 @@ enum class FitMode { Crop, Full, Same };
 
 std::optional<FitMode> parse_fit_mode(std::string_view name);
 const char* fit_mode_name(FitMode fit);
+
+// A fit mode that cannot be applied to a distortion. what() names the modes neutrally ("full
+// fit: ..."); message() lets a front end name them in its own terms (e.g. by its options).
+struct FitError : InputError {
+  enum class Reason { NoInverseAtCorners, CanvasTooLarge, NothingVisible };
+  FitError(FitMode fit, Reason reason, std::string distortion, int canvas_width = 0, int canvas_height = 0);
+  std::string message(const std::function<std::string(FitMode)>& name) const;
+  FitMode fit;
+  Reason reason;
+  std::string distortion;  // the camera, as text
+  int canvas_width, canvas_height;  // CanvasTooLarge: the canvas it would need
+};
 
 struct WarpSpec {
   DivisionCamera camera;  // the source image's size, with the distortion's centre, scale and λ

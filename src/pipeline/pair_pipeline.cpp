@@ -3,10 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <thread>
 
 #include "io/errors.h"
+#include "io/paths.h"
 
 namespace radmatch {
 
@@ -307,9 +307,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
 PairOutcome match_pair_files(const std::string& path1, const std::string& path2, const PairOptions& o,
                              LoadedImage* image1, LoadedImage* image2) {
   const auto start = Clock::now();
-  std::error_code ec1, ec2;
-  const auto c1 = std::filesystem::weakly_canonical(path1, ec1), c2 = std::filesystem::weakly_canonical(path2, ec2);
-  if (!ec1 && !ec2 && c1 == c2 && std::filesystem::exists(c1))
+  if (same_file(path1, path2))
     throw InputError(path1 + " and " + path2 + ": the same file twice, there is no motion to estimate");
   LoadedImage a, b;
   std::exception_ptr failure2;

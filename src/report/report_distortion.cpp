@@ -11,7 +11,7 @@
 namespace radmatch {
 
 ReportDistortion read_report_distortion(const std::string& path, int image) {
-  if (image != 1 && image != 2) throw InputError("--image: expected 1 or 2");
+  if (image != 1 && image != 2) throw InputError("the image must be 1 or 2");
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the report");
   nlohmann::json j;

@@ -1,0 +1,80 @@
+// `radmatch undistort` / `distort` as a library: where the distortion comes from (a λ, a
+// report, or the inputs themselves), the batch run over the planned images (imaging/batch.h)
+// and the run's record, the sidecar radmatch-COMMAND.json.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "camera/division_model.h"
+#include "imaging/batch.h"
+#include "imaging/warp_geometry.h"
+#include "pipeline/folder_lambda.h"
+#include "report/report_distortion.h"
+
+namespace radmatch {
+
+// Where λ and the centre come from (exactly one of lambda, lambda_px, report, estimated),
+// resolved per image size.
+struct DistortionSource {
+  std::optional<double> lambda;     // normalised units of each image (also the estimated λ)
+  std::optional<double> lambda_px;  // pixels
+  std::optional<Eigen::Vector2d> center;  // default: the image centre (not with a report)
+  std::optional<ReportDistortion> report;
+  std::string report_path;
+  int report_image = 1;
+  std::optional<FolderLambda> estimated;  // λ is its consensus
+  std::vector<std::string> estimate_images;  // what its pair indices refer to
+
+  // Throws InputError for a size other than the report's image or a centre outside the image.
+  DivisionCamera camera_for(int width, int height) const;
+};
+
+// The planned inputs (to do and existing), sorted by path: the sequence whose neighbours
+// estimate_inputs_lambda pairs up.
+std::vector<std::string> images_by_path(const imaging::BatchPlan& plan);
+
+struct InputsLambdaOptions {
+  int max_pairs = 20;  // neighbouring pairs, spread evenly over the images
+  std::function<void(const std::string& line)> on_pair_failure;  // "IMAGE1 IMAGE2: why"
+  std::function<void(int finished, int total)> on_progress;
+};
+
+// The consensus λ of neighbouring pairs of `images` (radmatch pair, one λ for both images),
+// or nothing when no pair gave one. Needs at least two images.
+std::optional<FolderLambda> estimate_inputs_lambda(const std::vector<std::string>& images,
+                                                   const InputsLambdaOptions& options);
+
+struct WarpRunOptions {
+  std::string command = "undistort";  // names the sidecar, radmatch-COMMAND.json
+  std::string out_dir;
+  imaging::WarpDirection direction = imaging::WarpDirection::Undistort;
+  imaging::FitMode fit = imaging::FitMode::Same;
+  imaging::BatchOptions batch;  // jobs, interpolation, encoding, stop flag, callbacks
+};
+
+struct WarpRun {
+  imaging::BatchResult batch;
+  std::vector<imaging::RemapTableCache::Built> sizes;  // the tables built, one per image size
+  // Outputs that could not be written (or became impossible), inputs that could not be read.
+  bool output_failed() const;
+  bool input_failed(const imaging::BatchPlan& plan) const;
+};
+
+// Creates the output folder (IoError if it cannot), reports plan.failed through
+// options.batch.on_error and warps plan.todo.
+WarpRun run_warp(const imaging::BatchPlan& plan, const DistortionSource& distortion, const WarpRunOptions& options);
+
+// The sidecar's path in the output folder.
+std::string sidecar_path(const WarpRunOptions& options);
+// The run's record: the distortion and its source, per image size the camera and output
+// geometry, the counts, failures and stage times (README: undistort).
+nlohmann::json warp_sidecar_json(const WarpRunOptions& options, const DistortionSource& distortion,
+                                 const imaging::BatchPlan& plan, const WarpRun& run);
+
+}  // namespace radmatch
