@@ -42,6 +42,7 @@ TEST_F(IoFiles, SameFileInAnySpellingOrHardLink) {
 
 TEST_F(IoFiles, RefusesOutputsThatAreInputs) {
   write("a.png", "a");
+  fs::create_directory(p("sub"));
   EXPECT_NO_THROW(radmatch::refuse_overwriting_input(p("out.json"), {p("a.png")}));
   EXPECT_NO_THROW(radmatch::refuse_overwriting_input("", {p("a.png")}));
   try {

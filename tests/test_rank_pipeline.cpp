@@ -71,7 +71,7 @@ std::string* RankPipeline::dir_ = nullptr;
 
 TEST_F(RankPipeline, ListedPairsShareTheirImages) {
   const RankInput in = input();
-  ASSERT_EQ(in.images.size(), 4u);  // p1, p2, g1, missing (g1 once)
+  ASSERT_EQ(in.images.size(), 5u);  // p1, p2, g1, missing, g2 (g1 once)
   EXPECT_EQ(in.pairs[1].first, in.pairs[2].first);
   const RankInput all = RankInput::all_pairs({"a", "b", "c", "d"}, 2);
   EXPECT_EQ(all.pairs, (std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {1, 2}, {1, 3}, {2, 3}}));
@@ -104,7 +104,7 @@ TEST_F(RankPipeline, TiersThenScoreThenFailures) {
   ASSERT_EQ(failures.size(), 1u);
   EXPECT_EQ(failures[0], bad.error);
   EXPECT_EQ(r.timing.pairs, 3);
-  EXPECT_EQ(r.timing.images, 4);
+  EXPECT_EQ(r.timing.images, 5);
 
   // A pair below min_inliers ranks after those above it, whatever its score.
   o.min_inliers = std::max(r.rows[0].f_inliers, r.rows[1].f_inliers);
