@@ -13,6 +13,7 @@
 
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
+#include "support/images.h"
 #include "support/run.h"
 
 using radmatch::testing::make_temp_dir;
@@ -74,19 +75,7 @@ class CliRank : public ::testing::Test {
     delete dir_;
   }
   static void render(synth::SceneType type, const std::string& stem, uint64_t seed) {
-    synth::SceneParams p;
-    p.scene = type;
-    p.width1 = p.width2 = 400;
-    p.height1 = p.height2 = 300;
-    p.lambda1 = -0.2;
-    p.lambda2 = -0.4;
-    p.n = 0;
-    p.seed = seed;
-    synth::RenderOptions ro;
-    ro.supersample = 2;
-    const synth::RenderedScene r = synth::render_scene(synth::generate(p).truth, ro);
-    cv::imwrite(path(stem + "1.png"), r.image1);
-    cv::imwrite(path(stem + "2.png"), r.image2);
+    radmatch::testing::render_scene_pair(type, seed, path(stem + "1.png"), path(stem + "2.png"));
   }
   static std::string path(const std::string& name) { return *dir_ + "/" + name; }
   static std::string* dir_;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "data-synth/render.h"
 #include "imaging/output_file.h"
 
 namespace fs = std::filesystem;
@@ -41,6 +42,22 @@ bool has_temp_files(const std::string& dir) {
   for (const auto& f : files_under(dir))
     if (f.find(imaging::kTempMarker) != std::string::npos) return true;
   return false;
+}
+
+void render_scene_pair(synth::SceneType type, uint64_t seed, const std::string& path1, const std::string& path2) {
+  synth::SceneParams p;
+  p.scene = type;
+  p.width1 = p.width2 = 400;
+  p.height1 = p.height2 = 300;
+  p.lambda1 = -0.2;
+  p.lambda2 = -0.4;
+  p.n = 0;
+  p.seed = seed;
+  synth::RenderOptions ro;
+  ro.supersample = 2;
+  const synth::RenderedScene r = synth::render_scene(synth::generate(p).truth, ro);
+  cv::imwrite(path1, r.image1);
+  cv::imwrite(path2, r.image2);
 }
 
 }  // namespace radmatch::testing

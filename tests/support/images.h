@@ -4,9 +4,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
+#include "data-synth/synth.h"
 #include "imaging/remap_table.h"
 
 namespace radmatch::testing {
@@ -19,6 +21,10 @@ void write_image(const std::string& path, const cv::Mat& image);
 cv::Mat expected_warp(const cv::Mat& image, double lambda, imaging::WarpDirection direction,
                       imaging::FitMode fit = imaging::FitMode::Same,
                       imaging::Interpolation interp = imaging::Interpolation::Linear);  // the CLI default
+
+// The two photos of a rendered synthetic scene (400x300, λ1 −0.2, λ2 −0.4, 2x supersampling),
+// as used by the rank tests, written to path1 and path2.
+void render_scene_pair(synth::SceneType type, uint64_t seed, const std::string& path1, const std::string& path2);
 
 // Every regular file under `dir` (recursively), as paths relative to it, sorted.
 std::vector<std::string> files_under(const std::string& dir);
