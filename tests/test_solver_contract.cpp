@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "robust/model_family.h"
+#include "solvers/registry.h"
 #include "support/stability.h"
 
 using radmatch::DistortionMode;

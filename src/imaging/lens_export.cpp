@@ -14,7 +14,7 @@ namespace radmatch::imaging {
 
 BrownConradyFit fit_brown_conrady(const DivisionCamera& cam, double f, int coefficients) {
   if (coefficients != 2 && coefficients != 3) throw InputError("Brown-Conrady fit: 2 or 3 coefficients");
-  if (!(f > 0.0)) throw InputError("--focal: must be positive");
+  if (!(f > 0.0)) throw InputError("the focal length must be positive");
   // The model is radial about c, so each grid point gives one equation in its radius:
   //   f·ρ·(1 + k1 ρ² + k2 ρ⁴ + k3 ρ⁶) = s·r,   ρ = s·r_p / f (ideal radius over f),
   // with r the point's distorted normalised radius and r_p = r / (1 + λr²) its ideal one.
@@ -90,7 +90,7 @@ std::string opencv_yaml(const DivisionCamera& cam, const BrownConradyFit& fit, b
   fs.writeComment(" fitted over the " + std::to_string(cam.width) + "x" + std::to_string(cam.height) +
                   " image: RMS " + fmt("%.4f", fit.rms_px) + " px, max " + fmt("%.4f", fit.max_px) + " px.");
   if (focal_nominal)
-    fs.writeComment(" The focal length is NOMINAL (the scale s = max(W,H)/2, no --focal given): k1..k3 belong to"
+    fs.writeComment(" The focal length is NOMINAL (the scale s = max(W,H)/2, no focal length given): k1..k3 belong to"
                     " this camera matrix only.");
   fs << "image_width" << cam.width << "image_height" << cam.height;
   const cv::Mat K = (cv::Mat_<double>(3, 3) << fit.focal_px, 0, cam.center.x(), 0, fit.focal_px, cam.center.y(), 0, 0, 1);
@@ -113,7 +113,7 @@ std::string colmap_cameras_txt(const DivisionCamera& cam, const BrownConradyFit&
           fmt("%.9g", cam.lambda_px()) + ") fitted with k1, k2 over the image: RMS " + fmt("%.4f", fit.rms_px) +
           " px, max " + fmt("%.4f", fit.max_px) + " px\n";
   if (focal_nominal)
-    text += "# The focal length is NOMINAL (the scale s = max(W,H)/2, no --focal given): k1, k2 belong to it only.\n";
+    text += "# The focal length is NOMINAL (the scale s = max(W,H)/2, no focal length given): k1, k2 belong to it only.\n";
   char line[512];
   if (model == "RADIAL")
     std::snprintf(line, sizeof line, "1 RADIAL %d %d %.10g %.10g %.10g %.10g %.10g\n", cam.width, cam.height,

@@ -101,6 +101,11 @@ nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& conte
   return j;
 }
 
+nlohmann::json rank_row_json(const RankRow& row) {
+  if (row.outcome && row.error.empty()) return pair_report_json(*row.outcome, ReportContext("rank"));
+  return {{"command", "rank"}, {"images", {row.image1, row.image2}}, {"error", row.error}};
+}
+
 void write_report(const std::string& path, const nlohmann::json& report) {
   if (path.empty()) return;
   const std::string text = report.dump(2) + "\n";

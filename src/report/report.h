@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "pipeline/pair_pipeline.h"
+#include "pipeline/rank_pipeline.h"
 #include "pipeline/two_view_estimate.h"
 
 namespace radmatch {
@@ -28,6 +29,10 @@ struct ReportContext {
 nlohmann::json estimate_report_json(const TwoViewEstimate& estimate, const ReportContext& context);
 // The estimate's report with the front end's facts and the whole pair's stage times.
 nlohmann::json pair_report_json(const PairOutcome& pair, const ReportContext& context);
+
+// A ranked pair's report: the pair's (command "rank"), or {command, images, error} for a pair
+// that failed.
+nlohmann::json rank_row_json(const RankRow& row);
 
 nlohmann::json matrix_to_json(const Eigen::Matrix3d& M);
 

@@ -1,0 +1,82 @@
+#include "report/undistort_sidecar.h"
+
+namespace radmatch {
+
+namespace {
+
+nlohmann::json distortion_json(const DistortionSource& d) {
+  nlohmann::json j;
+  if (d.report) {
+    j["from"] = d.report_path;
+    j["image"] = d.report_image;
+    j["model"] = d.report->model;
+    j["lambda"] = d.report->lambda;
+    j["lambda_px"] = d.report->lambda / (d.report->scale * d.report->scale);
+    j["center"] = {d.report->center.x(), d.report->center.y()};
+    return j;
+  }
+  if (const auto& e = d.estimated) {
+    j["estimated"] = {{"lambda", e->lambda},
+                      {"spread", e->spread},
+                      {"pairs_tried", e->pairs_tried},
+                      {"pairs_estimated", e->pairs_estimated},
+                      {"pairs_agreeing", e->pairs_agreeing}};
+    nlohmann::json pairs = nlohmann::json::array();
+    for (size_t k = 0; k < e->pairs.size(); ++k)
+      pairs.push_back({{"images", {d.estimate_images[e->pairs[k].first], d.estimate_images[e->pairs[k].second]}},
+                       {"lambda", e->pair_lambdas[k] ? nlohmann::json(*e->pair_lambdas[k]) : nlohmann::json(nullptr)}});
+    j["estimated"]["pairs"] = std::move(pairs);
+  }
+  if (d.lambda) j["lambda"] = *d.lambda;
+  if (d.lambda_px) j["lambda_px"] = *d.lambda_px;
+  j["center"] = d.center ? nlohmann::json({d.center->x(), d.center->y()}) : nlohmann::json(nullptr);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json warp_sidecar_json(const WarpRunOptions& options, const DistortionSource& distortion,
+                                 const imaging::BatchPlan& plan, const WarpRun& run) {
+  const imaging::BatchResult& r = run.batch;
+  nlohmann::json j;
+  j["radmatch_version"] = RADMATCH_VERSION;
+  j["command"] = options.command;
+  j["distortion"] = distortion_json(distortion);
+  j["fit"] = imaging::fit_mode_name(options.fit);
+  j["interp"] = imaging::interpolation_name(options.batch.interp);
+  j["jpeg_quality"] = options.batch.encode.jpeg_quality;
+  nlohmann::json sizes = nlohmann::json::array();
+  for (const auto& b : run.sizes) {
+    const Eigen::Vector2d oc = imaging::output_center(b.spec, b.frame);
+    sizes.push_back({{"input_size", {b.spec.camera.width, b.spec.camera.height}},
+                     {"center", {b.spec.camera.center.x(), b.spec.camera.center.y()}},
+                     {"scale", b.spec.camera.scale},
+                     {"lambda", b.spec.camera.lambda},
+                     {"lambda_px", b.spec.camera.lambda_px()},
+                     {"output_size", {b.frame.width, b.frame.height}},
+                     {"output_offset", {b.frame.offset.x(), b.frame.offset.y()}},
+                     {"output_center", {oc.x(), oc.y()}},
+                     {"empty_pixels", b.empty_pixels}});
+  }
+  j["sizes"] = std::move(sizes);
+  j["done"] = r.done;
+  j["skipped"] = static_cast<int>(plan.existing.size()) + r.skipped;
+  nlohmann::json failed = nlohmann::json::array();
+  for (const auto& f : plan.failed) failed.push_back({{"path", f.path}, {"error", f.message}});
+  for (const auto& f : r.failures) failed.push_back({{"path", f.path}, {"error", f.message}});
+  j["failed"] = std::move(failed);
+  j["not_started"] = r.not_started;
+  j["interrupted"] = r.interrupted;
+  j["wall_seconds"] = r.wall_seconds;
+  j["images_per_second"] = r.wall_seconds > 0 ? r.done / r.wall_seconds : 0.0;
+  j["jobs"] = options.batch.jobs;
+  j["stage_seconds"] = {{"read", r.seconds.read},
+                        {"decode", r.seconds.decode},
+                        {"table", r.seconds.table},
+                        {"remap", r.seconds.remap},
+                        {"encode", r.seconds.encode},
+                        {"write", r.seconds.write}};
+  return j;
+}
+
+}  // namespace radmatch
