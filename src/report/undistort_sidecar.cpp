@@ -1,5 +1,7 @@
 #include "report/undistort_sidecar.h"
 
+#include "io/atomic_file.h"
+
 namespace radmatch {
 
 namespace {
@@ -77,6 +79,11 @@ nlohmann::json warp_sidecar_json(const WarpRunOptions& options, const Distortion
                         {"encode", r.seconds.encode},
                         {"write", r.seconds.write}};
   return j;
+}
+
+void write_warp_sidecar(const WarpRunOptions& options, const DistortionSource& distortion,
+                        const imaging::BatchPlan& plan, const WarpRun& run) {
+  write_file_atomically(sidecar_path(options), warp_sidecar_json(options, distortion, plan, run).dump(2) + "\n");
 }
 
 }  // namespace radmatch

@@ -11,5 +11,8 @@ namespace radmatch {
 
 nlohmann::json warp_sidecar_json(const WarpRunOptions& options, const DistortionSource& distortion,
                                  const imaging::BatchPlan& plan, const WarpRun& run);
+// Writes it atomically to sidecar_path(options); throws IoError.
+void write_warp_sidecar(const WarpRunOptions& options, const DistortionSource& distortion,
+                        const imaging::BatchPlan& plan, const WarpRun& run);
 
 }  // namespace radmatch

@@ -1,0 +1,173 @@
+#include "warp_command.h"
+
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include "cli_common.h"
+#include "cli_errors.h"
+#include "interrupt.h"
+#include "io/errors.h"
+#include "pipeline/lens_exports.h"
+#include "pipeline/undistort_run.h"
+#include "progress.h"
+#include "report/report_distortion.h"
+#include "report/undistort_sidecar.h"
+
+namespace radmatch::cli {
+
+using namespace radmatch::imaging;
+
+namespace {
+
+DistortionSource resolve_distortion(const WarpOptions& o) {
+  const int given = (o.lambda ? 1 : 0) + (o.lambda_px ? 1 : 0) + (o.from.empty() ? 0 : 1) + (o.estimate ? 1 : 0);
+  if (given != 1)
+    throw InputError("give the distortion with exactly one of --lambda, --lambda-px, --from or --estimate");
+  DistortionSource d;
+  d.lambda = o.lambda;
+  d.lambda_px = o.lambda_px;
+  if (!o.center.empty()) {
+    double cx = 0, cy = 0;
+    char rest = 0;
+    if (std::sscanf(o.center.c_str(), "%lf,%lf%c", &cx, &cy, &rest) != 2)
+      throw InputError("--center: expected X,Y in pixels, got '" + o.center + "'");
+    d.center = Eigen::Vector2d(cx, cy);
+  }
+  if (!o.from.empty()) {
+    d.report = read_report_distortion(o.from, o.image);
+    d.report_path = o.from;
+    d.report_image = o.image;
+  }
+  return d;
+}
+
+// Writes the exports and prints what was written, with the fit of the polynomial model.
+void write_exports(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan) {
+  LensExportRequest r{o.export_opencv, o.export_colmap, o.colmap_model, o.focal, std::nullopt};
+  int w = 0, h = 0;
+  if (parse_size(o.size, w, h)) r.size = std::array<int, 2>{w, h};
+  for (const LensExportWritten& e : write_lens_exports(r, d, plan)) {
+    std::printf("%s camera (%dx%d, f %.1f%s, k1 %.6g k2 %.6g", e.format.c_str(), e.camera.width, e.camera.height,
+                e.focal_px, e.focal_nominal ? " nominal" : "", e.fit.k1, e.fit.k2);
+    if (e.format == "OpenCV") std::printf(" k3 %.6g", e.fit.k3);
+    std::printf(", fit RMS %.3f px) -> %s\n", e.fit.rms_px, e.path.c_str());
+  }
+}
+
+void print_summary(const char* command, const BatchPlan& plan, const BatchResult& r, const std::string& out) {
+  const int skipped = static_cast<int>(plan.existing.size()) + r.skipped;
+  const int failed = static_cast<int>(plan.failed.size() + r.failures.size());
+  std::printf("%s: %d done, %d skipped, %d failed in %.1f s (%.2f images/s) -> %s\n", command, r.done, skipped, failed,
+              r.wall_seconds, r.wall_seconds > 0 ? r.done / r.wall_seconds : 0.0, out.c_str());
+  if (skipped > 0) std::printf("skipped: %d outputs already existed and were kept (--overwrite replaces them)\n", skipped);
+  if (plan.ignored > 0) std::printf("ignored: %d files in the folders are not images by their names\n", plan.ignored);
+  const double t = r.seconds.total();
+  if (t > 0)
+    std::printf("time per stage: read %.0f%%, decode %.0f%%, remap table %.0f%%, remap %.0f%%, encode %.0f%%, write %.0f%%\n",
+                100 * r.seconds.read / t, 100 * r.seconds.decode / t, 100 * r.seconds.table / t,
+                100 * r.seconds.remap / t, 100 * r.seconds.encode / t, 100 * r.seconds.write / t);
+  if (!r.unavailable.empty())
+    std::printf("stopped: outputs cannot be written any more, %d images not processed (%s)\n", r.not_started,
+                r.unavailable.c_str());
+  if (r.interrupted)
+    std::printf("interrupted: %d images not processed; no partial files were left\n", r.not_started);
+}
+
+// --estimate: the consensus λ of neighbouring pairs of the inputs (in the order of their
+// paths), in the normalised units of each image.
+std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPlan& plan,
+                                            std::vector<std::string>& images) {
+  images = images_by_path(plan);
+  if (images.size() < 2) throw InputError("--estimate: needs at least two input images");
+  ProgressBar progress("estimate");
+  InputsLambdaOptions lo;
+  lo.max_pairs = o.estimate_pairs;
+  lo.on_pair_failure = [&](const std::string& line) { progress.print_line("radmatch: --estimate: " + line); };
+  lo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+  const auto folder = estimate_inputs_lambda(images, lo);
+  progress.finish();
+  if (!folder) {
+    std::cerr << "radmatch: --estimate: none of the "
+              << neighbour_pairs(static_cast<int>(images.size()), o.estimate_pairs).size()
+              << " pairs of neighbouring images gave a λ (do they overlap?)\n";
+    return std::nullopt;
+  }
+  std::printf("estimated lambda %.6g (spread %.3g; %d of %d pairs agree, %d gave a lambda)\n", folder->lambda,
+              folder->spread, folder->pairs_agreeing, folder->pairs_tried, folder->pairs_estimated);
+  return folder;
+}
+
+BatchPlan plan_inputs(const char* command, const WarpOptions& o) {
+  if (o.inputs.empty()) return {};
+  PlanOptions po;
+  po.out_dir = o.out;
+  po.recursive = o.recursive;
+  po.overwrite = o.batch.overwrite;
+  BatchPlan plan;
+  try {
+    plan = plan_batch(o.inputs, po);
+  } catch (const PlanError& e) {
+    throw with_out_hint(e);
+  }
+  if (plan.todo.empty() && plan.existing.empty() && plan.failed.empty())
+    throw InputError(std::string(command) + ": no images found in the inputs" +
+                     (o.recursive ? "" : " (--recursive descends into subfolders)"));
+  return plan;
+}
+
+}  // namespace
+
+int run_warp_command(const char* command, WarpDirection direction, WarpOptions o) {
+  DistortionSource distortion = resolve_distortion(o);
+  WarpRunOptions wo;
+  wo.command = command;
+  wo.out_dir = o.out;
+  wo.direction = direction;
+  wo.fit = *parse_fit_mode(o.fit);
+  BatchOptions& bo = wo.batch = o.batch;
+  bo.interp = *parse_interpolation(o.interp);
+  if (bo.jobs <= 0) bo.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (o.inputs.empty() && o.export_opencv.empty() && o.export_colmap.empty())
+    throw InputError(std::string(command) + ": no input images (and no export asked for)");
+  if (!o.inputs.empty() && o.out.empty()) throw InputError(std::string(command) + ": give the output folder with --out DIR");
+
+  const BatchPlan plan = plan_inputs(command, o);
+  if (o.estimate) {
+    if (o.inputs.empty()) throw InputError("--estimate: give the images to estimate λ from");
+    distortion.estimated = estimate_lambda(o, plan, distortion.estimate_images);
+    if (!distortion.estimated) return kNoModel;
+    distortion.lambda = distortion.estimated->lambda;
+  }
+  write_exports(o, distortion, plan);
+  if (o.inputs.empty()) return kOk;
+
+  ProgressBar progress(command);
+  bo.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
+  bo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+  bo.describe_error = cli_message;
+  TempFileRegistry temps;
+  WarpRun run;
+  {
+    InterruptGuard guard(&temps);
+    bo.stop = &InterruptGuard::stop_flag();
+    bo.temps = &temps;
+    run = run_warp(plan, distortion, wo);
+    progress.finish();
+  }
+
+  bool sidecar_failed = false;
+  try {
+    write_warp_sidecar(wo, distortion, plan, run);
+  } catch (const IoError& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    sidecar_failed = true;
+  }
+  print_summary(command, plan, run.batch, o.out);
+  if (run.batch.interrupted) return kInterruptedExit;
+  if (sidecar_failed || run.output_failed()) return kIoFailure;
+  if (run.input_failed(plan)) return kBadInput;
+  return kOk;
+}
+
+}  // namespace radmatch::cli

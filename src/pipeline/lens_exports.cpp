@@ -1,0 +1,61 @@
+#include "pipeline/lens_exports.h"
+
+#include "imaging/image_file.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "io/paths.h"
+
+namespace radmatch {
+namespace {
+
+DivisionCamera export_camera(const LensExportRequest& r, const DistortionSource& d, const imaging::BatchPlan& plan) {
+  int w = 0, h = 0;
+  if (r.size) {
+    w = (*r.size)[0];
+    h = (*r.size)[1];
+  } else if (d.report) {
+    w = d.report->width;
+    h = d.report->height;
+  } else {
+    std::string first;
+    if (!plan.todo.empty()) first = plan.todo.front().input;
+    else if (!plan.existing.empty()) first = plan.existing.front().input;
+    if (first.empty()) throw OptionError("size", "the exports need an image size (no input image to take it from)");
+    const cv::Mat im = imaging::decode_image(imaging::read_file_bytes(first), first);
+    w = im.cols;
+    h = im.rows;
+  }
+  return d.camera_for(w, h);
+}
+
+}  // namespace
+
+std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& r, const DistortionSource& d,
+                                                  const imaging::BatchPlan& plan) {
+  std::vector<LensExportWritten> written;
+  if (!r.any()) return written;
+  InputFiles inputs;
+  if (!d.report_path.empty()) inputs.add(d.report_path);
+  for (const auto* items : {&plan.todo, &plan.existing})
+    for (const auto& item : *items) inputs.add(item.input);
+  for (const std::string* path : {&r.opencv_path, &r.colmap_path})
+    if (!path->empty() && inputs.overwritten_by(*path)) throw InputError(*path + ": the export would replace an input");
+
+  const DivisionCamera cam = export_camera(r, d, plan);
+  auto export_one = [&](const std::string& format, const std::string& path, int coefficients, auto&& text_of) {
+    LensExportWritten w{format, path, cam, r.focal_px.value_or(cam.scale), !r.focal_px, {}};
+    w.fit = imaging::fit_brown_conrady(cam, w.focal_px, coefficients);
+    write_file_atomically(path, text_of(w));
+    written.push_back(std::move(w));
+  };
+  if (!r.opencv_path.empty())
+    export_one("OpenCV", r.opencv_path, 3,
+               [](const LensExportWritten& w) { return imaging::opencv_yaml(w.camera, w.fit, w.focal_nominal); });
+  if (!r.colmap_path.empty())
+    export_one("COLMAP " + r.colmap_model, r.colmap_path, 2, [&](const LensExportWritten& w) {
+      return imaging::colmap_cameras_txt(w.camera, w.fit, w.focal_nominal, r.colmap_model);
+    });
+  return written;
+}
+
+}  // namespace radmatch
