@@ -14,6 +14,7 @@
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
 #include "support/images.h"
+#include "support/rendered_scenes.h"
 #include "support/run.h"
 
 using radmatch::testing::make_temp_dir;
@@ -63,24 +64,7 @@ std::vector<Row> parse_tsv(const std::string& text, bool header = false) {
 
 // Rendered pairs shared by all tests (rendering is the slow part): a general 3D scene
 // (g1, g2) and a plane (p1, p2), 400x300, λ1 −0.2, λ2 −0.4.
-class CliRank : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new std::string(make_temp_dir());
-    render(synth::SceneType::General, "g", 3);
-    render(synth::SceneType::Plane, "p", 2);
-  }
-  static void TearDownTestSuite() {
-    std::filesystem::remove_all(*dir_);
-    delete dir_;
-  }
-  static void render(synth::SceneType type, const std::string& stem, uint64_t seed) {
-    radmatch::testing::render_scene_pair(type, seed, path(stem + "1.png"), path(stem + "2.png"));
-  }
-  static std::string path(const std::string& name) { return *dir_ + "/" + name; }
-  static std::string* dir_;
-};
-std::string* CliRank::dir_ = nullptr;
+using CliRank = radmatch::testing::RenderedScenes;
 
 TEST_F(CliRank, PairsFileRanksGeneralSceneFirstAndPlaneScoresHigh) {
   {

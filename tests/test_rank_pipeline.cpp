@@ -12,6 +12,7 @@
 #include "pipeline/rank_pipeline.h"
 #include "report/report.h"
 #include "support/images.h"
+#include "support/rendered_scenes.h"
 #include "support/run.h"
 
 namespace synth = radmatch::synth;
@@ -23,22 +24,8 @@ namespace {
 
 // A general 3D scene (g1, g2) and a plane (p1, p2), 400x300, λ1 −0.2, λ2 −0.4, as in
 // test_cli_rank.cpp.
-class RankPipeline : public ::testing::Test {
+class RankPipeline : public radmatch::testing::RenderedScenes {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new std::string(radmatch::testing::make_temp_dir());
-    render(synth::SceneType::General, "g", 3);
-    render(synth::SceneType::Plane, "p", 2);
-  }
-  static void TearDownTestSuite() {
-    std::filesystem::remove_all(*dir_);
-    delete dir_;
-  }
-  static void render(synth::SceneType type, const std::string& stem, uint64_t seed) {
-    radmatch::testing::render_scene_pair(type, seed, path(stem + "1.png"), path(stem + "2.png"));
-  }
-  static std::string path(const std::string& name) { return *dir_ + "/" + name; }
-
   // What `radmatch rank` sets up by default (seed 1).
   static RankOptions options() {
     RankOptions o;
@@ -55,9 +42,7 @@ class RankPipeline : public ::testing::Test {
     return RankInput::listed_pairs(
         {{path("p1.png"), path("p2.png")}, {path("g1.png"), path("missing.png")}, {path("g1.png"), path("g2.png")}});
   }
-  static std::string* dir_;
 };
-std::string* RankPipeline::dir_ = nullptr;
 
 TEST_F(RankPipeline, ListedPairsShareTheirImages) {
   const RankInput in = input();
