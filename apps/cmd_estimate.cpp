@@ -8,6 +8,7 @@
 #include "io/errors.h"
 #include "imaging/image_file.h"
 #include "io/matches_file.h"
+#include "io/paths.h"
 #include "pipeline/estimate_pipeline.h"
 #include "report/report.h"
 
@@ -130,6 +131,8 @@ void add_estimate_command(CLI::App& app, Action& run) {
     if (!opt->image1.empty()) read_image_size(opt->image1, &w1, &h1); else parse_size(opt->size1, w1, h1);
     if (!opt->image2.empty()) read_image_size(opt->image2, &w2, &h2); else parse_size(opt->size2, w2, h2);
     const EstimateOptions eo = to_estimate_options(opt->est);
+    if (opt->est.json != "-")
+      refuse_overwriting_input(opt->est.json, {opt->matches, opt->image1, opt->image2}, "--json " + opt->est.json);
     const MatchesFile m = read_matches_file(opt->matches);
     check_matches_inside(m, opt->matches, w1, h1, w2, h2);
     EstimateInput in;

@@ -114,6 +114,17 @@ void add_pair_command(CLI::App& app, Action& run) {
     check_output_image(opt->draw, "--draw", {opt->a, opt->b});
     check_output_image(opt->draw_undistorted, "--draw-undistorted", {opt->a, opt->b});
     if (opt->est.json != "-") refuse_overwriting_input(opt->est.json, {opt->a, opt->b}, "--json " + opt->est.json);
+    // --undistort's two outputs, checked against both inputs before any work.
+    std::array<std::string, 2> undistorted;
+    if (!opt->undistort_dir.empty()) {
+      std::string s1 = fs::path(opt->a).stem().string(), s2 = fs::path(opt->b).stem().string();
+      if (s1 == s2) {
+        s1 += "_1";
+        s2 += "_2";
+      }
+      undistorted = {opt->undistort_dir + "/" + s1 + "_undistorted.png", opt->undistort_dir + "/" + s2 + "_undistorted.png"};
+      for (const std::string& p : undistorted) refuse_overwriting_input(p, {opt->a, opt->b});
+    }
 
     LoadedImage im1, im2;
     PairOutcome out = match_pair_files(opt->a, opt->b, po, &im1, &im2);
@@ -149,18 +160,9 @@ void add_pair_command(CLI::App& app, Action& run) {
         std::error_code ec;
         fs::create_directories(opt->undistort_dir, ec);
         if (ec) throw IoError(opt->undistort_dir + ": cannot create folder: " + ec.message());
-        std::string s1 = fs::path(opt->a).stem().string(), s2 = fs::path(opt->b).stem().string();
-        if (s1 == s2) {
-          s1 += "_1";
-          s2 += "_2";
-        }
-        const std::string p1 = opt->undistort_dir + "/" + s1 + "_undistorted.png";
-        const std::string p2 = opt->undistort_dir + "/" + s2 + "_undistorted.png";
-        refuse_overwriting_input(p1, {opt->a});
-        refuse_overwriting_input(p2, {opt->b});
-        write_image(p1, u1.image);
-        write_image(p2, u2.image);
-        context.undistorted_images = std::array<std::string, 2>{p1, p2};
+        write_image(undistorted[0], u1.image);
+        write_image(undistorted[1], u2.image);
+        context.undistorted_images = undistorted;
       }
     }
     write_report(opt->est.json, pair_report_json(out, context));

@@ -141,7 +141,9 @@ void add_rank_command(CLI::App& app, Action& run) {
     if (input.pairs.empty()) throw InputError(opt->pairs_file + ": no pairs");
     if (!opt->cache_dir.empty() && opt->no_feature_cache)
       throw InputError("--cache: cannot be combined with --no-feature-cache");
-    refuse_overwriting_input(opt->json, input.images, "--json " + opt->json);
+    std::vector<std::string> inputs = input.images;
+    if (!opt->pairs_file.empty()) inputs.push_back(opt->pairs_file);
+    refuse_overwriting_input(opt->json, inputs, "--json " + opt->json);
 
     ProgressBar progress("rank");
     ro.on_failure = [&](const std::string& error) { progress.print_line("radmatch: rank: " + error); };

@@ -144,12 +144,12 @@ ImageFeatures::ImageFeatures(LoadedImage image, const PairOptions& o, const Feat
 const std::vector<Keypoint>& ImageFeatures::harris() const {
   std::call_once(harris_once_, [&] {
     const auto t0 = Clock::now();
-    auto cached = disk_cache_ ? disk_cache_->load_harris(image_.path, harris_options_) : std::nullopt;
+    auto cached = disk_cache_ ? disk_cache_->load_harris(image_.grey, harris_options_) : std::nullopt;
     if (cached) {
       harris_ = std::move(*cached);
     } else {
       harris_ = detect_harris(image_.grey, harris_options_);
-      if (disk_cache_) disk_cache_->store_harris(image_.path, harris_options_, harris_);
+      if (disk_cache_) disk_cache_->store_harris(image_.grey, harris_options_, harris_);
     }
     account(t0, cached.has_value());
   });
@@ -169,12 +169,12 @@ const NccPatches& ImageFeatures::ncc() const {
 const SiftFeatures& ImageFeatures::sift() const {
   std::call_once(sift_once_, [&] {
     const auto t0 = Clock::now();
-    auto cached = disk_cache_ ? disk_cache_->load_sift(image_.path, sift_options_) : std::nullopt;
+    auto cached = disk_cache_ ? disk_cache_->load_sift(image_.grey, sift_options_) : std::nullopt;
     if (cached) {
       sift_ = std::move(*cached);
     } else {
       sift_ = describe_sift(image_.grey, sift_options_);
-      if (disk_cache_) disk_cache_->store_sift(image_.path, sift_options_, sift_);
+      if (disk_cache_) disk_cache_->store_sift(image_.grey, sift_options_, sift_);
     }
     account(t0, cached.has_value());
   });
