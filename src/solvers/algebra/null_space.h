@@ -13,28 +13,6 @@
 
 namespace radmatch::linalg {
 
-// One step of complete pivoting: the largest |entry| of A's block [k, rows) × [k, cols) is
-// moved to (k, k) by a row and a column swap, the column swap recorded in `perm`. Returns
-// that magnitude (the caller judges the rank by it).
-template <class Matrix>
-double complete_pivot_step(Matrix& A, int k, int rows, int cols, int* perm) {
-  int pi = k, pj = k;
-  double best = -1.0;
-  for (int j = k; j < cols; ++j)
-    for (int i = k; i < rows; ++i)
-      if (std::abs(A(i, j)) > best) {
-        best = std::abs(A(i, j));
-        pi = i;
-        pj = j;
-      }
-  if (pi != k) A.row(pi).swap(A.row(k));
-  if (pj != k) {
-    A.col(pj).swap(A.col(k));
-    std::swap(perm[pj], perm[k]);
-  }
-  return best;
-}
-
 // On success writes C−R null-space vectors (columns of N, not orthonormal; each has a 1 in a
 // distinct coordinate) and returns true. Returns false if a pivot falls below rank_tol times
 // the first (largest) one, i.e. A has rank < R, or on non-finite input.
@@ -46,9 +24,23 @@ bool null_space(const Eigen::Matrix<double, R, C>& A_in, Eigen::Matrix<double, C
   for (int j = 0; j < C; ++j) perm[j] = j;
   double first_pivot = 0.0;
   for (int k = 0; k < R; ++k) {
-    const double best = complete_pivot_step(A, k, R, C, perm);
+    // Complete pivoting over the remaining block.
+    int pi = k, pj = k;
+    double best = -1.0;
+    for (int j = k; j < C; ++j)
+      for (int i = k; i < R; ++i)
+        if (std::abs(A(i, j)) > best) {
+          best = std::abs(A(i, j));
+          pi = i;
+          pj = j;
+        }
     if (k == 0) first_pivot = best;
     if (!(best > rank_tol * first_pivot) || !(best > 0.0) || !std::isfinite(best)) return false;
+    if (pi != k) A.row(pi).swap(A.row(k));
+    if (pj != k) {
+      A.col(pj).swap(A.col(k));
+      std::swap(perm[pj], perm[k]);
+    }
     const double inv = 1.0 / A(k, k);
     for (int j = k + 1; j < C; ++j) A(k, j) *= inv;
     A(k, k) = 1.0;
@@ -83,9 +75,22 @@ bool null_vector_singular(const Eigen::Matrix<double, N, N>& A_in, Eigen::Matrix
   for (int j = 0; j < N; ++j) perm[j] = j;
   double first_pivot = 0.0;
   for (int k = 0; k < N - 1; ++k) {
-    const double best = complete_pivot_step(A, k, N, N, perm);
+    int pi = k, pj = k;
+    double best = -1.0;
+    for (int j = k; j < N; ++j)
+      for (int i = k; i < N; ++i)
+        if (std::abs(A(i, j)) > best) {
+          best = std::abs(A(i, j));
+          pi = i;
+          pj = j;
+        }
     if (k == 0) first_pivot = best;
     if (!(best > rank_tol * first_pivot) || !(best > 0.0) || !std::isfinite(best)) return false;
+    if (pi != k) A.row(pi).swap(A.row(k));
+    if (pj != k) {
+      A.col(pj).swap(A.col(k));
+      std::swap(perm[pj], perm[k]);
+    }
     for (int i = k + 1; i < N; ++i) {
       const double m = A(i, k) / A(k, k);
       if (m == 0.0) continue;
