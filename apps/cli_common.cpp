@@ -1,14 +1,47 @@
 #include "cli_common.h"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace radmatch::cli {
 
 bool parse_size(const std::string& text, int& width, int& height) {
-  char x = 0;
+  // Digits only, at most 7 of them a side: no sign, no overflow.
+  const size_t x = text.find_first_of("xX");
+  if (x == std::string::npos) return false;
+  const std::string w = text.substr(0, x), h = text.substr(x + 1);
+  auto digits = [](const std::string& s) {
+    return !s.empty() && s.size() <= 7 && s.find_first_not_of("0123456789") == std::string::npos;
+  };
+  if (!digits(w) || !digits(h)) return false;
+  width = std::stoi(w);
+  height = std::stoi(h);
+  return width > 0 && height > 0 && width <= kMaxImageSide && height <= kMaxImageSide;
+}
+
+CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() || *end != '\0' || !std::isfinite(v) || v < lo || v > hi) {
+          char why[128];
+          std::snprintf(why, sizeof why, "expected a number in [%g, %g], got '", lo, hi);
+          return why + text + "'";
+        }
+        return {};
+      },
+      "FLOAT");
+}
+
+bool parse_point(const std::string& text, Eigen::Vector2d* point) {
+  double x = 0, y = 0;
   char rest = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3) return false;
-  return (x == 'x' || x == 'X') && width > 0 && height > 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf%c", &x, &y, &rest) != 2 || !std::isfinite(x) || !std::isfinite(y))
+    return false;
+  *point = {x, y};
+  return true;
 }
 
 CLI::Validator size_validator() {

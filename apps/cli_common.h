@@ -7,6 +7,8 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Core>
+
 #include "pipeline/estimate_pipeline.h"
 
 namespace radmatch::cli {
@@ -35,8 +37,14 @@ void print_summary(std::ostream& out, const TwoViewEstimate& result, int n_match
 // The "total" stage of a stage list, 0 if none.
 double total_ms(const StageTimes& timing);
 
-// "WxH" → (W, H); throws CLI::ValidationError-compatible messages via the validator below.
+// The largest image side the tool takes anywhere (a size option, a synthetic render).
+inline constexpr int kMaxImageSide = 1000000;
+// "WxH" → (W, H): positive decimal integers up to kMaxImageSide; false for anything else.
 bool parse_size(const std::string& text, int& width, int& height);
+// A validator for a floating-point option: finite and in [lo, hi] (CLI::Range lets NaN through).
+CLI::Validator finite_range(double lo, double hi);
+// "X,Y" → a finite point; false for anything else.
+bool parse_point(const std::string& text, Eigen::Vector2d* point);
 CLI::Validator size_validator();
 
 }  // namespace radmatch::cli

@@ -20,13 +20,8 @@ ImageInfo image_info(const std::string& path, int width, int height, const std::
   ImageInfo im;
   static_cast<ImageFrame&>(im) = ImageFrame::for_image(width, height);
   im.path = path;
-  if (!center.empty()) {
-    double cx = 0, cy = 0;
-    char rest = 0;
-    if (std::sscanf(center.c_str(), "%lf,%lf%c", &cx, &cy, &rest) != 2)
-      throw InputError("--center: expected X,Y in pixels, got '" + center + "'");
-    im.center = Eigen::Vector2d(cx, cy);
-  }
+  if (!center.empty() && !parse_point(center, &im.center))
+    throw InputError("--center: expected X,Y in pixels (finite numbers), got '" + center + "'");
   return im;
 }
 
@@ -47,10 +42,10 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
       ->check(CLI::IsMember({"shared", "separate", "none"}));
   cmd->add_option("--solver", o->solver, "Force a minimal solver: f7 f8 f9l f9l1l2 h4 h5l h5l1l2 h6l1l2");
   cmd->add_option("--threshold", o->threshold, "Inlier threshold in pixels (default: 2 for F, 3 for H)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--confidence", o->est.ransac.confidence, "RANSAC confidence")->check(CLI::Range(0.5, 0.999999))->capture_default_str();
+      ->check(finite_range(1e-3, 1e4));
+  cmd->add_option("--confidence", o->est.ransac.confidence, "RANSAC confidence")->check(finite_range(0.5, 0.999999))->capture_default_str();
   cmd->add_option("--max-iterations", o->est.ransac.max_iterations, "RANSAC iteration cap")->check(CLI::Range(1, 10000000))->capture_default_str();
-  cmd->add_option("--seed", o->est.ransac.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--seed", o->est.ransac.seed, "Random seed")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--lambda-selection", o->lambda_selection, "ransac | voting (kernel voting, Kukelova & Pajdla §4)")
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();

@@ -68,7 +68,7 @@ void add_pair_command(CLI::App& app, Action& run) {
   cmd->add_option("--window", opt->window, "NCC search window N or WxH in pixels (default 100 up to 1 MP, growing "
                                            "with the square root of the image area)");
   cmd->add_option("--ncc-threshold", opt->pair.ncc.threshold, "Minimum normalised cross-correlation")
-      ->check(CLI::Range(-1.0, 1.0))
+      ->check(finite_range(-1.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--patch-radius", opt->pair.ncc.patch_radius, "NCC patch radius, (2r+1)² pixels")
       ->check(CLI::Range(1, 30))
@@ -80,7 +80,7 @@ void add_pair_command(CLI::App& app, Action& run) {
   cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image")
       ->check(CLI::Range(10, 100000))
       ->capture_default_str();
-  cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(CLI::Range(0.1, 1.0))->capture_default_str();
+  cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(finite_range(0.1, 1.0))->capture_default_str();
   cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image (0: all)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();

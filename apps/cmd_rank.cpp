@@ -54,10 +54,10 @@ void add_rank_command(CLI::App& app, Action& run) {
   cmd->add_option("--window", opt->window, "Only pairs at most K apart in the sorted input order (video)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--f-threshold", opt->f_threshold, "F inlier threshold in pixels (loose)")
-      ->check(CLI::PositiveNumber)
+      ->check(finite_range(1e-3, 1e4))
       ->capture_default_str();
   cmd->add_option("--h-threshold", opt->h_threshold, "H inlier threshold in pixels")
-      ->check(CLI::PositiveNumber)
+      ->check(finite_range(1e-3, 1e4))
       ->capture_default_str();
   cmd->add_flag("--pinhole", opt->pinhole, "Score with F7/H4 (no distortion in the models), for comparison");
   cmd->add_option("--distortion", opt->distortion, "separate | shared (λ per image or one for both)")
@@ -80,7 +80,7 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->check(CLI::IsMember({"ncc", "sift", "auto"}))
       ->capture_default_str();
   cmd->add_option("--ncc-threshold", opt->pair.ncc.threshold, "Minimum normalised cross-correlation")
-      ->check(CLI::Range(-1.0, 1.0))
+      ->check(finite_range(-1.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image")
       ->check(CLI::Range(10, 100000))
@@ -88,14 +88,14 @@ void add_rank_command(CLI::App& app, Action& run) {
   cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image (0: all)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
-  cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(CLI::Range(0.1, 1.0))->capture_default_str();
+  cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(finite_range(0.1, 1.0))->capture_default_str();
   cmd->add_option("--confidence", opt->pair.estimate.ransac.confidence, "RANSAC confidence")
-      ->check(CLI::Range(0.5, 0.999999))
+      ->check(finite_range(0.5, 0.999999))
       ->capture_default_str();
   cmd->add_option("--max-iterations", opt->pair.estimate.ransac.max_iterations, "RANSAC iteration cap")
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
-  cmd->add_option("--seed", opt->pair.estimate.ransac.seed, "Random seed (the same for every pair)")->capture_default_str();
+  cmd->add_option("--seed", opt->pair.estimate.ransac.seed, "Random seed (the same for every pair)")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--lambda-selection", opt->lambda_selection, "ransac | voting")
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();

@@ -23,12 +23,12 @@ void add_synth_command(CLI::App& app, Action& run) {
       ->capture_default_str();
   cmd->add_option("--size1", opt->size1, "Image 1 size")->check(size_validator())->capture_default_str();
   cmd->add_option("--size2", opt->size2, "Image 2 size")->check(size_validator())->capture_default_str();
-  cmd->add_option("--lambda1", opt->params.lambda1, "Division-model λ of image 1, normalised units")->capture_default_str();
-  cmd->add_option("--lambda2", opt->params.lambda2, "Division-model λ of image 2, normalised units")->capture_default_str();
-  cmd->add_option("--noise", opt->params.noise_px, "Gaussian noise σ in pixels")->check(CLI::NonNegativeNumber)->capture_default_str();
-  cmd->add_option("--outliers", opt->params.outlier_fraction, "Outlier fraction in [0, 1]")->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--lambda1", opt->params.lambda1, "Division-model λ of image 1, normalised units")->check(finite_range(-10, 10))->capture_default_str();
+  cmd->add_option("--lambda2", opt->params.lambda2, "Division-model λ of image 2, normalised units")->check(finite_range(-10, 10))->capture_default_str();
+  cmd->add_option("--noise", opt->params.noise_px, "Gaussian noise σ in pixels")->check(finite_range(0, 1e4))->capture_default_str();
+  cmd->add_option("--outliers", opt->params.outlier_fraction, "Outlier fraction in [0, 1]")->check(finite_range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--n", opt->params.n, "Number of correspondences")->check(CLI::Range(1, 10000000))->capture_default_str();
-  cmd->add_option("--seed", opt->params.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--seed", opt->params.seed, "Random seed")->check(CLI::NonNegativeNumber)->capture_default_str();
   cmd->add_option("--out", opt->out, "Output folder (created if missing)")->required();
   cmd->add_flag("--render", opt->render,
                 "Also render the two images (image1.EXT, image2.EXT); matches.txt then holds true correspondences "

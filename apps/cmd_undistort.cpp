@@ -20,8 +20,9 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   cmd->add_option("INPUT", o->inputs, "Images and/or folders of images (.jpg .jpeg .png .tif .tiff .bmp)");
   cmd->add_option("--out", o->out, "Output folder (created; mirrors the input tree, same names and formats)");
   cmd->add_flag("-r,--recursive", o->recursive, "Descend into subfolders");
-  auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ, normalised units (negative = barrel)");
-  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²)");
+  auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ, normalised units (negative = barrel)")
+                ->check(finite_range(-10, 10));
+  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²)")->check(finite_range(-1, 1));
   auto* from = cmd->add_option("--from", o->from, "λ and centre from a pair/estimate JSON report");
   l->excludes(lp)->excludes(from);
   lp->excludes(from);
@@ -57,7 +58,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
       ->check(CLI::IsMember({"RADIAL", "OPENCV"}))
       ->capture_default_str();
   cmd->add_option("--focal", o->focal, "Focal length in pixels for the exports (default: nominal, the scale s)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_range(1e-3, 1e9));
   cmd->add_option("--size", o->size, "Image size WxH the exports describe (default: the report's or the first input's)")
       ->check(size_validator());
   run = [o, direction]() -> int {

@@ -35,6 +35,17 @@ int main(int argc, char** argv) {
   add_pair_command(app, run_pair);
   add_rank_command(app, run_rank);
 
+  // A first word that is neither an option nor a command: name it (CLI11 would only say that a
+  // subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const auto* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
+    if (!known) {
+      std::cerr << "radmatch: unknown command '" << argv[1]
+                << "' (commands: estimate, pair, rank, undistort, distort, synth; see radmatch --help)\n";
+      return kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -28,11 +28,9 @@ DistortionSource resolve_distortion(const WarpOptions& o) {
   d.lambda = o.lambda;
   d.lambda_px = o.lambda_px;
   if (!o.center.empty()) {
-    double cx = 0, cy = 0;
-    char rest = 0;
-    if (std::sscanf(o.center.c_str(), "%lf,%lf%c", &cx, &cy, &rest) != 2)
-      throw InputError("--center: expected X,Y in pixels, got '" + o.center + "'");
-    d.center = Eigen::Vector2d(cx, cy);
+    Eigen::Vector2d c;
+    if (!parse_point(o.center, &c)) throw InputError("--center: expected X,Y in pixels (finite numbers), got '" + o.center + "'");
+    d.center = c;
   }
   if (!o.from.empty()) {
     d.report = read_report_distortion(o.from, o.image);

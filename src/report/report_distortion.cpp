@@ -48,7 +48,8 @@ ReportDistortion read_report_distortion(const std::string& path, int image) {
     d.height = im.at("height").get<int>();
     d.center = Eigen::Vector2d(im.at("center").at(0).get<double>(), im.at("center").at(1).get<double>());
     d.scale = im.value("scale", ImageFrame::default_scale(d.width, d.height));
-    if (!std::isfinite(d.lambda) || d.width <= 0 || d.height <= 0 || !d.center.allFinite())
+    if (!std::isfinite(d.lambda) || d.width <= 0 || d.height <= 0 || !d.center.allFinite() ||
+        !(std::isfinite(d.scale) && d.scale > 0.0))
       throw InputError(path + ": invalid distortion for image " + std::to_string(image));
     return d;
   } catch (const nlohmann::json::exception& e) {
