@@ -1,8 +1,10 @@
 // `radmatch synth`: a synthetic scene with ground truth (data-synth/).
 #include <filesystem>
+#include <tuple>
 #include <iostream>
 
 #include "cli_common.h"
+#include "imaging/codecs.h"
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
 #include "io/errors.h"
@@ -47,6 +49,15 @@ void add_synth_command(CLI::App& app, Action& run) {
     p.scene = *synth::parse_scene(opt->scene);
     parse_size(opt->size1, p.width1, p.height1);
     parse_size(opt->size2, p.width2, p.height2);
+    if (opt->render) {
+      // The render holds supersample² samples a pixel of both images: bounded like a decoded image.
+      const uint64_t samples = uint64_t(opt->supersample) * opt->supersample;
+      for (const auto& [flag, w, h] : {std::tuple{"--size1", p.width1, p.height1}, std::tuple{"--size2", p.width2, p.height2}})
+        if (uint64_t(w) * h * samples > imaging::max_image_pixels())
+          throw InputError(std::string(flag) + ": " + std::to_string(w) + "x" + std::to_string(h) + " at " +
+                           std::to_string(opt->supersample) + "x supersampling is more than the limit of " +
+                           std::to_string(imaging::max_image_pixels()) + " pixels to render (RADMATCH_MAX_PIXELS raises it)");
+    }
     const synth::Scene scene = synth::generate(p);
     std::error_code ec;
     std::filesystem::create_directories(opt->out, ec);

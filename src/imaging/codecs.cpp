@@ -44,6 +44,8 @@ const Module& module() {
   static Module m;
   static std::once_flag once;
   std::call_once(once, [] {
+    // OpenCV's decoders read their pixel limit from the environment when the module loads.
+    setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(max_image_pixels()).c_str(), 0);
     // Next to the executable (the build tree, or an install's bin/), then where the build
     // put it, then the loader's search path; RADMATCH_CODECS_MODULE overrides them all.
     std::vector<std::string> candidates;
@@ -92,16 +94,26 @@ const Module& loaded_module() {
 struct JpegError {
   jpeg_error_mgr mgr;
   std::jmp_buf jump;
+  char warning[JMSG_LENGTH_MAX] = "";  // libjpeg's first warning: corrupt data it decoded anyway
 };
 
 void jpeg_fail(j_common_ptr cinfo) {
   std::longjmp(reinterpret_cast<JpegError*>(cinfo->err)->jump, 1);
 }
-void jpeg_quiet(j_common_ptr, int) {}
+// Level −1 is a warning (corrupt entropy data, a premature end, extraneous bytes): libjpeg
+// fills in and goes on, which would hide the damage; it counts as corruption here.
+void jpeg_note(j_common_ptr cinfo, int level) {
+  auto* err = reinterpret_cast<JpegError*>(cinfo->err);
+  if (level == -1 && err->warning[0] == '\0') cinfo->err->format_message(cinfo, err->warning);
+}
 
-// OpenCV's own limit (CV_IO_MAX_IMAGE_PIXELS): larger images are left to the module, which
-// refuses them as imdecode does, rather than allocated here from a header's say-so.
-constexpr uint64_t kMaxPixels = uint64_t{1} << 30;
+// Refuses an image whose header declares more pixels than the limit, before allocating.
+void check_pixel_limit(uint64_t width, uint64_t height) {
+  const uint64_t limit = max_image_pixels();
+  if (width * height > limit)
+    throw ImageLimitError("image is " + std::to_string(width) + "x" + std::to_string(height) + ", more than the limit of " +
+                          std::to_string(limit) + " pixels (RADMATCH_MAX_PIXELS raises it)");
+}
 
 // Returns false when this decoder does not handle the data (CMYK, YCCK, huge) or it is
 // corrupt; the caller then asks the module, which reports like imdecode does.
@@ -110,7 +122,7 @@ bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) 
   JpegError err;
   cinfo.err = jpeg_std_error(&err.mgr);
   err.mgr.error_exit = jpeg_fail;
-  err.mgr.emit_message = jpeg_quiet;
+  err.mgr.emit_message = jpeg_note;
   cv::Mat image;  // declared before setjmp: its state after a longjmp is only destroyed
   if (setjmp(err.jump)) {
     jpeg_destroy_decompress(&cinfo);
@@ -123,9 +135,9 @@ bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) 
     return false;
   }
   int channels = 0;
-  if (uint64_t{cinfo.image_width} * cinfo.image_height > kMaxPixels) {
+  if (uint64_t{cinfo.image_width} * cinfo.image_height > max_image_pixels()) {
     jpeg_destroy_decompress(&cinfo);
-    return false;
+    check_pixel_limit(cinfo.image_width, cinfo.image_height);
   }
   if (cinfo.num_components == 1 && cinfo.jpeg_color_space == JCS_GRAYSCALE) {
     cinfo.out_color_space = JCS_GRAYSCALE;
@@ -145,6 +157,7 @@ bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) 
   }
   jpeg_finish_decompress(&cinfo);
   jpeg_destroy_decompress(&cinfo);
+  if (err.warning[0] != '\0') throw ImageLimitError(std::string("corrupt JPEG data (") + err.warning + ")");
   // imread applies the EXIF orientation for any flags but IMREAD_UNCHANGED.
   if (flags != cv::IMREAD_UNCHANGED) apply_exif_orientation(exif_orientation(bytes.data(), bytes.size()), &image);
   *out = image;
@@ -167,10 +180,17 @@ void png_read_memory(png_structp png, png_bytep dst, png_size_t n) {
   std::memcpy(dst, src->bytes.data() + src->at, n);
   src->at += n;
 }
+// libpng's error message, kept for the one line radmatch prints; warnings stay quiet.
+void png_keep_error(png_structp png, png_const_charp message) {
+  auto* error = static_cast<std::string*>(png_get_error_ptr(png));
+  if (error->empty()) *error = message;
+  png_longjmp(png, 1);
+}
 void png_quiet(png_structp, png_const_charp) {}
 
 bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, png_quiet, png_quiet);
+  std::string error;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_keep_error, png_quiet);
   if (!png) return false;
   png_infop info = png_create_info_struct(png);
   if (!info) {
@@ -182,7 +202,9 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
   std::vector<png_bytep> rows;
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_read_struct(&png, &info, nullptr);
-    return false;
+    // Corrupt data (a CRC, a broken stream): the module's libpng would only say the same, on
+    // stderr, before failing.
+    throw ImageLimitError("corrupt PNG data (" + error + ")");
   }
   png_set_read_fn(png, &src, png_read_memory);
   png_read_info(png, info);
@@ -192,8 +214,10 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
   const bool has_exif = png_get_eXIf_1(png, info, &exif_size, &exif) != 0;
   if ((color != PNG_COLOR_TYPE_GRAY && color != PNG_COLOR_TYPE_RGB) || (depth != 8 && depth != 16) ||
       png_get_valid(png, info, PNG_INFO_tRNS) || has_exif ||
-      uint64_t{png_get_image_width(png, info)} * png_get_image_height(png, info) > kMaxPixels) {
+      uint64_t{png_get_image_width(png, info)} * png_get_image_height(png, info) > max_image_pixels()) {
+    const uint64_t w = png_get_image_width(png, info), h = png_get_image_height(png, info);
     png_destroy_read_struct(&png, &info, nullptr);
+    check_pixel_limit(w, h);
     return false;
   }
   const int channels = color == PNG_COLOR_TYPE_RGB ? 3 : 1;
@@ -213,6 +237,26 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
 }
 
 }  // namespace
+
+namespace {
+uint64_t limit_from_env(const char* name, uint64_t fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const unsigned long long n = std::strtoull(v, &end, 10);
+  return end && *end == '\0' && n > 0 ? n : fallback;
+}
+}  // namespace
+
+uint64_t max_image_pixels() {
+  static const uint64_t limit = limit_from_env("RADMATCH_MAX_PIXELS", kDefaultMaxImagePixels);
+  return limit;
+}
+
+uint64_t max_image_file_bytes() {
+  static const uint64_t limit = limit_from_env("RADMATCH_MAX_FILE_BYTES", kDefaultMaxImageFileBytes);
+  return limit;
+}
 
 bool is_jpeg_data(std::span<const unsigned char> b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
 

@@ -10,11 +10,29 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>  // the IMREAD_* / IMWRITE_* constants (no imgcodecs code is linked)
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "io/errors.h"
+
 namespace radmatch::imaging {
+
+// Limits checked before anything is allocated from what a file says about itself: the pixels
+// an image may declare (its header's width × height; also OpenCV's own limit for the formats
+// the module decodes) and the bytes an image file may have. Environment variables
+// RADMATCH_MAX_PIXELS and RADMATCH_MAX_FILE_BYTES raise (or lower) them.
+inline constexpr uint64_t kDefaultMaxImagePixels = 250'000'000;          // 250 MP
+inline constexpr uint64_t kDefaultMaxImageFileBytes = uint64_t{2} << 30;  // 2 GiB
+uint64_t max_image_pixels();
+uint64_t max_image_file_bytes();
+
+// An image the decoders refuse: over the pixel limit, or corrupt data that libjpeg or libpng
+// would otherwise paper over (libjpeg's warnings count as corruption). what() has no path.
+struct ImageLimitError : InputError {
+  using InputError::InputError;
+};
 
 // The files' signatures: JPEG (FF D8 FF) and PNG (89 'PNG' 0D 0A 1A 0A).
 bool is_jpeg_data(std::span<const unsigned char> bytes);

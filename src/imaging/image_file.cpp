@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "io/errors.h"
+#include "io/paths.h"
 
 namespace radmatch::imaging {
 
@@ -26,6 +27,7 @@ std::optional<ImageFormat> image_format_for(const std::filesystem::path& path) {
 }
 
 std::vector<unsigned char> read_file_bytes(const std::string& path) {
+  require_regular_file(path, max_image_file_bytes());
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw InputError(path + ": cannot read: " + std::strerror(errno));
   std::vector<unsigned char> bytes;
@@ -116,6 +118,8 @@ cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& pa
     image = decode_bytes(bytes, apply_exif_orientation ? cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR : cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot decode: " + e.err);
+  } catch (const ImageLimitError& e) {
+    throw InputError(path + ": " + e.what());
   }
   if (image.empty()) throw InputError(path + ": not an image OpenCV can read (corrupt or unsupported data)");
   return image;

@@ -1,5 +1,7 @@
 #include "io/matches_file.h"
 
+#include "io/paths.h"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -12,6 +14,7 @@
 namespace radmatch {
 
 MatchesFile read_matches_file(const std::string& path) {
+  require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
   MatchesFile m;

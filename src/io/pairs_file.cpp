@@ -1,5 +1,7 @@
 #include "io/pairs_file.h"
 
+#include "io/paths.h"
+
 #include <fstream>
 #include <sstream>
 
@@ -22,6 +24,7 @@ std::vector<std::string> fields_of(const std::string& line) {
 }  // namespace
 
 std::vector<ImagePathPair> read_pairs_file(const std::string& path) {
+  require_regular_file(path);
   std::ifstream f(path);
   if (!f) throw InputError(path + ": cannot open the pairs file");
   std::vector<ImagePathPair> pairs;

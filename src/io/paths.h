@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <compare>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -21,6 +22,12 @@ struct FileId {
   ino_t inode = 0;
   auto operator<=>(const FileId&) const = default;
 };
+
+// An input file must be a regular file: throws InputError "PATH: no such file", "PATH: is a
+// folder, not a file" or "PATH: not a regular file (a pipe, device or socket)" — a named pipe
+// with no writer would block a read forever, /dev/zero would never end — and, when
+// `max_bytes` > 0, "PATH: N bytes, more than the limit of M".
+void require_regular_file(const std::string& path, uintmax_t max_bytes = 0);
 
 // The identity of the file at `path` (symbolic links followed), or nothing if it does not exist.
 std::optional<FileId> file_id(const std::string& path);

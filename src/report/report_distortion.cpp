@@ -7,11 +7,13 @@
 
 #include "geometry/image_frame.h"
 #include "io/errors.h"
+#include "io/paths.h"
 
 namespace radmatch {
 
 ReportDistortion read_report_distortion(const std::string& path, int image) {
   if (image != 1 && image != 2) throw InputError("the image must be 1 or 2");
+  require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot read the report");
   nlohmann::json j;
