@@ -35,11 +35,12 @@ std::string shell_quote(const std::string& text) {
   return r;
 }
 
-RunResult run_radmatch(const std::string& args) {
+namespace {
+RunResult run_command(const std::string& prefix, const std::string& args) {
   const std::string dir = make_temp_dir();
   const std::string out = dir + "/stdout", err = dir + "/stderr";
-  const std::string cmd =
-      shell_quote(RADMATCH_BINARY) + " " + args + " </dev/null >" + shell_quote(out) + " 2>" + shell_quote(err);
+  const std::string cmd = prefix + shell_quote(RADMATCH_BINARY) + " " + args + " </dev/null >" + shell_quote(out) +
+                          " 2>" + shell_quote(err);
   const int status = std::system(cmd.c_str());
   RunResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -47,6 +48,15 @@ RunResult run_radmatch(const std::string& args) {
   r.err = read_text(err);
   std::filesystem::remove_all(dir);
   return r;
+}
+}  // namespace
+
+RunResult run_radmatch(const std::string& args) { return run_command("", args); }
+
+RunResult run_radmatch_bounded(const std::string& args, int timeout_s, long address_space_mb) {
+  return run_command("ulimit -v " + std::to_string(address_space_mb * 1024) + "; timeout -k 2 " +
+                         std::to_string(timeout_s) + " ",
+                     args);
 }
 
 pid_t start_radmatch(const std::vector<std::string>& args, const std::string& out_path, const std::string& err_path) {
