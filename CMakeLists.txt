@@ -16,6 +16,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
 find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -67,7 +68,7 @@ radmatch_layer(io PUBLIC Eigen3::Eigen)
 # decoded through libjpeg and libpng (src/imaging/codecs.cpp); other formats and all encoding
 # go through the module below, loaded on first use.
 radmatch_layer(imaging PUBLIC radmatch_io radmatch_camera opencv_core opencv_imgproc
-               PRIVATE JPEG::JPEG PNG::PNG ${CMAKE_DL_LIBS})
+               PRIVATE JPEG::JPEG PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
 target_include_directories(radmatch_imaging SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 radmatch_layer(features PUBLIC radmatch_imaging radmatch_io opencv_core opencv_features2d opencv_flann)
 

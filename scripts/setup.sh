@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-packages=(cmake ninja-build g++ libopencv-dev libjpeg-dev libpng-dev libeigen3-dev libceres-dev libcli11-dev
+packages=(cmake ninja-build g++ libopencv-dev libjpeg-dev libpng-dev zlib1g-dev libeigen3-dev libceres-dev libcli11-dev
           nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-numpy python3-sympy)
 missing=()
 for p in "${packages[@]}"; do

@@ -143,6 +143,28 @@ TEST_F(CliHostileFiles, CorruptDataIsReportedNotPaperedOver) {
   png[idat + 40] ^= 0x55;
   write("crc.png", png);
   expect_refused(path("crc.png"), "corrupt PNG data");
+
+  // The same in a PNG with an alpha channel (decoded by OpenCV's module, not ours).
+  cv::Mat rgba(60, 80, CV_8UC4);
+  cv::randu(rgba, 0, 256);
+  cv::imwrite(path("alpha.png"), rgba);
+  std::string alpha = read_text(path("alpha.png"));
+  alpha[alpha.find("IDAT") + 20] ^= 0x55;
+  write("alpha-crc.png", alpha);
+  expect_refused(path("alpha-crc.png"), "corrupt PNG data");
+}
+
+TEST_F(CliHostileFiles, ALinkInsideTheOutputFolderIsRefused) {
+  // The input tree has a subfolder; the output folder's copy of it is a link elsewhere.
+  std::filesystem::create_directories(path("in/sub"));
+  std::filesystem::copy_file(path("good.jpg"), path("in/sub/x.jpg"));
+  std::filesystem::create_directories(path("out"));
+  std::filesystem::create_directories(path("elsewhere"));
+  std::filesystem::create_directory_symlink(path("elsewhere"), path("out/sub"));
+  const auto r = run_radmatch("undistort " + shell_quote(path("in")) + " -r --lambda -0.1 --out " + shell_quote(path("out")));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("a symbolic link inside the output folder"), std::string::npos) << r.err;
+  EXPECT_TRUE(std::filesystem::is_empty(path("elsewhere")));
 }
 
 TEST_F(CliHostileFiles, FoldersGivenAsInputFilesAreBadInputNamingThem) {

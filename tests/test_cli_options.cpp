@@ -57,12 +57,12 @@ TEST_F(CliOptions, NonFiniteAndOutOfRangeNumbersAreBadUsage) {
 TEST_F(CliOptions, AReportWithANonsenseScaleIsRefused) {
   {
     std::ofstream f(path("r.json"));
-    f << R"({"images":[{"width":400,"height":300,"center":[199.5,149.5],"scale":0}],)"
+    f << R"({"report_version":1,"images":[{"width":400,"height":300,"center":[199.5,149.5],"scale":0}],)"
       << R"("models":{"F":{"lambda":[-0.1,-0.1]}},"selected_model":"F"})";
   }
   expect_bad("undistort " + shell_quote(path("a.png")) + " --out " + shell_quote(path("out")) + " --from " +
                  shell_quote(path("r.json")),
-             "r.json");
+             "r.json: invalid distortion");
 }
 
 TEST_F(CliOptions, AnUnknownCommandIsNamed) { expect_bad("nosuchcommand x y", "'nosuchcommand'"); }

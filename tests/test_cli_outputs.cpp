@@ -68,4 +68,18 @@ TEST_F(CliOutputs, PairUndistortNeverReplacesEitherImage) {
   EXPECT_FALSE(std::filesystem::exists(d + "/g_undistorted_undistorted.png"));
 }
 
+TEST_F(CliOutputs, UndistortRecordNeverReplacesItsReport) {
+  // The report the distortion comes from sits in the output folder under the record's name.
+  const std::string out = path("rec");
+  std::filesystem::create_directories(out);
+  {
+    std::ofstream f(out + "/radmatch-undistort.json");
+    f << R"({"report_version":1,"images":[{"width":400,"height":300,"center":[199.5,149.5],"scale":200}],)"
+      << R"("models":{"F":{"lambda":[-0.1,-0.1]}},"selected_model":"F"})";
+  }
+  expect_refused("undistort " + q("g1.png") + " --from " + shell_quote(out + "/radmatch-undistort.json") + " --out " +
+                     shell_quote(out),
+                 out + "/radmatch-undistort.json");
+}
+
 }  // namespace

@@ -64,7 +64,20 @@ BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& 
   InputFiles input_files;
   for (const auto& item : p.items) input_files.add(item.input);
   std::map<std::string, std::string> output_owner;
+  std::set<std::string> folders_checked;
   for (const auto& item : p.items) {
+    // A symbolic link to a folder inside the output folder would send outputs out of it.
+    const fs::path rel = fs::path(item.output).lexically_relative(options.out_dir).parent_path();
+    fs::path at = options.out_dir;
+    for (const auto& part : rel) {
+      at /= part;
+      if (!folders_checked.insert(at.string()).second) continue;
+      std::error_code ec;
+      if (fs::is_symlink(at, ec))
+        throw PlanError(PlanError::Kind::LinkInOutput, at.string() + ": a symbolic link inside the output folder (to " +
+                                                           fs::read_symlink(at, ec).string() +
+                                                           "): outputs would land outside it");
+    }
     const std::string key = fs::path(item.output).lexically_normal().string();
     auto [it, fresh] = output_owner.emplace(key, item.input);
     if (!fresh)

@@ -34,7 +34,7 @@ struct BatchPlan {
 // plan_batch's refusals; what() names the output and the problem (not how to avoid it, which
 // depends on the caller's options).
 struct PlanError : InputError {
-  enum class Kind { SharedOutput, OutputIsInput };
+  enum class Kind { SharedOutput, OutputIsInput, LinkInOutput };
   PlanError(Kind k, const std::string& message) : InputError(message), kind(k) {}
   Kind kind;
 };

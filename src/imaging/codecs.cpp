@@ -14,6 +14,7 @@
 
 // jpeglib.h needs size_t and FILE declared first.
 #include <jpeglib.h>
+#include <zlib.h>
 
 #include "imaging/exif.h"
 #include "io/errors.h"
@@ -236,6 +237,22 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
   return true;
 }
 
+// Every chunk's CRC (over its type and data) against the one stored after it, up to IEND.
+void check_png_crcs(std::span<const unsigned char> b) {
+  size_t pos = 8;
+  while (pos + 12 <= b.size()) {
+    const uint32_t length = (uint32_t{b[pos]} << 24) | (uint32_t{b[pos + 1]} << 16) | (uint32_t{b[pos + 2]} << 8) | b[pos + 3];
+    if (length > b.size() - pos - 12) throw ImageLimitError("corrupt PNG data (a chunk runs past the end)");
+    const unsigned char* type = &b[pos + 4];
+    const unsigned char* stored = type + 4 + length;
+    const uint32_t want = (uint32_t{stored[0]} << 24) | (uint32_t{stored[1]} << 16) | (uint32_t{stored[2]} << 8) | stored[3];
+    if (static_cast<uint32_t>(crc32(0L, type, 4 + length)) != want)
+      throw ImageLimitError("corrupt PNG data (CRC error in chunk " + std::string(reinterpret_cast<const char*>(type), 4) + ")");
+    if (std::memcmp(type, "IEND", 4) == 0) return;
+    pos += 12 + length;
+  }
+}
+
 }  // namespace
 
 namespace {
@@ -276,6 +293,9 @@ cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags) {
     g_last_decoder = "png";
     return out;
   }
+  // PNGs the module decodes (palette, alpha, EXIF): their chunks' CRCs are checked here, so
+  // that damage is one line of ours rather than libpng's messages on stderr.
+  if (is_png_data(bytes)) check_png_crcs(bytes);
   const Module& m = loaded_module();
   char err[512] = "";
   g_last_decoder = "module";

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "io/errors.h"
+#include "io/paths.h"
 #include "pipeline/folder_pair_lambda.h"
 
 namespace fs = std::filesystem;
@@ -66,6 +67,8 @@ bool WarpRun::input_failed(const imaging::BatchPlan& plan) const {
 }
 
 WarpRun run_warp(const imaging::BatchPlan& plan, const DistortionSource& distortion, const WarpRunOptions& options) {
+  // The run's record must not replace the report the distortion came from.
+  if (!distortion.report_path.empty()) refuse_overwriting_input(sidecar_path(options), {distortion.report_path});
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec || !fs::is_directory(options.out_dir))
