@@ -52,6 +52,8 @@ TEST_F(CliOptions, NonFiniteAndOutOfRangeNumbersAreBadUsage) {
                "--lambda");
   EXPECT_FALSE(std::filesystem::exists(path("out")));
   expect_bad("synth --noise nan --out " + shell_quote(path("s")), "--noise");
+  expect_bad("synth --render --size1 60000x60000 --out " + shell_quote(path("s")), "--size1");
+  EXPECT_FALSE(std::filesystem::exists(path("s")));
 }
 
 TEST_F(CliOptions, AReportWithANonsenseScaleIsRefused) {

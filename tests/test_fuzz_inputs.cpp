@@ -181,4 +181,69 @@ TEST_F(FuzzInputs, ImagesMatchesPairsAndReportsKeepTheContract) {
   for (const auto& [code, n] : exits_) std::printf("exit %d: %d cases\n", code, n);
 }
 
+// Nasty values for every numeric option of every command, and outputs that are inputs in
+// other spellings: exit 2 with one line, nothing written, the inputs unchanged.
+TEST_F(FuzzInputs, NastyOptionValuesAndOutputsOverInputsKeepTheContract) {
+  static const char* kValues[] = {"nan", "-nan", "inf", "-inf", "1e309", "-1", "9999999999", "1e9", "0x", ""};
+  const std::string a = shell_quote(path("seed.jpg")), b = shell_quote(path("other.jpg"));
+  const std::string m = shell_quote(path("seed.txt"));
+  const std::string out = path("out");
+  struct Option {
+    std::string command, flag;
+  };
+  const Option options[] = {
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--threshold"},
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--confidence"},
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--max-iterations"},
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--seed"},
+      {"estimate " + m + " --size2 320x240", "--size1"},
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--center1"},
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--lambda-range"},
+      {"pair " + a + " " + b, "--ncc-threshold"},
+      {"pair " + a + " " + b, "--ratio"},
+      {"pair " + a + " " + b, "--window"},
+      {"pair " + a + " " + b, "--patch-radius"},
+      {"pair " + a + " " + b, "--max-points"},
+      {"pair " + a + " " + b, "--candidates"},
+      {"rank " + a + " " + b, "--f-threshold"},
+      {"rank " + a + " " + b, "--h-threshold"},
+      {"rank " + a + " " + b, "--jobs"},
+      {"undistort " + a + " --out " + shell_quote(out), "--lambda"},
+      {"undistort " + a + " --out " + shell_quote(out), "--lambda-px"},
+      {"undistort " + a + " --lambda -0.1 --out " + shell_quote(out), "--quality"},
+      {"undistort " + a + " --lambda -0.1 --export-opencv " + shell_quote(path("cam.yml")), "--focal"},
+      {"synth --out " + shell_quote(path("s")), "--noise"},
+      {"synth --out " + shell_quote(path("s")), "--lambda1"},
+      {"synth --render --out " + shell_quote(path("s")), "--size1"},
+  };
+  int refused = 0, total = 0;
+  for (const Option& o : options)
+    for (const char* v : kValues) {
+      // "1e9" is a fine value for some options (an iteration cap, a seed, a size is not): only
+      // the contract is checked, and that most values are refused.
+      const std::string args = o.command + " " + o.flag + " " + shell_quote(v);
+      const auto r = run_radmatch_bounded(args, kTimeoutS, kMemoryMb);
+      SCOPED_TRACE("radmatch " + args + "\nstderr: " + r.err);
+      ++total;
+      EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 1 || r.exit_code == 2) << "exit " << r.exit_code;
+      EXPECT_EQ(r.err.find("internal error"), std::string::npos);
+      if (r.exit_code == 2) {
+        ++refused;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1);
+      }
+    }
+  EXPECT_GT(refused, total * 8 / 10) << refused << " of " << total;
+  EXPECT_FALSE(std::filesystem::exists(out) && has_temp_files(out));
+
+  // Outputs spelled as an input: ./, .., a symbolic link, a hard link.
+  std::filesystem::create_directories(path("d"));
+  std::filesystem::create_symlink(path("seed.txt"), path("link.txt"));
+  std::filesystem::create_hard_link(path("seed.txt"), path("hard.txt"));
+  for (const std::string& spelling : {dir_ + "/./seed.txt", dir_ + "/d/../seed.txt", path("link.txt"), path("hard.txt")}) {
+    const std::string args =
+        "estimate " + m + " --size1 320x240 --size2 320x240 --json " + shell_quote(spelling);
+    check(args, path("seed.txt"), dir_, "output over input");
+  }
+}
+
 }  // namespace
