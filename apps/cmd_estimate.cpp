@@ -85,6 +85,12 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
       out << line;
     }
     out << ", solver " << m.solver << ", " << m.iterations << " iterations\n";
+    if (const auto& s = m.lambda_certainty.sigma; s && m.lambda_certainty.determined) {
+      std::snprintf(line, sizeof line, "%s: lambda sigma %.2g %.2g\n", model_kind_name(kind), s->x(), s->y());
+      out << line;
+    }
+    if (!m.lambda_certainty.determined)
+      out << model_kind_name(kind) << ": lambda not determined (" << m.lambda_certainty.reason << "); reported: pinhole\n";
   }
   if (rep.seed_score) {
     std::snprintf(line, sizeof line, "seed score %.3f (H inliers / F inliers)\n", *rep.seed_score);

@@ -88,7 +88,8 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   if (!folder) {
     std::cerr << "radmatch: --estimate: none of the "
               << neighbour_pairs(static_cast<int>(images.size()), o.estimate_pairs).size()
-              << " pairs of neighbouring images gave a λ (do they overlap?)\n";
+              << " pairs of neighbouring images determined λ (too little motion between them, or no overlap): give it "
+                 "with --lambda, or use views taken from different positions\n";
     return std::nullopt;
   }
   std::printf("estimated lambda %.6g (spread %.3g; %d of %d pairs agree, %d gave a lambda)\n", folder->lambda,

@@ -55,6 +55,7 @@ ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const Est
   m.iterations = r.iterations;
   m.distortion_test = r.distortion_test;
   m.voted_lambda = r.voted_lambda;
+  m.lambda_certainty = r.lambda;
   return m;
 }
 
@@ -87,6 +88,7 @@ void EstimateOptions::check() const {
   if (!(seed_score_cutoff >= 0.0 && seed_score_cutoff <= 1.0))
     throw OptionError("seed_score_cutoff", "must be in [0, 1]");
   if (refinement.max_iterations < 1) throw OptionError("refinement_iterations", "must be at least 1");
+  if (!(max_lambda_sigma > 0.0)) throw OptionError("max_lambda_sigma", "must be positive");
   if (!solver.empty()) {
     const SolverInfo* s = find_solver(solver);
     if (!s) throw OptionError("solver", "unknown solver '" + solver + "'");
@@ -187,10 +189,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     Polished polished = polish(best, inliers, mode);
     std::optional<Polished> pinhole;  // the refined pinhole model, for the distortion test
     if (mode != DistortionMode::None && !settings.fixed_lambda) {
-      // A pinhole RANSAC, refined without λ. For F it is also a second start, refined then
-      // with λ: on nearly undistorted real pairs with a dominant plane, the distortion
-      // family's best F can sit in a basin next to a wrong epipolar geometry that the pinhole
-      // search does not see.
+      // A pinhole RANSAC, refined without λ. It is also a second start, refined then with λ:
+      // on nearly undistorted real pairs with a dominant plane, the distortion family's best
+      // F can sit in a basin next to a wrong epipolar geometry that the pinhole search does
+      // not see, and an H's λ can be bought by a few outliers.
       EstimatorSettings pin_settings = settings_for(kind, DistortionMode::None, o);
       if (kind == ModelKind::F) pin_settings.non_minimal = find_solver("f8");
       const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
@@ -202,13 +204,41 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       const auto pin = ransac(pin_est, pin_ro);
       if (pin.found && static_cast<int>(pin.inliers.size()) > pin_solver.sample_size) {
         pinhole = polish(pin.model, pin.inliers, DistortionMode::None);
-        if (kind == ModelKind::F) {
-          const Polished p1 = polish(pinhole->h, pinhole->inliers, mode);
-          if (p1.cost < polished.cost) polished = p1;
+        // The distortion family contains the pinhole model (λ = 0): refined from the pinhole
+        // optimum too, it can only improve on it (polish keeps a step only if the cost drops),
+        // so the better of the two starts never ends above the pinhole's cost.
+        const Polished p1 = polish(pinhole->h, pinhole->inliers, mode);
+        if (p1.cost < polished.cost) polished = p1;
+      }
+    }
+    // How sure is λ? Its standard deviation at the distortion model's optimum. A λ the
+    // inliers cannot fix (near-identity motion, a small radial range) is not determined: the
+    // pinhole model is reported, as "not determined", never as a measured zero.
+    {
+      RefineOptions so = RefineOptions::for_family(kind, mode, settings.threshold_px, o.lambda_range, 1);
+      so.lambda_sigma = true;
+      RefineSummary ss;
+      refine_model(polished.h.model, *d, polished.inliers, so, &ss);
+      if (ss.lambda_sigma) {
+        const Eigen::Vector2d sl = *ss.lambda_sigma;
+        r.lambda.sigma = sl;
+        const double worst = std::max(sl.x(), sl.y());
+        if (!(worst <= o.max_lambda_sigma)) {
+          char why[200];
+          std::snprintf(why, sizeof why,
+                        std::isfinite(worst) ? "sigma(lambda) %.3g > %.3g: the inliers do not fix the distortion "
+                                               "(too little motion, or too small a range of radii)"
+                                             : "sigma(lambda) %g (> %.3g): the inliers do not fix the distortion at all "
+                                               "(too little motion, or too small a range of radii)",
+                        worst, o.max_lambda_sigma);
+          r.lambda.determined = false;
+          r.lambda.reason = why;
         }
       }
     }
-    if (pinhole && o.distortion_test) {
+    if (!r.lambda.determined && pinhole) {
+      polished = *pinhole;
+    } else if (pinhole && o.distortion_test) {
       // BIC (Schwarz): the extra λ parameters must buy more than ln(n) σ̂² each.
       const int extra = mode == DistortionMode::Shared ? 1 : 2;
       const int n = std::max<int>(2, static_cast<int>(polished.inliers.size()));

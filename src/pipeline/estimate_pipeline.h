@@ -58,6 +58,10 @@ struct EstimateOptions {
   // Fewer correspondences than this: no estimation at all ("too few matches"), e.g. radmatch
   // rank's pairs that could not reach --min-inliers anyway.
   int min_correspondences = 0;
+  // λ is "determined" when its standard deviation from the refinement (both λ's for separate
+  // distortion) is at most this, in normalised units; else the pinhole model is reported with
+  // λ not determined (LambdaCertainty in two_view_estimate.h).
+  double max_lambda_sigma = 0.02;
 
   // Throws OptionError (io/errors.h) naming the first option out of its range: thresholds
   // finite and positive, confidence in (0, 1), iterations and voting samples ≥ 1, a valid λ
@@ -90,6 +94,7 @@ struct FamilyResult {
   std::string solver;
   std::optional<Eigen::Vector2d> voted_lambda;
   std::optional<DistortionTest> distortion_test;
+  LambdaCertainty lambda;
 };
 FamilyResult estimate_family(const TwoViewData& data, const std::vector<int>& subset, ModelKind kind,
                              DistortionMode mode, const EstimateOptions& options);

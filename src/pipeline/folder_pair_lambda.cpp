@@ -17,6 +17,8 @@ PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink
       if (est.images.size() == 2 && !est.images[0].same_size(est.images[1])) return fail("the images differ in size");
       const ModelEstimate* m = est.reported_model();
       if (!m) return fail(est.failure.empty() ? "no model" : est.failure);
+      // A pair that cannot fix λ abstains: its pinhole model's λ = 0 is no vote for zero.
+      if (!m->lambda_certainty.determined) return fail("abstains, lambda not determined: " + m->lambda_certainty.reason);
       return m->lambda1;
     } catch (const InputError& e) {
       return fail(e.what());

@@ -15,8 +15,9 @@ namespace radmatch {
 // Called with "IMAGE1 IMAGE2: why" for each pair that gave no λ (may be empty).
 using PairFailureSink = std::function<void(const std::string&)>;
 
-// Pairs of images of different sizes, images that cannot be read and pairs without a model
-// give no λ (reported to `on_failure`), so that the folder's consensus outvotes them.
+// Pairs of images of different sizes, images that cannot be read, pairs without a model and
+// pairs whose model does not determine λ (LambdaCertainty) give no λ (reported to
+// `on_failure`): they abstain from the folder's consensus.
 PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink on_failure = {});
 
 }  // namespace radmatch

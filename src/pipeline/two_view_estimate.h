@@ -30,6 +30,17 @@ struct DistortionTest {
   bool distortion_kept = true;
 };
 
+// How sure a model's λ is. sigma: standard deviations of (λ1, λ2) from the final refinement
+// (refine/refine.h: the covariance at the optimum scaled by the residual variance; infinite
+// when the data do not fix λ at all); absent for the pinhole family or without refinement.
+// determined: false when sigma exceeds EstimateOptions::max_lambda_sigma — the model is then
+// the pinhole one and its λ = 0 means "cannot tell", not "no distortion"; reason says why.
+struct LambdaCertainty {
+  std::optional<Eigen::Vector2d> sigma;
+  bool determined = true;
+  std::string reason;
+};
+
 // One estimated model (F or H) in the convention of docs/conventions.md.
 struct ModelEstimate {
   Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // unit Frobenius norm
@@ -45,6 +56,7 @@ struct ModelEstimate {
   std::vector<int> inlier_indices;        // into the estimate's matches
   std::optional<DistortionTest> distortion_test;
   std::optional<Eigen::Vector2d> voted_lambda;  // kernel voting's (λ1, λ2), when it chose λ
+  LambdaCertainty lambda_certainty;
 };
 
 struct MatchRecord {

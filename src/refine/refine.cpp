@@ -4,8 +4,12 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "geometry/pixel_error.h"
 
@@ -157,6 +161,32 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     return model;
   out.M /= norm;
   sum.usable = true;
+  if (opt.lambda_sigma && opt.distortion != DistortionMode::None) {
+    // Parameters on their manifolds: F 3 + 3 + 1, H 8, plus the λ's.
+    const int params = (opt.kind == ModelKind::F ? 7 : 8) + (separate ? 2 : 1);
+    const int residuals = 4 * static_cast<int>(indices.size());
+    const double inf = std::numeric_limits<double>::infinity();
+    Eigen::Vector2d sigma_l(inf, inf);
+    if (residuals > params) {
+      const double variance = 2.0 * s.final_cost / (residuals - params);
+      ceres::Covariance::Options copt;
+      // A JᵀJ too badly conditioned to invert (Compute fails) is an answer here: λ is not
+      // determined, σ stays infinite.
+      copt.algorithm_type = ceres::DENSE_SVD;
+      copt.min_reciprocal_condition_number = 1e-14;
+      ceres::Covariance covariance(copt);
+      double c[4] = {inf, 0.0, 0.0, inf};
+      const std::vector<std::pair<const double*, const double*>> blocks = {{lambda, lambda}};
+      if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(lambda, lambda, c)) {
+        const int k = separate ? 2 : 1;
+        for (int j = 0; j < k; ++j) sigma_l[j] = std::sqrt(std::max(0.0, c[j * k + j] * variance));
+        if (!separate) sigma_l[1] = sigma_l[0];
+        for (int j = 0; j < 2; ++j)
+          if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
+      }
+    }
+    sum.lambda_sigma = sigma_l;
+  }
   return out;
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -22,6 +23,8 @@ struct RefineOptions {
   int max_iterations = 50;
   double loss_scale_px = 1.0;  // Huber loss scale on the pixel residuals; ≤ 0: plain least squares
   LambdaRange lambda_range;
+  // Also the standard deviation of λ at the result (RefineSummary::lambda_sigma).
+  bool lambda_sigma = false;
 
   // The refinement of a family's model: Huber scale at its inlier threshold.
   static RefineOptions for_family(ModelKind kind, DistortionMode distortion, double threshold_px,
@@ -40,6 +43,11 @@ struct RefineSummary {
   bool usable = false;  // Ceres ran and the result is finite
   double initial_cost = 0.0, final_cost = 0.0;
   int iterations = 0;
+  // With RefineOptions::lambda_sigma and distortion: the standard deviations of (λ1, λ2) from
+  // the covariance of the estimate at the optimum, (JᵀJ)⁻¹ over all parameters (on their
+  // manifolds) scaled by the residual variance σ̂² = Σr² / (residuals − parameters). Infinite
+  // when JᵀJ is singular in λ's direction: the data do not determine λ.
+  std::optional<Eigen::Vector2d> lambda_sigma;
 };
 
 // Refines `model` on the correspondences `indices` of `data`. Returns the refined model

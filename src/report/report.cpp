@@ -1,5 +1,6 @@
 #include "report/report.h"
 
+#include <cmath>
 #include <iostream>
 
 #include "io/atomic_file.h"
@@ -19,6 +20,12 @@ nlohmann::json model_json(const ModelEstimate& m) {
                        {"inlier_indices", m.inlier_indices}};
   if (m.rms_px_initial) mj["rms_px_initial"] = *m.rms_px_initial;
   if (m.inliers_initial) mj["inliers_initial"] = *m.inliers_initial;
+  const LambdaCertainty& c = m.lambda_certainty;
+  auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  mj["lambda_sigma"] = c.sigma ? nlohmann::json::array({finite_or_null(c.sigma->x()), finite_or_null(c.sigma->y())})
+                               : nlohmann::json(nullptr);
+  mj["lambda_determined"] = c.determined;
+  if (!c.determined) mj["lambda_not_determined_because"] = c.reason;
   if (m.distortion_test)
     mj["distortion_test"] = {{"pinhole_cost_px2", m.distortion_test->pinhole_cost},
                              {"distortion_cost_px2", m.distortion_test->distortion_cost},
