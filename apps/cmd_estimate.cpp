@@ -90,7 +90,7 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
       out << line;
     }
     if (!m.lambda_certainty.determined)
-      out << model_kind_name(kind) << ": lambda not determined (" << m.lambda_certainty.reason << "); reported: pinhole\n";
+      out << model_kind_name(kind) << ": lambda not determined (" << m.lambda_certainty.reason << ")\n";
   }
   if (rep.seed_score) {
     std::snprintf(line, sizeof line, "seed score %.3f (H inliers / F inliers)\n", *rep.seed_score);

@@ -2,6 +2,9 @@
 // the seed score and the model selection, against the ground truth.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
+
 #include "data-synth/synth.h"
 #include "pipeline/estimate_pipeline.h"
 
@@ -179,4 +182,71 @@ TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
       EXPECT_NEAR(m.lambda2, -0.1, tol) << name << " seed " << seed;
     }
   }
+}
+
+// λ comes with its standard deviation; on a general scene with λ −0.3 it is determined, small,
+// and the truth lies within a few σ of the estimate.
+TEST(EstimatePipeline, LambdaSigmaIsSmallAndHonestWhereTheDataFixLambda) {
+  int within = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    const Data d = make(synth::SceneType::General, -0.3, -0.3, 0.3, seed);
+    EstimateOptions o;
+    o.model = ModelRequest::F;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate& F = r.models.at(ModelKind::F);
+    ASSERT_TRUE(F.lambda_certainty.sigma.has_value());
+    EXPECT_TRUE(F.lambda_certainty.determined) << F.lambda_certainty.reason;
+    const double s = F.lambda_certainty.sigma->x();
+    EXPECT_GT(s, 0.0);
+    EXPECT_LT(s, 0.02);
+    within += std::abs(F.lambda1 + 0.3) <= 3.0 * s;
+  }
+  EXPECT_GE(within, 5);  // a 3σ interval misses rarely
+}
+
+// A camera that did not move (x2 = x1 up to noise, both images through λ −0.3): H = I fits
+// every λ equally, so λ is not determined — and says so — instead of a confident number.
+TEST(EstimatePipeline, NearStaticPairDoesNotDetermineLambda) {
+  int undetermined = 0;
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    Data d = make(synth::SceneType::Plane, -0.3, -0.3, 0.0, seed);
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> noise(0.0, 0.3);
+    for (size_t i = 0; i < d.input.x1.size(); ++i)
+      d.input.x2[i] = d.input.x1[i] + Eigen::Vector2d(0.2 + noise(rng), -0.1 + noise(rng));
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate& H = r.models.at(ModelKind::H);
+    undetermined += !H.lambda_certainty.determined;
+    if (!H.lambda_certainty.determined) {
+      EXPECT_FALSE(H.lambda_certainty.reason.empty());
+    }
+  }
+  EXPECT_EQ(undetermined, 5);
+}
+
+// The distortion family contains the pinhole model, and its refinement also starts from the
+// refined pinhole optimum: its final cost is never above the pinhole model's.
+TEST(EstimatePipeline, DistortionRefinementNeverEndsAbovePinhole) {
+  int compared = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    for (auto type : {synth::SceneType::General, synth::SceneType::Plane}) {
+      const Data d = make(type, seed % 3 == 0 ? 0.0 : -0.05, -0.05, 0.4, seed, 200);
+      EstimateOptions o;
+      o.model = type == synth::SceneType::General ? ModelRequest::F : ModelRequest::H;
+      o.ransac.seed = seed;
+      const auto r = estimate_two_view(d.input, o);
+      if (!r.found) continue;
+      const ModelEstimate& m = r.models.begin()->second;
+      if (!m.distortion_test) continue;
+      ++compared;
+      EXPECT_LE(m.distortion_test->distortion_cost, m.distortion_test->pinhole_cost + 1e-9) << "seed " << seed;
+    }
+  }
+  EXPECT_GE(compared, 20);
 }

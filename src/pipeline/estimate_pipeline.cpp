@@ -212,8 +212,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       }
     }
     // How sure is λ? Its standard deviation at the distortion model's optimum. A λ the
-    // inliers cannot fix (near-identity motion, a small radial range) is not determined: the
-    // pinhole model is reported, as "not determined", never as a measured zero.
+    // inliers cannot fix (near-identity motion, a small radial range) is flagged as not
+    // determined, whichever model the distortion test below then keeps: a pinhole model's
+    // λ = 0 is then "cannot tell", not a measured zero, and a distortion model's λ is the best
+    // fit for the geometry, not a measurement of the lens. (Replacing such a model by the
+    // pinhole one cost ground-truth accuracy on distorted real pairs: booksh 12.0 → 27.7 px,
+    // adam 2.5 → 17.9 px.)
     {
       RefineOptions so = RefineOptions::for_family(kind, mode, settings.threshold_px, o.lambda_range, 1);
       so.lambda_sigma = true;
@@ -236,9 +240,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         }
       }
     }
-    if (!r.lambda.determined && pinhole) {
-      polished = *pinhole;
-    } else if (pinhole && o.distortion_test) {
+    if (pinhole && o.distortion_test) {
       // BIC (Schwarz): the extra λ parameters must buy more than ln(n) σ̂² each.
       const int extra = mode == DistortionMode::Shared ? 1 : 2;
       const int n = std::max<int>(2, static_cast<int>(polished.inliers.size()));

@@ -59,8 +59,7 @@ struct EstimateOptions {
   // rank's pairs that could not reach --min-inliers anyway.
   int min_correspondences = 0;
   // λ is "determined" when its standard deviation from the refinement (both λ's for separate
-  // distortion) is at most this, in normalised units; else the pinhole model is reported with
-  // λ not determined (LambdaCertainty in two_view_estimate.h).
+  // distortion) is at most this, in normalised units (LambdaCertainty in two_view_estimate.h).
   double max_lambda_sigma = 0.02;
 
   // Throws OptionError (io/errors.h) naming the first option out of its range: thresholds

@@ -33,8 +33,9 @@ struct DistortionTest {
 // How sure a model's λ is. sigma: standard deviations of (λ1, λ2) from the final refinement
 // (refine/refine.h: the covariance at the optimum scaled by the residual variance; infinite
 // when the data do not fix λ at all); absent for the pinhole family or without refinement.
-// determined: false when sigma exceeds EstimateOptions::max_lambda_sigma — the model is then
-// the pinhole one and its λ = 0 means "cannot tell", not "no distortion"; reason says why.
+// determined: false when sigma exceeds EstimateOptions::max_lambda_sigma — then the λ of the
+// model (pinhole or not, as the distortion test chose) is no measurement of the lens, and a
+// pinhole model's λ = 0 means "cannot tell", not "no distortion"; reason says why.
 struct LambdaCertainty {
   std::optional<Eigen::Vector2d> sigma;
   bool determined = true;
