@@ -92,6 +92,13 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
                  "with --lambda, or use views taken from different positions\n";
     return std::nullopt;
   }
+  if (!folder->agreed) {
+    std::cerr << "radmatch: --estimate: cannot tell: the " << folder->pairs_estimated
+              << " pairs that determined λ disagree (at most " << folder->pairs_agreeing
+              << " agree, on " << folder->lambda << "; " << folder->pairs_tried - folder->pairs_estimated
+              << " abstained): give it with --lambda, or use more views taken from different positions\n";
+    return std::nullopt;
+  }
   std::printf("estimated lambda %.6g (spread %.3g; %d of %d pairs agree, %d gave a lambda)\n", folder->lambda,
               folder->spread, folder->pairs_agreeing, folder->pairs_tried, folder->pairs_estimated);
   return folder;

@@ -175,5 +175,15 @@ TEST(FolderLambda, KernelVotingFindsTheConsensus) {
   EXPECT_NEAR(r->lambda, -0.18, 0.003);
   EXPECT_LT(r->spread, 0.01);
   EXPECT_GE(r->pairs_agreeing, 24);
+  EXPECT_TRUE(r->agreed);
+  // Four pairs that each say something else: a peak, but no consensus.
+  const std::vector<double> scattered = {0.52, -0.41, 0.06, 0.0};
+  int k = 0;
+  const auto s = estimate_folder_lambda(
+      std::vector<std::string>(images.begin(), images.begin() + 5),
+      [&](const std::string&, const std::string&) { return std::optional<double>(scattered[k++ % 4]); }, o);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->pairs_estimated, 4);
+  EXPECT_FALSE(s->agreed);
   EXPECT_FALSE(estimate_folder_lambda(images, [](const std::string&, const std::string&) { return std::optional<double>(); }, o));
 }

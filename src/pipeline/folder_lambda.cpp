@@ -37,6 +37,8 @@ std::optional<FolderLambda> estimate_folder_lambda(const std::vector<std::string
   out.lambda = peak->lambda.x();
   out.spread = peak->spread;
   out.pairs_agreeing = peak->votes;
+  out.agreed = out.pairs_agreeing >= std::min(options.min_agreeing, out.pairs_estimated) &&
+               out.pairs_agreeing >= options.min_agreeing_share * out.pairs_estimated;
   return out;
 }
 

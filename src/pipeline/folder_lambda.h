@@ -22,12 +22,18 @@ struct FolderLambdaOptions {
   int max_pairs = 50;        // neighbouring pairs, spread evenly over the sequence
   double bandwidth = 0.01;   // kernel width, normalised λ
   LambdaRange lambda_range;
+  // A consensus needs at least this many pairs within three kernel widths of the peak (or all
+  // of them, when fewer gave a λ), and at least this share of the pairs that gave a λ: one
+  // pair among scattered others is no consensus (FolderLambda::agreed).
+  int min_agreeing = 2;
+  double min_agreeing_share = 0.5;
 };
 
 struct FolderLambda {
   double lambda = 0.0;
   double spread = 0.0;  // kernel-weighted standard deviation of the pair λ's about the peak
   int pairs_tried = 0, pairs_estimated = 0, pairs_agreeing = 0;
+  bool agreed = false;  // enough pairs agree (FolderLambdaOptions::min_agreeing, min_agreeing_share)
   std::vector<std::pair<int, int>> pairs;
   std::vector<std::optional<double>> pair_lambdas;
 };
