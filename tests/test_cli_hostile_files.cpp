@@ -14,6 +14,7 @@
 #include <fstream>
 #include <vector>
 
+#include "support/images.h"
 #include "support/run.h"
 
 using radmatch::testing::make_temp_dir;
@@ -36,11 +37,7 @@ class CliHostileFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = make_temp_dir();
-    cv::Mat noise(240, 320, CV_8UC3);
-    cv::randu(noise, 0, 256);
-    cv::GaussianBlur(noise, noise, cv::Size(5, 5), 1.5);
-    cv::imwrite(path("good.jpg"), noise, {cv::IMWRITE_JPEG_QUALITY, 90});
-    cv::imwrite(path("good.png"), noise);
+    radmatch::testing::write_noise_image(path("good.jpg"), path("good.png"), 1.5);
     jpeg_ = read_text(path("good.jpg"));
     png_ = read_text(path("good.png"));
   }

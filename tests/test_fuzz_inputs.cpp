@@ -35,11 +35,7 @@ class FuzzInputs : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = make_temp_dir();
-    cv::Mat im(240, 320, CV_8UC3);
-    cv::randu(im, 0, 256);
-    cv::GaussianBlur(im, im, cv::Size(7, 7), 2.0);
-    cv::imwrite(path("seed.jpg"), im, {cv::IMWRITE_JPEG_QUALITY, 90});
-    cv::imwrite(path("seed.png"), im);
+    const cv::Mat im = radmatch::testing::write_noise_image(path("seed.jpg"), path("seed.png"), 2.0);
     cv::imwrite(path("other.jpg"), im(cv::Rect(8, 6, 300, 220)).clone(), {cv::IMWRITE_JPEG_QUALITY, 90});
     std::ofstream m(path("seed.txt"));
     m << "# x1 y1 x2 y2\n";

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "data-synth/render.h"
@@ -58,6 +60,16 @@ void render_scene_pair(synth::SceneType type, uint64_t seed, const std::string& 
   const synth::RenderedScene r = synth::render_scene(synth::generate(p).truth, ro);
   cv::imwrite(path1, r.image1);
   cv::imwrite(path2, r.image2);
+}
+
+cv::Mat write_noise_image(const std::string& jpeg_path, const std::string& png_path, double blur_sigma) {
+  cv::Mat im(240, 320, CV_8UC3);
+  cv::randu(im, 0, 256);
+  const int k = 2 * static_cast<int>(std::ceil(1.5 * blur_sigma)) + 1;
+  cv::GaussianBlur(im, im, cv::Size(k, k), blur_sigma);
+  if (!jpeg_path.empty()) cv::imwrite(jpeg_path, im, {cv::IMWRITE_JPEG_QUALITY, 90});
+  if (!png_path.empty()) cv::imwrite(png_path, im);
+  return im;
 }
 
 }  // namespace radmatch::testing

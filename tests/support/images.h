@@ -26,6 +26,11 @@ cv::Mat expected_warp(const cv::Mat& image, double lambda, imaging::WarpDirectio
 // as used by the rank tests, written to path1 and path2.
 void render_scene_pair(synth::SceneType type, uint64_t seed, const std::string& path1, const std::string& path2);
 
+// A 320x240 colour image of blurred uniform noise (texture for matchers and codecs; the
+// global cv::theRNG drives it), written as JPEG (quality 90) to `jpeg_path` and as PNG to
+// `png_path` when they are not empty. Returns the image.
+cv::Mat write_noise_image(const std::string& jpeg_path, const std::string& png_path, double blur_sigma);
+
 // Every regular file under `dir` (recursively), as paths relative to it, sorted.
 std::vector<std::string> files_under(const std::string& dir);
 
