@@ -51,7 +51,6 @@ TEST_F(IoFiles, RefusesOutputsThatAreInputs) {
   } catch (const radmatch::InputError& e) {
     EXPECT_EQ(std::string(e.what()), "--json x: would overwrite an input");
   }
-  EXPECT_THROW(radmatch::refuse_overwriting_inputs({p("new.png"), p("a.png")}, {p("a.png")}), radmatch::InputError);
 }
 
 TEST_F(IoFiles, PairsFile) {

@@ -4,12 +4,6 @@ namespace radmatch {
 
 const char* model_kind_name(ModelKind kind) { return kind == ModelKind::F ? "F" : "H"; }
 
-std::optional<ModelKind> parse_model_kind(std::string_view name) {
-  if (name == "F") return ModelKind::F;
-  if (name == "H") return ModelKind::H;
-  return std::nullopt;
-}
-
 const char* distortion_mode_name(DistortionMode mode) {
   switch (mode) {
     case DistortionMode::None: return "none";
@@ -24,10 +18,6 @@ std::optional<DistortionMode> parse_distortion_mode(std::string_view name) {
   if (name == "shared") return DistortionMode::Shared;
   if (name == "separate") return DistortionMode::Separate;
   return std::nullopt;
-}
-
-int lambda_count(DistortionMode mode) {
-  return mode == DistortionMode::None ? 0 : mode == DistortionMode::Shared ? 1 : 2;
 }
 
 }  // namespace radmatch

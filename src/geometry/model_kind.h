@@ -10,10 +10,7 @@ enum class ModelKind { F, H };
 enum class DistortionMode { None, Shared, Separate };
 
 const char* model_kind_name(ModelKind kind);  // "F", "H"
-std::optional<ModelKind> parse_model_kind(std::string_view name);
 const char* distortion_mode_name(DistortionMode mode);  // "none", "shared", "separate"
 std::optional<DistortionMode> parse_distortion_mode(std::string_view name);
-// Distortion parameters beyond the pinhole model: 0, 1 or 2.
-int lambda_count(DistortionMode mode);
 
 }  // namespace radmatch

@@ -53,10 +53,4 @@ void refuse_overwriting_input(const std::string& output, const std::vector<std::
     throw InputError((name.empty() ? output : name) + ": would overwrite an input");
 }
 
-void refuse_overwriting_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
-  const InputFiles files(inputs);
-  for (const auto& out : outputs)
-    if (!out.empty() && files.overwritten_by(out)) throw InputError(out + ": would overwrite an input");
-}
-
 }  // namespace radmatch

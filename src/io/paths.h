@@ -52,7 +52,5 @@ class InputFiles {
 // is `name` if given, else the output's path.
 void refuse_overwriting_input(const std::string& output, const std::vector<std::string>& inputs,
                               const std::string& name = {});
-// The same for each of `outputs` (empty paths are skipped).
-void refuse_overwriting_inputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
 
 }  // namespace radmatch
