@@ -250,3 +250,35 @@ TEST(EstimatePipeline, DistortionRefinementNeverEndsAbovePinhole) {
   }
   EXPECT_GE(compared, 20);
 }
+
+// Separate λ's must be worth their extra parameter: one lens (λ1 = λ2) asked for separately
+// comes back shared, two different lenses stay separate.
+TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
+  int shared_kept = 0, separate_kept = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.distortion = DistortionMode::Separate;
+    o.ransac.seed = seed;
+    const auto one = estimate_two_view(make(synth::SceneType::Plane, -0.2, -0.2, 0.3, seed).input, o);
+    ASSERT_TRUE(one.found) << one.failure;
+    const ModelEstimate& a = one.models.at(ModelKind::H);
+    ASSERT_TRUE(a.separate_test.has_value());
+    EXPECT_EQ(a.separate_test->distortion_kept,
+              a.separate_test->pinhole_cost - a.separate_test->distortion_cost > a.separate_test->penalty);
+    if (!a.separate_test->distortion_kept) {
+      ++shared_kept;
+      EXPECT_EQ(a.lambda1, a.lambda2);
+      EXPECT_NEAR(a.lambda1, -0.2, 0.02);
+    }
+    const auto two = estimate_two_view(make(synth::SceneType::Plane, -0.1, -0.4, 0.3, seed).input, o);
+    ASSERT_TRUE(two.found) << two.failure;
+    const ModelEstimate& b = two.models.at(ModelKind::H);
+    ASSERT_TRUE(b.separate_test.has_value());
+    separate_kept += b.separate_test->distortion_kept;
+    EXPECT_NEAR(b.lambda1, -0.1, 0.03);
+    EXPECT_NEAR(b.lambda2, -0.4, 0.03);
+  }
+  EXPECT_GE(shared_kept, 3);
+  EXPECT_EQ(separate_kept, 4);
+}

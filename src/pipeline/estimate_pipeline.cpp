@@ -54,6 +54,7 @@ ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const Est
   m.threshold_px = o.threshold.of(kind);
   m.iterations = r.iterations;
   m.distortion_test = r.distortion_test;
+  m.separate_test = r.separate_test;
   m.voted_lambda = r.voted_lambda;
   m.lambda_certainty = r.lambda;
   return m;
@@ -168,11 +169,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       std::vector<int> inliers;
       double cost;
     };
-    auto polish = [&](const Hypothesis& from, const std::vector<int>& from_inliers, DistortionMode refine_mode) {
+    auto polish = [&](const Hypothesis& from, const std::vector<int>& from_inliers, DistortionMode refine_mode,
+                      int rounds = 2, int iterations = 0) {
       const RefineOptions ropt = RefineOptions::for_family(kind, refine_mode, settings.threshold_px, o.lambda_range,
-                                                           o.refinement.max_iterations);
+                                                           iterations > 0 ? iterations : o.refinement.max_iterations);
       Polished p{from, from_inliers, msac_cost(est, from, settings.threshold_px)};
-      for (int round = 0; round < 2; ++round) {
+      for (int round = 0; round < rounds; ++round) {
         RefineSummary summary;
         const TwoViewModel refined = refine_model(p.h.model, *d, p.inliers, ropt, &summary);
         if (!summary.usable || !est.plausible(refined)) break;
@@ -211,6 +213,24 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         if (p1.cost < polished.cost) polished = p1;
       }
     }
+    // Separate λ1, λ2 must beat one shared λ by more than the extra parameter is worth (BIC, as
+    // below): on repetitive texture or few inliers a second λ can buy mismatches. The shared
+    // model is refined from the mean of the two.
+    DistortionMode kept_mode = mode;
+    if (mode == DistortionMode::Separate && o.distortion_test && !settings.fixed_lambda) {
+      TwoViewModel mean = polished.h.model;
+      mean.lambda1 = mean.lambda2 = 0.5 * (mean.lambda1 + mean.lambda2);
+      // One short round on the separate model's inliers (a comparison of two fits to the same
+      // points; the mean is close to the shared optimum): 10 LM iterations.
+      const Polished shared = polish(make_hypothesis(mean, kind), polished.inliers, DistortionMode::Shared, 1, 10);
+      const double s = rms_of(est, polished.h, polished.inliers);
+      const double penalty = std::max(s * s, 1e-6) * std::log(std::max<double>(2.0, polished.inliers.size()));
+      r.separate_test = DistortionTest{shared.cost, polished.cost, penalty, shared.cost - polished.cost > penalty};
+      if (!r.separate_test->distortion_kept) {
+        polished = shared;
+        kept_mode = DistortionMode::Shared;
+      }
+    }
     // How sure is λ? Its standard deviation at the distortion model's optimum. A λ the
     // inliers cannot fix (near-identity motion, a small radial range) is flagged as not
     // determined, whichever model the distortion test below then keeps: a pinhole model's
@@ -219,7 +239,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     // pinhole one cost ground-truth accuracy on distorted real pairs: booksh 12.0 → 27.7 px,
     // adam 2.5 → 17.9 px.)
     {
-      RefineOptions so = RefineOptions::for_family(kind, mode, settings.threshold_px, o.lambda_range, 1);
+      // No step (0 iterations): the covariance at the refined model itself.
+      RefineOptions so = RefineOptions::for_family(kind, kept_mode, settings.threshold_px, o.lambda_range, 0);
       so.lambda_sigma = true;
       RefineSummary ss;
       refine_model(polished.h.model, *d, polished.inliers, so, &ss);
@@ -242,7 +263,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     }
     if (pinhole && o.distortion_test) {
       // BIC (Schwarz): the extra λ parameters must buy more than ln(n) σ̂² each.
-      const int extra = mode == DistortionMode::Shared ? 1 : 2;
+      const int extra = kept_mode == DistortionMode::Shared ? 1 : 2;
       const int n = std::max<int>(2, static_cast<int>(polished.inliers.size()));
       const double sigma = rms_of(est, polished.h, polished.inliers);
       DistortionTest t;

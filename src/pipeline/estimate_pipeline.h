@@ -93,6 +93,9 @@ struct FamilyResult {
   std::string solver;
   std::optional<Eigen::Vector2d> voted_lambda;
   std::optional<DistortionTest> distortion_test;
+  // Separate distortion: the shared-λ model against the separate one (pinhole_cost holds
+  // the shared model's cost; distortion_kept: the separate λ's were kept).
+  std::optional<DistortionTest> separate_test;
   LambdaCertainty lambda;
 };
 FamilyResult estimate_family(const TwoViewData& data, const std::vector<int>& subset, ModelKind kind,

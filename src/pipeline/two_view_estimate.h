@@ -56,6 +56,9 @@ struct ModelEstimate {
   int iterations = 0;
   std::vector<int> inlier_indices;        // into the estimate's matches
   std::optional<DistortionTest> distortion_test;
+  // Separate distortion: is λ1 ≠ λ2 worth its parameter? pinhole_cost here is the shared-λ
+  // model's cost, distortion_kept means the separate λ's were kept (else λ1 = λ2).
+  std::optional<DistortionTest> separate_test;
   std::optional<Eigen::Vector2d> voted_lambda;  // kernel voting's (λ1, λ2), when it chose λ
   LambdaCertainty lambda_certainty;
 };
