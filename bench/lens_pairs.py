@@ -1,0 +1,51 @@
+#!/usr/bin/env python3
+"""λ on real lenses: `radmatch pair` on every pair of consecutive views of each camera of
+../shared/data/lens (shared distortion; --model H for the planar Udacity set, auto for the
+fisheye), against the chessboard-calibrated λ in its truth.json. Prints per pair the reported
+model, λ, its σ and whether it is determined, and per camera how many pairs were determined and
+how many of those are off the calibration by more than 0.05 (the cases a user must never see).
+
+  usage: bench/lens_pairs.py [RADMATCH=build/radmatch [LENS_DIR=../shared/data/lens]]
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+here = os.path.dirname(os.path.abspath(__file__))
+radmatch = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "build", "radmatch")
+lens = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "..", "..", "shared", "data", "lens")
+CAMERAS = [("udacity-carnd", "H"), ("xinningshen-fisheye", "auto")]
+
+with tempfile.TemporaryDirectory() as tmp:
+    report = os.path.join(tmp, "r.json")
+    for cam, model in CAMERAS:
+        d = os.path.join(lens, cam)
+        truth = json.load(open(os.path.join(d, "truth.json")))["lambda"]
+        views = sorted(f for f in os.listdir(d) if f.endswith(".jpg"))
+        determined = off = 0
+        print(f"## {cam}: calibrated lambda {truth:+.4f}, --model {model}")
+        for a, b in zip(views, views[1:]):
+            r = subprocess.run([radmatch, "pair", os.path.join(d, a), os.path.join(d, b), "--model", model,
+                                "--distortion", "shared", "--json", report], capture_output=True, text=True)
+            if r.returncode not in (0, 1):
+                print(f"{a} {b}: {r.stderr.strip()}")
+                continue
+            j = json.load(open(report))
+            kind = j.get("selected_model") or ("H" if "H" in j["models"] else "F")
+            m = j["models"].get(kind)
+            if m is None:
+                print(f"{a} {b}: no model")
+                continue
+            sigma = (m.get("lambda_sigma") or [None])[0]
+            flag = ""
+            if m["lambda_determined"]:
+                determined += 1
+                if abs(m["lambda"][0] - truth) > 0.05:
+                    off += 1
+                    flag = "  OFF BY > 0.05"
+            s = "none" if sigma is None else f"{sigma:.4f}"
+            print(f"{a} {b}: {kind} lambda {m['lambda'][0]:+.4f} sigma {s} determined {m['lambda_determined']} "
+                  f"inliers {m['inliers']}{flag}")
+        print(f"determined on {determined} of {len(views) - 1} pairs; off by more than 0.05 while determined: {off}\n")
