@@ -35,6 +35,17 @@ double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vecto
   return std::sqrt(sum / idx.size());
 }
 
+// BIC (Schwarz): a richer model with `extra` more parameters is worth it when its MSAC cost is
+// below the simpler model's by more than extra × σ̂² × ln(n), σ̂ its RMS inlier error.
+DistortionTest bic_test(double simpler_cost, double richer_cost, int extra, double rms, size_t inliers) {
+  DistortionTest t;
+  t.pinhole_cost = simpler_cost;
+  t.distortion_cost = richer_cost;
+  t.penalty = extra * std::max(rms * rms, 1e-6) * std::log(std::max<double>(2.0, static_cast<double>(inliers)));
+  t.distortion_kept = simpler_cost - richer_cost > t.penalty;
+  return t;
+}
+
 ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const EstimateOptions& o, const ImageInfo& a,
                                 const ImageInfo& b) {
   ModelEstimate m;
@@ -223,9 +234,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       // One short round on the separate model's inliers (a comparison of two fits to the same
       // points; the mean is close to the shared optimum): 10 LM iterations.
       const Polished shared = polish(make_hypothesis(mean, kind), polished.inliers, DistortionMode::Shared, 1, 10);
-      const double s = rms_of(est, polished.h, polished.inliers);
-      const double penalty = std::max(s * s, 1e-6) * std::log(std::max<double>(2.0, polished.inliers.size()));
-      r.separate_test = DistortionTest{shared.cost, polished.cost, penalty, shared.cost - polished.cost > penalty};
+      r.separate_test = bic_test(shared.cost, polished.cost, 1, rms_of(est, polished.h, polished.inliers),
+                                 polished.inliers.size());
       if (!r.separate_test->distortion_kept) {
         polished = shared;
         kept_mode = DistortionMode::Shared;
@@ -249,12 +259,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         r.lambda.sigma = sl;
         const double worst = std::max(sl.x(), sl.y());
         if (!(worst <= o.max_lambda_sigma)) {
-          char why[200];
+          char why[200];  // %g prints an infinite σ as "inf"
           std::snprintf(why, sizeof why,
-                        std::isfinite(worst) ? "sigma(lambda) %.3g > %.3g: the inliers do not fix the distortion "
-                                               "(too little motion, or too small a range of radii)"
-                                             : "sigma(lambda) %g (> %.3g): the inliers do not fix the distortion at all "
-                                               "(too little motion, or too small a range of radii)",
+                        "sigma(lambda) %.3g > %.3g: the inliers do not fix the distortion (too little motion, or "
+                        "too small a range of radii)",
                         worst, o.max_lambda_sigma);
           r.lambda.determined = false;
           r.lambda.reason = why;
@@ -262,15 +270,9 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       }
     }
     if (pinhole && o.distortion_test) {
-      // BIC (Schwarz): the extra λ parameters must buy more than ln(n) σ̂² each.
-      const int extra = kept_mode == DistortionMode::Shared ? 1 : 2;
-      const int n = std::max<int>(2, static_cast<int>(polished.inliers.size()));
-      const double sigma = rms_of(est, polished.h, polished.inliers);
-      DistortionTest t;
-      t.pinhole_cost = pinhole->cost;
-      t.distortion_cost = polished.cost;
-      t.penalty = extra * std::max(sigma * sigma, 1e-6) * std::log(static_cast<double>(n));
-      t.distortion_kept = pinhole->cost - polished.cost > t.penalty;
+      // The extra λ parameters must buy more than ln(n) σ̂² each.
+      const DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
+                                        rms_of(est, polished.h, polished.inliers), polished.inliers.size());
       if (!t.distortion_kept) polished = *pinhole;
       r.distortion_test = t;
     }
