@@ -282,3 +282,53 @@ TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
   EXPECT_GE(shared_kept, 3);
   EXPECT_EQ(separate_kept, 4);
 }
+
+// A model that RANSAC was unlikely ever to sample from clean data (20 of 200 correspondences
+// right: 10,000 samples of 5 held an outlier-free one with probability 0.1) may be a chance
+// fit: whatever its covariance says, its λ is not determined. With 60 % inliers it is.
+TEST(EstimatePipeline, ChanceFitDoesNotDetermineLambda) {
+  int found = 0, determined = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.ransac.seed = seed;
+    const auto few = estimate_two_view(make(synth::SceneType::Plane, -0.3, -0.3, 0.9, seed, 200).input, o);
+    if (few.found) {
+      ++found;
+      EXPECT_FALSE(few.models.at(ModelKind::H).lambda_certainty.determined) << "seed " << seed;
+    }
+    if (seed > 4) continue;
+    const auto many = estimate_two_view(make(synth::SceneType::Plane, -0.3, -0.3, 0.4, seed, 200).input, o);
+    ASSERT_TRUE(many.found) << many.failure;
+    determined += many.models.at(ModelKind::H).lambda_certainty.determined;
+  }
+  EXPECT_GE(found, 1);
+  EXPECT_EQ(determined, 4);
+}
+
+// In a 3D scene the H found among F's inliers is a near-planar part of it and bends λ to
+// absorb the parallax: when it disagrees with F's λ by more than 3σ it is flagged, and F's
+// λ, which sees the whole scene, stays determined.
+TEST(EstimatePipeline, HThatDisagreesWithFInA3DSceneLosesItsLambda) {
+  int flagged = 0;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    EstimateOptions o;
+    o.model = ModelRequest::Auto;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(make(synth::SceneType::General, -0.3, -0.3, 0.2, seed).input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    ASSERT_TRUE(r.selection && r.selection->kind == ModelKind::F);
+    const ModelEstimate& F = r.models.at(ModelKind::F);
+    EXPECT_TRUE(F.lambda_certainty.determined) << F.lambda_certainty.reason;
+    const ModelEstimate* H = r.model(ModelKind::H);
+    if (!H || !H->lambda_certainty.sigma || !F.lambda_certainty.sigma) continue;
+    const double diff = std::abs(H->lambda_certainty.fitted->x() - F.lambda_certainty.fitted->x());
+    const double sd = std::hypot(H->lambda_certainty.sigma->x(), F.lambda_certainty.sigma->x());
+    if (diff > 3.0 * sd) {
+      ++flagged;
+      EXPECT_FALSE(H->lambda_certainty.determined);
+      EXPECT_FALSE(H->lambda_certainty.reason.empty());
+    }
+  }
+  EXPECT_GE(flagged, 1);
+}

@@ -138,3 +138,14 @@ TEST(Ransac, MinInliersOfInterestStopsEarlyOnlyWhenNoSuchModelIsFound) {
   for (int i : r.inliers) true_in += i < 120;
   EXPECT_GE(true_in, 118);
 }
+
+// 1 − (1 − wᵐ)^k: the road-camera H of 16 inliers in 148 after 10,000 samples of 5 had a 14 %
+// chance of one clean sample; all inliers make it certain, none impossible, more samples raise it.
+TEST(Ransac, CleanSampleProbability) {
+  using radmatch::clean_sample_probability;
+  EXPECT_NEAR(clean_sample_probability(16, 148, 5, 10000), 1.0 - std::pow(1.0 - std::pow(16.0 / 148, 5), 10000), 1e-12);
+  EXPECT_NEAR(clean_sample_probability(16, 148, 5, 10000), 0.14, 0.01);
+  EXPECT_DOUBLE_EQ(clean_sample_probability(100, 100, 9, 1), 1.0);
+  EXPECT_DOUBLE_EQ(clean_sample_probability(0, 100, 5, 1000), 0.0);
+  EXPECT_LT(clean_sample_probability(30, 100, 9, 1000), clean_sample_probability(30, 100, 9, 10000));
+}

@@ -46,6 +46,58 @@ DistortionTest bic_test(double simpler_cost, double richer_cost, int extra, doub
   return t;
 }
 
+// The standard deviations of λ at a refined model (no step: the covariance at the model
+// itself) and whether they are below EstimateOptions::max_lambda_sigma.
+LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
+                                 ModelKind kind, DistortionMode mode, double threshold_px, const EstimateOptions& o) {
+  LambdaCertainty c;
+  RefineOptions so = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, 0);
+  so.lambda_sigma = true;
+  RefineSummary ss;
+  refine_model(model, d, inliers, so, &ss);
+  if (!ss.lambda_sigma) return c;
+  const Eigen::Vector2d sl = *ss.lambda_sigma;
+  c.sigma = sl;
+  c.fitted = Eigen::Vector2d(model.lambda1, model.lambda2);
+  const double worst = std::max(sl.x(), sl.y());
+  if (!(worst <= o.max_lambda_sigma)) {
+    char why[200];  // %g prints an infinite σ as "inf"
+    std::snprintf(why, sizeof why,
+                  "sigma(lambda) %.3g > %.3g: the inliers do not fix the distortion (too little motion, or too small "
+                  "a range of radii)",
+                  worst, o.max_lambda_sigma);
+    c.determined = false;
+    c.reason = why;
+  }
+  return c;
+}
+
+// F and H measure the same lens. When their distortion models' λ's differ by more than three
+// standard deviations of the difference, one of them bought its λ with the wrong geometry.
+// When H explains the F inliers (a plane or a rotation: planar_scene), either can be wrong (an
+// H fitted across two planes, an F on a plane) and neither λ is a measurement. Otherwise the H
+// is a near-planar part of a 3D scene and its λ absorbs the parallax (rendered general scenes
+// at λ = −0.3: H −0.12 … −0.43 with σ ≈ 0.012, F −0.299 ± 0.004): only H's λ is in doubt.
+void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool planar_scene) {
+  const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
+  if (!cf.sigma || !cf.fitted || !ch.sigma || !ch.fitted) return;
+  for (int k = 0; k < 2; ++k) {
+    const double diff = std::abs((*cf.fitted)[k] - (*ch.fitted)[k]);
+    const double sd = std::hypot((*cf.sigma)[k], (*ch.sigma)[k]);
+    if (!(diff > 3.0 * sd)) continue;
+    char why[240];
+    std::snprintf(why, sizeof why,
+                  "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
+                  (*cf.fitted)[k], (*cf.sigma)[k], (*ch.fitted)[k], (*ch.sigma)[k], diff / sd);
+    for (ModelEstimate* m : {&h, &f})
+      if (m->lambda_certainty.determined && (m == &h || planar_scene)) {
+        m->lambda_certainty.determined = false;
+        m->lambda_certainty.reason = why;
+      }
+    return;
+  }
+}
+
 ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const EstimateOptions& o, const ImageInfo& a,
                                 const ImageInfo& b) {
   ModelEstimate m;
@@ -248,25 +300,23 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     // fit for the geometry, not a measurement of the lens. (Replacing such a model by the
     // pinhole one cost ground-truth accuracy on distorted real pairs: booksh 12.0 → 27.7 px,
     // adam 2.5 → 17.9 px.)
-    {
-      // No step (0 iterations): the covariance at the refined model itself.
-      RefineOptions so = RefineOptions::for_family(kind, kept_mode, settings.threshold_px, o.lambda_range, 0);
-      so.lambda_sigma = true;
-      RefineSummary ss;
-      refine_model(polished.h.model, *d, polished.inliers, so, &ss);
-      if (ss.lambda_sigma) {
-        const Eigen::Vector2d sl = *ss.lambda_sigma;
-        r.lambda.sigma = sl;
-        const double worst = std::max(sl.x(), sl.y());
-        if (!(worst <= o.max_lambda_sigma)) {
-          char why[200];  // %g prints an infinite σ as "inf"
-          std::snprintf(why, sizeof why,
-                        "sigma(lambda) %.3g > %.3g: the inliers do not fix the distortion (too little motion, or "
-                        "too small a range of radii)",
-                        worst, o.max_lambda_sigma);
-          r.lambda.determined = false;
-          r.lambda.reason = why;
-        }
+    r.lambda = lambda_certainty(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, o);
+    if (r.lambda.determined) {
+      const double p_clean =
+          clean_sample_probability(static_cast<int>(polished.inliers.size()), static_cast<int>(d->size()), m,
+                                   r.iterations);
+      // The covariance of λ assumes the inliers are right; when RANSAC was unlikely ever to
+      // draw a clean sample, its model may be a chance fit of a few points and σ means
+      // nothing (an H with 16 of 148 inliers on the small chessboard of a road camera:
+      // λ = 0 ± 0.013 against a calibrated −0.087).
+      if (p_clean < 0.5) {
+        char why[240];
+        std::snprintf(why, sizeof why,
+                      "the model may be a chance fit: at %.1f%% inliers, %d samples of %d held an outlier-free one "
+                      "with probability %.2f",
+                      100.0 * polished.inliers.size() / d->size(), r.iterations, m, p_clean);
+        r.lambda.determined = false;
+        r.lambda.reason = why;
       }
     }
     if (pinhole && o.distortion_test) {
@@ -334,7 +384,11 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     // Both (Kukelova et al. 2015 §5.2.2): F on all correspondences, then H among F's inliers.
     const FamilyResult f = run(ModelKind::F, {});
     const FamilyResult h = run(ModelKind::H, f.found ? f.inliers : std::vector<int>{});
-    if (f.found && h.found) rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
+    if (f.found && h.found) {
+      rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
+      check_lambda_agreement(rep.models.at(ModelKind::F), rep.models.at(ModelKind::H),
+                             *rep.seed_score >= o.seed_score_cutoff);
+    }
     if (o.model == ModelRequest::FH) {
       out.found = f.found;
       if (!f.found) out.failure = f.failure;

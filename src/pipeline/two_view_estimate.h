@@ -33,11 +33,15 @@ struct DistortionTest {
 // How sure a model's λ is. sigma: standard deviations of (λ1, λ2) from the final refinement
 // (refine/refine.h: the covariance at the optimum scaled by the residual variance; infinite
 // when the data do not fix λ at all); absent for the pinhole family or without refinement.
-// determined: false when sigma exceeds EstimateOptions::max_lambda_sigma — then the λ of the
-// model (pinhole or not, as the distortion test chose) is no measurement of the lens, and a
-// pinhole model's λ = 0 means "cannot tell", not "no distortion"; reason says why.
+// fitted: the distortion model's (λ1, λ2) at which sigma was taken (the reported λ's are 0
+// when the distortion test kept the pinhole model).
+// determined: false when sigma exceeds EstimateOptions::max_lambda_sigma, when RANSAC's samples
+// were unlikely to contain an outlier-free one, or when F and H disagree about λ — then the λ
+// of the model (pinhole or not, as the distortion test chose) is no measurement of the lens,
+// and a pinhole model's λ = 0 means "cannot tell", not "no distortion"; reason says why.
 struct LambdaCertainty {
   std::optional<Eigen::Vector2d> sigma;
+  std::optional<Eigen::Vector2d> fitted;
   bool determined = true;
   std::string reason;
 };

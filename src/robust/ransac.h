@@ -68,6 +68,16 @@ inline int ransac_iterations_needed(int num_inliers, int num_data, int m, double
   return k >= cap ? cap : static_cast<int>(std::ceil(k));
 }
 
+// The chance that at least one of `iterations` random samples of size m was all inliers, with
+// num_inliers of num_data right: 1 − (1 − wᵐ)^k. Low for a model RANSAC found anyway: it may
+// be a chance fit of a few points.
+inline double clean_sample_probability(int num_inliers, int num_data, int m, int iterations) {
+  if (num_data <= 0 || num_inliers <= 0) return 0.0;
+  const double p_good = std::pow(static_cast<double>(std::min(num_inliers, num_data)) / num_data, m);
+  if (p_good >= 1.0) return 1.0;
+  return -std::expm1(iterations * std::log1p(-p_good));
+}
+
 namespace detail {
 
 template <class E>
