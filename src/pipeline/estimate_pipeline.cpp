@@ -72,19 +72,75 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   return c;
 }
 
+// Do the two halves of the inliers agree about λ? The covariance assumes the model is right;
+// a model that fits the wrong geometry (an F across a moving object and its background, an H
+// across two planes) bends λ differently in different parts of the image. Each split — left
+// and right of the distortion centre in image 1, then above and below — refines the model on
+// each half (each keeps the full range of radii) and compares the two λ's by the standard
+// deviation of their difference, and by more than kHalvesTolerance: each half's refit is less
+// well conditioned than the whole, and its covariance too optimistic (rendered general scenes
+// at λ = −0.3, whole-scene λ within 0.002: halves up to 0.037 apart at 3.6σ; the real fisheye
+// pairs with a wrong λ: halves 0.055 to 0.86 apart). A λ that cannot be cross-checked (fewer than min_half
+// inliers on one side) is not determined either: its inliers cover too little of the image.
+// Returns why the halves disagree or cannot be compared, if so.
+constexpr double kHalvesTolerance = 0.05;
+
+std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoViewData& d,
+                                           const std::vector<int>& inliers, ModelKind kind, DistortionMode mode,
+                                           double threshold_px, const EstimateOptions& o, size_t min_half) {
+  RefineOptions ro = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, o.refinement.max_iterations);
+  ro.lambda_sigma = true;
+  const int components = mode == DistortionMode::Separate ? 2 : 1;
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<int> half[2];
+    for (int i : inliers) half[d.x1[i][axis] < 0.0 ? 0 : 1].push_back(i);
+    if (half[0].size() < min_half || half[1].size() < min_half) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "too few inliers on one side of the centre to cross-check lambda (%s %zu and %zu, needs %zu each)",
+                    axis == 0 ? "left and right" : "above and below", half[0].size(), half[1].size(), min_half);
+      return std::string(why);
+    }
+    Eigen::Vector2d lam[2], sd[2];
+    bool ok = true;
+    for (int h = 0; h < 2 && ok; ++h) {
+      RefineSummary rs;
+      const TwoViewModel m = refine_model(model, d, half[h], ro, &rs);
+      ok = rs.usable && rs.lambda_sigma && rs.lambda_sigma->allFinite();
+      if (ok) {
+        lam[h] = Eigen::Vector2d(m.lambda1, m.lambda2);
+        sd[h] = *rs.lambda_sigma;
+      }
+    }
+    if (!ok) continue;
+    for (int k = 0; k < components; ++k) {
+      const double diff = std::abs(lam[0][k] - lam[1][k]), s = std::hypot(sd[0][k], sd[1][k]);
+      if (!(diff > 3.0 * s && diff > kHalvesTolerance)) continue;
+      char why[240];
+      std::snprintf(why, sizeof why,
+                    "the %s halves of the inliers disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f "
+                    "standard deviations): the model does not fit the whole scene",
+                    axis == 0 ? "left and right" : "upper and lower", k + 1, lam[0][k], sd[0][k], lam[1][k], sd[1][k],
+                    diff / s);
+      return std::string(why);
+    }
+  }
+  return std::nullopt;
+}
+
 // F and H measure the same lens. When their distortion models' λ's differ by more than three
-// standard deviations of the difference, one of them bought its λ with the wrong geometry.
+// standard deviations of the difference (and more than max_difference), one of them bought its λ with the wrong geometry.
 // When H explains the F inliers (a plane or a rotation: planar_scene), either can be wrong (an
 // H fitted across two planes, an F on a plane) and neither λ is a measurement. Otherwise the H
 // is a near-planar part of a 3D scene and its λ absorbs the parallax (rendered general scenes
 // at λ = −0.3: H −0.12 … −0.43 with σ ≈ 0.012, F −0.299 ± 0.004): only H's λ is in doubt.
-void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool planar_scene) {
+void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool planar_scene, double max_difference) {
   const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
   if (!cf.sigma || !cf.fitted || !ch.sigma || !ch.fitted) return;
   for (int k = 0; k < 2; ++k) {
     const double diff = std::abs((*cf.fitted)[k] - (*ch.fitted)[k]);
     const double sd = std::hypot((*cf.sigma)[k], (*ch.sigma)[k]);
-    if (!(diff > 3.0 * sd)) continue;
+    if (!(diff > 3.0 * sd && diff > max_difference)) continue;
     char why[240];
     std::snprintf(why, sizeof why,
                   "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
@@ -319,6 +375,14 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         r.lambda.reason = why;
       }
     }
+    if (r.lambda.determined) {
+      const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(m));
+      if (auto why = halves_disagree(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, o,
+                                     min_half)) {
+        r.lambda.determined = false;
+        r.lambda.reason = *why;
+      }
+    }
     if (pinhole && o.distortion_test) {
       // The extra λ parameters must buy more than ln(n) σ̂² each.
       const DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
@@ -387,7 +451,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     if (f.found && h.found) {
       rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
       check_lambda_agreement(rep.models.at(ModelKind::F), rep.models.at(ModelKind::H),
-                             *rep.seed_score >= o.seed_score_cutoff);
+                             *rep.seed_score >= o.seed_score_cutoff, o.max_lambda_sigma);
     }
     if (o.model == ModelRequest::FH) {
       out.found = f.found;
