@@ -116,6 +116,30 @@ cv::Mat render_view(const View& v, const std::vector<Surface>& surfaces, const R
   return img;
 }
 
+// Three boxes (half sizes 0.3–0.55, turned 10–35°) with centres at depths z_lo–z_hi.
+void add_boxes(Rng& rng, double z_lo, double z_hi, std::vector<Surface>& s) {
+  for (int b = 0; b < 3; ++b) {
+    const Eigen::Vector3d c(rng.uniform(-0.9, 0.9), rng.uniform(-0.6, 0.6), rng.uniform(z_lo, z_hi));
+    const Eigen::Vector3d h(rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55));
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(rng.uniform(10.0, 35.0) * std::numbers::pi / 180.0, rng.unit_vector()).toRotationMatrix();
+    const uint64_t seed = rng.index(1ull << 62);
+    for (int a = 0; a < 3; ++a)
+      for (int sign : {-1, 1}) {
+        const int i = (a + 1) % 3, j = (a + 2) % 3;
+        Surface f;
+        f.origin = c + sign * h[a] * R.col(a);
+        f.e1 = R.col(i);
+        f.e2 = R.col(j);
+        f.half_u = h[i];
+        f.half_v = h[j];
+        f.texture_seed = seed + 2 * a + (sign > 0);
+        f.brightness = 0.75 + 0.05 * (2 * a + (sign > 0));  // faces of a box shade differently
+        s.push_back(f);
+      }
+  }
+}
+
 }  // namespace
 
 std::vector<Surface> scene_surfaces(const SceneTruth& truth) {
@@ -139,28 +163,17 @@ std::vector<Surface> scene_surfaces(const SceneTruth& truth) {
                                   rng.index(1ull << 62)));
         s.back().brightness = 0.8 + 0.05 * w;
       }
-      for (int b = 0; b < 3; ++b) {
-        const Eigen::Vector3d c(rng.uniform(-0.9, 0.9), rng.uniform(-0.6, 0.6), rng.uniform(3.6, 5.0));
-        const Eigen::Vector3d h(rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55), rng.uniform(0.3, 0.55));
-        const Eigen::Matrix3d R = Eigen::AngleAxisd(rng.uniform(10.0, 35.0) * std::numbers::pi / 180.0,
-                                                    rng.unit_vector()).toRotationMatrix();
-        const uint64_t seed = rng.index(1ull << 62);
-        for (int a = 0; a < 3; ++a)
-          for (int sign : {-1, 1}) {
-            const int i = (a + 1) % 3, j = (a + 2) % 3;
-            Surface f;
-            f.origin = c + sign * h[a] * R.col(a);
-            f.e1 = R.col(i);
-            f.e2 = R.col(j);
-            f.half_u = h[i];
-            f.half_v = h[j];
-            f.texture_seed = seed + 2 * a + (sign > 0);
-            f.brightness = 0.75 + 0.05 * (2 * a + (sign > 0));  // faces of a box shade differently
-            s.push_back(f);
-          }
-      }
+      add_boxes(rng, 3.6, 5.0, s);
       break;
     }
+    case SceneType::Static:
+      // The depths of the static scene's points (3.5–6.5, synth.h's max_motion_px): a back
+      // wall at 6.5 that every ray meets, and three boxes whose centres at 4.6–5.4 keep each
+      // corner (at most 0.55·√3 < 0.96 from the centre) between 3.6 and 6.4.
+      s.push_back(plane_surface(Eigen::Vector3d(0, 0, 1), 6.5, rng.index(1ull << 62)));
+      s.back().brightness = 0.8;
+      add_boxes(rng, 4.6, 5.4, s);
+      break;
   }
   return s;
 }

@@ -3,8 +3,9 @@
 //
 // The scene's 3D structure is made of textured planar surfaces in camera 1's frame: for
 // `plane` the scene's plane; for `rotation` a far plane facing camera 1 (any structure does
-// under a pure rotation); for `general` a back plane and three boxes at different depths, so
-// the truth F holds at every pixel and H holds nowhere. Each camera's pixels are undistorted
+// under a pure rotation); for `general` a room (back wall, floor, ceiling, side walls) with three
+// boxes at different depths, so the truth F holds at every pixel and H holds nowhere; for
+// `static` a back wall and three boxes within the depths of its max_motion_px (3.5–6.5). Each camera's pixels are undistorted
 // with its λ (division model), cast as rays, and shaded by the first surface hit; the texture
 // is blocky value noise over four octaves (cells of 0.4 down to 0.05 scene units, each octave's
 // grid turned by its own angle), so it has corners of many shapes at several scales; each pixel averages a supersampling grid.

@@ -1,6 +1,7 @@
 #include "data-synth/synth.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
 #include <numbers>
@@ -19,6 +20,7 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kSceneDepth = 5.0;  // distance of the scene centre from camera 1
+constexpr double kNearDepth = kSceneDepth - 1.5, kFarDepth = kSceneDepth + 1.5;  // general and static points
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d S;
@@ -49,12 +51,62 @@ void random_second_camera(Rng& rng, Eigen::Matrix3d& R, Eigen::Vector3d& t) {
 
 Eigen::Matrix3d unit_frobenius(const Eigen::Matrix3d& M) { return M / M.norm(); }
 
+// SceneTruth::max_motion_px for the motion (R, t): the largest |x2 − x2⁰| over a 64×48 grid of
+// image 1 (its borders included) at the nearest and the farthest scene depth.
+double max_image_motion(const SceneTruth& truth, const Eigen::Matrix3d& K1inv, const Eigen::Matrix3d& K2,
+                        const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  const SceneParams& p = truth.params;
+  constexpr int kCols = 64, kRows = 48;
+  double worst = -1.0;
+  for (int r = 0; r < kRows; ++r)
+    for (int c = 0; c < kCols; ++c) {
+      const Eigen::Vector2d x1((p.width1 - 1.0) * c / (kCols - 1), (p.height1 - 1.0) * r / (kRows - 1));
+      const auto p1 = undistort(truth.cam1.normalize(x1), p.lambda1);
+      if (!p1) continue;
+      const Eigen::Vector3d ray = K1inv * Eigen::Vector3d(p1->x(), p1->y(), 1.0);
+      const Eigen::Vector3d q0 = K2 * ray;
+      const auto x0n = distort(q0.head<2>() / q0.z(), p.lambda2);
+      if (!x0n) continue;
+      const Eigen::Vector2d x0 = truth.cam2.denormalize(*x0n);
+      for (double depth : {kNearDepth, kFarDepth}) {
+        const Eigen::Vector3d q2 = K2 * (R * (depth * ray) + t);
+        if (q2.z() <= 0.0) continue;
+        const auto x2n = distort(q2.head<2>() / q2.z(), p.lambda2);
+        if (!x2n) continue;
+        worst = std::max(worst, (truth.cam2.denormalize(*x2n) - x0).norm());
+      }
+    }
+  if (!(worst > 0.0)) throw std::runtime_error("synth: cannot measure the motion of the static scene");
+  return worst;
+}
+
+// Camera 2 of a static scene: a random rotation axis and translation direction (the
+// translation worth 30–100 % of a rotation of the same image motion at the scene centre),
+// scaled so that max_image_motion is a target drawn in [0.1, 0.9] px. The motion is nearly
+// linear in the scale, so a few rescalings by target / measured converge.
+void static_second_camera(Rng& rng, SceneTruth& truth, const Eigen::Matrix3d& K1inv, const Eigen::Matrix3d& K2) {
+  const Eigen::Vector3d axis = rng.unit_vector();
+  const double angle0 = rng.uniform(0.0, 1.0);
+  const Eigen::Vector3d t0 = rng.uniform(0.3, 1.0) * kSceneDepth * rng.unit_vector();
+  const double target = rng.uniform(0.1, 0.9);
+  double k = 1e-4, motion = 0.0;
+  for (int it = 0; it < 30; ++it) {
+    truth.R = Eigen::AngleAxisd(k * angle0, axis).toRotationMatrix();
+    truth.t = k * t0;
+    motion = max_image_motion(truth, K1inv, K2, truth.R, truth.t);
+    if (std::abs(motion / target - 1.0) < 1e-9) break;
+    k *= target / motion;
+  }
+  truth.max_motion_px = motion;
+}
+
 }  // namespace
 
 std::optional<SceneType> parse_scene(std::string_view name) {
   if (name == "general") return SceneType::General;
   if (name == "plane") return SceneType::Plane;
   if (name == "rotation") return SceneType::Rotation;
+  if (name == "static") return SceneType::Static;
   return std::nullopt;
 }
 
@@ -63,6 +115,7 @@ const char* scene_name(SceneType scene) {
     case SceneType::General: return "general";
     case SceneType::Plane: return "plane";
     case SceneType::Rotation: return "rotation";
+    case SceneType::Static: return "static";
   }
   return "?";
 }
@@ -84,7 +137,9 @@ Scene generate(const SceneParams& p) {
   truth.params = p;
   truth.cam1 = DivisionCamera::for_image(p.width1, p.height1, p.lambda1);
   truth.cam2 = DivisionCamera::for_image(p.width2, p.height2, p.lambda2);
-  const double f1 = random_focal_n(rng), f2 = random_focal_n(rng);
+  const double f1 = random_focal_n(rng);
+  double f2 = random_focal_n(rng);
+  if (p.scene == SceneType::Static) f2 = f1;  // the same camera, barely moved
   truth.focal1_px = f1 * truth.cam1.scale;
   truth.focal2_px = f2 * truth.cam2.scale;
   const Eigen::Matrix3d K1 = Eigen::Vector3d(f1, f1, 1.0).asDiagonal();
@@ -97,6 +152,9 @@ Scene generate(const SceneParams& p) {
     truth.R = Eigen::AngleAxisd(rng.uniform(5.0, 20.0) * kDeg, rng.unit_vector()).toRotationMatrix();
     truth.t.setZero();
     truth.H = unit_frobenius(K2 * truth.R * K1inv);
+  } else if (p.scene == SceneType::Static) {
+    static_second_camera(rng, truth, K1inv, K2);
+    truth.F = unit_frobenius(K2.inverse().transpose() * skew(truth.t) * truth.R * K1inv);
   } else {
     random_second_camera(rng, truth.R, truth.t);
     truth.F = unit_frobenius(K2.inverse().transpose() * skew(truth.t) * truth.R * K1inv);
@@ -131,8 +189,8 @@ Scene generate(const SceneParams& p) {
     if (!p1) continue;
     const Eigen::Vector3d ray = K1inv * Eigen::Vector3d(p1->x(), p1->y(), 1.0);
     double depth = 1.0;
-    if (p.scene == SceneType::General) {
-      depth = rng.uniform(kSceneDepth - 1.5, kSceneDepth + 1.5);
+    if (p.scene == SceneType::General || p.scene == SceneType::Static) {
+      depth = rng.uniform(kNearDepth, kFarDepth);
     } else if (p.scene == SceneType::Plane) {
       const double denom = normal.dot(ray);
       if (std::abs(denom) < 1e-9) continue;
@@ -192,6 +250,7 @@ nlohmann::json truth_to_json(const SceneTruth& t) {
   j["R"] = matrix_json(t.R);
   j["t"] = {t.t.x(), t.t.y(), t.t.z()};
   if (t.plane) j["plane"] = {{"normal", {(*t.plane)[0], (*t.plane)[1], (*t.plane)[2]}}, {"d", (*t.plane)[3]}};
+  if (t.max_motion_px) j["max_motion_px"] = *t.max_motion_px;
   j["noise_px"] = p.noise_px;
   j["outlier_fraction"] = p.outlier_fraction;
   j["n"] = p.n;

@@ -1,7 +1,8 @@
 // Synthetic two-view scenes with ground truth, for tests, benchmarks and `radmatch synth`.
 //
 // Points are sampled uniformly in the distorted image 1 (so they cover the frame whatever λ1),
-// lifted to 3D by the scene (depth in a box, a plane, or any depth for a pure rotation),
+// lifted to 3D by the scene (depth in a box, a plane, or any depth for a pure rotation; a
+// static scene is the general box seen by the same camera after a sub-pixel motion),
 // projected by a pinhole camera into image 2 and distorted with λ2; points leaving image 2
 // or outside the division model's domain are drawn again. Noise is added to the distorted
 // pixels; outliers are uniform in each image. Same parameters and seed, same output.
@@ -21,7 +22,10 @@
 
 namespace radmatch::synth {
 
-enum class SceneType { General, Plane, Rotation };
+// static: general depths, camera 2 has camera 1's focal length and moved by a tiny random
+// rotation and translation (t ≠ 0), scaled so that the largest image motion of a scene point
+// (SceneTruth::max_motion_px) is uniform in [0.1, 0.9] px.
+enum class SceneType { General, Plane, Rotation, Static };
 std::optional<SceneType> parse_scene(std::string_view name);
 const char* scene_name(SceneType scene);
 
@@ -52,6 +56,13 @@ struct SceneTruth {
   std::optional<Eigen::Matrix3d> F;
   std::optional<Eigen::Matrix3d> H;
   std::optional<Eigen::Vector4d> plane;  // n·X1 = d in camera 1 as (n, d), |n| = 1
+  // Static scenes: the largest image motion of a point of the scene, pixels of image 2:
+  // |x2 − x2⁰|, x2⁰ where camera 2 would see the point had it not moved (x2⁰ = x1 for equal
+  // image sizes and λ's), over image 1 at the scene's nearest and farthest depth (3.5 and 6.5;
+  // the generated and the rendered points lie between). Measured on a 64×48 grid of image 1;
+  // under so small a motion a pixel moves by a + b/depth to first order, so its largest motion
+  // over the depths is at one end. A bound for every noise-free correspondence.
+  std::optional<double> max_motion_px;
 };
 
 struct Scene {

@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
+#include "data-synth/render.h"
 #include "data-synth/synth.h"
 
 using radmatch::synth::SceneParams;
@@ -76,6 +78,66 @@ TEST(Synth, TransferResidualsVanishForPlaneAndRotation) {
       }
       EXPECT_EQ(scene.truth.F.has_value(), type == SceneType::Plane);
     }
+  }
+}
+
+// A static scene: one camera barely moved. Every true correspondence moves by less than a
+// pixel, and by no more than the truth's max_motion_px (which reaches at least 0.1 px), yet
+// the motion has a translation: F exists and holds on the points.
+TEST(Synth, StaticScenesMoveLessThanAPixelAndHaveF) {
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    SceneParams p;
+    p.scene = SceneType::Static;
+    p.width1 = p.width2 = 800;
+    p.height1 = p.height2 = 600;
+    p.lambda1 = p.lambda2 = -0.3;
+    p.n = 300;
+    p.seed = seed;
+    const auto scene = radmatch::synth::generate(p);
+    ASSERT_EQ(scene.matches.size(), 300u);
+    ASSERT_TRUE(scene.truth.max_motion_px.has_value());
+    const double bound = *scene.truth.max_motion_px;
+    EXPECT_GE(bound, 0.1 - 1e-6);
+    EXPECT_LE(bound, 0.9 + 1e-6);
+    EXPECT_GT(scene.truth.t.norm(), 0.0);
+    EXPECT_FALSE(scene.truth.H.has_value());
+    ASSERT_TRUE(scene.truth.F.has_value());
+    const Eigen::Matrix3d& F = *scene.truth.F;
+    EXPECT_NEAR(F.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(F.determinant(), 0.0, 1e-12);
+    double largest = 0.0;
+    for (const auto& c : scene.matches) {
+      ASSERT_TRUE(c.inlier);
+      const double motion = (c.x2 - c.x1).norm();
+      EXPECT_LT(motion, 1.0) << "seed " << seed;
+      EXPECT_LE(motion, bound * (1.0 + 1e-3)) << "seed " << seed;
+      largest = std::max(largest, motion);
+      const Eigen::Vector3d p1 = lifted(c.x1, p.width1, p.height1, p.lambda1).normalized();
+      const Eigen::Vector3d p2 = lifted(c.x2, p.width2, p.height2, p.lambda2).normalized();
+      EXPECT_LT(std::abs(p2.dot(F * p1)), 1e-9);
+    }
+    EXPECT_GT(largest, 0.05) << "seed " << seed;
+  }
+}
+
+// The rendered static scene's true correspondences lie within the same bound (its surfaces
+// stay within the depths the bound is measured at).
+TEST(Synth, RenderedStaticScenesMoveLessThanTheBound) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    SceneParams p;
+    p.scene = SceneType::Static;
+    p.width1 = p.width2 = 160;
+    p.height1 = p.height2 = 120;
+    p.lambda1 = p.lambda2 = -0.3;
+    p.n = 300;
+    p.seed = seed;
+    const auto scene = radmatch::synth::generate(p);
+    radmatch::synth::RenderOptions o;
+    o.supersample = 1;
+    const auto rendered = radmatch::synth::render_scene(scene.truth, o);
+    ASSERT_EQ(rendered.matches.size(), 300u);
+    const double bound = *scene.truth.max_motion_px;
+    for (const auto& c : rendered.matches) EXPECT_LE((c.x2 - c.x1).norm(), bound * (1.0 + 1e-3)) << "seed " << seed;
   }
 }
 
