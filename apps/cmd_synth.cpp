@@ -20,8 +20,8 @@ void add_synth_command(CLI::App& app, Action& run) {
     int jpeg_quality = 92, supersample = 3;
   };
   auto opt = std::make_shared<Options>();
-  cmd->add_option("--scene", opt->scene, "general | plane | rotation")
-      ->check(CLI::IsMember({"general", "plane", "rotation"}))
+  cmd->add_option("--scene", opt->scene, "general | plane | rotation | static (sub-pixel motion)")
+      ->check(CLI::IsMember({"general", "plane", "rotation", "static"}))
       ->capture_default_str();
   cmd->add_option("--size1", opt->size1, "Image 1 size")->check(size_validator())->capture_default_str();
   cmd->add_option("--size2", opt->size2, "Image 2 size")->check(size_validator())->capture_default_str();

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -62,6 +63,37 @@ TEST(CliSynth, PlaneSceneReproducesEveryCorrespondence) {
     ++count;
   }
   EXPECT_EQ(count, 200);
+  std::filesystem::remove_all(dir);
+}
+
+// `--scene static --render`: the truth records the sub-pixel motion, and every rendered true
+// correspondence moves by no more than it.
+TEST(CliSynth, StaticSceneRendersWithSubPixelMotion) {
+  const std::string dir = make_temp_dir();
+  const auto r = run_radmatch("synth --scene static --render --size1 200x150 --size2 200x150 --lambda1 -0.3 "
+                              "--lambda2 -0.3 --supersample 1 --n 100 --seed 4 --out '" + dir + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/image1.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/image2.png"));
+  const auto truth = nlohmann::json::parse(read_text(dir + "/truth.json"));
+  EXPECT_EQ(truth.at("scene"), "static");
+  EXPECT_TRUE(truth.at("H").is_null());
+  EXPECT_TRUE(truth.at("F").is_array());
+  const double bound = truth.at("max_motion_px");
+  EXPECT_GE(bound, 0.1 - 1e-6);
+  EXPECT_LE(bound, 0.9 + 1e-6);
+  std::istringstream lines(read_text(dir + "/matches.txt"));
+  std::string line;
+  int count = 0;
+  while (std::getline(lines, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    double x1, y1, x2, y2;
+    ASSERT_TRUE(in >> x1 >> y1 >> x2 >> y2);
+    EXPECT_LE(std::hypot(x2 - x1, y2 - y1), bound * (1.0 + 1e-3));
+    ++count;
+  }
+  EXPECT_EQ(count, 100);
   std::filesystem::remove_all(dir);
 }
 
