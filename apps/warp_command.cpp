@@ -1,5 +1,6 @@
 #include "warp_command.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <thread>
@@ -86,10 +87,10 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   const auto folder = estimate_inputs_lambda(images, lo);
   progress.finish();
   if (!folder) {
-    std::cerr << "radmatch: --estimate: none of the "
-              << neighbour_pairs(static_cast<int>(images.size()), o.estimate_pairs).size()
-              << " pairs of neighbouring images determined λ (too little motion between them, or no overlap): give it "
-                 "with --lambda, or use views taken from different positions\n";
+    const long n = static_cast<long>(images.size());
+    std::cerr << "radmatch: --estimate: cannot tell: none of the " << std::min<long>(o.estimate_pairs, n * (n - 1) / 2)
+              << " pairs tried determined λ (too little motion between the images, no overlap, or a scene the model "
+                 "does not fit): give it with --lambda, or use views taken from different positions\n";
     return std::nullopt;
   }
   if (!folder->agreed) {
@@ -99,8 +100,9 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
               << " abstained): give it with --lambda, or use more views taken from different positions\n";
     return std::nullopt;
   }
-  std::printf("estimated lambda %.6g (spread %.3g; %d of %d pairs agree, %d gave a lambda)\n", folder->lambda,
-              folder->spread, folder->pairs_agreeing, folder->pairs_tried, folder->pairs_estimated);
+  std::printf("estimated lambda %.6g (sigma %.2g, spread %.3g; %d of %d pairs agree, %d gave a lambda, %d abstained)\n",
+              folder->lambda, folder->sigma, folder->spread, folder->pairs_agreeing, folder->pairs_tried,
+              folder->pairs_estimated, folder->pairs_tried - folder->pairs_estimated);
   return folder;
 }
 

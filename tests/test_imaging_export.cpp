@@ -144,6 +144,7 @@ TEST(LensExport, ColmapLineUsesColmapsPixelOrigin) {
 TEST(FolderLambda, NeighbourPairsAreSpreadAndDistinct) {
   EXPECT_TRUE(neighbour_pairs(1, 10).empty());
   EXPECT_EQ(neighbour_pairs(4, 10), (std::vector<std::pair<int, int>>{{0, 1}, {1, 2}, {2, 3}}));
+  EXPECT_EQ(spaced_pairs(4, 2, 10), (std::vector<std::pair<int, int>>{{0, 2}, {1, 3}}));
   const auto p = neighbour_pairs(1001, 10);
   ASSERT_EQ(p.size(), 10u);
   EXPECT_EQ(p.front().first, 0);
@@ -159,31 +160,62 @@ TEST(FolderLambda, KernelVotingFindsTheConsensus) {
   std::normal_distribution<double> noise(0.0, 0.003);
   std::uniform_real_distribution<double> wild(-1.5, 0.8);
   int calls = 0;
-  auto estimator = [&](const std::string& a, const std::string& b) -> std::optional<double> {
+  auto estimator = [&](const std::string& a, const std::string& b) -> std::optional<PairLambda> {
     ++calls;
     EXPECT_NE(a, b);
-    if (calls % 5 == 0) return std::nullopt;  // the pair failed
-    if (calls % 5 == 1) return wild(rng);     // the pair fooled the estimator
-    return -0.18 + noise(rng);
+    if (calls % 5 == 0) return std::nullopt;                       // the pair failed
+    if (calls % 5 == 1) return PairLambda{wild(rng), 0.003};       // the pair fooled the estimator
+    return PairLambda{-0.18 + noise(rng), 0.003};
   };
   FolderLambdaOptions o;
   o.max_pairs = 40;
   const auto r = estimate_folder_lambda(images, estimator, o);
   ASSERT_TRUE(r.has_value());
-  EXPECT_EQ(r->pairs_tried, 40);
+  EXPECT_EQ(r->pairs_tried, 40);  // the neighbours agreed: no pairs further apart
+  EXPECT_EQ(r->max_gap, 1);
   EXPECT_EQ(r->pairs_estimated, 32);
   EXPECT_NEAR(r->lambda, -0.18, 0.003);
   EXPECT_LT(r->spread, 0.01);
   EXPECT_GE(r->pairs_agreeing, 24);
+  // 24 votes of σ 0.003 that scatter as much as they say: σ ≈ 0.003/√24.
+  EXPECT_NEAR(r->sigma, 0.003 / std::sqrt(r->pairs_agreeing), 0.0006);
   EXPECT_TRUE(r->agreed);
-  // Four pairs that each say something else: a peak, but no consensus.
+  // Pairs that each say something else: a peak, but no consensus, after every pair was tried.
   const std::vector<double> scattered = {0.52, -0.41, 0.06, 0.0};
   int k = 0;
   const auto s = estimate_folder_lambda(
       std::vector<std::string>(images.begin(), images.begin() + 5),
-      [&](const std::string&, const std::string&) { return std::optional<double>(scattered[k++ % 4]); }, o);
+      [&](const std::string&, const std::string&) { return std::optional<PairLambda>({scattered[k++ % 4], 0.01}); }, o);
   ASSERT_TRUE(s.has_value());
-  EXPECT_EQ(s->pairs_estimated, 4);
+  EXPECT_EQ(s->pairs_tried, 10);  // all pairs of 5 images
+  EXPECT_EQ(s->max_gap, 4);
   EXPECT_FALSE(s->agreed);
-  EXPECT_FALSE(estimate_folder_lambda(images, [](const std::string&, const std::string&) { return std::optional<double>(); }, o));
+  EXPECT_FALSE(estimate_folder_lambda(
+      images, [](const std::string&, const std::string&) { return std::optional<PairLambda>(); }, o));
+}
+
+// Neighbouring images that abstain (a camera that hardly moved between them) do not end the
+// search: pairs two apart are tried, and their consensus is weighted by the pairs' σ's.
+TEST(FolderLambda, TriesPairsFurtherApartWhenNeighboursAbstain) {
+  std::vector<std::string> images;
+  for (int i = 0; i < 8; ++i) images.push_back(std::to_string(i));
+  auto estimator = [](const std::string& a, const std::string& b) -> std::optional<PairLambda> {
+    const int gap = std::stoi(b) - std::stoi(a);
+    if (gap < 2) return std::nullopt;
+    // Good pairs (σ 0.002) at −0.30, a poorer one (σ 0.02) at −0.32.
+    return std::stoi(a) == 0 ? PairLambda{-0.32, 0.02} : PairLambda{-0.30, 0.002};
+  };
+  FolderLambdaOptions o;
+  o.bandwidth = 0.01;
+  const auto r = estimate_folder_lambda(images, estimator, o);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->agreed);
+  EXPECT_EQ(r->max_gap, 2);
+  EXPECT_EQ(r->pairs_tried, 7 + 6);
+  EXPECT_EQ(r->pairs_estimated, 6);
+  EXPECT_EQ(r->pairs_agreeing, 6);
+  // Weighted 100:1, the poor pair moves the mean by 0.02/101 × ... ≈ 0.00004.
+  EXPECT_NEAR(r->lambda, -0.30, 0.0002);
+  EXPECT_GT(r->sigma, 0.0);
+  EXPECT_LT(r->sigma, 0.002);
 }

@@ -6,8 +6,8 @@ namespace radmatch {
 
 PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink on_failure) {
   options.estimate.distortion = DistortionMode::Shared;
-  return [options, on_failure](const std::string& a, const std::string& b) -> std::optional<double> {
-    auto fail = [&](const std::string& why) -> std::optional<double> {
+  return [options, on_failure](const std::string& a, const std::string& b) -> std::optional<PairLambda> {
+    auto fail = [&](const std::string& why) -> std::optional<PairLambda> {
       if (on_failure) on_failure(a + " " + b + ": " + why);
       return std::nullopt;
     };
@@ -19,7 +19,9 @@ PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink
       if (!m) return fail(est.failure.empty() ? "no model" : est.failure);
       // A pair that cannot fix λ abstains: its pinhole model's λ = 0 is no vote for zero.
       if (!m->lambda_certainty.determined) return fail("abstains, lambda not determined: " + m->lambda_certainty.reason);
-      return m->lambda1;
+      const auto& sigma = m->lambda_certainty.sigma;
+      if (!sigma) return fail("abstains, lambda has no standard deviation (no refinement)");
+      return PairLambda{m->lambda1, sigma->x()};
     } catch (const InputError& e) {
       return fail(e.what());
     } catch (const IoError& e) {

@@ -19,14 +19,17 @@ nlohmann::json distortion_json(const DistortionSource& d) {
   }
   if (const auto& e = d.estimated) {
     j["estimated"] = {{"lambda", e->lambda},
+                      {"sigma", e->sigma},
                       {"spread", e->spread},
+                      {"max_gap", e->max_gap},
                       {"pairs_tried", e->pairs_tried},
                       {"pairs_estimated", e->pairs_estimated},
                       {"pairs_agreeing", e->pairs_agreeing}};
     nlohmann::json pairs = nlohmann::json::array();
     for (size_t k = 0; k < e->pairs.size(); ++k)
       pairs.push_back({{"images", {d.estimate_images[e->pairs[k].first], d.estimate_images[e->pairs[k].second]}},
-                       {"lambda", e->pair_lambdas[k] ? nlohmann::json(*e->pair_lambdas[k]) : nlohmann::json(nullptr)}});
+                       {"lambda", e->pair_lambdas[k] ? nlohmann::json(e->pair_lambdas[k]->lambda) : nlohmann::json(nullptr)},
+                       {"sigma", e->pair_lambdas[k] ? nlohmann::json(e->pair_lambdas[k]->sigma) : nlohmann::json(nullptr)}});
     j["estimated"]["pairs"] = std::move(pairs);
   }
   if (d.lambda) j["lambda"] = *d.lambda;
