@@ -46,7 +46,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
                               "Estimate λ from the inputs: radmatch pair on neighbouring images, consensus by kernel voting");
     // The pair estimates assume the image centre as the distortion centre.
     est->excludes(l)->excludes(lp)->excludes(from)->excludes(center);
-    cmd->add_option("--estimate-pairs", o->estimate_pairs, "With --estimate: neighbouring pairs used, spread over the sequence")
+    cmd->add_option("--estimate-pairs", o->estimate_pairs, "With --estimate: pairs tried at most (neighbours first, then pairs further apart while there is no consensus)")
         ->check(CLI::Range(1, 100000))
         ->needs(est)
         ->capture_default_str();

@@ -93,6 +93,12 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
                  "does not fit): give it with --lambda, or use views taken from different positions\n";
     return std::nullopt;
   }
+  if (!folder->agreed && folder->pairs_estimated < 2) {
+    std::cerr << "radmatch: --estimate: cannot tell: only one pair determined λ (" << folder->lambda << "; "
+              << folder->pairs_tried - 1 << " abstained), and one pair is no consensus: give it with --lambda, or use "
+              << "more views taken from different positions\n";
+    return std::nullopt;
+  }
   if (!folder->agreed) {
     std::cerr << "radmatch: --estimate: cannot tell: the " << folder->pairs_estimated
               << " pairs that determined λ disagree (at most " << folder->pairs_agreeing

@@ -64,13 +64,19 @@ TEST_F(CliUndistortEstimate, RecoversTheLambdaOfTheFolderAndRecordsIt) {
 }
 
 TEST_F(CliUndistortEstimate, PairLimitAndRefusedUsage) {
-  render_folder(1);
-  // One pair only: the same scene.
-  RunResult r = run_radmatch("undistort --estimate --estimate-pairs 1 '" + p("photos") + "' --out '" + p("out") + "'");
+  render_folder(2);
+  // Three neighbouring pairs: two of one scene each, one across the scenes.
+  RunResult r = run_radmatch("undistort --estimate --estimate-pairs 3 '" + p("photos") + "' --out '" + p("out") + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(read_text(p("out/radmatch-undistort.json")));
-  EXPECT_EQ(j.at("distortion").at("estimated").at("pairs_tried").get<int>(), 1);
+  EXPECT_EQ(j.at("distortion").at("estimated").at("pairs_tried").get<int>(), 3);
   EXPECT_NEAR(j.at("distortion").at("lambda").get<double>(), -0.3, 0.03);
+  EXPECT_GT(j.at("distortion").at("estimated").at("sigma").get<double>(), 0.0);
+  // One pair alone is no consensus: exit 1, nothing written.
+  r = run_radmatch("undistort --estimate --estimate-pairs 1 '" + p("photos") + "' --out '" + p("out1") + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("no consensus"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(p("out1")));
 
   r = run_radmatch("undistort --estimate --lambda -0.2 '" + p("photos") + "' --out '" + p("out2") + "'");
   EXPECT_EQ(r.exit_code, 2);

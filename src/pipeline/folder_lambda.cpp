@@ -50,7 +50,7 @@ bool pool(FolderLambda& out, const FolderLambdaOptions& options) {
   for (const PairLambda* l : agreeing) chi2 += std::pow(l->lambda - out.lambda, 2) / std::max(l->sigma * l->sigma, 1e-12);
   const double birge = agreeing.size() > 1 ? std::sqrt(std::max(1.0, chi2 / (agreeing.size() - 1))) : 1.0;
   out.sigma = sw > 0.0 ? birge / std::sqrt(sw) : 0.0;
-  out.agreed = out.pairs_agreeing >= std::min(options.min_agreeing, out.pairs_estimated) &&
+  out.agreed = out.pairs_agreeing >= options.min_agreeing &&
                out.pairs_agreeing >= options.min_agreeing_share * out.pairs_estimated;
   return true;
 }

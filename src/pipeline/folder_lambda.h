@@ -31,9 +31,9 @@ struct FolderLambdaOptions {
   int max_pairs = 50;        // pairs tried in all: neighbours first, spread evenly over the sequence
   double bandwidth = 0.01;   // kernel width, normalised λ
   LambdaRange lambda_range;
-  // A consensus needs at least this many pairs within three kernel widths of the peak (or all
-  // of them, when fewer gave a λ), and at least this share of the pairs that gave a λ: one
-  // pair among scattered others is no consensus (FolderLambda::agreed).
+  // A consensus needs at least this many pairs within three kernel widths of the peak, and at
+  // least this share of the pairs that gave a λ: one pair alone, or among scattered others, is
+  // no consensus (FolderLambda::agreed).
   int min_agreeing = 2;
   double min_agreeing_share = 0.5;
 };

@@ -169,6 +169,13 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     Eigen::Vector2d sigma_l(inf, inf);
     if (residuals > params) {
       const double variance = 2.0 * s.final_cost / (residuals - params);
+      // Ceres logs a covariance it cannot compute as an ERROR line on stderr (through glog);
+      // here that is an answer, not an error of the user's run. Set once, before the first.
+      static const bool quiet = [] {
+        FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
+        return true;
+      }();
+      (void)quiet;
       ceres::Covariance::Options copt;
       // A JᵀJ too badly conditioned to invert (Compute fails) is an answer here: λ is not
       // determined, σ stays infinite.
