@@ -332,3 +332,37 @@ TEST(EstimatePipeline, HThatDisagreesWithFInA3DSceneLosesItsLambda) {
   }
   EXPECT_GE(flagged, 1);
 }
+
+// A fan — many points of image 1 matched to one point of image 2, as a repetitive pattern
+// gives a ratio test — is explained by any F whose epipole is there: such a model's λ is not
+// determined, however small its σ.
+TEST(EstimatePipeline, FanOfMatchesOntoOnePointDoesNotDetermineLambda) {
+  int fans = 0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    Data d = make(synth::SceneType::General, -0.3, -0.3, 0.0, seed, 60);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 999.0);
+    for (int k = 0; k < 140; ++k) {
+      d.input.x1.push_back(Eigen::Vector2d(u(rng), u(rng)));
+      d.input.x2.push_back(Eigen::Vector2d(700.0, 300.0) + 0.2 * Eigen::Vector2d(u(rng), u(rng)) / 999.0);
+    }
+    EstimateOptions o;
+    o.model = ModelRequest::F;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate& F = r.models.at(ModelKind::F);
+    int fan = 0;
+    for (int i : F.inlier_indices) fan += i >= 60;
+    if (fan > 0.2 * F.inliers) {
+      ++fans;
+      EXPECT_FALSE(F.lambda_certainty.determined) << "seed " << seed;
+    }
+    // The 60 true correspondences alone do determine λ.
+    Data clean = make(synth::SceneType::General, -0.3, -0.3, 0.0, seed, 60);
+    const auto c = estimate_two_view(clean.input, o);
+    ASSERT_TRUE(c.found);
+    EXPECT_TRUE(c.models.at(ModelKind::F).lambda_certainty.determined) << c.models.at(ModelKind::F).lambda_certainty.reason;
+  }
+  EXPECT_EQ(fans, 3);  // the fan is all inliers of some F: RANSAC takes it
+}

@@ -60,20 +60,7 @@ std::vector<PutativeMatch> match_sift_features(const SiftFeatures& d1, const Sif
       matches.push_back(PutativeMatch{m[0].queryIdx, m[0].trainIdx, score});
     }
   }
-  // One match per keypoint of image 2, the best: many keypoints of a repetitive pattern can
-  // pass the ratio test onto the same feature, and such a fan is a degenerate set that any F
-  // with its epipole there explains (a road camera's chessboard pair: 129 "inliers", most of
-  // them onto one point, λ +0.12 ± 0.005 against a calibrated −0.087).
-  std::vector<int> best(d2.desc.rows, -1);
-  for (int k = 0; k < static_cast<int>(matches.size()); ++k) {
-    int& b = best[matches[k].i2];
-    if (b < 0 || matches[k].score > matches[b].score) b = k;
-  }
-  std::vector<PutativeMatch> unique;
-  unique.reserve(matches.size());
-  for (int k = 0; k < static_cast<int>(matches.size()); ++k)
-    if (best[matches[k].i2] == k) unique.push_back(matches[k]);
-  return unique;
+  return matches;
 }
 
 }  // namespace radmatch

@@ -23,8 +23,7 @@ struct SiftFeatures {
   cv::Mat desc;
 };
 SiftFeatures describe_sift(const cv::Mat& grey, const SiftOptions& options = {});
-// Matching two described images (ratio test, optionally mutual; one match, the best, per
-// feature of image 2).
+// Matching two described images (ratio test, optionally mutual).
 std::vector<PutativeMatch> match_sift_features(const SiftFeatures& f1, const SiftFeatures& f2,
                                                const SiftOptions& options = {});
 

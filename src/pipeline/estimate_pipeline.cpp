@@ -83,6 +83,33 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
 // pairs with a wrong λ: halves 0.055 to 0.86 apart). A λ that cannot be cross-checked (fewer than min_half
 // inliers on one side) is not determined either: its inliers cover too little of the image.
 // Returns why the halves disagree or cannot be compared, if so.
+// Inliers in a fan: a point of one image matched to several points of the other (more than a
+// pixel apart). Many keypoints of a repetitive pattern can pass a ratio test onto one feature,
+// and such a fan is a degenerate set that any F with its epipole there explains: a road
+// camera's chessboard pair had 129 F "inliers", most of them onto one point, and λ +0.12 ±
+// 0.005 against a calibrated −0.087. (Removing the fans in the matcher instead cost accuracy
+// on distorted real pairs: SIFT's keypoints of one blob at nearby scales look like fans.)
+int inliers_in_fans(const TwoViewData& d, const std::vector<int>& inliers) {
+  std::vector<char> in_fan(inliers.size(), 0);
+  for (int side = 0; side < 2; ++side) {
+    const auto& here = side == 0 ? d.x2 : d.x1;   // the shared point
+    const auto& there = side == 0 ? d.x1 : d.x2;  // the points it is matched to
+    const double s_here = side == 0 ? d.s2 : d.s1, s_there = side == 0 ? d.s1 : d.s2;
+    std::vector<int> order(inliers.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+    // Group by the shared point's pixel (sorted on x, then compared within a pixel).
+    std::sort(order.begin(), order.end(), [&](int a, int b) { return here[inliers[a]].x() < here[inliers[b]].x(); });
+    for (size_t a = 0; a < order.size(); ++a)
+      for (size_t b = a + 1; b < order.size(); ++b) {
+        const int ia = inliers[order[a]], ib = inliers[order[b]];
+        if ((here[ib].x() - here[ia].x()) * s_here > 1.0) break;
+        if ((here[ib] - here[ia]).norm() * s_here > 1.0) continue;
+        if ((there[ib] - there[ia]).norm() * s_there > 1.0) in_fan[order[a]] = in_fan[order[b]] = 1;
+      }
+  }
+  return static_cast<int>(std::count(in_fan.begin(), in_fan.end(), 1));
+}
+
 constexpr double kHalvesTolerance = 0.05;
 
 std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoViewData& d,
@@ -371,6 +398,17 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
                       "the model may be a chance fit: at %.1f%% inliers, %d samples of %d held an outlier-free one "
                       "with probability %.2f",
                       100.0 * polished.inliers.size() / d->size(), r.iterations, m, p_clean);
+        r.lambda.determined = false;
+        r.lambda.reason = why;
+      }
+    }
+    if (r.lambda.determined) {
+      const int fans = inliers_in_fans(*d, polished.inliers);
+      if (fans > 0.2 * polished.inliers.size()) {
+        char why[200];
+        std::snprintf(why, sizeof why,
+                      "%d of the %zu inliers are matches of one point to several (a degenerate set any F explains)",
+                      fans, polished.inliers.size());
         r.lambda.determined = false;
         r.lambda.reason = why;
       }
