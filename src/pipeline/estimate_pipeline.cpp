@@ -156,12 +156,16 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
 }
 
 // F and H measure the same lens. When their distortion models' λ's differ by more than three
-// standard deviations of the difference (and more than max_difference), one of them bought its λ with the wrong geometry.
-// When H explains the F inliers (a plane or a rotation: planar_scene), either can be wrong (an
-// H fitted across two planes, an F on a plane) and neither λ is a measurement. Otherwise the H
-// is a near-planar part of a 3D scene and its λ absorbs the parallax (rendered general scenes
-// at λ = −0.3: H −0.12 … −0.43 with σ ≈ 0.012, F −0.299 ± 0.004): only H's λ is in doubt.
-void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool planar_scene, double max_difference) {
+// standard deviations of the difference (and by more than max_difference), one of them bought
+// its λ with the wrong geometry. When a plane holds most of F's inliers (seed score at least
+// kDominantPlane), either can be wrong (an H fitted across two planes or motions, an F fixed
+// mostly by a plane and a few other points) and neither λ is a measurement. Otherwise the H is
+// a near-planar part of a 3D scene and its λ absorbs the parallax (rendered general scenes at
+// λ = −0.3, seed scores 0.29–0.37: H −0.12 … −0.43 with σ ≈ 0.012, F −0.299 ± 0.004): only
+// H's λ is in doubt.
+constexpr double kDominantPlane = 0.5;
+
+void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool dominant_plane, double max_difference) {
   const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
   if (!cf.sigma || !cf.fitted || !ch.sigma || !ch.fitted) return;
   for (int k = 0; k < 2; ++k) {
@@ -173,7 +177,7 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool planar_scen
                   "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
                   (*cf.fitted)[k], (*cf.sigma)[k], (*ch.fitted)[k], (*ch.sigma)[k], diff / sd);
     for (ModelEstimate* m : {&h, &f})
-      if (m->lambda_certainty.determined && (m == &h || planar_scene)) {
+      if (m->lambda_certainty.determined && (m == &h || dominant_plane)) {
         m->lambda_certainty.determined = false;
         m->lambda_certainty.reason = why;
       }
@@ -489,7 +493,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     if (f.found && h.found) {
       rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
       check_lambda_agreement(rep.models.at(ModelKind::F), rep.models.at(ModelKind::H),
-                             *rep.seed_score >= o.seed_score_cutoff, o.max_lambda_sigma);
+                             *rep.seed_score >= kDominantPlane, o.max_lambda_sigma);
     }
     if (o.model == ModelRequest::FH) {
       out.found = f.found;
