@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
+#include <set>
 
 #include "io/errors.h"
 #include "robust/kernel_voting.h"
@@ -83,31 +85,31 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
 // pairs with a wrong λ: halves 0.055 to 0.86 apart). A λ that cannot be cross-checked (fewer than min_half
 // inliers on one side) is not determined either: its inliers cover too little of the image.
 // Returns why the halves disagree or cannot be compared, if so.
-// Inliers in a fan: a point of one image matched to several points of the other (more than a
-// pixel apart). Many keypoints of a repetitive pattern can pass a ratio test onto one feature,
-// and such a fan is a degenerate set that any F with its epipole there explains: a road
-// camera's chessboard pair had 129 F "inliers", most of them onto one point, and λ +0.12 ±
-// 0.005 against a calibrated −0.087. (Removing the fans in the matcher instead cost accuracy
-// on distorted real pairs: SIFT's keypoints of one blob at nearby scales look like fans.)
-int inliers_in_fans(const TwoViewData& d, const std::vector<int>& inliers) {
-  std::vector<char> in_fan(inliers.size(), 0);
+// The largest fan among the inliers: the number of distinct points of one image matched to
+// one point of the other (points compared on a 2-pixel grid). Many keypoints of a repetitive
+// pattern can pass a ratio test onto one feature, and such a fan is a degenerate set that any
+// F with its epipole there explains: a road camera's chessboard pair had 129 F "inliers", 103
+// of them onto one point, and λ +0.12 ± 0.005 against a calibrated −0.087. (Tentative matches
+// with several candidates per point make fans of 2 to 7, which are not; removing fans in the
+// matcher instead cost accuracy on distorted real pairs.)
+int largest_fan(const TwoViewData& d, const std::vector<int>& inliers) {
+  using Cell = std::pair<long, long>;
+  auto cell = [](const Eigen::Vector2d& x, double s) {
+    return Cell(std::lround(std::floor(x.x() * s / 2.0)), std::lround(std::floor(x.y() * s / 2.0)));
+  };
+  int largest = 0;
   for (int side = 0; side < 2; ++side) {
     const auto& here = side == 0 ? d.x2 : d.x1;   // the shared point
     const auto& there = side == 0 ? d.x1 : d.x2;  // the points it is matched to
     const double s_here = side == 0 ? d.s2 : d.s1, s_there = side == 0 ? d.s1 : d.s2;
-    std::vector<int> order(inliers.size());
-    for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-    // Group by the shared point's pixel (sorted on x, then compared within a pixel).
-    std::sort(order.begin(), order.end(), [&](int a, int b) { return here[inliers[a]].x() < here[inliers[b]].x(); });
-    for (size_t a = 0; a < order.size(); ++a)
-      for (size_t b = a + 1; b < order.size(); ++b) {
-        const int ia = inliers[order[a]], ib = inliers[order[b]];
-        if ((here[ib].x() - here[ia].x()) * s_here > 1.0) break;
-        if ((here[ib] - here[ia]).norm() * s_here > 1.0) continue;
-        if ((there[ib] - there[ia]).norm() * s_there > 1.0) in_fan[order[a]] = in_fan[order[b]] = 1;
-      }
+    std::map<Cell, std::set<Cell>> fans;
+    for (int i : inliers) {
+      std::set<Cell>& ends = fans[cell(here[i], s_here)];
+      ends.insert(cell(there[i], s_there));
+      largest = std::max(largest, static_cast<int>(ends.size()));
+    }
   }
-  return static_cast<int>(std::count(in_fan.begin(), in_fan.end(), 1));
+  return largest;
 }
 
 constexpr double kHalvesTolerance = 0.05;
@@ -153,6 +155,36 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
     }
   }
   return std::nullopt;
+}
+
+// Reasons to doubt a λ whose σ is small: the covariance assumes the model and its inliers are
+// right. Why λ is not a measurement, if it is not.
+std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
+                                        ModelKind kind, DistortionMode mode, double threshold_px, int sample_size,
+                                        int iterations, const EstimateOptions& o) {
+  char why[240];
+  // When RANSAC was unlikely ever to draw a clean sample, its model may be a chance fit of a
+  // few points (an H with 16 of 148 inliers on the small chessboard of a road camera: λ = 0 ±
+  // 0.013 against a calibrated −0.087).
+  const int n = static_cast<int>(inliers.size());
+  const double p_clean = clean_sample_probability(n, d.size(), sample_size, iterations);
+  if (p_clean < 0.5) {
+    std::snprintf(why, sizeof why,
+                  "the model may be a chance fit: at %.1f%% inliers, %d samples of %d held an outlier-free one with "
+                  "probability %.2f",
+                  100.0 * n / d.size(), iterations, sample_size, p_clean);
+    return std::string(why);
+  }
+  // F only: an H maps one point to one point.
+  const int fan = kind == ModelKind::F ? largest_fan(d, inliers) : 0;
+  if (fan > 0.2 * n) {
+    std::snprintf(why, sizeof why,
+                  "%d of the %d inliers are matches of one point to others (a fan: a degenerate set any F explains)",
+                  fan, n);
+    return std::string(why);
+  }
+  const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(sample_size));
+  return halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half);
 }
 
 // F and H measure the same lens. When their distortion models' λ's differ by more than three
@@ -388,43 +420,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     // pinhole one cost ground-truth accuracy on distorted real pairs: booksh 12.0 → 27.7 px,
     // adam 2.5 → 17.9 px.)
     r.lambda = lambda_certainty(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, o);
-    if (r.lambda.determined) {
-      const double p_clean =
-          clean_sample_probability(static_cast<int>(polished.inliers.size()), static_cast<int>(d->size()), m,
-                                   r.iterations);
-      // The covariance of λ assumes the inliers are right; when RANSAC was unlikely ever to
-      // draw a clean sample, its model may be a chance fit of a few points and σ means
-      // nothing (an H with 16 of 148 inliers on the small chessboard of a road camera:
-      // λ = 0 ± 0.013 against a calibrated −0.087).
-      if (p_clean < 0.5) {
-        char why[240];
-        std::snprintf(why, sizeof why,
-                      "the model may be a chance fit: at %.1f%% inliers, %d samples of %d held an outlier-free one "
-                      "with probability %.2f",
-                      100.0 * polished.inliers.size() / d->size(), r.iterations, m, p_clean);
-        r.lambda.determined = false;
-        r.lambda.reason = why;
-      }
-    }
-    if (r.lambda.determined) {
-      const int fans = inliers_in_fans(*d, polished.inliers);
-      if (fans > 0.2 * polished.inliers.size()) {
-        char why[200];
-        std::snprintf(why, sizeof why,
-                      "%d of the %zu inliers are matches of one point to several (a degenerate set any F explains)",
-                      fans, polished.inliers.size());
-        r.lambda.determined = false;
-        r.lambda.reason = why;
-      }
-    }
-    if (r.lambda.determined) {
-      const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(m));
-      if (auto why = halves_disagree(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, o,
-                                     min_half)) {
+    if (r.lambda.determined)
+      if (auto why = lambda_doubt(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, m,
+                                  r.iterations, o)) {
         r.lambda.determined = false;
         r.lambda.reason = *why;
       }
-    }
     if (pinhole && o.distortion_test) {
       // The extra λ parameters must buy more than ln(n) σ̂² each.
       const DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
