@@ -1,19 +1,25 @@
 #!/usr/bin/env python3
-"""λ on real lenses: `radmatch pair` on every pair of consecutive views of each camera of
-../shared/data/lens (shared distortion; --model H for the planar Udacity set, auto for the
-fisheye), against the chessboard-calibrated λ in its truth.json. Prints per pair the reported
-model, λ, its σ and whether it is determined, and per camera how many pairs were determined and
-how many of those are off the calibration by more than 0.05 (the cases a user must never see).
+"""λ on real lenses: `radmatch pair` on every pair of consecutive views (or, with --all, on
+every pair of views) of each camera of ../shared/data/lens (shared distortion; --model H for
+the planar Udacity set, auto for the fisheye), against the chessboard-calibrated λ in its
+truth.json. Prints per pair the reported model, λ, its σ and whether it is determined (else
+why not), and per camera how many pairs were determined, how many of those are off the
+calibration by more than 0.05 (the cases a user must never see), and the reasons given.
 
-  usage: bench/lens_pairs.py [RADMATCH=build/radmatch [LENS_DIR=../shared/data/lens]]
+  usage: bench/lens_pairs.py [--all] [RADMATCH=build/radmatch [LENS_DIR=../shared/data/lens]]
 """
+import collections
+import itertools
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
 
 here = os.path.dirname(os.path.abspath(__file__))
+all_pairs = "--all" in sys.argv[1:]
+sys.argv = [a for a in sys.argv if a != "--all"]
 radmatch = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "build", "radmatch")
 lens = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "..", "..", "shared", "data", "lens")
 CAMERAS = [("udacity-carnd", "H"), ("xinningshen-fisheye", "auto")]
@@ -24,9 +30,12 @@ with tempfile.TemporaryDirectory() as tmp:
         d = os.path.join(lens, cam)
         truth = json.load(open(os.path.join(d, "truth.json")))["lambda"]
         views = sorted(f for f in os.listdir(d) if f.endswith(".jpg"))
-        determined = off = 0
+        determined = off = tried = 0
+        reasons = collections.Counter()
         print(f"## {cam}: calibrated lambda {truth:+.4f}, --model {model}")
-        for a, b in zip(views, views[1:]):
+        pairs = list(itertools.combinations(views, 2)) if all_pairs else list(zip(views, views[1:]))
+        for a, b in pairs:
+            tried += 1
             r = subprocess.run([radmatch, "pair", os.path.join(d, a), os.path.join(d, b), "--model", model,
                                 "--distortion", "shared", "--json", report], capture_output=True, text=True)
             if r.returncode not in (0, 1):
@@ -45,7 +54,14 @@ with tempfile.TemporaryDirectory() as tmp:
                 if abs(m["lambda"][0] - truth) > 0.05:
                     off += 1
                     flag = "  OFF BY > 0.05"
+            else:
+                why = m.get("lambda_not_determined_because", "")
+                reasons[re.sub(r"[-+]?\d[\d.e+-]*", "#", why.split(":")[0])[:70]] += 1
+                flag = f"  ({why[:90]})"
             s = "none" if sigma is None else f"{sigma:.4f}"
             print(f"{a} {b}: {kind} lambda {m['lambda'][0]:+.4f} sigma {s} determined {m['lambda_determined']} "
                   f"inliers {m['inliers']}{flag}")
-        print(f"determined on {determined} of {len(views) - 1} pairs; off by more than 0.05 while determined: {off}\n")
+        print(f"determined on {determined} of {tried} pairs; off by more than 0.05 while determined: {off}")
+        for why, n in reasons.most_common():
+            print(f"  not determined, {n:3d} pairs: {why}")
+        print()
