@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <sstream>
 
 #include "cli_common.h"
 #include "io/errors.h"
@@ -112,6 +113,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("estimate", "Robust F and/or H with radial distortion from a correspondence file");
   struct Options {
     std::string matches, size1, size2, image1, image2, center1, center2;
+    bool strict = false;
     EstimateCliOptions est;
   };
   auto opt = std::make_shared<Options>();
@@ -124,6 +126,9 @@ void add_estimate_command(CLI::App& app, Action& run) {
   s2->excludes(i2);
   cmd->add_option("--center1", opt->center1, "Distortion centre of image 1 X,Y in pixels (default: image centre)");
   cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)");
+  cmd->add_flag("--strict", opt->strict,
+                "Refuse a correspondence with a point outside its image (default: keep those within 2 px of the "
+                "border, drop farther ones with a warning)");
   add_estimate_options(cmd, &opt->est);
   run = [opt]() -> int {
     if ((opt->size1.empty() && opt->image1.empty()) || (opt->size2.empty() && opt->image2.empty()))
@@ -134,8 +139,16 @@ void add_estimate_command(CLI::App& app, Action& run) {
     const EstimateOptions eo = to_estimate_options(opt->est);
     if (opt->est.json != "-")
       refuse_overwriting_input(opt->est.json, {opt->matches, opt->image1, opt->image2}, "--json " + opt->est.json);
-    const MatchesFile m = read_matches_file(opt->matches);
-    check_matches_inside(m, opt->matches, w1, h1, w2, h2);
+    MatchesFile m = read_matches_file(opt->matches);
+    const BorderScreen border = screen_matches_to_images(m, opt->matches, w1, h1, w2, h2, opt->strict);
+    if (border.dropped > 0) {
+      std::ostringstream warn;
+      warn << "radmatch: warning: " << opt->matches << ": " << border.dropped << " correspondence"
+           << (border.dropped == 1 ? "" : "s") << " with a point more than " << kBorderTolerancePx
+           << " px outside its image dropped (first: line " << border.first_line << ", point (" << border.first_point.x()
+           << ", " << border.first_point.y() << ") of image " << border.first_image << ")\n";
+      std::cerr << warn.str();
+    }
     EstimateInput in;
     in.image1 = image_info(opt->image1, w1, h1, opt->center1);
     in.image2 = image_info(opt->image2, w2, h2, opt->center2);
@@ -152,6 +165,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
     const TwoViewEstimate r = estimate_two_view(in, eo);
     ReportContext context("estimate");
     context.matches_file = opt->matches;
+    context.dropped_lines = border.dropped_lines;
     write_report(opt->est.json, estimate_report_json(r, context));
     print_summary(opt->est.json == "-" ? std::cerr : std::cout, r, m.size(), total_ms(r.timing_ms));
     return r.found ? kOk : kNoModel;

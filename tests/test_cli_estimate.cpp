@@ -72,6 +72,40 @@ TEST_F(CliEstimate, ReportsTheModelAndInlierRowsSkippingComments) {
   EXPECT_EQ(a, b);
 }
 
+// Points just outside the image (within 2 px: 1-based coordinates, refinement past the edge)
+// are estimated on; farther ones are dropped with one warning line and listed in the report;
+// --strict refuses the first point outside.
+TEST_F(CliEstimate, PointsOutsideTheImageNearTheBorderKeptFartherDropped) {
+  radmatch::synth::SceneParams p;
+  p.scene = radmatch::synth::SceneType::Plane;
+  p.lambda1 = p.lambda2 = -0.2;
+  p.noise_px = 0.3;
+  p.n = 100;
+  p.seed = 2;
+  const auto scene = radmatch::synth::generate(p);
+  std::ostringstream text;
+  radmatch::synth::write_matches(text, scene);
+  // write_matches writes two comment lines first: data rows are lines 3..102.
+  text << "-1.2 500 500 500\n"   // line 103: 0.7 px past the border of image 1
+       << "500 500 1004 500\n";  // line 104: 4.5 px past the border of image 2
+  const std::string path = write("border.txt", text.str());
+  const std::string args = " --size1 1000x1000 --size2 1000x1000 --model H --seed 1";
+  auto r = run_radmatch("estimate '" + path + "'" + args + " --json -");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // (--json -: the summary goes to stderr too, after the one warning line.)
+  EXPECT_EQ(r.err.find("warning"), r.err.rfind("warning")) << r.err;
+  EXPECT_NE(r.err.find("1 correspondence with a point more than 2 px outside its image dropped (first: line 104"),
+            std::string::npos)
+      << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("dropped_lines"), nlohmann::json::array({104}));
+  EXPECT_EQ(j.at("matches").size(), 101u);
+  EXPECT_NEAR(j.at("models").at("H").at("lambda").at(0).get<double>(), -0.2, 0.02);
+  r = run_radmatch("estimate '" + path + "'" + args + " --strict");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("border.txt:103: point (-1.2, 500) is outside image 1"), std::string::npos) << r.err;
+}
+
 TEST_F(CliEstimate, BadInputExitsTwoNamingTheFile) {
   std::string rows;
   for (int i = 0; i < 20; ++i) rows += std::to_string(10 + i) + " 20 30 " + std::to_string(40 + 2 * i) + "\n";
@@ -82,7 +116,7 @@ TEST_F(CliEstimate, BadInputExitsTwoNamingTheFile) {
       {write("word.txt", rows + "1 2 x 4\n"), "--size1 100x100 --size2 100x100"},
       {write("nan.txt", rows + "1 nan 3 4\n"), "--size1 100x100 --size2 100x100"},
       {write("short.txt", rows + "1 2 3\n"), "--size1 100x100 --size2 100x100"},
-      {good, "--size1 100x100 --size2 50x50"},  // x2 up to 78: outside image 2
+      {good, "--size1 100x100 --size2 50x50 --strict"},  // x2 up to 78: outside image 2
       {good, "--size1 100x100"},                // no size for image 2
       {good, "--size1 100x100 --size2 100x100 --solver nope"},
   };

@@ -49,20 +49,43 @@ MatchesFile read_matches_file(const std::string& path) {
   return m;
 }
 
-void check_matches_inside(const MatchesFile& m, const std::string& path, int w1, int h1, int w2, int h2) {
-  auto inside = [](const Eigen::Vector2d& p, int w, int h) {
-    return p.x() >= -0.5 && p.y() >= -0.5 && p.x() <= w - 0.5 && p.y() <= h - 0.5;
+BorderScreen screen_matches_to_images(MatchesFile& m, const std::string& path, int w1, int h1, int w2, int h2,
+                                      bool strict, double border_px) {
+  auto inside = [](const Eigen::Vector2d& p, int w, int h, double margin) {
+    return p.x() >= -0.5 - margin && p.y() >= -0.5 - margin && p.x() <= w - 0.5 + margin && p.y() <= h - 0.5 + margin;
   };
+  BorderScreen s;
+  MatchesFile kept;
   for (int i = 0; i < m.size(); ++i) {
-    const bool first = inside(m.x1[i], w1, h1);
-    if (first && inside(m.x2[i], w2, h2)) continue;
-    const Eigen::Vector2d& p = first ? m.x2[i] : m.x1[i];
-    const int w = first ? w2 : w1, h = first ? h2 : h1;
-    std::ostringstream msg;
-    msg << path << ":" << m.line_numbers[i] << ": point (" << p.x() << ", " << p.y() << ") is outside image "
-        << (first ? 2 : 1) << " (" << w << "x" << h << ")";
-    throw InputError(msg.str());
+    const bool in1 = inside(m.x1[i], w1, h1, 0.0), in2 = inside(m.x2[i], w2, h2, 0.0);
+    if (!in1 || !in2) {
+      const int image = in1 ? 2 : 1;
+      const Eigen::Vector2d& p = in1 ? m.x2[i] : m.x1[i];
+      const int w = in1 ? w2 : w1, h = in1 ? h2 : h1;
+      if (strict) {
+        std::ostringstream msg;
+        msg << path << ":" << m.line_numbers[i] << ": point (" << p.x() << ", " << p.y() << ") is outside image "
+            << image << " (" << w << "x" << h << ")";
+        throw InputError(msg.str());
+      }
+      if (!inside(m.x1[i], w1, h1, border_px) || !inside(m.x2[i], w2, h2, border_px)) {
+        if (s.dropped++ == 0) {
+          const bool far1 = !inside(m.x1[i], w1, h1, border_px);
+          s.first_line = m.line_numbers[i];
+          s.first_image = far1 ? 1 : 2;
+          s.first_point = far1 ? m.x1[i] : m.x2[i];
+        }
+        s.dropped_lines.push_back(m.line_numbers[i]);
+        continue;
+      }
+      ++s.kept_near_border;
+    }
+    kept.x1.push_back(m.x1[i]);
+    kept.x2.push_back(m.x2[i]);
+    kept.line_numbers.push_back(m.line_numbers[i]);
   }
+  m = std::move(kept);
+  return s;
 }
 
 }  // namespace radmatch

@@ -18,8 +18,19 @@ struct MatchesFile {
 // a row is malformed: fewer than four numbers, a non-numeric field, NaN or infinity.
 MatchesFile read_matches_file(const std::string& path);
 
-// Throws InputError naming the file and line of the first point outside [−0.5, W − 0.5] ×
-// [−0.5, H − 0.5] (the pixel area) of its image.
-void check_matches_inside(const MatchesFile& m, const std::string& path, int w1, int h1, int w2, int h2);
+// Points outside the pixel area [−0.5, W − 0.5] × [−0.5, H − 0.5] of their image.
+// strict: throws InputError naming the file and line of the first one.
+// Otherwise points within border_px of the area are kept (tools with 1-based coordinates, or
+// detectors that refine past the edge, put some there), and the rows with a point farther
+// out are removed from m and counted in the result, whose first_* name the first of them.
+struct BorderScreen {
+  int kept_near_border = 0, dropped = 0;
+  int first_line = 0, first_image = 0;  // of the first dropped row
+  Eigen::Vector2d first_point = Eigen::Vector2d::Zero();
+  std::vector<int> dropped_lines;
+};
+constexpr double kBorderTolerancePx = 2.0;
+BorderScreen screen_matches_to_images(MatchesFile& m, const std::string& path, int w1, int h1, int w2, int h2,
+                                      bool strict, double border_px = kBorderTolerancePx);
 
 }  // namespace radmatch

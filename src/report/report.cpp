@@ -83,7 +83,10 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
   j["matches"] = std::move(mj);
   j["timing_ms"] = timing_json(e.timing_ms);
   if (!e.found) j["error"] = e.failure;
-  if (context.matches_file) j["matches_file"] = *context.matches_file;
+  if (context.matches_file) {
+    j["matches_file"] = *context.matches_file;
+    j["dropped_lines"] = context.dropped_lines;
+  }
   if (context.undistorted_images) j["undistorted_images"] = *context.undistorted_images;
   return j;
 }

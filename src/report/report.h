@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,7 @@ struct ReportContext {
   explicit ReportContext(std::string command_name) : command(std::move(command_name)) {}
   std::string command;                      // "estimate", "pair", "rank"
   std::optional<std::string> matches_file;  // estimate: the correspondence file
+  std::vector<int> dropped_lines;           // estimate: its rows not estimated on (points outside the images)
   std::optional<std::array<std::string, 2>> undistorted_images;  // pair --undistort
 };
 
