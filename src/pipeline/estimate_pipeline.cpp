@@ -189,15 +189,21 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
 
 // F and H measure the same lens. When their distortion models' λ's differ by more than three
 // standard deviations of the difference (and by more than max_difference), one of them bought
-// its λ with the wrong geometry. When a plane holds most of F's inliers (seed score at least
-// kDominantPlane), either can be wrong (an H fitted across two planes or motions, an F fixed
-// mostly by a plane and a few other points) and neither λ is a measurement. Otherwise the H is
-// a near-planar part of a 3D scene and its λ absorbs the parallax (rendered general scenes at
-// λ = −0.3, seed scores 0.29–0.37: H −0.12 … −0.43 with σ ≈ 0.012, F −0.299 ± 0.004): only
-// H's λ is in doubt.
+// its λ with the wrong geometry. Which one may have depends on how much of F's inliers the
+// plane holds (the seed score):
+// - below kDominantPlane the H is a near-planar part of a 3D scene and its λ absorbs the
+//   parallax (rendered general scenes at λ = −0.3, seed scores 0.29–0.37: H −0.12 … −0.43 with
+//   σ ≈ 0.012, F −0.299 ± 0.004): H's λ is in doubt;
+// - from there to the selection cutoff a plane dominates and F is fixed mostly by it and a few
+//   other points, while the H may span two planes or motions: both are in doubt (a fisheye
+//   pair at seed score 0.77: F +0.013 ± 0.003, H −0.337 ± 0.019, calibrated −0.394);
+// - at or above the cutoff H explains the scene and F is degenerate: F's λ is in doubt, and is
+//   no evidence against H's (rendered planes at λ = −0.3: F −0.326 ± 0.004, H −0.301 ± 0.002).
 constexpr double kDominantPlane = 0.5;
 
-void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool dominant_plane, double max_difference) {
+void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
+                            double max_difference) {
+  const bool doubt_h = seed_score < cutoff, doubt_f = seed_score >= kDominantPlane;
   const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
   if (!cf.sigma || !cf.fitted || !ch.sigma || !ch.fitted) return;
   for (int k = 0; k < 2; ++k) {
@@ -209,7 +215,7 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, bool dominant_pl
                   "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
                   (*cf.fitted)[k], (*cf.sigma)[k], (*ch.fitted)[k], (*ch.sigma)[k], diff / sd);
     for (ModelEstimate* m : {&h, &f})
-      if (m->lambda_certainty.determined && (m == &h || dominant_plane)) {
+      if (m->lambda_certainty.determined && (m == &h ? doubt_h : doubt_f)) {
         m->lambda_certainty.determined = false;
         m->lambda_certainty.reason = why;
       }
@@ -494,7 +500,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     if (f.found && h.found) {
       rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
       check_lambda_agreement(rep.models.at(ModelKind::F), rep.models.at(ModelKind::H),
-                             *rep.seed_score >= kDominantPlane, o.max_lambda_sigma);
+                             *rep.seed_score, o.seed_score_cutoff, o.max_lambda_sigma);
     }
     if (o.model == ModelRequest::FH) {
       out.found = f.found;
