@@ -41,16 +41,17 @@ DistortionSource resolve_distortion(const WarpOptions& o) {
   return d;
 }
 
-// Writes the exports and prints what was written, with the fit of the polynomial model.
+// Writes the exports and prints what was written, with the fit of the exported model.
 void write_exports(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan) {
-  LensExportRequest r{o.export_opencv, o.export_colmap, o.colmap_model, o.focal, std::nullopt};
+  LensExportRequest r{o.export_opencv, o.export_colmap, o.opencv_model, o.colmap_model, o.focal, std::nullopt};
   int w = 0, h = 0;
   if (parse_size(o.size, w, h)) r.size = std::array<int, 2>{w, h};
   for (const LensExportWritten& e : write_lens_exports(r, d, plan)) {
     std::printf("%s camera (%dx%d, f %.1f%s, k1 %.6g k2 %.6g", e.format.c_str(), e.camera.width, e.camera.height,
                 e.focal_px, e.focal_nominal ? " nominal" : "", e.fit.k1, e.fit.k2);
-    if (e.format == "OpenCV") std::printf(" k3 %.6g", e.fit.k3);
-    std::printf(", fit RMS %.3f px) -> %s\n", e.fit.rms_px, e.path.c_str());
+    if (e.fit.coefficients >= 3) std::printf(" k3 %.6g", e.fit.k3);
+    if (e.fit.rational()) std::printf(" k4 %.6g k5 %.6g k6 %.6g", e.fit.k4, e.fit.k5, e.fit.k6);
+    std::printf(", fit RMS %.4f px, max %.4f px) -> %s\n", e.fit.rms_px, e.fit.max_px, e.path.c_str());
   }
 }
 

@@ -158,11 +158,24 @@ TEST_F(CliUndistort, ExportsOpenCVAndColmapCameras) {
   fs["distortion_coefficients"] >> D;
   EXPECT_DOUBLE_EQ(K.at<double>(0, 0), 500.0);  // nominal focal = s
   EXPECT_DOUBLE_EQ(K.at<double>(0, 2), 499.5);
-  EXPECT_LT(D.at<double>(0, 0), 0.0);
+  ASSERT_EQ(D.cols, 8);  // the rational model by default
+  // Barrel: the radial factor (1 + k1 r² + k2 r⁴ + k3 r⁶) / (1 + k4 r² + k5 r⁴ + k6 r⁶) is below 1.
+  const auto k = [&](int i) { return D.at<double>(0, i); };
+  const double r2 = 0.25;
+  EXPECT_LT((1 + r2 * (k(0) + r2 * (k(1) + r2 * k(4)))) / (1 + r2 * (k(5) + r2 * (k(6) + r2 * k(7)))), 1.0);
   EXPECT_EQ(static_cast<int>(fs["focal_is_nominal"]), 1);
-  EXPECT_LT(static_cast<double>(fs["fit_rms_px"]), 0.5);
+  EXPECT_LT(static_cast<double>(fs["fit_rms_px"]), 0.01);
+  EXPECT_NE(r.out.find("fit RMS"), std::string::npos) << r.out;
   const std::string colmap = read_text(p("cameras.txt"));
-  EXPECT_NE(colmap.find("\n1 RADIAL 1000 750 500 500 375 "), std::string::npos) << colmap;
+  EXPECT_NE(colmap.find("\n1 FULL_OPENCV 1000 750 500 500 500 375 "), std::string::npos) << colmap;
+  // The polynomial forms on request.
+  r = run_radmatch("undistort --lambda -0.15 --size 1000x750 --export-opencv " + q("poly.yml") + " --opencv-model polynomial " +
+                   "--export-colmap " + q("radial.txt") + " --colmap-model RADIAL");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  cv::FileStorage poly(p("poly.yml"), cv::FileStorage::READ);
+  poly["distortion_coefficients"] >> D;
+  EXPECT_EQ(D.cols, 5);
+  EXPECT_NE(read_text(p("radial.txt")).find("\n1 RADIAL 1000 750 500 500 375 "), std::string::npos);
   // With a focal length, from the first input's size, OPENCV model.
   write_image(p("in/x.png"), synth::render_texture(400, 300, CV_8UC1, 8));
   r = run_radmatch("undistort " + q("in") + " --out " + q("o") + " --lambda -0.15 --focal 900 --export-opencv " + q("f.yml") +

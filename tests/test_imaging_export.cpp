@@ -17,6 +17,36 @@ using namespace radmatch::imaging;
 
 namespace {
 
+cv::Mat opencv_coefficients(const BrownConradyFit& fit) {
+  return fit.rational() ? cv::Mat((cv::Mat_<double>(1, 8) << fit.k1, fit.k2, 0, 0, fit.k3, fit.k4, fit.k5, fit.k6))
+                        : cv::Mat((cv::Mat_<double>(1, 5) << fit.k1, fit.k2, 0, 0, fit.k3));
+}
+
+// The worst error of OpenCV's undistortPoints, with the fitted K and D and enough iterations
+// for strong distortion, over a grid of distorted pixels: its ideal point taken back through
+// the division model, against the pixel (in distorted pixels, as every error of radmatch;
+// the ideal image magnifies the periphery by up to 2.6× at λ = −0.4).
+double opencv_undistort_max(const DivisionCamera& cam, const BrownConradyFit& fit) {
+  std::vector<cv::Point2d> distorted, ideal;
+  for (int y = 3; y < cam.height; y += 37)
+    for (int x = 5; x < cam.width; x += 41) {
+      const auto u = cam.undistort_px(Eigen::Vector2d(x, y));
+      if (!u) continue;
+      distorted.emplace_back(x, y);
+      ideal.emplace_back(u->x(), u->y());
+    }
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << fit.focal_px, 0, cam.center.x(), 0, fit.focal_px, cam.center.y(), 0, 0, 1);
+  std::vector<cv::Point2d> out;
+  cv::undistortPoints(distorted, out, K, opencv_coefficients(fit), cv::noArray(), K,
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 500, 1e-12));
+  double worst = 0;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const auto back = cam.distort_px(Eigen::Vector2d(out[i].x, out[i].y));
+    worst = std::max(worst, back ? (*back - Eigen::Vector2d(distorted[i].x, distorted[i].y)).norm() : 1e9);
+  }
+  return worst;
+}
+
 // RMS over a grid (different from the fit's) of |OpenCV's distortion of the ideal point − the
 // distorted pixel| with the fitted K and D: the fit in OpenCV's own convention.
 double opencv_rms(const DivisionCamera& cam, const BrownConradyFit& fit) {
@@ -30,7 +60,7 @@ double opencv_rms(const DivisionCamera& cam, const BrownConradyFit& fit) {
       truth.emplace_back(x, y);
     }
   const cv::Mat K = (cv::Mat_<double>(3, 3) << fit.focal_px, 0, cam.center.x(), 0, fit.focal_px, cam.center.y(), 0, 0, 1);
-  const cv::Mat D = (cv::Mat_<double>(1, 5) << fit.k1, fit.k2, 0, 0, fit.k3);
+  const cv::Mat D = opencv_coefficients(fit);
   std::vector<cv::Point2d> projected;
   cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, projected);
   double sum = 0;
@@ -58,6 +88,27 @@ TEST(LensExport, BrownConradyFitMatchesTheDivisionModelInOpenCVsConvention) {
     EXPECT_LT(cv_rms, 1.5 * fit.rms_px + 1e-3) << lambda;
     EXPECT_GT(cv_rms, 0.5 * fit.rms_px - 1e-3) << lambda;
   }
+}
+
+// OpenCV's rational model carries the division model over the whole image where the
+// polynomial cannot: fit RMS ≤ 0.01 px for λ in [−0.4, 0.1] at 1200×900 and 4000×3000, as
+// OpenCV's own projectPoints and undistortPoints confirm.
+TEST(LensExport, RationalFitReproducesTheDivisionModelInOpenCV) {
+  for (const auto& [w, h] : {std::pair{1200, 900}, std::pair{4000, 3000}})
+    for (double lambda : {-0.4, -0.3, -0.2, -0.1, -0.05, 0.05, 0.1}) {
+      const DivisionCamera cam = DivisionCamera::for_image(w, h, lambda);
+      const BrownConradyFit fit = fit_brown_conrady(cam, cam.scale, 6);
+      ASSERT_TRUE(fit.rational());
+      EXPECT_LE(fit.rms_px, 0.01) << w << "x" << h << " lambda " << lambda;
+      EXPECT_LT(fit.max_px, 0.25) << w << "x" << h << " lambda " << lambda;  // the corners at λ = −0.4
+      EXPECT_LT(opencv_rms(cam, fit), 0.02) << w << "x" << h << " lambda " << lambda;
+      // OpenCV's reader reproduces the fit the file reports (its own iteration adds a little).
+      EXPECT_LT(opencv_undistort_max(cam, fit), 1.5 * fit.max_px + 0.01) << w << "x" << h << " lambda " << lambda;
+      if (lambda == -0.3) {
+        const BrownConradyFit poly = fit_brown_conrady(cam, cam.scale, 3);
+        EXPECT_GT(poly.rms_px, 100 * fit.rms_px);  // what the rational model buys
+      }
+    }
 }
 
 TEST(LensExport, StrongerDistortionFitsWorseMoreCoefficientsBetterAndZeroIsExact) {

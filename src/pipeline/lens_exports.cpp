@@ -49,10 +49,11 @@ std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& r, co
     written.push_back(std::move(w));
   };
   if (!r.opencv_path.empty())
-    export_one("OpenCV", r.opencv_path, 3,
+    export_one("OpenCV " + r.opencv_model, r.opencv_path, r.opencv_model == "rational" ? 6 : 3,
                [](const LensExportWritten& w) { return imaging::opencv_yaml(w.camera, w.fit, w.focal_nominal); });
   if (!r.colmap_path.empty())
-    export_one("COLMAP " + r.colmap_model, r.colmap_path, 2, [&](const LensExportWritten& w) {
+    export_one("COLMAP " + r.colmap_model, r.colmap_path, r.colmap_model == "FULL_OPENCV" ? 6 : 2,
+               [&](const LensExportWritten& w) {
       return imaging::colmap_cameras_txt(w.camera, w.fit, w.focal_nominal, r.colmap_model);
     });
   return written;

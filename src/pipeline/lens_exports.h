@@ -15,14 +15,15 @@ namespace radmatch {
 
 struct LensExportRequest {
   std::string opencv_path, colmap_path;  // empty: not written
-  std::string colmap_model = "RADIAL";
+  std::string opencv_model = "rational";     // or "polynomial" (k1 k2 k3)
+  std::string colmap_model = "FULL_OPENCV";  // (rational) or "RADIAL", "OPENCV" (k1 k2)
   std::optional<double> focal_px;            // default: nominal, the scale s
   std::optional<std::array<int, 2>> size;    // default: the report's image, else the first input
   bool any() const { return !opencv_path.empty() || !colmap_path.empty(); }
 };
 
 struct LensExportWritten {
-  std::string format;  // "OpenCV", "COLMAP RADIAL", "COLMAP OPENCV"
+  std::string format;  // "OpenCV rational", "OpenCV polynomial", "COLMAP FULL_OPENCV", "COLMAP RADIAL", "COLMAP OPENCV"
   std::string path;
   DivisionCamera camera;
   double focal_px = 0.0;
