@@ -197,13 +197,16 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
 // - from there to the selection cutoff a plane dominates and F is fixed mostly by it and a few
 //   other points, while the H may span two planes or motions: both are in doubt (a fisheye
 //   pair at seed score 0.77: F +0.013 ± 0.003, H −0.337 ± 0.019, calibrated −0.394);
-// - at or above the cutoff H explains the scene and F is degenerate: F's λ is in doubt, and is
-//   no evidence against H's (rendered planes at λ = −0.3: F −0.326 ± 0.004, H −0.301 ± 0.002).
+// - at or above the cutoff H explains the scene and F is degenerate: F's λ is in doubt, and
+//   only a difference beyond kDegenerateFWander is evidence against H's (rendered planes at
+//   λ = −0.3: F −0.326 ± 0.004, H −0.301 ± 0.002; fisheye pairs whose H spans two motions: F
+//   −0.489 ± 0.011, H 0 ± 0.018, calibrated −0.394).
+constexpr double kDegenerateFWander = 0.05;
 constexpr double kDominantPlane = 0.5;
 
 void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
                             double max_difference) {
-  const bool doubt_h = seed_score < cutoff, doubt_f = seed_score >= kDominantPlane;
+  const bool doubt_f = seed_score >= kDominantPlane;
   const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
   if (!cf.sigma || !cf.fitted || !ch.sigma || !ch.fitted) return;
   for (int k = 0; k < 2; ++k) {
@@ -214,6 +217,7 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_scor
     std::snprintf(why, sizeof why,
                   "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
                   (*cf.fitted)[k], (*cf.sigma)[k], (*ch.fitted)[k], (*ch.sigma)[k], diff / sd);
+    const bool doubt_h = seed_score < cutoff || diff > kDegenerateFWander;
     for (ModelEstimate* m : {&h, &f})
       if (m->lambda_certainty.determined && (m == &h ? doubt_h : doubt_f)) {
         m->lambda_certainty.determined = false;
