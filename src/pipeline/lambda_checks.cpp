@@ -1,0 +1,197 @@
+#include "pipeline/lambda_checks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+
+#include "refine/refine.h"
+#include "robust/ransac.h"
+
+namespace radmatch {
+namespace {
+
+// The largest fan among the inliers: the number of distinct points of one image matched to
+// one point of the other (points compared on a 2-pixel grid). Many keypoints of a repetitive
+// pattern can pass a ratio test onto one feature, and such a fan is a degenerate set that any
+// F with its epipole there explains: a road camera's chessboard pair had 129 F "inliers", 103
+// of them onto one point, and λ +0.12 ± 0.005 against a calibrated −0.087. (Tentative matches
+// with several candidates per point make fans of 2 to 7, which are not; removing fans in the
+// matcher instead cost accuracy on distorted real pairs.)
+int largest_fan(const TwoViewData& d, const std::vector<int>& inliers) {
+  using Cell = std::pair<long, long>;
+  auto cell = [](const Eigen::Vector2d& x, double s) {
+    return Cell(std::lround(std::floor(x.x() * s / 2.0)), std::lround(std::floor(x.y() * s / 2.0)));
+  };
+  int largest = 0;
+  for (int side = 0; side < 2; ++side) {
+    const auto& here = side == 0 ? d.x2 : d.x1;   // the shared point
+    const auto& there = side == 0 ? d.x1 : d.x2;  // the points it is matched to
+    const double s_here = side == 0 ? d.s2 : d.s1, s_there = side == 0 ? d.s1 : d.s2;
+    std::map<Cell, std::set<Cell>> fans;
+    for (int i : inliers) {
+      std::set<Cell>& ends = fans[cell(here[i], s_here)];
+      ends.insert(cell(there[i], s_there));
+      largest = std::max(largest, static_cast<int>(ends.size()));
+    }
+  }
+  return largest;
+}
+
+constexpr double kHalvesTolerance = 0.05;
+
+// Do the two halves of the inliers agree about λ? The covariance assumes the model is right;
+// a model that fits the wrong geometry (an F across a moving object and its background, an H
+// across two planes) bends λ differently in different parts of the image. Each split — left
+// and right of the distortion centre in image 1, then above and below — refines the model on
+// each half (each keeps the full range of radii) and compares the two λ's by the standard
+// deviation of their difference, and by more than kHalvesTolerance: each half's refit is less
+// well conditioned than the whole, and its covariance too optimistic (rendered general scenes
+// at λ = −0.3, whole-scene λ within 0.002: halves up to 0.037 apart at 3.6σ; the real fisheye
+// pairs with a wrong λ: halves 0.055 to 0.86 apart). A λ that cannot be cross-checked (fewer
+// than min_half inliers on one side) is not determined either: its inliers cover too little of
+// the image.
+// Returns why the halves disagree or cannot be compared, if so.
+std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoViewData& d,
+                                           const std::vector<int>& inliers, ModelKind kind, DistortionMode mode,
+                                           double threshold_px, const EstimateOptions& o, size_t min_half) {
+  RefineOptions ro = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, o.refinement.max_iterations);
+  ro.lambda_sigma = true;
+  const int components = mode == DistortionMode::Separate ? 2 : 1;
+  for (int axis = 0; axis < 2; ++axis) {
+    std::vector<int> half[2];
+    for (int i : inliers) half[d.x1[i][axis] < 0.0 ? 0 : 1].push_back(i);
+    if (half[0].size() < min_half || half[1].size() < min_half) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "too few inliers on one side of the centre to cross-check lambda (%s %zu and %zu, needs %zu each)",
+                    axis == 0 ? "left and right" : "above and below", half[0].size(), half[1].size(), min_half);
+      return std::string(why);
+    }
+    Eigen::Vector2d lam[2], sd[2];
+    bool ok = true;
+    for (int h = 0; h < 2 && ok; ++h) {
+      RefineSummary rs;
+      const TwoViewModel m = refine_model(model, d, half[h], ro, &rs);
+      ok = rs.usable && rs.lambda_sigma && rs.lambda_sigma->allFinite();
+      if (ok) {
+        lam[h] = Eigen::Vector2d(m.lambda1, m.lambda2);
+        sd[h] = *rs.lambda_sigma;
+      }
+    }
+    if (!ok) continue;
+    for (int k = 0; k < components; ++k) {
+      const double diff = std::abs(lam[0][k] - lam[1][k]), s = std::hypot(sd[0][k], sd[1][k]);
+      if (!(diff > 3.0 * s && diff > kHalvesTolerance)) continue;
+      char why[240];
+      std::snprintf(why, sizeof why,
+                    "the %s halves of the inliers disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f "
+                    "standard deviations): the model does not fit the whole scene",
+                    axis == 0 ? "left and right" : "upper and lower", k + 1, lam[0][k], sd[0][k], lam[1][k], sd[1][k],
+                    diff / s);
+      return std::string(why);
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+// The standard deviations of λ at a refined model (no step: the covariance at the model
+// itself) and whether they are below EstimateOptions::max_lambda_sigma.
+LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
+                                 ModelKind kind, DistortionMode mode, double threshold_px, const EstimateOptions& o) {
+  LambdaCertainty c;
+  RefineOptions so = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, 0);
+  so.lambda_sigma = true;
+  RefineSummary ss;
+  refine_model(model, d, inliers, so, &ss);
+  if (!ss.lambda_sigma) return c;
+  const Eigen::Vector2d sl = *ss.lambda_sigma;
+  c.sigma = sl;
+  c.fitted = Eigen::Vector2d(model.lambda1, model.lambda2);
+  const double worst = std::max(sl.x(), sl.y());
+  if (!(worst <= o.max_lambda_sigma)) {
+    char why[200];  // %g prints an infinite σ as "inf"
+    std::snprintf(why, sizeof why,
+                  "sigma(lambda) %.3g > %.3g: the inliers do not fix the distortion (too little motion, or too small "
+                  "a range of radii)",
+                  worst, o.max_lambda_sigma);
+    c.determined = false;
+    c.reason = why;
+  }
+  return c;
+}
+
+// Reasons to doubt a λ whose σ is small: the covariance assumes the model and its inliers are
+// right. Why λ is not a measurement, if it is not.
+std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
+                                        ModelKind kind, DistortionMode mode, double threshold_px, int sample_size,
+                                        int iterations, const EstimateOptions& o) {
+  char why[240];
+  // When RANSAC was unlikely ever to draw a clean sample, its model may be a chance fit of a
+  // few points (an H with 16 of 148 inliers on the small chessboard of a road camera: λ = 0 ±
+  // 0.013 against a calibrated −0.087).
+  const int n = static_cast<int>(inliers.size());
+  const double p_clean = clean_sample_probability(n, d.size(), sample_size, iterations);
+  if (p_clean < 0.5) {
+    std::snprintf(why, sizeof why,
+                  "the model may be a chance fit: at %.1f%% inliers, %d samples of %d held an outlier-free one with "
+                  "probability %.2f",
+                  100.0 * n / d.size(), iterations, sample_size, p_clean);
+    return std::string(why);
+  }
+  // F only: an H maps one point to one point.
+  const int fan = kind == ModelKind::F ? largest_fan(d, inliers) : 0;
+  if (fan > 0.2 * n) {
+    std::snprintf(why, sizeof why,
+                  "%d of the %d inliers are matches of one point to others (a fan: a degenerate set any F explains)",
+                  fan, n);
+    return std::string(why);
+  }
+  const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(sample_size));
+  return halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half);
+}
+
+// F and H measure the same lens. When their distortion models' λ's differ by more than three
+// standard deviations of the difference (and by more than max_difference), one of them bought
+// its λ with the wrong geometry. Which one may have depends on how much of F's inliers the
+// plane holds (the seed score):
+// - below kDominantPlane the H is a near-planar part of a 3D scene and its λ absorbs the
+//   parallax (rendered general scenes at λ = −0.3, seed scores 0.29–0.37: H −0.12 … −0.43 with
+//   σ ≈ 0.012, F −0.299 ± 0.004): H's λ is in doubt;
+// - from there to the selection cutoff a plane dominates and F is fixed mostly by it and a few
+//   other points, while the H may span two planes or motions: both are in doubt (a fisheye
+//   pair at seed score 0.77: F +0.013 ± 0.003, H −0.337 ± 0.019, calibrated −0.394);
+// - at or above the cutoff H explains the scene and F is degenerate: F's λ is in doubt, and
+//   only a difference beyond kDegenerateFWander is evidence against H's (rendered planes at
+//   λ = −0.3: F −0.326 ± 0.004, H −0.301 ± 0.002; fisheye pairs whose H spans two motions: F
+//   −0.489 ± 0.011, H 0 ± 0.018, calibrated −0.394).
+constexpr double kDegenerateFWander = 0.05;
+constexpr double kDominantPlane = 0.5;
+
+void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
+                            double max_difference) {
+  const bool doubt_f = seed_score >= kDominantPlane;
+  const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
+  if (!cf.sigma || !cf.fitted || !ch.sigma || !ch.fitted) return;
+  for (int k = 0; k < 2; ++k) {
+    const double diff = std::abs((*cf.fitted)[k] - (*ch.fitted)[k]);
+    const double sd = std::hypot((*cf.sigma)[k], (*ch.sigma)[k]);
+    if (!(diff > 3.0 * sd && diff > max_difference)) continue;
+    char why[240];
+    std::snprintf(why, sizeof why,
+                  "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
+                  (*cf.fitted)[k], (*cf.sigma)[k], (*ch.fitted)[k], (*ch.sigma)[k], diff / sd);
+    const bool doubt_h = seed_score < cutoff || diff > kDegenerateFWander;
+    for (ModelEstimate* m : {&h, &f})
+      if (m->lambda_certainty.determined && (m == &h ? doubt_h : doubt_f)) {
+        m->lambda_certainty.determined = false;
+        m->lambda_certainty.reason = why;
+      }
+    return;
+  }
+}
+
+}  // namespace radmatch

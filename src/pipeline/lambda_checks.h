@@ -1,0 +1,36 @@
+// How sure a model's λ is (pipeline/two_view_estimate.h: LambdaCertainty): its standard
+// deviation from the refinement, and the reasons a small σ is still no measurement of the
+// lens — a chance fit, a fan of matches, halves of the inliers that disagree, F and H that
+// disagree. They set LambdaCertainty::determined and its reason, never the model.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/two_view_data.h"
+#include "geometry/two_view_model.h"
+#include "pipeline/estimate_pipeline.h"
+
+namespace radmatch {
+
+// The standard deviations of λ at a refined model (the covariance at the model itself, no
+// step) and whether they are below EstimateOptions::max_lambda_sigma.
+LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& data, const std::vector<int>& inliers,
+                                 ModelKind kind, DistortionMode mode, double threshold_px, const EstimateOptions& options);
+
+// Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`
+// samples of `sample_size` were unlikely to hold a clean one; (F) a fan of matches holds more
+// than a fifth of the inliers; the two halves of the inliers disagree, or one is too small to
+// compare.
+std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& data,
+                                        const std::vector<int>& inliers, ModelKind kind, DistortionMode mode,
+                                        double threshold_px, int sample_size, int iterations,
+                                        const EstimateOptions& options);
+
+// F and H of one pair measure the same lens: when their λ's disagree, the λ's in doubt (by the
+// seed score: see the .cpp) are marked not determined.
+void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
+                            double max_difference);
+
+}  // namespace radmatch
