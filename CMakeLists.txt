@@ -99,6 +99,7 @@ target_link_libraries(radmatch_synth PUBLIC radmatch_lib PRIVATE radmatch_warnin
 file(GLOB RADMATCH_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.cpp)
 add_executable(radmatch ${RADMATCH_APP_SOURCES})
 target_link_libraries(radmatch PRIVATE radmatch_lib radmatch_synth CLI11::CLI11 radmatch_warnings radmatch_opt)
+include(${CMAKE_SOURCE_DIR}/cmake/install.cmake)
 
 # Tests: one executable per tests/test_*.cpp, with the shared support code.
 enable_testing()
@@ -115,7 +116,8 @@ foreach(test_src ${RADMATCH_TESTS})
   target_link_libraries(${test_name} PRIVATE radmatch_test_support GTest::gtest_main radmatch_warnings radmatch_opt)
   target_compile_definitions(${test_name} PRIVATE
     RADMATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    RADMATCH_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+    RADMATCH_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
+    RADMATCH_BINARY="$<TARGET_FILE:radmatch>")
   add_dependencies(${test_name} radmatch)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60)
 endforeach()

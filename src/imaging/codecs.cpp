@@ -47,15 +47,16 @@ const Module& module() {
   std::call_once(once, [] {
     // OpenCV's decoders read their pixel limit from the environment when the module loads.
     setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(max_image_pixels()).c_str(), 0);
-    // Next to the executable (the build tree, or an install's bin/), then where the build
-    // put it, then the loader's search path; RADMATCH_CODECS_MODULE overrides them all.
+    // Next to the executable (the build tree), in an install's lib/radmatch/ beside its bin/
+    // (cmake/install.cmake: relative, so a moved prefix works), then where the build put it,
+    // then the loader's search path; RADMATCH_CODECS_MODULE overrides them all.
     std::vector<std::string> candidates;
     if (const char* env = std::getenv("RADMATCH_CODECS_MODULE")) candidates.emplace_back(env);
     std::error_code ec;
     const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
     if (!ec) {
       candidates.push_back((exe.parent_path() / kModuleName).string());
-      candidates.push_back((exe.parent_path() / ".." / "lib" / kModuleName).string());
+      candidates.push_back((exe.parent_path() / ".." / "lib" / "radmatch" / kModuleName).string());
     }
 #ifdef RADMATCH_CODECS_MODULE_PATH
     candidates.emplace_back(RADMATCH_CODECS_MODULE_PATH);
