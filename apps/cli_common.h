@@ -23,6 +23,7 @@ void add_undistort_command(CLI::App& app, Action& run);
 void add_distort_command(CLI::App& app, Action& run);
 void add_pair_command(CLI::App& app, Action& run);
 void add_rank_command(CLI::App& app, Action& run);
+void add_features_command(CLI::App& app, Action& run);
 
 // The robust-estimation options that estimate, pair and rank share.
 struct EstimateCliOptions {

@@ -134,13 +134,15 @@ bool get_keypoints(Reader* r, const cv::Size& image, std::vector<Keypoint>* kps)
   return true;
 }
 
-// Writes header + body + the checksum of both.
-void store(const std::string& file, std::string content) {
+// Writes header + body + the checksum of both; false if the file could not be written (a
+// cache that cannot be written costs time, not results: the features are in memory).
+bool store(const std::string& file, std::string content) {
   put(&content, fnv1a(content));
   try {
     write_file_atomically(file, content);
+    return true;
   } catch (const IoError&) {
-    // A cache that cannot be written costs time, not results: the features are in memory.
+    return false;
   }
 }
 
@@ -163,12 +165,12 @@ std::optional<std::vector<Keypoint>> FeatureDiskCache::load_harris(const cv::Mat
   return kps;
 }
 
-void FeatureDiskCache::store_harris(const cv::Mat& grey, const HarrisOptions& o, const std::vector<Keypoint>& kps) const {
+bool FeatureDiskCache::store_harris(const cv::Mat& grey, const HarrisOptions& o, const std::vector<Keypoint>& kps) const {
   const std::string key = key_of(grey, harris_key(o));
-  if (key.empty()) return;
+  if (key.empty()) return false;
   std::string out = header(key);
   put_keypoints(&out, kps);
-  store(file_for(dir_, key, "harris"), std::move(out));
+  return store(file_for(dir_, key, "harris"), std::move(out));
 }
 
 std::optional<SiftFeatures> FeatureDiskCache::load_sift(const cv::Mat& grey, const SiftOptions& o) const {
@@ -191,10 +193,10 @@ std::optional<SiftFeatures> FeatureDiskCache::load_sift(const cv::Mat& grey, con
   return f;
 }
 
-void FeatureDiskCache::store_sift(const cv::Mat& grey, const SiftOptions& o, const SiftFeatures& f) const {
+bool FeatureDiskCache::store_sift(const cv::Mat& grey, const SiftOptions& o, const SiftFeatures& f) const {
   const std::string key = key_of(grey, sift_key(o));
-  if (key.empty()) return;
-  if (!f.desc.empty() && (f.desc.type() != CV_32F || static_cast<size_t>(f.desc.rows) != f.kps.size())) return;
+  if (key.empty()) return false;
+  if (!f.desc.empty() && (f.desc.type() != CV_32F || static_cast<size_t>(f.desc.rows) != f.kps.size())) return false;
   std::string out = header(key);
   put_keypoints(&out, f.kps);
   const cv::Mat d = f.desc.isContinuous() ? f.desc : f.desc.clone();
@@ -202,7 +204,7 @@ void FeatureDiskCache::store_sift(const cv::Mat& grey, const SiftOptions& o, con
   put(&out, static_cast<int32_t>(d.cols));
   put(&out, static_cast<int32_t>(d.empty() ? CV_32F : d.type()));
   out.append(reinterpret_cast<const char*>(d.data), d.total() * d.elemSize());
-  store(file_for(dir_, key, "sift"), std::move(out));
+  return store(file_for(dir_, key, "sift"), std::move(out));
 }
 
 }  // namespace radmatch

@@ -25,9 +25,10 @@ class FeatureDiskCache {
 
   // `grey`: the image the features are of (8-bit, one channel).
   std::optional<std::vector<Keypoint>> load_harris(const cv::Mat& grey, const HarrisOptions& o) const;
-  void store_harris(const cv::Mat& grey, const HarrisOptions& o, const std::vector<Keypoint>& kps) const;
+  // The stores return false when the file could not be written (never throw).
+  bool store_harris(const cv::Mat& grey, const HarrisOptions& o, const std::vector<Keypoint>& kps) const;
   std::optional<SiftFeatures> load_sift(const cv::Mat& grey, const SiftOptions& o) const;
-  void store_sift(const cv::Mat& grey, const SiftOptions& o, const SiftFeatures& f) const;
+  bool store_sift(const cv::Mat& grey, const SiftOptions& o, const SiftFeatures& f) const;
 
   const std::string& dir() const { return dir_; }
 
