@@ -15,8 +15,14 @@ TEST(CliFeatures, FillsTheCacheThatRankThenReadsInsteadOfDetecting) {
   auto q = [&](const std::string& name) { return shell_quote(dir + "/" + name); };
   fs::create_directories(dir + "/photos");
   for (int k = 1; k <= 2; ++k) {
-    const RunResult r = run_radmatch("synth --render --scene general --lambda1 -0.2 --lambda2 -0.2 --size1 400x300 "
-                                     "--size2 400x300 --seed " + std::to_string(k) + " --out " + q("s" + std::to_string(k)));
+    std::string args = "synth --render --scene general --lambda1 -0.2 --lambda2 -0.2 --size1 400x300 --size2 400x300";
+    args += " --seed ";
+    args += std::to_string(k);
+    args += " --out ";
+    std::string scene = "s";  // (not "s" + std::to_string(k): a -Wrestrict false positive of GCC 12)
+    scene += std::to_string(k);
+    args += q(scene);
+    const RunResult r = run_radmatch(args);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     for (int i = 1; i <= 2; ++i)
       fs::copy_file(dir + "/s" + std::to_string(k) + "/image" + std::to_string(i) + ".png",
