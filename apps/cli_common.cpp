@@ -53,4 +53,13 @@ CLI::Validator size_validator() {
       "WxH");
 }
 
+void add_feature_caps(CLI::App* cmd, PairOptions* pair) {
+  cmd->add_option("--max-points", pair->harris.max_points, "Cap on Harris corners per image")
+      ->check(CLI::Range(10, 100000))
+      ->capture_default_str();
+  cmd->add_option("--max-features", pair->sift.max_features, "Cap on SIFT features per image (0: all)")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+}
+
 }  // namespace radmatch::cli

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "pipeline/estimate_pipeline.h"
+#include "pipeline/pair_pipeline.h"
 
 namespace radmatch::cli {
 
@@ -33,6 +34,9 @@ struct EstimateCliOptions {
   EstimateOptions est;
 };
 void add_estimate_options(CLI::App* cmd, EstimateCliOptions* options);
+// --max-points and --max-features, the caps on Harris corners and SIFT features per image
+// (pair, rank, features).
+void add_feature_caps(CLI::App* cmd, PairOptions* pair);
 EstimateOptions to_estimate_options(const EstimateCliOptions& options);
 void print_summary(std::ostream& out, const TwoViewEstimate& result, int n_matches, double total_ms);
 // The "total" stage of a stage list, 0 if none.

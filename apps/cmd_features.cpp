@@ -32,12 +32,7 @@ void add_features_command(CLI::App& app, Action& run) {
   cmd->add_option("--matcher", opt->matcher, "Which features: ncc (Harris corners), sift, auto (both)")
       ->check(CLI::IsMember({"ncc", "sift", "auto"}))
       ->capture_default_str();
-  cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image (as rank's)")
-      ->check(CLI::Range(10, 100000))
-      ->capture_default_str();
-  cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image, 0: all (as rank's)")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
+  add_feature_caps(cmd, &opt->pair);  // as rank's: the same caps give the same cache keys
   run = [opt]() -> int {
     const std::vector<std::string> images = imaging::expand_image_inputs(opt->inputs);
     if (images.empty()) throw InputError("features: no images among the inputs");

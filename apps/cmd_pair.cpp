@@ -77,13 +77,8 @@ void add_pair_command(CLI::App& app, Action& run) {
                                                    "candidates per point of image 1 instead")
       ->check(CLI::Range(1, 20))
       ->capture_default_str();
-  cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image")
-      ->check(CLI::Range(10, 100000))
-      ->capture_default_str();
+  add_feature_caps(cmd, &opt->pair);
   cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(finite_range(0.1, 1.0))->capture_default_str();
-  cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image (0: all)")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
   cmd->add_flag("--sift-mutual", opt->pair.sift.mutual, "SIFT: keep only mutual best matches (after the ratio test)");
   cmd->add_flag("--no-consensus", opt->no_consensus, "Skip the motion-consensus filter ahead of RANSAC");
   cmd->add_option("--min-verified", opt->pair.min_verified, "auto: inliers NCC must verify, else SIFT runs")

@@ -82,12 +82,7 @@ void add_rank_command(CLI::App& app, Action& run) {
   cmd->add_option("--ncc-threshold", opt->pair.ncc.threshold, "Minimum normalised cross-correlation")
       ->check(finite_range(-1.0, 1.0))
       ->capture_default_str();
-  cmd->add_option("--max-points", opt->pair.harris.max_points, "Cap on Harris corners per image")
-      ->check(CLI::Range(10, 100000))
-      ->capture_default_str();
-  cmd->add_option("--max-features", opt->pair.sift.max_features, "Cap on SIFT features per image (0: all)")
-      ->check(CLI::Range(0, 1000000))
-      ->capture_default_str();
+  add_feature_caps(cmd, &opt->pair);
   cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(finite_range(0.1, 1.0))->capture_default_str();
   cmd->add_option("--confidence", opt->pair.estimate.ransac.confidence, "RANSAC confidence")
       ->check(finite_range(0.5, 0.999999))

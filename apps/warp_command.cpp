@@ -1,6 +1,5 @@
 #include "warp_command.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <thread>
@@ -88,8 +87,8 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   const auto folder = estimate_inputs_lambda(images, lo);
   progress.finish();
   if (!folder) {
-    const long n = static_cast<long>(images.size());
-    std::cerr << "radmatch: --estimate: cannot tell: none of the " << std::min<long>(o.estimate_pairs, n * (n - 1) / 2)
+    std::cerr << "radmatch: --estimate: cannot tell: none of the "
+              << folder_pair_budget(static_cast<int>(images.size()), o.estimate_pairs)
               << " pairs tried determined λ (too little motion between the images, no overlap, or a scene the model "
                  "does not fit): give it with --lambda, or use views taken from different positions\n";
     return std::nullopt;

@@ -8,6 +8,7 @@
 // (radmatch pair) in here.
 #pragma once
 
+#include <algorithm>
 #include <functional>
 #include <optional>
 #include <string>
@@ -54,6 +55,11 @@ struct FolderLambda {
 // Pairs (i, i+gap) of a sequence of n images; at most max_pairs of them, evenly spaced.
 std::vector<std::pair<int, int>> spaced_pairs(int n, int gap, int max_pairs);
 inline std::vector<std::pair<int, int>> neighbour_pairs(int n, int max_pairs) { return spaced_pairs(n, 1, max_pairs); }
+// How many pairs estimate_folder_lambda tries at most for n images (fewer when a consensus
+// comes early): every pair, up to max_pairs.
+inline int folder_pair_budget(int n, int max_pairs) {
+  return static_cast<int>(std::min<long>(max_pairs, static_cast<long>(n) * (n - 1) / 2));
+}
 
 // The consensus λ of the pairs, or nothing when no pair gave a λ inside the range.
 std::optional<FolderLambda> estimate_folder_lambda(const std::vector<std::string>& images,

@@ -45,8 +45,7 @@ std::optional<FolderLambda> estimate_inputs_lambda(const std::vector<std::string
                                                    const InputsLambdaOptions& options) {
   FolderLambdaOptions fo;
   fo.max_pairs = options.max_pairs;
-  const long n = static_cast<long>(images.size());
-  const int total = static_cast<int>(std::min<long>(fo.max_pairs, n * (n - 1) / 2));  // at most; it may stop sooner
+  const int total = folder_pair_budget(static_cast<int>(images.size()), fo.max_pairs);  // it may stop sooner
   int finished = 0;
   const PairLambdaEstimator pair_lambda = shared_lambda_estimator(PairOptions{}, options.on_pair_failure);
   auto counted = [&](const std::string& a, const std::string& b) {
