@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <iostream>
 #include <sstream>
+#include <string>
 
 #include "cli_common.h"
 #include "io/errors.h"
@@ -12,6 +13,7 @@
 #include "io/paths.h"
 #include "pipeline/estimate_pipeline.h"
 #include "report/report.h"
+#include "solvers/registry.h"
 
 namespace radmatch::cli {
 
@@ -33,6 +35,21 @@ void read_image_size(const std::string& path, int* w, int* h) {
   *h = im.rows;
 }
 
+// "Force a hypothesis generator: F none f7 (default) f8; F shared ...", from the registry.
+std::string solver_help() {
+  std::string help = "Force a hypothesis generator (README: Hypothesis generators):";
+  for (const ModelKind kind : {ModelKind::F, ModelKind::H})
+    for (const DistortionMode mode : {DistortionMode::None, DistortionMode::Shared, DistortionMode::Separate}) {
+      help += std::string(kind == ModelKind::F && mode == DistortionMode::None ? " " : "; ") + model_kind_name(kind) +
+              " " + distortion_mode_name(mode);
+      const SolverInfo& by_default = default_solver(kind, mode);
+      for (const SolverInfo& s : all_solvers())
+        if (s.kind == kind && s.distortion == mode)
+          help += std::string(" ") + s.name + (&s == &by_default ? " (default)" : "");
+    }
+  return help;
+}
+
 }  // namespace
 
 void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
@@ -41,7 +58,7 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
       ->capture_default_str();
   cmd->add_option("--distortion", o->distortion, "shared | separate | none (default: shared for equal image sizes)")
       ->check(CLI::IsMember({"shared", "separate", "none"}));
-  cmd->add_option("--solver", o->solver, "Force a minimal solver: f7 f8 f9l f9l1l2 h4 h5l h5l1l2 h6l1l2");
+  cmd->add_option("--solver", o->solver, solver_help());
   cmd->add_option("--threshold", o->threshold, "Inlier threshold in pixels (default: 2 for F, 3 for H)")
       ->check(finite_range(1e-3, 1e4));
   cmd->add_option("--confidence", o->est.ransac.confidence, "RANSAC confidence")->check(finite_range(0.5, 0.999999))->capture_default_str();

@@ -4,17 +4,27 @@
 // findHomography) on the same input, the mean ground-truth error of each in pixels
 // (F: symmetric epipolar distance on undistorted points, the mean of the two point–line
 // distances; H: symmetric transfer error through the distortion, the mean of both
-// directions), and the median time of each over 5 runs.
-//   usage: estimate_real [DATA_DIR=<repo>/../shared/data/real [F_THRESHOLD_PX [H_THRESHOLD_PX [DISTORTION]]]]
-//   (DISTORTION none|shared|separate overrides the per-pair choice, for comparisons)
+// directions), and the median time of each over 5 runs (radmatch: 5 seeds, the median error).
+// Summary (issue 15's acceptance): the median time ratio radmatch / USAC; clean pairs where
+// radmatch is no worse than USAC (within 5 % + 0.05 px); distorted copies under 2 px or within
+// 1.5× of radmatch's error on the clean pair.
+//   usage: estimate_real [DATA_DIR=<repo>/../shared/data/real [F_THRESHOLD_PX [H_THRESHOLD_PX
+//                         [DISTORTION [GENERATORS]]]]]
+//   (DISTORTION none|shared|separate overrides the per-pair choice, GENERATORS default|minimal|
+//   sampled the hypothesis generator of each family (solvers/registry.h), for comparisons; an
+//   argument "-" keeps its default)
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <string>
 #include <vector>
 
 #include "pipeline/estimate_pipeline.h"
+#include "solvers/registry.h"
 #include "real_eval.h"
 
 using namespace radmatch;
@@ -22,11 +32,16 @@ using namespace radmatch::bench;
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
-  const fs::path root = argc > 1 ? fs::path(argv[1]) : fs::path(RADMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "real";
+  const fs::path root = argc > 1 && std::string(argv[1]) != "-" ? fs::path(argv[1]) : fs::path(RADMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "real";
   const std::vector<fs::path> dirs = pair_dirs(root);
   std::printf("%-26s %-4s %5s %4s | %-9s %9s %8s %8s %8s | %9s %8s %8s\n", "pair", "kind", "input", "gt", "model",
               "rm_err_px", "lambda1", "lambda2", "rm_ms", "cv_err_px", "cv_ms", "winner");
   int better = 0, worse = 0, better_dist = 0, n_dist = 0;
+  auto given = [&](int i) { return argc > i && std::string(argv[i]) != "-"; };
+  const std::string generators = given(5) ? argv[5] : "default";
+  std::vector<double> time_ratios;
+  std::map<std::string, double> clean_error;  // radmatch's, by pair name
+  int clean_n = 0, clean_ok = 0, dist_ok = 0;
   for (const auto& dir : dirs) {
     const Pair p = load(dir);
     const bool distorted = dir.parent_path().filename() == "distorted";
@@ -45,26 +60,45 @@ int main(int argc, char** argv) {
     in.x1 = p.in1;
     in.x2 = p.in2;
     EstimateOptions o;
-    if (argc > 2) o.threshold.f_px = std::atof(argv[2]);
-    if (argc > 3) o.threshold.h_px = std::atof(argv[3]);
+    if (given(2)) o.threshold.f_px = std::atof(argv[2]);
+    if (given(3)) o.threshold.h_px = std::atof(argv[3]);
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;
     o.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
-    if (argc > 4) o.distortion = parse_distortion_mode(argv[4]);
-    TwoViewEstimate r;
-    double rm_ms = 0.0;
+    if (given(4)) o.distortion = parse_distortion_mode(argv[4]);
+    if (generators != "default" && *o.distortion != DistortionMode::None) {
+      for (const SolverInfo& s : all_solvers())
+        if (s.kind == kind && s.distortion == *o.distortion && s.sampled_lambda == (generators == "sampled")) {
+          o.solver = s.name;
+          break;
+        }
+    }
+    // Five RANSAC seeds: the error, λ and time reported are the medians over the seeds (one seed
+    // alone decides too much on the low-inlier pairs).
+    std::vector<double> errs, times, lam1, lam2;
     try {
-      rm_ms = median_ms([&] { r = estimate_two_view(in, o); });
+      for (uint64_t seed = 0; seed < 5; ++seed) {
+        o.ransac.seed = seed;
+        TwoViewEstimate r;
+        times.push_back(median_ms([&] { r = estimate_two_view(in, o); }, 1));
+        if (!r.found) {
+          errs.push_back(INFINITY);
+          continue;
+        }
+        const auto& m = r.models.at(kind);
+        lam1.push_back(m.lambda1);
+        lam2.push_back(m.lambda2);
+        errs.push_back(gt_error(p, m.matrix, m.lambda1, m.lambda2));
+      }
     } catch (const std::exception& e) {
       std::printf("%-26s skipped: %s\n", p.name.c_str(), e.what());
       continue;
     }
-    double rm_err = INFINITY, l1 = NAN, l2 = NAN;
-    if (r.found) {
-      const auto& m = r.models.at(kind);
-      l1 = m.lambda1;
-      l2 = m.lambda2;
-      rm_err = gt_error(p, m.matrix, l1, l2);
-    }
+    auto median_of = [](std::vector<double> v) {
+      if (v.empty()) return static_cast<double>(NAN);
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    const double rm_err = median_of(errs), rm_ms = median_of(times), l1 = median_of(lam1), l2 = median_of(lam2);
     std::vector<cv::Point2f> a, b;
     for (size_t i = 0; i < p.in1.size(); ++i) {
       a.emplace_back(static_cast<float>(p.in1[i].x()), static_cast<float>(p.in1[i].y()));
@@ -79,14 +113,27 @@ int main(int argc, char** argv) {
     const char* winner = rm_err < cv_err ? "radmatch" : rm_err > cv_err ? "opencv" : "tie";
     better += rm_err < cv_err;
     worse += rm_err > cv_err;
+    time_ratios.push_back(rm_ms / std::max(cv_ms, 1e-3));
+    const std::string base = p.name.substr(0, p.name.find('_'));
     if (distorted) {
       ++n_dist;
       better_dist += rm_err < cv_err;
+      const auto c = clean_error.find(base);
+      dist_ok += rm_err < 2.0 || (c != clean_error.end() && rm_err <= 1.5 * c->second);
+    } else {
+      clean_error[base] = rm_err;
+      ++clean_n;
+      clean_ok += rm_err <= 1.05 * cv_err + 0.05;
     }
     std::printf("%-26s %-4s %5zu %4zu | %-9s %9.3f %8.4f %8.4f %8.1f | %9.3f %8.1f %8s\n", p.name.c_str(), p.kind.c_str(),
                 p.in1.size(), p.gt1.size(), distortion_mode_name(*o.distortion), rm_err, l1, l2, rm_ms, cv_err, cv_ms, winner);
   }
   std::printf("radmatch lower error on %d pairs, higher on %d; on the distorted copies lower on %d of %d\n", better, worse,
               better_dist, n_dist);
+  std::sort(time_ratios.begin(), time_ratios.end());
+  std::printf("generators %s: median time radmatch / USAC %.2f; clean pairs no worse than USAC (5 %% + 0.05 px) %d of %d; "
+              "distorted < 2 px or within 1.5x of clean %d of %d\n",
+              generators.c_str(), time_ratios.empty() ? NAN : time_ratios[time_ratios.size() / 2], clean_ok, clean_n,
+              dist_ok, n_dist);
   return 0;
 }

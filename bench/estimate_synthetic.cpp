@@ -1,7 +1,9 @@
 // Issue 4's synthetic acceptance measurement: robust estimation on data-synth scenes
 // (500 correspondences, 50 % outliers, σ = 0.5 px, 1000×1000, 50 seeds), radmatch's
 // distortion-aware families against the pinhole baseline on the same data.
-// Prints per configuration: median |λ − λ_true|, inlier recall and precision, median time.
+// Prints per configuration and hypothesis generator (every registered one of the family, the
+// default first): median |λ − λ_true|, inlier recall and precision, median time, the seeds with
+// no model and those with a λ more than 0.02 off (a wrong basin).
 //   usage: estimate_synthetic [seeds=50]
 #include <algorithm>
 #include <chrono>
@@ -10,10 +12,12 @@
 #include <ctime>
 #include <cstdlib>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "data-synth/synth.h"
 #include "pipeline/estimate_pipeline.h"
+#include "solvers/registry.h"
 
 using namespace radmatch;
 
@@ -33,9 +37,9 @@ struct Config {
   DistortionMode mode;
 };
 
-void run(const Config& c, DistortionMode mode, int seeds) {
+void run(const Config& c, DistortionMode mode, int seeds, const std::string& forced_solver = {}) {
   std::vector<double> dl1, dl2, recall, precision, ms, cpu_ms;
-  int failures = 0;
+  int failures = 0, off = 0;  // no model; a λ more than 0.02 off
   std::string solver;
   for (int seed = 1; seed <= seeds; ++seed) {
     synth::SceneParams p;
@@ -58,6 +62,7 @@ void run(const Config& c, DistortionMode mode, int seeds) {
     }
     EstimateOptions o;
     o.ransac.seed = static_cast<uint64_t>(seed);
+    o.solver = forced_solver;
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     FamilyResult r;
@@ -81,10 +86,11 @@ void run(const Config& c, DistortionMode mode, int seeds) {
     precision.push_back(r.inliers.empty() ? 0.0 : static_cast<double>(hit) / r.inliers.size());
     dl1.push_back(std::abs(r.model.lambda1 - c.l1));
     dl2.push_back(std::abs(r.model.lambda2 - c.l2));
+    if (mode != DistortionMode::None) off += std::max(dl1.back(), dl2.back()) > 0.02;
   }
-  std::printf("%-38s %-9s %-16s %8.4f %8.4f %7.3f %9.3f %9.1f %9.1f %5d\n", c.name, distortion_mode_name(mode),
+  std::printf("%-38s %-9s %-16s %8.4f %8.4f %7.3f %9.3f %9.1f %9.1f %5d %5d\n", c.name, distortion_mode_name(mode),
               solver.c_str(), median(dl1), median(dl2), median(recall), median(precision), median(ms), median(cpu_ms),
-              failures);
+              failures, off);
 }
 
 }  // namespace
@@ -98,10 +104,14 @@ int main(int argc, char** argv) {
       {"H plane, shared lambda -0.3", synth::SceneType::Plane, -0.3, -0.3, ModelKind::H, DistortionMode::Shared},
   };
   std::printf("500 correspondences, 50%% outliers, sigma 0.5 px, 1000x1000, %d seeds; medians over seeds\n", seeds);
-  std::printf("%-38s %-9s %-16s %8s %8s %7s %9s %9s %9s %5s\n", "configuration", "model", "solver", "|dl1|", "|dl2|",
-              "recall", "precision", "wall_ms", "cpu_ms", "fail");
+  std::printf("%-38s %-9s %-16s %8s %8s %7s %9s %9s %9s %5s %5s\n", "configuration", "model", "solver", "|dl1|",
+              "|dl2|", "recall", "precision", "wall_ms", "cpu_ms", "fail", ">0.02");
   for (const Config& c : configs) {
+    // Every registered generator of the family (the default first), then the pinhole baseline.
     run(c, c.mode, seeds);
+    const SolverInfo& by_default = default_solver(c.kind, c.mode);
+    for (const SolverInfo& s : all_solvers())
+      if (s.kind == c.kind && s.distortion == c.mode && &s != &by_default) run(c, c.mode, seeds, s.name);
     run(c, DistortionMode::None, seeds);
   }
   return 0;

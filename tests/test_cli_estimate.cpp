@@ -51,7 +51,7 @@ TEST_F(CliEstimate, ReportsTheModelAndInlierRowsSkippingComments) {
   EXPECT_EQ(j.at("report_version"), 1);
   EXPECT_EQ(j.at("command"), "estimate");
   const auto& F = j.at("models").at("F");
-  EXPECT_EQ(F.at("solver"), "f9l");
+  EXPECT_EQ(F.at("solver"), "f7l_sampled");  // the default generator of F with shared λ
   EXPECT_NEAR(F.at("lambda").at(0).get<double>(), -0.3, 0.01);
   EXPECT_DOUBLE_EQ(F.at("lambda_px").at(0).get<double>(), F.at("lambda").at(0).get<double>() / (500.0 * 500.0));
   // inlier_indices are rows of MATCHES (comments and blank lines not counted): they must be

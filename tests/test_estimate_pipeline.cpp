@@ -7,6 +7,7 @@
 
 #include "data-synth/synth.h"
 #include "pipeline/estimate_pipeline.h"
+#include "solvers/registry.h"
 
 using namespace radmatch;
 
@@ -89,6 +90,41 @@ TEST(EstimatePipeline, HomographyWithSeparateDistortion) {
     const Quality q = quality(d, H.inlier_indices);
     EXPECT_GE(q.recall, 0.97);
     EXPECT_GE(q.precision, 0.97);
+  }
+}
+
+// Every generator of every distortion family, with λ's off the sampled-λ grid {0, −0.15, −0.30}:
+// a sampled-λ generator's hypotheses carry grid λ's only, so this holds only if the local
+// optimisation frees λ (robust/two_view_estimator.h). F with separate λ's has a weakly determined
+// direction (λ1 and λ2 trade against each other): both of its generators land in a wrong basin
+// on some seeds (bench_estimate_synthetic: 8 and 4 of 40 more than 0.02 off), so one seed in six
+// may miss there.
+TEST(EstimatePipeline, EveryGeneratorRecoversAnOffGridLambda) {
+  for (const SolverInfo& s : all_solvers()) {
+    if (s.distortion == DistortionMode::None) continue;
+    const bool f = s.kind == ModelKind::F;
+    const bool separate = s.distortion == DistortionMode::Separate;
+    const double l1 = separate ? -0.08 : -0.22, l2 = separate ? -0.37 : -0.22;
+    const int seeds = f && separate ? 6 : 2;
+    int within = 0;
+    for (int seed = 1; seed <= seeds; ++seed) {
+      const Data d = make(f ? synth::SceneType::General : synth::SceneType::Plane, l1, l2, 0.5, seed);
+      EstimateOptions o;
+      o.model = f ? ModelRequest::F : ModelRequest::H;
+      o.distortion = s.distortion;
+      o.solver = s.name;
+      o.ransac.seed = static_cast<uint64_t>(seed);
+      const auto r = estimate_two_view(d.input, o);
+      ASSERT_TRUE(r.found) << s.name << ": " << r.failure;
+      const ModelEstimate& m = r.models.at(s.kind);
+      EXPECT_EQ(m.solver, s.name);
+      const double tolerance = f ? 0.02 : 0.01;
+      within += std::abs(m.lambda1 - l1) <= tolerance && std::abs(m.lambda2 - l2) <= tolerance;
+      const Quality q = quality(d, m.inlier_indices);
+      EXPECT_GE(q.recall, 0.95) << s.name << " seed " << seed;
+      EXPECT_GE(q.precision, 0.95) << s.name << " seed " << seed;
+    }
+    EXPECT_GE(within, f && separate ? seeds - 1 : seeds) << s.name;
   }
 }
 
@@ -307,7 +343,7 @@ TEST(EstimatePipeline, ChanceFitDoesNotDetermineLambda) {
 }
 
 // In a 3D scene the H found among F's inliers is a near-planar part of it and bends λ to
-// absorb the parallax: when it disagrees with F's λ by more than 3σ it is flagged, and F's
+// absorb the parallax: when it disagrees with F's λ by more than 3σ (and 0.02) it is flagged, and F's
 // λ, which sees the whole scene, stays determined.
 TEST(EstimatePipeline, HThatDisagreesWithFInA3DSceneLosesItsLambda) {
   int flagged = 0;
@@ -324,7 +360,8 @@ TEST(EstimatePipeline, HThatDisagreesWithFInA3DSceneLosesItsLambda) {
     if (!H || !H->lambda_certainty.sigma || !F.lambda_certainty.sigma) continue;
     const double diff = std::abs(H->lambda_certainty.fitted->x() - F.lambda_certainty.fitted->x());
     const double sd = std::hypot(H->lambda_certainty.sigma->x(), F.lambda_certainty.sigma->x());
-    if (diff > 3.0 * sd) {
+    // The rule: more than 3σ of the difference and more than max_lambda_sigma apart.
+    if (diff > 3.0 * sd && diff > o.max_lambda_sigma) {
       ++flagged;
       EXPECT_FALSE(H->lambda_certainty.determined);
       EXPECT_FALSE(H->lambda_certainty.reason.empty());

@@ -5,6 +5,7 @@
 //   * degenerate samples (repeated, collinear, NaN/Inf, all at one point) give no or finite models;
 //   * fewer points than its sample size give no model (and an empty vector).
 // Per-solver tests keep what is specific: stability statistics, the solver's own equations.
+// The sampled-λ generators are held to the same contract with λ on their grid.
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "solvers/registry.h"
+#include "solvers/sampled_lambda.h"
 #include "support/stability.h"
 
 using radmatch::DistortionMode;
@@ -63,7 +65,10 @@ TEST_P(SolverContract, FindsTheTruthOnNoiseFreeSamples) {
   constexpr int kInstances = 200;
   int found = 0;
   for (int k = 0; k < kInstances; ++k) {
-    const Instance inst = instance_for(s, 5000 + k, -0.6 + 0.003 * k, -0.002 * k);
+    // A sampled-λ generator finds the truth where λ is on its grid (solvers/sampled_lambda.h).
+    const double l1 = s.sampled_lambda ? radmatch::kSampledLambdas[k % 3] : -0.6 + 0.003 * k;
+    const double l2 = s.sampled_lambda ? radmatch::kSampledLambdas[(k / 3) % 3] : -0.002 * k;
+    const Instance inst = instance_for(s, 5000 + k, l1, l2);
     solve_checked(s, inst.x1, inst.x2, &models);
     if (best_error(models, inst) <= 1e-6) ++found;
   }

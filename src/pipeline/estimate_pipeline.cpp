@@ -128,7 +128,9 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   EstimatorSettings settings = settings_for(kind, mode, o);
   const SolverInfo* sampler_solver = &solver;
   r.solver = solver.name;
-  if (mode != DistortionMode::None) settings.pinhole = &default_solver(kind, DistortionMode::None);
+  // A sampled-λ generator has λ = 0 on its grid already.
+  if (mode != DistortionMode::None && !solver.sampled_lambda)
+    settings.pinhole = &default_solver(kind, DistortionMode::None);
   if (kind == ModelKind::F) settings.non_minimal = find_solver(mode == DistortionMode::None ? "f8" : "f9l");
 
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
@@ -136,15 +138,17 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     kv.samples = o.voting_samples;
     kv.lambda_range = o.lambda_range;
     kv.seed = o.ransac.seed;
-    const auto peak = kernel_vote_lambda(*d, solver, kv);
+    // Votes need exact λ's: a sampled-λ generator's are its grid's.
+    const SolverInfo& voter = solver.sampled_lambda ? minimal_solver(kind, mode) : solver;
+    const auto peak = kernel_vote_lambda(*d, voter, kv);
     if (!peak) {
-      r.failure = std::string("kernel voting with ") + solver.name + " found no real root in the λ range";
+      r.failure = std::string("kernel voting with ") + voter.name + " found no real root in the λ range";
       return r;
     }
     r.voted_lambda = peak->lambda;
     settings.fixed_lambda = std::array<double, 2>{peak->lambda.x(), peak->lambda.y()};
     sampler_solver = &default_solver(kind, DistortionMode::None);
-    r.solver = std::string(solver.name) + "+voting+" + sampler_solver->name;
+    r.solver = std::string(voter.name) + "+voting+" + sampler_solver->name;
   }
 
   const int m = sampler_solver->sample_size;
@@ -162,8 +166,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   if (kind == ModelKind::F) ro.min_inliers_of_interest = o.ransac.f_min_inliers_of_interest;
   const auto result = ransac(est, ro);
   r.iterations = result.iterations;
-  if (!result.found || static_cast<int>(result.inliers.size()) <= m) {
-    r.failure = std::string("no ") + model_kind_name(kind) + " with more than " + std::to_string(m) +
+  // A model is found when it has more inliers than the points that determine one: the family's
+  // minimal sample (5 for H + λ even when a 4-point sampled-λ generator drew the hypotheses).
+  const int determining = settings.fixed_lambda ? m : std::max(m, minimal_solver(kind, mode).sample_size);
+  if (!result.found || static_cast<int>(result.inliers.size()) <= determining) {
+    r.failure = std::string("no ") + model_kind_name(kind) + " with more than " + std::to_string(determining) +
                 " inliers at " + std::to_string(settings.threshold_px) + " px";
     return r;
   }

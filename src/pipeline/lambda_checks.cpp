@@ -1,5 +1,7 @@
 #include "pipeline/lambda_checks.h"
 
+#include "solvers/registry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,7 @@
 
 #include "refine/refine.h"
 #include "robust/ransac.h"
+#include "solvers/registry.h"
 
 namespace radmatch {
 namespace {
@@ -150,7 +153,8 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
                   fan, n);
     return std::string(why);
   }
-  const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(sample_size));
+  // Twice the points that determine a model of the family (not the generator's sample).
+  const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(minimal_solver(kind, mode).sample_size));
   return halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half);
 }
 
