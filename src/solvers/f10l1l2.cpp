@@ -15,16 +15,21 @@
 //     a 4×3 matrix whose entries have degrees ≤ (2, 1) in (λ1, λ2). A solution is a point
 //     where K has rank 2 (codimension 2: finitely many; there are 10 for generic data).
 //  3. The two 3×3 minors E_a = det K[{a, 2, 3}] (a = 0, 1) have degree 2 in λ1 and 3 in λ2.
-//     Their resultant in λ1, R(λ2) = (a2b0 − a0b2)² − (a1b2 − a2b1)(a0b1 − a1b0) with
-//     E0 = Σ a_k λ1^k, E1 = Σ b_k λ1^k, has degree 12: the 10 solutions and the two roots of
-//     det(G89,12 + λ2 I), where the last two rows of K are dependent and both minors vanish
-//     at one λ1 without K losing rank. Those two are not divided out (deflation can be
-//     unstable); they fail the polish below like any other spurious root.
-//  4. At each real root λ2 of R in (−11, 11): λ1 is the common root of E0, E1 (the linear
-//     combination that cancels λ1², or λ1⁰, whichever is better conditioned), s the null
-//     vector of K; then Newton's method on K s = 0 (4 equations; λ1, λ2 and s with its
-//     largest entry fixed at 1) restores the digits the resultant lost and rejects spurious
-//     roots. F follows from step 1 (no division: no entry of F is assumed non-zero).
+//     Their resultant in λ2 (the determinant of the 3×3 Bézout matrix of two cubics) is a
+//     polynomial R(λ1) of degree 12: the 10 solutions and two spurious roots, the λ1 where the
+//     last two rows of K are dependent (det(G89,12 + λ2 I) = 0 and one more condition) and
+//     both minors vanish without K losing rank. The spurious roots are not divided out
+//     (deflation can be unstable); they fail the polish below like any other non-root.
+//     Why λ2 is eliminated and not λ1: at a solution with F33 = 0, (G89,12 + λ2 I) r = 0, so
+//     the true λ2 is also a root of det(G89,12 + λ2 I) — the λ2 of a spurious point. The
+//     resultant in λ1 would have a double root there, which a sign-change root finder
+//     misses (it did, in 3 of 4 samples with F33 = 0). The spurious points' λ1 are unrelated
+//     to the solutions', so R(λ1) keeps simple roots.
+//  4. At each real root λ1 of R in (−11, 11): (1, λ2, λ2²) is the null vector of the Bézout
+//     matrix, s the null vector of K; then Newton's method on K s = 0 (4 equations; λ1, λ2
+//     and s with its largest entry fixed at 1) restores the digits the resultant lost and
+//     rejects spurious roots. F follows from step 1 (no division: no entry of F is assumed
+//     non-zero, and F33 = 0 is an ordinary case).
 //  5. det F = 0 is not one of the equations (10 points over-determine F and λ1, λ2): exact
 //     data give rank 2 to rounding, noisy data a full-rank F, which is replaced by its
 //     nearest rank-2 matrix (SVD, smallest singular value zeroed), λ1, λ2 kept.
@@ -97,6 +102,12 @@ std::array<double, N + M + 1> multiply(const std::array<double, N + 1>& a, const
   for (int i = 0; i <= N; ++i)
     for (int j = 0; j <= M; ++j) out[i + j] += a[i] * b[j];
   return out;
+}
+
+template <size_t N>
+std::array<double, N> add(std::array<double, N> a, const std::array<double, N>& b) {
+  for (size_t i = 0; i < N; ++i) a[i] += b[i];
+  return a;
 }
 
 template <size_t N>
@@ -189,10 +200,13 @@ Eigen::Vector3d null_vector(const Eigen::Matrix<double, 4, 3>& K) {
   return best;
 }
 
+// Two roots of R polished onto one solution. Loose: near a double root (two real solutions about
+// to merge) Newton converges slowly and leaves ~1e-8 differences; solutions closer than 1e-6 are
+// one for every practical purpose.
 bool same_solution(const TwoViewModel& a, const TwoViewModel& b) {
-  return std::abs(a.lambda1 - b.lambda1) <= 1e-9 * (1.0 + std::abs(a.lambda1)) &&
-         std::abs(a.lambda2 - b.lambda2) <= 1e-9 * (1.0 + std::abs(a.lambda2)) &&
-         std::min((a.M - b.M).norm(), (a.M + b.M).norm()) <= 1e-7;
+  return std::abs(a.lambda1 - b.lambda1) <= 1e-6 * (1.0 + std::abs(a.lambda1)) &&
+         std::abs(a.lambda2 - b.lambda2) <= 1e-6 * (1.0 + std::abs(a.lambda2)) &&
+         std::min((a.M - b.M).norm(), (a.M + b.M).norm()) <= 1e-5;
 }
 
 algebra::NewtonOptions polish_options() {
@@ -226,20 +240,33 @@ int f10l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d
   Bipoly<0, 2> C2;
   add_to(&C2, K.bottom[0][0] * K.bottom[1][1]);
   add_to(&C2, K.bottom[0][1] * K.bottom[1][0], -1.0);
-  std::array<std::array<double, 4>, 3> a{}, b{};  // E0 = Σ a[k](λ2) λ1^k, E1 likewise
+  // E0 = Σ a[k](λ1) λ2^k, E1 = Σ b[k](λ1) λ2^k: cubics in λ2 with quadratic coefficients.
+  std::array<std::array<double, 3>, 4> a{}, b{};
   for (int r = 0; r < 2; ++r) {
     Bipoly<2, 3> E;
     add_to(&E, K.top[r][0] * C0);
     add_to(&E, K.top[r][1] * C1);
     add_to(&E, K.top_m[r] * C2);
     auto& dst = r == 0 ? a : b;
-    for (int k = 0; k < 3; ++k)
-      for (int j = 0; j < 4; ++j) dst[k][j] = E.c[k][j];
+    for (int k = 0; k < 4; ++k)
+      for (int i = 0; i < 3; ++i) dst[k][i] = E.c[i][k];
   }
-  const auto u = subtract(multiply<3, 3>(a[2], b[0]), multiply<3, 3>(a[0], b[2]));
-  const auto v = subtract(multiply<3, 3>(a[1], b[2]), multiply<3, 3>(a[2], b[1]));
-  const auto w = subtract(multiply<3, 3>(a[0], b[1]), multiply<3, 3>(a[1], b[0]));
-  const auto R = subtract(multiply<6, 6>(u, u), multiply<6, 6>(v, w));
+  // Their resultant in λ2 as the determinant of the 3×3 Bézout matrix, m_kl = a_k b_l − a_l b_k:
+  //   B = [m10 m20 m30; m20 m30+m21 m31; m30 m31 m32],  B (1, λ2, λ2²)ᵀ = 0 at a common root.
+  const auto m = [&](int k, int l) { return subtract(multiply<2, 2>(a[k], b[l]), multiply<2, 2>(a[l], b[k])); };
+  std::array<std::array<std::array<double, 5>, 3>, 3> B;
+  B[0][0] = m(1, 0);
+  B[0][1] = B[1][0] = m(2, 0);
+  B[0][2] = B[2][0] = m(3, 0);
+  B[1][1] = m(3, 0);
+  for (int i = 0; i < 5; ++i) B[1][1][i] += m(2, 1)[i];
+  B[1][2] = B[2][1] = m(3, 1);
+  B[2][2] = m(3, 2);
+  const auto minor = [&](int i0, int j0, int i1, int j1) {
+    return subtract(multiply<4, 4>(B[i0][j0], B[i1][j1]), multiply<4, 4>(B[i0][j1], B[i1][j0]));
+  };
+  const auto R = subtract(add(multiply<4, 8>(B[0][0], minor(1, 1, 2, 2)), multiply<4, 8>(B[0][2], minor(1, 0, 2, 1))),
+                          multiply<4, 8>(B[0][1], minor(1, 0, 2, 2)));
   double Rn[13];
   double scale = 0.0;
   for (double c : R) scale = std::max(scale, std::abs(c));
@@ -251,17 +278,23 @@ int f10l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d
 
   // 4.
   const algebra::NewtonOptions opt = polish_options();
+  std::array<double, 12> residuals;  // of the models so far (at most one per root)
   for (int k = 0; k < n_roots; ++k) {
-    const double l2 = roots[k];
-    double ak[3], bk[3];
+    const double l1 = roots[k];
+    Eigen::Matrix3d Bv;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        const auto& c = B[i][j];
+        Bv(i, j) = (((c[4] * l1 + c[3]) * l1 + c[2]) * l1 + c[1]) * l1 + c[0];
+      }
+    // (1, λ2, λ2²) spans the null space of B: the largest cross product of two of its rows.
+    Eigen::Vector3d nv = Eigen::Vector3d::Zero();
     for (int i = 0; i < 3; ++i) {
-      ak[i] = ((a[i][3] * l2 + a[i][2]) * l2 + a[i][1]) * l2 + a[i][0];
-      bk[i] = ((b[i][3] * l2 + b[i][2]) * l2 + b[i][1]) * l2 + b[i][0];
+      const Eigen::Vector3d c = Bv.row(i).transpose().cross(Bv.row((i + 1) % 3).transpose());
+      if (c.squaredNorm() > nv.squaredNorm()) nv = c;
     }
-    const double uu = ak[2] * bk[0] - ak[0] * bk[2], vv = ak[1] * bk[2] - ak[2] * bk[1];
-    const double ww = ak[0] * bk[1] - ak[1] * bk[0];
-    const double l1 = std::abs(vv) >= std::abs(uu) ? uu / vv : ww / uu;
-    if (!std::isfinite(l1) || std::abs(l1) > 1.1 * kMaxLambda) continue;
+    const double l2 = std::abs(nv(0)) >= std::abs(nv(1)) ? nv(1) / nv(0) : nv(2) / nv(1);
+    if (!std::isfinite(l2) || std::abs(l2) > 1.1 * kMaxLambda) continue;
 
     Eigen::Matrix<double, 4, 3> Km, K1, K2, S;
     K.evaluate_at(l1, l2, &Km, &K1, &K2, &S);
@@ -319,9 +352,16 @@ int f10l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d
     if (!(n > 0.0) || !std::isfinite(n)) continue;
     TwoViewModel model{F / n, L1, L2};
     if (!model.M.allFinite()) continue;
-    if (std::any_of(models->begin(), models->end(), [&](const TwoViewModel& o) { return same_solution(o, model); }))
-      continue;
-    models->push_back(model);
+    // A duplicate replaces the earlier copy if it polished to a smaller residual.
+    const auto dup =
+        std::find_if(models->begin(), models->end(), [&](const TwoViewModel& o) { return same_solution(o, model); });
+    if (dup == models->end()) {
+      residuals[models->size()] = residual;
+      models->push_back(model);
+    } else if (residual < residuals[dup - models->begin()]) {
+      residuals[dup - models->begin()] = residual;
+      *dup = model;
+    }
   }
   return static_cast<int>(models->size());
 }
