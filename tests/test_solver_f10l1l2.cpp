@@ -46,7 +46,7 @@ TEST(SolverF10l1l2, NoiseFreeStability) {
     stats.add(models, inst);
   }
   std::printf("%s\n%s\n", StabilityStats::table_header().c_str(), stats.table_row().c_str());
-  std::printf("at most %d real solutions per sample\n", most);
+  std::printf("at most %d real solutions per sample, %.0f failures\n", most, stats.failure_rate() * stats.instances());
   EXPECT_EQ(stats.nan_solutions(), 0);
   EXPECT_LE(stats.median_log10_lambda_error(), -10.0);
   EXPECT_LE(stats.median_log10_matrix_error(), -10.0);
@@ -97,6 +97,50 @@ TEST(SolverF10l1l2, SampleSize) {
   models.resize(3);
   EXPECT_EQ(radmatch::f10l1l2(a9, b9, &models), 0);
   EXPECT_TRUE(models.empty());
+}
+
+// F33 = 0 (the centre of image 1 on the epipolar line of the centre of image 2) is an ordinary
+// configuration for this solver, which sets no entry of F to 1 (f9l1l2's F33 = 1 cannot represent
+// it). Own scenes: X in front of camera 1, X2 = R X + t, focal length 1.2 in normalised units;
+// F = K⁻ᵀ [t]× R K⁻¹ with K = diag(f, f, 1) has F33 = t_x R23 − t_y R13, zero for
+// (t_x, t_y) ∥ (R13, R23).
+TEST(SolverF10l1l2, ZeroF33) {
+  const double f = 1.2, l1 = -0.35, l2 = -0.15;
+  const Eigen::Matrix3d Kinv = Eigen::Vector3d(1 / f, 1 / f, 1).asDiagonal();
+  // The distorted point of an undistorted one: x = k u with λ|u|²k² − k + 1 = 0.
+  const auto distort = [](const Eigen::Vector2d& u, double l) {
+    return Eigen::Vector2d(2.0 / (1.0 + std::sqrt(1.0 - 4.0 * l * u.squaredNorm())) * u);
+  };
+  std::mt19937_64 rng(33);
+  std::uniform_real_distribution<double> xy(-2.0, 2.0), depth(4.0, 8.0), angle(-0.3, 0.3);
+  std::vector<TwoViewModel> models;
+  int found = 0;
+  for (int trial = 0; trial < 100; ++trial) {
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(angle(rng), Eigen::Vector3d::UnitZ()))
+                                  .toRotationMatrix();
+    const Eigen::Vector3d t = Eigen::Vector3d(R(0, 2), R(1, 2), 0.3 * R.col(2).head<2>().norm()).normalized();
+    Eigen::Matrix3d tx;
+    tx << 0, -t.z(), t.y(), t.z(), 0, -t.x(), -t.y(), t.x(), 0;
+    const Eigen::Matrix3d F_true = Kinv * tx * R * Kinv;
+    ASSERT_LT(std::abs(F_true(2, 2)), 1e-15 * F_true.norm());
+    std::vector<Eigen::Vector2d> x1, x2;
+    for (int i = 0; i < 10; ++i) {
+      const Eigen::Vector3d X(xy(rng), xy(rng), depth(rng)), X2 = R * X + t;
+      x1.push_back(distort(f * X.head<2>() / X.z(), l1));
+      x2.push_back(distort(f * X2.head<2>() / X2.z(), l2));
+    }
+    solve(x1, x2, &models);
+    EXPECT_TRUE(all_finite(models));
+    for (const auto& m : models)
+      if (radmatch::testing::matrix_relative_error(m.M, F_true) < 1e-8 && std::abs(m.lambda1 - l1) < 1e-8 &&
+          std::abs(m.lambda2 - l2) < 1e-8) {
+        ++found;
+        break;
+      }
+  }
+  EXPECT_GE(found, 99);
 }
 
 TEST(SolverF10l1l2, DegenerateSamplesGiveNoNaN) {
