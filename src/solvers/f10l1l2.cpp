@@ -9,22 +9,23 @@
 //     p = −G q with G = M1⁻¹ M2 (10×6). With s = (F31, F32, F33) and m = (1, λ1, λ2, λ1λ2),
 //     q = (s1, s2, s3·m): the four F33-monomials are consistent by construction.
 //  2. The other four consistency constraints, λ1F13 = λ1·F13, λ1F23 = λ1·F23 (rows 6, 7 of G
-//     against rows 4, 5) and λ2F3j = λ2·F3j (rows 8, 9), are linear in s:
-//         K(λ1, λ2) s = 0,   K = [ G67,12 − λ1 G45,12     (G67,3:6 − λ1 G45,3:6) m ]
-//                                [ G89,12 + λ2 I          G89,3:6 m              ],
+//     against rows 4, 5) and λ2F3j = λ2·F3j (rows 8, 9), are linear in s. With G[rows, cols]
+//     0-based, half-open, and m as above:
+//         K(λ1, λ2) s = 0,   K = [ G[6:8, 0:2] − λ1 G[4:6, 0:2]    (G[6:8, 2:6] − λ1 G[4:6, 2:6]) m ]
+//                                [ G[8:10, 0:2] + λ2 I              G[8:10, 2:6] m                   ],
 //     a 4×3 matrix whose entries have degrees ≤ (2, 1) in (λ1, λ2). A solution is a point
 //     where K has rank 2 (codimension 2: finitely many; there are 10 for generic data).
 //  3. The two 3×3 minors E_a = det K[{a, 2, 3}] (a = 0, 1) have degree 2 in λ1 and 3 in λ2.
 //     Their resultant in λ2 (the determinant of the 3×3 Bézout matrix of two cubics) is a
 //     polynomial R(λ1) of degree 12: the 10 solutions and two spurious roots, the λ1 where the
-//     last two rows of K are dependent (det(G89,12 + λ2 I) = 0 and one more condition) and
+//     last two rows of K are dependent (det(G[8:10, 0:2] + λ2 I) = 0 and one more condition) and
 //     both minors vanish without K losing rank. The spurious roots are not divided out
 //     (deflation can be unstable); they fail the polish below like any other non-root.
-//     Why λ2 is eliminated and not λ1: at a solution with F33 = 0, (G89,12 + λ2 I) r = 0, so
-//     the true λ2 is also a root of det(G89,12 + λ2 I) — the λ2 of a spurious point. The
-//     resultant in λ1 would have a double root there, which a sign-change root finder
-//     misses (it did, in 3 of 4 samples with F33 = 0). The spurious points' λ1 are unrelated
-//     to the solutions', so R(λ1) keeps simple roots.
+//     Why λ2 is eliminated and not λ1: at a solution with F33 = 0, (G[8:10, 0:2] + λ2 I) r = 0
+//     (r = (F31, F32)), so the true λ2 is also a root of det(G[8:10, 0:2] + λ2 I), the λ2 of
+//     a spurious point. A resultant in λ1 would have a double root there, which a sign-change
+//     root finder misses (it did, in 3 of 4 samples with F33 = 0). The spurious points' λ1 are
+//     unrelated to the solutions', so R(λ1) keeps simple roots.
 //  4. At each real root λ1 of R in (−11, 11): (1, λ2, λ2²) is the null vector of the Bézout
 //     matrix, s the null vector of K; then Newton's method on K s = 0 (4 equations; λ1, λ2
 //     and s with its largest entry fixed at 1) restores the digits the resultant lost and
@@ -258,8 +259,7 @@ int f10l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d
   B[0][0] = m(1, 0);
   B[0][1] = B[1][0] = m(2, 0);
   B[0][2] = B[2][0] = m(3, 0);
-  B[1][1] = m(3, 0);
-  for (int i = 0; i < 5; ++i) B[1][1][i] += m(2, 1)[i];
+  B[1][1] = add(m(3, 0), m(2, 1));
   B[1][2] = B[2][1] = m(3, 1);
   B[2][2] = m(3, 2);
   const auto minor = [&](int i0, int j0, int i1, int j1) {
