@@ -7,6 +7,7 @@
 #include "solvers/f8.h"
 #include "solvers/f9l.h"
 #include "solvers/f9l1l2.h"
+#include "solvers/f10l1l2.h"
 #include "solvers/h4.h"
 #include "solvers/h5l.h"
 #include "solvers/h5l1l2.h"
@@ -27,6 +28,7 @@ constexpr std::array kSolvers = {
     SolverInfo{"f8", ModelKind::F, DistortionMode::None, 8, &f8},
     SolverInfo{"f9l", ModelKind::F, DistortionMode::Shared, 9, &f9l},
     SolverInfo{"f9l1l2", ModelKind::F, DistortionMode::Separate, 9, &f9l1l2},
+    SolverInfo{"f10l1l2", ModelKind::F, DistortionMode::Separate, 10, &f10l1l2},
     SolverInfo{"h4", ModelKind::H, DistortionMode::None, 4, &h4},
     SolverInfo{"h5l", ModelKind::H, DistortionMode::Shared, 5, &h5l},
     SolverInfo{"h5l1l2", ModelKind::H, DistortionMode::Separate, 5, &h5l1l2},
