@@ -4,7 +4,7 @@
 // Prints per configuration and hypothesis generator (every registered one of the family, the
 // default first): median |λ − λ_true|, inlier recall and precision, median time, the seeds with
 // no model and those with a λ more than 0.02 off (a wrong basin).
-//   usage: estimate_synthetic [seeds=50]
+//   usage: estimate_synthetic [seeds=50 [SOLVER]]   (SOLVER: only that generator's rows)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -97,6 +97,7 @@ void run(const Config& c, DistortionMode mode, int seeds, const std::string& for
 
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 50;
+  const std::string only = argc > 2 ? argv[2] : "";
   const Config configs[] = {
       {"F general, shared lambda -0.3", synth::SceneType::General, -0.3, -0.3, ModelKind::F, DistortionMode::Shared},
       {"F general, lambda1 -0.2 lambda2 -0.4", synth::SceneType::General, -0.2, -0.4, ModelKind::F, DistortionMode::Separate},
@@ -108,11 +109,12 @@ int main(int argc, char** argv) {
               "|dl2|", "recall", "precision", "wall_ms", "cpu_ms", "fail", ">0.02");
   for (const Config& c : configs) {
     // Every registered generator of the family (the default first), then the pinhole baseline.
-    run(c, c.mode, seeds);
     const SolverInfo& by_default = default_solver(c.kind, c.mode);
+    if (only.empty() || only == by_default.name) run(c, c.mode, seeds);
     for (const SolverInfo& s : all_solvers())
-      if (s.kind == c.kind && s.distortion == c.mode && &s != &by_default) run(c, c.mode, seeds, s.name);
-    run(c, DistortionMode::None, seeds);
+      if (s.kind == c.kind && s.distortion == c.mode && &s != &by_default && (only.empty() || only == s.name))
+        run(c, c.mode, seeds, s.name);
+    if (only.empty()) run(c, DistortionMode::None, seeds);
   }
   return 0;
 }

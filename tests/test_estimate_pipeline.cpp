@@ -7,6 +7,7 @@
 
 #include "data-synth/synth.h"
 #include "pipeline/estimate_pipeline.h"
+#include "pipeline/lambda_checks.h"
 #include "solvers/registry.h"
 
 using namespace radmatch;
@@ -212,7 +213,7 @@ TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
       ASSERT_TRUE(m.distortion_test.has_value());
       EXPECT_TRUE(m.distortion_test->distortion_kept) << name << " seed " << seed;
       // The pinhole model costs more than twice as much: not a close call.
-      EXPECT_GT(m.distortion_test->pinhole_cost, 2 * m.distortion_test->distortion_cost);
+      EXPECT_GT(m.distortion_test->pinhole_cost, 2 * m.distortion_test->distortion_cost) << name << " seed " << seed;
       const double tol = is_f ? 0.07 : 0.01;  // separate λ's are weakly determined by F
       EXPECT_NEAR(m.lambda1, -0.05, tol) << name << " seed " << seed;
       EXPECT_NEAR(m.lambda2, -0.1, tol) << name << " seed " << seed;
@@ -342,11 +343,12 @@ TEST(EstimatePipeline, ChanceFitDoesNotDetermineLambda) {
   EXPECT_EQ(determined, 4);
 }
 
-// In a 3D scene the H found among F's inliers is a near-planar part of it and bends λ to
-// absorb the parallax: when it disagrees with F's λ by more than 3σ (and 0.02) it is flagged, and F's
-// λ, which sees the whole scene, stays determined.
+// In a 3D scene the H found among F's inliers is a near-planar part of it and may bend λ to
+// absorb the parallax: when it disagrees with F's λ by more than 3σ (and 0.02) it is flagged,
+// and F's λ, which sees the whole scene, stays determined. (Since the rank-2 manifold and the
+// inner LO samples the H's of these scenes mostly agree with F, 0.0005–0.017 apart; the rule
+// itself is tested on its own below.)
 TEST(EstimatePipeline, HThatDisagreesWithFInA3DSceneLosesItsLambda) {
-  int flagged = 0;
   for (uint64_t seed = 1; seed <= 6; ++seed) {
     EstimateOptions o;
     o.model = ModelRequest::Auto;
@@ -362,12 +364,35 @@ TEST(EstimatePipeline, HThatDisagreesWithFInA3DSceneLosesItsLambda) {
     const double sd = std::hypot(H->lambda_certainty.sigma->x(), F.lambda_certainty.sigma->x());
     // The rule: more than 3σ of the difference and more than max_lambda_sigma apart.
     if (diff > 3.0 * sd && diff > o.max_lambda_sigma) {
-      ++flagged;
       EXPECT_FALSE(H->lambda_certainty.determined);
       EXPECT_FALSE(H->lambda_certainty.reason.empty());
     }
   }
-  EXPECT_GE(flagged, 1);
+}
+
+// The agreement rule on its own: F at −0.30 ± 0.004, H at −0.36 or −0.33 ± 0.005 (9.4σ or 4.7σ).
+// Below seed score 0.5 only H is doubted, from 0.5 to the cutoff both, at the cutoff F — and H
+// too here, being more than 0.05 from F; 0.01 apart (under 0.02) doubts neither.
+TEST(EstimatePipeline, LambdaAgreementDoubtsWhomTheSeedScoreSays) {
+  auto model = [](double lambda, double sigma) {
+    ModelEstimate m;
+    m.lambda1 = m.lambda2 = lambda;
+    m.lambda_certainty.sigma = Eigen::Vector2d(sigma, sigma);
+    m.lambda_certainty.fitted = Eigen::Vector2d(lambda, lambda);
+    return m;
+  };
+  struct Case {
+    double h_lambda, seed_score;
+    bool f_doubted, h_doubted;
+  };
+  for (const Case c : {Case{-0.36, 0.3, false, true}, Case{-0.36, 0.7, true, true}, Case{-0.36, 0.9, true, true},
+                       Case{-0.33, 0.9, true, false}, Case{-0.31, 0.3, false, false}, Case{-0.31, 0.7, false, false}}) {
+    ModelEstimate f = model(-0.30, 0.004), h = model(c.h_lambda, 0.005);
+    check_lambda_agreement(f, h, c.seed_score, 0.8, 0.02);
+    EXPECT_EQ(!f.lambda_certainty.determined, c.f_doubted) << c.h_lambda << " at " << c.seed_score;
+    EXPECT_EQ(!h.lambda_certainty.determined, c.h_doubted) << c.h_lambda << " at " << c.seed_score;
+    EXPECT_EQ(f.lambda_certainty.reason.empty(), !c.f_doubted);
+  }
 }
 
 // A fan — many points of image 1 matched to one point of image 2, as a repetitive pattern

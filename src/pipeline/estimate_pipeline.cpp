@@ -132,6 +132,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   if (mode != DistortionMode::None && !solver.sampled_lambda)
     settings.pinhole = &default_solver(kind, DistortionMode::None);
   if (kind == ModelKind::F) settings.non_minimal = find_solver(mode == DistortionMode::None ? "f8" : "f9l");
+  // F's separate λ's trade against each other along a shallow valley, and the refinement of the
+  // best sample's model can stop in a basin beside the truth: exact 10-point models of the LO
+  // inliers are other starts (bench_estimate_synthetic, 30 seeds: 6 → 2 more than 0.02 off).
+  if (kind == ModelKind::F && mode == DistortionMode::Separate) settings.inner = find_solver("f10l1l2");
 
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;
@@ -164,6 +168,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   ro.max_iterations = o.ransac.max_iterations;
   ro.seed = o.ransac.seed;
   if (kind == ModelKind::F) ro.min_inliers_of_interest = o.ransac.f_min_inliers_of_interest;
+  // One LO step per new best model during the search, three from the final one: refinement is
+  // nearly all of an estimate's time, and LO on every new best with three steps spent most of
+  // it on models soon replaced.
+  ro.max_local_steps = 1;
+  ro.final_local_steps = 3;
   const auto result = ransac(est, ro);
   r.iterations = result.iterations;
   // A model is found when it has more inliers than the points that determine one: the family's

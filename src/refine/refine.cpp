@@ -16,14 +16,102 @@
 namespace radmatch {
 namespace {
 
-// F = U diag(1, σ, 0) Vᵀ from unit quaternions u, v (Ceres order w, x, y, z) and σ.
-template <typename T>
-Eigen::Matrix<T, 3, 3> f_from_params(const T* u, const T* v, const T* sigma) {
-  T Ur[9], Vr[9];
-  ceres::QuaternionToRotation(u, Ur);  // row-major
-  ceres::QuaternionToRotation(v, Vr);
-  const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> U(Ur), V(Vr);
-  return U.col(0) * V.col(0).transpose() + sigma[0] * U.col(1) * V.col(1).transpose();
+// The rank-2 matrices F = U diag(s1, s2, 0) Vᵀ as a Ceres manifold on F's nine entries
+// (row-major): the tangent is a rotation of U, one of V and a change of s2/s1,
+//   F ⊞ δ = U R(δu) diag(s1, s2 + s1 δσ, 0) R(δv)ᵀ Vᵀ,   R(ω) = exp([ω]×),
+// so the cost functions see F itself (no rotations built per residual) and rank 2 holds by
+// construction. s1 stays fixed: F's scale is free and normalised at the end.
+class RankTwoManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 9; }
+  int TangentSize() const override { return 7; }
+
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    Frame f;
+    if (!f.of(x)) return false;
+    Eigen::Matrix3d Ru, Rv;
+    ceres::AngleAxisToRotationMatrix(delta, ceres::ColumnMajorAdapter3x3(Ru.data()));
+    ceres::AngleAxisToRotationMatrix(delta + 3, ceres::ColumnMajorAdapter3x3(Rv.data()));
+    const Eigen::Vector3d d(f.s1, f.s2 + f.s1 * delta[6], 0.0);
+    const Eigen::Matrix3d y = f.U * Ru * d.asDiagonal() * Rv.transpose() * f.V.transpose();
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(x_plus_delta);
+    out = y;
+    return y.allFinite();
+  }
+
+  // d(F ⊞ δ)/dδ at δ = 0: U [e_k]× D Vᵀ, −U D [e_k]× Vᵀ (D = diag(s1, s2, 0)), s1 u2 v2ᵀ.
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    Frame f;
+    if (!f.of(x)) return false;
+    Eigen::Map<Eigen::Matrix<double, 9, 7, Eigen::RowMajor>> J(jacobian);
+    const Eigen::Matrix3d D = Eigen::Vector3d(f.s1, f.s2, 0.0).asDiagonal();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Matrix3d E = skew(Eigen::Vector3d::Unit(k));
+      set_column(J, k, f.U * E * D * f.V.transpose());
+      set_column(J, 3 + k, -(f.U * D * E * f.V.transpose()));
+    }
+    set_column(J, 6, f.s1 * f.U.col(1) * f.V.col(1).transpose());
+    return J.allFinite();
+  }
+
+  // To first order, δ = J⁺ (y − x) (Ceres's trust-region solver uses only Plus).
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Matrix<double, 7, 9> Jp;
+    if (!pseudo_inverse(x, &Jp)) return false;
+    const Eigen::Map<const Eigen::Matrix<double, 9, 1>> a(y), b(x);
+    Eigen::Map<Eigen::Matrix<double, 7, 1>> out(y_minus_x);
+    out = Jp * (a - b);
+    return true;
+  }
+  bool MinusJacobian(const double* x, double* jacobian) const override {
+    Eigen::Matrix<double, 7, 9> Jp;
+    if (!pseudo_inverse(x, &Jp)) return false;
+    Eigen::Map<Eigen::Matrix<double, 7, 9, Eigen::RowMajor>> out(jacobian);
+    out = Jp;
+    return true;
+  }
+
+ private:
+  // The SVD of x with U, V proper rotations (the third columns multiply s3 = 0).
+  struct Frame {
+    Eigen::Matrix3d U, V;
+    double s1 = 0.0, s2 = 0.0;
+    bool of(const double* x) {
+      const Eigen::Matrix3d F = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x);
+      if (!F.allFinite()) return false;
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      U = svd.matrixU();
+      V = svd.matrixV();
+      if (U.determinant() < 0) U.col(2) *= -1.0;
+      if (V.determinant() < 0) V.col(2) *= -1.0;
+      s1 = svd.singularValues()(0);
+      s2 = svd.singularValues()(1);
+      return s1 > 0.0;
+    }
+  };
+  static Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
+    Eigen::Matrix3d S;
+    S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+    return S;
+  }
+  static void set_column(Eigen::Map<Eigen::Matrix<double, 9, 7, Eigen::RowMajor>>& J, int c, const Eigen::Matrix3d& M) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) J(3 * i + j, c) = M(i, j);
+  }
+  bool pseudo_inverse(const double* x, Eigen::Matrix<double, 7, 9>* Jp) const {
+    Eigen::Matrix<double, 9, 7, Eigen::RowMajor> J;
+    if (!PlusJacobian(x, J.data())) return false;
+    *Jp = (J.transpose() * J).ldlt().solve(J.transpose());
+    return Jp->allFinite();
+  }
+};
+
+// F made exactly rank 2 (the smallest singular value zeroed), as the manifold needs.
+Eigen::Matrix3d rank_two(const Eigen::Matrix3d& F) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d s = svd.singularValues();
+  s(2) = 0.0;
+  return svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
 }
 
 // The adjugate: H⁻¹ up to scale, which is all a transfer needs, and smooth for autodiff.
@@ -48,8 +136,8 @@ struct FCost {
   Eigen::Vector2d x1, x2;
   double s1, s2;
   template <typename T>
-  bool operator()(const T* u, const T* v, const T* sigma, const T* lambda, T* r) const {
-    const Eigen::Matrix<T, 3, 3> F = f_from_params(u, v, sigma);
+  bool operator()(const T* f, const T* lambda, T* r) const {
+    const Eigen::Matrix<T, 3, 3> F = Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(f);
     const T l2 = K == 2 ? lambda[1] : lambda[0];
     if (f_residuals(F, lambda[0], l2, x1, x2, s1, s2, r)) return true;
     for (int i = 0; i < 4; ++i) r[i] = T(0.0);  // outside the domain: contributes nothing
@@ -72,18 +160,6 @@ struct HCost {
   }
 };
 
-// Orthonormal representation of a rank-2 F: rotations with det +1 and σ = σ2/σ1 ∈ [0, 1].
-void f_to_params(const Eigen::Matrix3d& F, double* u, double* v, double* sigma) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d U = svd.matrixU(), V = svd.matrixV();
-  if (U.determinant() < 0) U.col(2) *= -1.0;  // the third columns multiply σ3 = 0
-  if (V.determinant() < 0) V.col(2) *= -1.0;
-  ceres::RotationMatrixToQuaternion(U.data(), u);  // Ceres reads these column-major
-  ceres::RotationMatrixToQuaternion(V.data(), v);
-  const Eigen::Vector3d s = svd.singularValues();
-  *sigma = s(0) > 0 ? s(1) / s(0) : 0.0;
-}
-
 }  // namespace
 
 TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, std::span<const int> indices,
@@ -104,20 +180,19 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   if (opt.distortion == DistortionMode::None) lambda[0] = lambda[1] = 0.0;
   if (opt.distortion == DistortionMode::Shared) lambda[0] = 0.5 * (model.lambda1 + model.lambda2);
 
-  double u[4], v[4], sigma = 0.0;
   double h[9];
   if (opt.kind == ModelKind::F) {
-    f_to_params(model.M, u, v, &sigma);
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = rank_two(model.M / model.M.norm());
+    std::copy(Fr.data(), Fr.data() + 9, h);
     for (int i : indices) {
       const FCost<1> c1{data.x1[i], data.x2[i], data.s1, data.s2};
       ceres::CostFunction* cost =
           separate ? static_cast<ceres::CostFunction*>(
-                         new ceres::AutoDiffCostFunction<FCost<2>, 4, 4, 4, 1, 2>(new FCost<2>{c1.x1, c1.x2, c1.s1, c1.s2}))
-                   : new ceres::AutoDiffCostFunction<FCost<1>, 4, 4, 4, 1, 1>(new FCost<1>(c1));
-      problem.AddResidualBlock(cost, loss.get(), u, v, &sigma, lambda);
+                         new ceres::AutoDiffCostFunction<FCost<2>, 4, 9, 2>(new FCost<2>{c1.x1, c1.x2, c1.s1, c1.s2}))
+                   : new ceres::AutoDiffCostFunction<FCost<1>, 4, 9, 1>(new FCost<1>(c1));
+      problem.AddResidualBlock(cost, loss.get(), h, lambda);
     }
-    problem.SetManifold(u, new ceres::QuaternionManifold);
-    problem.SetManifold(v, new ceres::QuaternionManifold);
+    problem.SetManifold(h, new RankTwoManifold);
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
@@ -131,7 +206,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     }
     problem.SetManifold(h, new ceres::SphereManifold<9>);
   }
-  // No bounds on λ (or σ, which may change sign freely): bounds make Ceres project every
+  // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
   // step with a line search, a third of the time here. A result outside the plausible λ range
   // is refused below instead.
   if (opt.distortion == DistortionMode::None) problem.SetParameterBlockConstant(lambda);
@@ -149,11 +224,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   sum.iterations = static_cast<int>(s.iterations.size());
 
   TwoViewModel out = model;
-  if (opt.kind == ModelKind::F) {
-    out.M = f_from_params(u, v, &sigma);
-  } else {
-    out.M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(h);
-  }
+  out.M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(h);
   out.lambda1 = lambda[0];
   out.lambda2 = separate ? lambda[1] : lambda[0];
   const double norm = out.M.norm();

@@ -1,7 +1,8 @@
 // Levenberg–Marquardt refinement (Ceres) of F or H together with the distortion, on a set of
 // correspondences, minimising the pixel residuals of geometry/pixel_error.h under a robust loss.
-// F keeps rank 2 through the orthonormal representation F = U diag(1, σ, 0) Vᵀ (U, V unit
-// quaternions); H lives on the unit sphere in R⁹. λ is one parameter (shared), two
+// F keeps rank 2 on a manifold of its nine entries, F = U diag(s1, s2, 0) Vᵀ with a tangent of
+// two rotations and s2/s1 (the orthonormal representation, as a local chart); H lives on the
+// unit sphere in R⁹. λ is one parameter (shared), two
 // (separate) or held at zero (none).
 #pragma once
 

@@ -37,6 +37,9 @@ struct RansacOptions {
   uint64_t seed = 0;
   bool local_optimization = true;
   int max_local_steps = 3;  // LO repeats while it improves the score
+  // Once more from the final best model, with up to this many steps (0: not again): with a
+  // cheap LO during the search (max_local_steps = 1) a thorough one at the end.
+  int final_local_steps = 0;
   bool sprt = true;
   double sprt_A = 1000.0;
   // Models with fewer inliers than this are of no interest (e.g. radmatch rank's
@@ -185,8 +188,8 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   sprt.log_A = std::log(opt.sprt_A);
 
   // Local optimisation around a new best model: keep any candidate that lowers the cost.
-  auto local_optimize = [&]() {
-    for (int step = 0; step < opt.max_local_steps; ++step) {
+  auto local_optimize = [&](int max_steps) {
+    for (int step = 0; step < max_steps; ++step) {
       if (static_cast<int>(best.inliers.size()) <= m) return;
       est.local_optimize(best.model, best.inliers, &lo_models);
       ++best.local_optimizations;
@@ -220,10 +223,11 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     }
     if (!new_best) continue;
     detail::collect_inliers(est, best.model, t2, &best.inliers);
-    if (opt.local_optimization) local_optimize();
+    if (opt.local_optimization) local_optimize(opt.max_local_steps);
     if (opt.sprt) sprt.set(static_cast<double>(best.inliers.size()) / n);
     needed = iterations_needed(static_cast<int>(best.inliers.size()));
   }
+  if (best.found && opt.local_optimization && opt.final_local_steps > 0) local_optimize(opt.final_local_steps);
   if (best.found) detail::collect_inliers(est, best.model, t2, &best.inliers);
   return best;
 }

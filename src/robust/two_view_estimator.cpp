@@ -5,6 +5,7 @@
 
 #include "camera/division_model.h"
 #include "geometry/pixel_error.h"
+#include "robust/sampler.h"
 
 namespace radmatch {
 
@@ -75,6 +76,22 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
     if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
   };
   refine_from(h.model);
+  const SolverInfo* inner = settings_.inner;
+  if (inner && !settings_.fixed_lambda && static_cast<int>(lo_points_.size()) >= 2 * inner->sample_size) {
+    UniformSampler sampler(static_cast<int>(lo_points_.size()), inner_seed_++);
+    std::vector<int> pick(inner->sample_size);
+    std::vector<Eigen::Vector2d> a(pick.size()), b(pick.size());
+    for (int k = 0; k < settings_.inner_samples; ++k) {
+      sampler.sample(pick);
+      for (size_t j = 0; j < pick.size(); ++j) {
+        a[j] = data_.x1[lo_points_[pick[j]]];
+        b[j] = data_.x2[lo_points_[pick[j]]];
+      }
+      inner->solve(a, b, &solutions_);
+      for (const TwoViewModel& m : solutions_)
+        if (plausible(m)) models->push_back(make_hypothesis(m, settings_.kind));
+    }
+  }
   const SolverInfo* nm = settings_.non_minimal;
   if (nm && !settings_.fixed_lambda && static_cast<int>(lo_points_.size()) >= 2 * nm->sample_size) {
     lo_x1_.clear();

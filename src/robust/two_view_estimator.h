@@ -37,6 +37,10 @@ struct EstimatorSettings {
   // from its estimate on the LO inliers, a second, global start that escapes the basin of
   // the minimal sample's model when that one is off (Chum et al.'s inner non-minimal step).
   const SolverInfo* non_minimal = nullptr;
+  // An exact solver drawn on random samples of the LO inliers (the inner RANSAC of Chum et
+  // al.'s LO): its models are candidates too, starts in other basins than the refined one.
+  const SolverInfo* inner = nullptr;
+  int inner_samples = 10;
   bool local_refinement = true;
   int lo_iterations = 8;
   int lo_max_points = 120;  // LO refines on at most this many inliers (evenly spread)
@@ -70,6 +74,7 @@ class TwoViewEstimator {
   mutable std::vector<TwoViewModel> solutions_, pinhole_solutions_;
   mutable std::vector<int> lo_points_;
   mutable std::vector<Eigen::Vector2d> lo_x1_, lo_x2_;
+  mutable uint64_t inner_seed_ = 1;
 };
 
 }  // namespace radmatch
