@@ -16,13 +16,24 @@
 // and with a bad one with probability δ (estimated from the rejected ones); the test rejects
 // when the likelihood ratio exceeds A, wrongly at most once in A good models. Termination is
 // adaptive: k = log(1 − confidence) / log(1 − wᵐ) with w the best model's inlier ratio.
+//
+// Sampling is uniform, or PROSAC's (Chum & Matas 2005, robust/sampler.h) when the options give
+// the data's quality order: samples from the best-ranked data first, uniform in the end. The
+// termination stays the one above, over all the data, not PROSAC's own (non-randomness and
+// maximality within the top n): it never stops before uniform sampling would with the model
+// found, so PROSAC finds a good model sooner (result.found_at) but cannot stop on a wrong
+// ranking's early consensus. The search ends at the same k either way once the same model is
+// found; what PROSAC saves is the samples (and local optimisations) before it, and when the
+// cap is below k it finds models uniform sampling misses.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "robust/sampler.h"
@@ -44,6 +55,10 @@ struct RansacOptions {
   // this many, so the search stops once a model this good would have been found with the
   // given confidence, instead of running to the iteration cap on an unrelated pair.
   int min_inliers_of_interest = 0;
+  // PROSAC: the data indices by decreasing quality (a permutation of [0, num_data), best
+  // first); empty: uniform sampling, the same samples for a seed as before PROSAC existed.
+  std::vector<int> quality_order;
+  double prosac_growth_samples = 200000.0;  // T_N: PROSAC is uniform after about this many
 };
 
 template <typename Model>
@@ -54,6 +69,8 @@ struct RansacResult {
   std::vector<int> inliers;
   int iterations = 0;
   int local_optimizations = 0;
+  int found_at = 0;     // the iteration whose sample gave the best model (before LO); 0: none
+  bool prosac = false;  // the samples were PROSAC's
 };
 
 // Iterations needed to draw one all-inlier sample of size m with the given confidence.
@@ -170,6 +187,15 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   if (n < m || m <= 0) return best;
   const double t2 = opt.threshold * opt.threshold;
   UniformSampler sampler(n, opt.seed);
+  // PROSAC draws from its own generator; `sampler` still shuffles the order of the sequential
+  // test, so that order is the same with either sampling.
+  std::optional<ProsacSampler> prosac;
+  if (!opt.quality_order.empty()) {
+    if (static_cast<int>(opt.quality_order.size()) != n)
+      throw std::invalid_argument("RansacOptions::quality_order: not one index per datum");
+    prosac.emplace(opt.quality_order, m, opt.seed ^ 0x9e3779b97f4a7c15ull, opt.prosac_growth_samples);
+    best.prosac = true;
+  }
   std::vector<int> sample(m), inliers;
   std::vector<Model> models, lo_models;
   auto iterations_needed = [&](int inliers_found) {
@@ -206,7 +232,10 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
 
   for (int it = 0; it < opt.max_iterations && (it < needed || it < opt.min_iterations); ++it) {
     best.iterations = it + 1;
-    sampler.sample(sample);
+    if (prosac)
+      prosac->sample(sample);
+    else
+      sampler.sample(sample);
     est.generate(sample, &models);
     bool new_best = false;
     for (const Model& cand : models) {
@@ -215,6 +244,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
         best.cost = c;
         best.model = cand;
         best.found = true;
+        best.found_at = it + 1;
         new_best = true;
       }
     }
