@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <random>
 
 #include "io/errors.h"
 #include "pipeline/lambda_checks.h"
@@ -109,8 +110,24 @@ void EstimateOptions::check() const {
   }
 }
 
+std::vector<int> quality_order(const std::vector<double>& scores, uint64_t seed) {
+  for (size_t i = 0; i < scores.size(); ++i)
+    if (!std::isfinite(scores[i]))
+      throw InputError(std::string("score of correspondence ") + std::to_string(i) + " is not a finite number");
+  if (scores.empty() || std::all_of(scores.begin(), scores.end(), [&](double s) { return s == scores[0]; }))
+    return {};
+  std::vector<int> order(scores.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  // Ties (coarse scores) in a random order: in input order they could be one corner of the
+  // image (matches listed by keypoint), and PROSAC's first samples would all come from there.
+  std::mt19937_64 rng(seed ^ 0x5bd1e9955bd1e995ull);
+  for (size_t i = order.size() - 1; i > 0; --i) std::swap(order[i], order[rng() % (i + 1)]);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return scores[a] > scores[b]; });
+  return order;
+}
+
 FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& subset, ModelKind kind,
-                             DistortionMode mode, const EstimateOptions& o) {
+                             DistortionMode mode, const EstimateOptions& o, const std::vector<int>& order) {
   FamilyResult r;
   // Work on the subset as its own data set; map indices back at the end.
   TwoViewData data;
@@ -164,8 +181,20 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   ro.max_iterations = o.ransac.max_iterations;
   ro.seed = o.ransac.seed;
   if (kind == ModelKind::F) ro.min_inliers_of_interest = o.ransac.f_min_inliers_of_interest;
+  if (!order.empty()) {
+    if (subset.empty()) {
+      ro.quality_order = order;
+    } else {
+      // The subset's own indices, in the order of their data in the full one.
+      std::vector<int> position(all.size(), -1);
+      for (int j = 0; j < static_cast<int>(subset.size()); ++j) position[subset[j]] = j;
+      for (int i : order)
+        if (position[i] >= 0) ro.quality_order.push_back(position[i]);
+    }
+  }
   const auto result = ransac(est, ro);
   r.iterations = result.iterations;
+  r.found_at = result.found_at;
   // A model is found when it has more inliers than the points that determine one: the family's
   // minimal sample (5 for H + λ even when a 4-point sampled-λ generator drew the hypotheses).
   const int determining = settings.fixed_lambda ? m : std::max(m, minimal_solver(kind, mode).sample_size);
@@ -300,10 +329,15 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
   rep.distortion = mode;
   rep.lambda_selection = o.lambda_selection;
+  if (!in.scores.empty() && in.scores.size() != in.x1.size())
+    throw InputError("EstimateInput: " + std::to_string(in.scores.size()) + " scores for " +
+                     std::to_string(in.x1.size()) + " correspondences");
+  const std::vector<int> order = quality_order(in.scores, o.ransac.seed);
+  rep.sampling = order.empty() ? Sampling::Uniform : Sampling::Prosac;
 
   auto run = [&](ModelKind kind, const std::vector<int>& subset) {
     const auto t = std::chrono::steady_clock::now();
-    FamilyResult r = estimate_family(data, subset, kind, mode, o);
+    FamilyResult r = estimate_family(data, subset, kind, mode, o, order);
     rep.timing_ms.emplace_back(std::string("estimate_") + model_kind_name(kind), elapsed_ms(t));
     if (r.found)
       rep.models[kind] = to_model_estimate(r, kind, o, in.image1, in.image2);

@@ -71,7 +71,17 @@ struct EstimateOptions {
 struct EstimateInput {
   ImageInfo image1, image2;              // sizes, centres, scales (paths for the report)
   std::vector<Eigen::Vector2d> x1, x2;   // pixels of the original images
+  // Optional match qualities, one per correspondence, finite, higher = better (SIFT's
+  // 1 − distance ratio, NCC, a column of MATCHES): every RANSAC then samples by PROSAC in
+  // this order (robust/ransac.h), ties in a random order of the seed. Empty, or all equal:
+  // uniform sampling.
+  std::vector<double> scores;
 };
+
+// The PROSAC order of the scores: indices by decreasing score, ties in a random order
+// (deterministic for the seed); empty when there are no scores or all are equal. Throws
+// InputError when a score is not finite.
+std::vector<int> quality_order(const std::vector<double>& scores, uint64_t seed);
 
 DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b);
 // The solver a family uses under these options; throws InputError for an unknown solver or
@@ -87,6 +97,7 @@ struct FamilyResult {
   TwoViewModel model;
   std::vector<int> inliers;  // indices into the full input
   int iterations = 0;
+  int found_at = 0;  // RANSAC's iteration that drew the best model's sample
   double rms_initial = 0.0, rms_final = 0.0;
   int inliers_initial = 0;
   bool refined = false;
@@ -98,7 +109,10 @@ struct FamilyResult {
   std::optional<DistortionTest> separate_test;
   LambdaCertainty lambda;
 };
+// quality_order: PROSAC's order of all of `data` (indices best first, quality_order() above),
+// restricted to the subset here; empty: uniform sampling.
 FamilyResult estimate_family(const TwoViewData& data, const std::vector<int>& subset, ModelKind kind,
-                             DistortionMode mode, const EstimateOptions& options);
+                             DistortionMode mode, const EstimateOptions& options,
+                             const std::vector<int>& quality_order = {});
 
 }  // namespace radmatch

@@ -24,9 +24,11 @@ void estimate_attempt(PairAttempt* at, const LoadedImage& a, const LoadedImage& 
   in.image2 = image_info_for(b);
   in.x1.reserve(at->putative.size());
   in.x2.reserve(at->putative.size());
+  in.scores.reserve(at->putative.size());
   for (const auto& m : at->putative) {
     in.x1.push_back(at->k1[m.i1].px);
     in.x2.push_back(at->k2[m.i2].px + Eigen::Vector2d(m.dx2, m.dy2));
+    in.scores.push_back(m.score);  // NCC, or 1 − SIFT's distance ratio: PROSAC's order
   }
   at->estimate = estimate_two_view(in, eo);
 }

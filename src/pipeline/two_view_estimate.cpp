@@ -4,6 +4,8 @@ namespace radmatch {
 
 const char* lambda_selection_name(LambdaSelection s) { return s == LambdaSelection::Voting ? "voting" : "ransac"; }
 
+const char* sampling_name(Sampling s) { return s == Sampling::Prosac ? "prosac" : "uniform"; }
+
 std::optional<ModelKind> TwoViewEstimate::reported_kind() const {
   if (selection && models.count(selection->kind)) return selection->kind;
   if (models.count(ModelKind::F)) return ModelKind::F;

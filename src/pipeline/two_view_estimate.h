@@ -83,10 +83,15 @@ using StageTimes = std::vector<std::pair<std::string, double>>;
 enum class LambdaSelection { Ransac, Voting };
 const char* lambda_selection_name(LambdaSelection s);
 
+// How RANSAC drew its samples: uniformly, or by PROSAC in the order of the match scores.
+enum class Sampling { Uniform, Prosac };
+const char* sampling_name(Sampling s);  // "uniform", "prosac"
+
 struct TwoViewEstimate {
   std::vector<ImageInfo> images;  // the two images
   DistortionMode distortion = DistortionMode::Shared;
   LambdaSelection lambda_selection = LambdaSelection::Ransac;
+  Sampling sampling = Sampling::Uniform;  // of every RANSAC of the estimate
   std::map<ModelKind, ModelEstimate> models;
   std::map<ModelKind, std::string> failures;  // why a family found no model
   std::optional<double> seed_score;           // H inliers / F inliers

@@ -67,6 +67,7 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
                            {"scale", im.scale}});
   j["distortion"] = distortion_mode_name(e.distortion);
   j["lambda_selection"] = lambda_selection_name(e.lambda_selection);
+  j["sampling"] = sampling_name(e.sampling);
   j["models"] = nlohmann::json::object();
   for (const auto& [kind, m] : e.models) {
     j["models"][model_kind_name(kind)] = model_json(m);
