@@ -91,8 +91,8 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
 
 void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches, double total_ms) {
   char line[512];
-  std::snprintf(line, sizeof line, "%d correspondences, distortion %s\n", n_matches,
-                distortion_mode_name(rep.distortion));
+  std::snprintf(line, sizeof line, "%d correspondences, distortion %s%s\n", n_matches,
+                distortion_mode_name(rep.distortion), rep.sampling == Sampling::Prosac ? ", PROSAC sampling" : "");
   out << line;
   for (const auto& [kind, m] : rep.models) {
     std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", model_kind_name(kind),
@@ -131,10 +131,11 @@ void add_estimate_command(CLI::App& app, Action& run) {
   struct Options {
     std::string matches, size1, size2, image1, image2, center1, center2;
     bool strict = false;
+    int score_column = 0;
     EstimateCliOptions est;
   };
   auto opt = std::make_shared<Options>();
-  cmd->add_option("MATCHES", opt->matches, "Correspondences: x1 y1 x2 y2 [ignored...] per line, '#' comments")->required();
+  cmd->add_option("MATCHES", opt->matches, "Correspondences: x1 y1 x2 y2 [ignored or --score-column...] per line, '#' comments")->required();
   auto* s1 = cmd->add_option("--size1", opt->size1, "Image 1 size WxH")->check(size_validator());
   auto* s2 = cmd->add_option("--size2", opt->size2, "Image 2 size WxH")->check(size_validator());
   auto* i1 = cmd->add_option("--image1", opt->image1, "Image 1 (its size is read)");
@@ -146,6 +147,10 @@ void add_estimate_command(CLI::App& app, Action& run) {
   cmd->add_flag("--strict", opt->strict,
                 "Refuse a correspondence with a point outside its image (default: keep those within 2 px of the "
                 "border, drop farther ones with a warning)");
+  cmd->add_option("--score-column", opt->score_column,
+                  "1-based column of MATCHES holding a match quality, higher is better (e.g. NCC, 1 - SIFT ratio): "
+                  "RANSAC samples by PROSAC in its order (default: none, uniform sampling)")
+      ->check(CLI::Range(5, 1000000));
   add_estimate_options(cmd, &opt->est);
   run = [opt]() -> int {
     if ((opt->size1.empty() && opt->image1.empty()) || (opt->size2.empty() && opt->image2.empty()))
@@ -156,7 +161,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
     const EstimateOptions eo = to_estimate_options(opt->est);
     if (opt->est.json != "-")
       refuse_overwriting_input(opt->est.json, {opt->matches, opt->image1, opt->image2}, "--json " + opt->est.json);
-    MatchesFile m = read_matches_file(opt->matches);
+    MatchesFile m = read_matches_file(opt->matches, opt->score_column);
     const BorderScreen border = screen_matches_to_images(m, opt->matches, w1, h1, w2, h2, opt->strict);
     if (border.dropped > 0) {
       std::ostringstream warn;
@@ -171,6 +176,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
     in.image2 = image_info(opt->image2, w2, h2, opt->center2);
     in.x1 = m.x1;
     in.x2 = m.x2;
+    in.scores = m.scores;
     // The smallest sample any requested family needs: fewer rows is bad input, not "no model".
     const DistortionMode mode = eo.distortion.value_or(default_distortion(in.image1, in.image2));
     int need = 0;

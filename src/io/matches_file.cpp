@@ -13,7 +13,10 @@
 
 namespace radmatch {
 
-MatchesFile read_matches_file(const std::string& path) {
+MatchesFile read_matches_file(const std::string& path, int score_column) {
+  if (score_column != 0 && score_column < 5)
+    throw InputError("score column " + std::to_string(score_column) +
+                     ": must be 5 or more (columns 1 to 4 are x1 y1 x2 y2)");
   require_regular_file(path);
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
@@ -41,6 +44,20 @@ MatchesFile read_matches_file(const std::string& path) {
     if (k < 4)
       throw InputError(path + ":" + std::to_string(number) + ": expected four numbers x1 y1 x2 y2, found " +
                        std::to_string(k));
+    if (score_column > 0) {
+      const std::string where = path + ":" + std::to_string(number) + ": ";
+      int column = 4;
+      while (column < score_column && fields >> field) ++column;
+      if (column < score_column)
+        throw InputError(where + "no score in column " + std::to_string(score_column) + " (the row has " +
+                         std::to_string(column) + " columns)");
+      char* end = nullptr;
+      const double score = std::strtod(field.c_str(), &end);
+      if (end == field.c_str() || *end != '\0' || !std::isfinite(score))
+        throw InputError(where + "score in column " + std::to_string(score_column) + " is not a finite number: '" +
+                         field + "'");
+      m.scores.push_back(score);
+    }
     m.x1.emplace_back(v[0], v[1]);
     m.x2.emplace_back(v[2], v[3]);
     m.line_numbers.push_back(number);
@@ -83,6 +100,7 @@ BorderScreen screen_matches_to_images(MatchesFile& m, const std::string& path, i
     kept.x1.push_back(m.x1[i]);
     kept.x2.push_back(m.x2[i]);
     kept.line_numbers.push_back(m.line_numbers[i]);
+    if (!m.scores.empty()) kept.scores.push_back(m.scores[i]);
   }
   m = std::move(kept);
   return s;

@@ -1,5 +1,6 @@
 // Correspondence files: one correspondence a line, the first four numbers x1 y1 x2 y2 in
-// pixels, further columns ignored, '#' starts a comment, blank lines skipped.
+// pixels, further columns ignored (but for an optional score column), '#' starts a comment,
+// blank lines skipped.
 #pragma once
 
 #include <Eigen/Core>
@@ -11,12 +12,16 @@ namespace radmatch {
 struct MatchesFile {
   std::vector<Eigen::Vector2d> x1, x2;
   std::vector<int> line_numbers;  // 1-based line of each row, for messages
+  std::vector<double> scores;     // of each row, when read with a score column; else empty
   int size() const { return static_cast<int>(x1.size()); }
 };
 
 // Throws InputError when the file cannot be opened or (naming the file and line) when
 // a row is malformed: fewer than four numbers, a non-numeric field, NaN or infinity.
-MatchesFile read_matches_file(const std::string& path);
+// score_column > 0: the 1-based column (5 or more) holding each row's quality score, which
+// must be there and be a finite number (InputError naming the file, line and column);
+// the columns between the fourth and it are ignored. 0: no scores.
+MatchesFile read_matches_file(const std::string& path, int score_column = 0);
 
 // Points outside the pixel area [−0.5, W − 0.5] × [−0.5, H − 0.5] of their image.
 // strict: throws InputError naming the file and line of the first one.
