@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 #include <fstream>
+#include <iomanip>
 #include <random>
 
 #include <nlohmann/json.hpp>
@@ -143,4 +144,53 @@ TEST_F(CliEstimate, NoModelExitsOneWithTheReasonInTheReport) {
   const auto j = nlohmann::json::parse(read_text(json));
   EXPECT_FALSE(j.at("models").contains("H"));
   EXPECT_FALSE(j.at("error").get<std::string>().empty());
+}
+
+// --score-column K: column K of MATCHES is a match quality, RANSAC samples by PROSAC in its
+// order and the report says so; without it, uniform sampling. A row without the column or
+// with a non-finite score is refused, naming the file and line (exit 2), as is a column
+// among x1 y1 x2 y2.
+TEST_F(CliEstimate, ScoreColumnSamplesByProsacAndRefusesABadScore) {
+  radmatch::synth::SceneParams p;
+  p.scene = radmatch::synth::SceneType::Plane;
+  p.lambda1 = p.lambda2 = -0.2;
+  p.noise_px = 0.3;
+  p.outlier_fraction = 0.7;
+  p.n = 300;
+  p.seed = 9;
+  const auto scene = radmatch::synth::generate(p);
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> g(0.0, 0.2);
+  std::ostringstream text;
+  text << "# x1 y1 x2 y2 ignored score\n" << std::setprecision(17);
+  for (const auto& c : scene.matches)
+    text << c.x1.x() << ' ' << c.x1.y() << ' ' << c.x2.x() << ' ' << c.x2.y() << " x " << (c.inlier ? 0.6 : 0.4) + g(rng)
+         << '\n';
+  const std::string path = write("scored.txt", text.str());
+  const std::string args = " --size1 1000x1000 --size2 1000x1000 --model H --json - --seed 1";
+  const auto r = run_radmatch("estimate '" + path + "'" + args + " --score-column 6");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("sampling"), "prosac");
+  int true_inliers = 0;
+  for (int i : j.at("models").at("H").at("inlier_indices")) true_inliers += scene.matches.at(i).inlier;
+  EXPECT_GE(true_inliers, 85);  // of 90
+  EXPECT_NE(r.err.find("PROSAC sampling"), std::string::npos) << r.err;
+  const auto u = run_radmatch("estimate '" + path + "'" + args);
+  ASSERT_EQ(u.exit_code, 0) << u.err;
+  EXPECT_EQ(nlohmann::json::parse(u.out).at("sampling"), "uniform");
+
+  const std::string missing = write("missing.txt", "1 2 3 4 x 0.5\n5 6 7 8 x\n");
+  const auto m = run_radmatch("estimate '" + missing + "'" + args + " --score-column 6");
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find(missing + ":2: no score in column 6"), std::string::npos) << m.err;
+  EXPECT_EQ(std::count(m.err.begin(), m.err.end(), '\n'), 1) << m.err;
+  const std::string nan = write("nan.txt", "1 2 3 4 0.5\n5 6 7 8 nan\n");
+  const auto n = run_radmatch("estimate '" + nan + "'" + args + " --score-column 5");
+  EXPECT_EQ(n.exit_code, 2);
+  EXPECT_NE(n.err.find(nan + ":2: score in column 5 is not a finite number: 'nan'"), std::string::npos) << n.err;
+  const auto word = run_radmatch("estimate '" + missing + "'" + args + " --score-column 5");
+  EXPECT_EQ(word.exit_code, 2);
+  EXPECT_NE(word.err.find(missing + ":1: score in column 5 is not a finite number: 'x'"), std::string::npos) << word.err;
+  EXPECT_EQ(run_radmatch("estimate '" + path + "'" + args + " --score-column 3").exit_code, 2);
 }
