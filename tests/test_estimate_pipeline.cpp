@@ -181,6 +181,30 @@ TEST(EstimatePipeline, KernelVotingOnFewOutliers) {
 // The BIC distortion test: on undistorted data a free λ only fits the noise; for H the
 // refined pinhole model is reported (λ = 0 exactly); F, whose λ's trade against the matrix,
 // may keep a λ but only a tiny one. A real distortion, even a mild one, is always kept.
+// A λ the data do not determine must buy a tenth of the pinhole cost to be kept: on few
+// matches of an undistorted scene (40, a third of them wrong) the distortion families fit
+// noise and outliers with λ; the pinhole model must be reported whenever the gain is smaller.
+TEST(EstimatePipeline, UndeterminedLambdaMustBuyATenthOfThePinholeCost) {
+  int undetermined = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    for (auto type : {synth::SceneType::General, synth::SceneType::Plane}) {
+      EstimateOptions o;
+      o.model = type == synth::SceneType::General ? ModelRequest::F : ModelRequest::H;
+      o.ransac.seed = seed;
+      const auto r = estimate_two_view(make(type, 0.0, 0.0, 0.33, seed, 40).input, o);
+      if (!r.found) continue;
+      const ModelEstimate& m = r.models.begin()->second;
+      if (!m.distortion_test || m.lambda_certainty.determined) continue;
+      ++undetermined;
+      const DistortionTest& t = *m.distortion_test;
+      EXPECT_GE(t.penalty, 0.1 * t.pinhole_cost - 1e-9) << "seed " << seed;
+      EXPECT_EQ(t.distortion_kept, t.pinhole_cost - t.distortion_cost > t.penalty);
+      if (!t.distortion_kept) EXPECT_EQ(m.lambda1, 0.0);
+    }
+  }
+  EXPECT_GE(undetermined, 3);  // the rule was exercised
+}
+
 TEST(EstimatePipeline, DistortionTestKeepsLambdaOnlyWhenItPaysForItself) {
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     for (auto type : {synth::SceneType::General, synth::SceneType::Plane}) {

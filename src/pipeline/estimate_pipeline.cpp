@@ -37,6 +37,9 @@ double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vecto
   return std::sqrt(sum / idx.size());
 }
 
+// The share of the pinhole model's cost that a λ the data do not determine must buy to be kept.
+constexpr double kUndeterminedLambdaGain = 0.1;
+
 // BIC (Schwarz): a richer model with `extra` more parameters is worth it when its MSAC cost is
 // below the simpler model's by more than extra × σ̂² × ln(n), σ̂ its RMS inlier error.
 DistortionTest bic_test(double simpler_cost, double richer_cost, int extra, double rms, size_t inliers) {
@@ -302,9 +305,17 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         r.lambda.reason = *why;
       }
     if (pinhole && o.distortion_test) {
-      // The extra λ parameters must buy more than ln(n) σ̂² each.
-      const DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
-                                        rms_of(est, polished.h, polished.inliers), polished.inliers.size());
+      // The extra λ parameters must buy more than ln(n) σ̂² each; a λ the data do not determine
+      // also at least kUndeterminedLambdaGain of the pinhole cost: otherwise it is fitted noise
+      // or a few outliers it bought (clean booksh, 41 matches: λ +0.16 kept by BIC alone, 4.7
+      // px from the ground truth against the pinhole model's 1.3 px; bench_estimate_real: clean
+      // pairs no worse than USAC 8 → 9 of 11, the distorted copies' errors unchanged).
+      DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
+                                  rms_of(est, polished.h, polished.inliers), polished.inliers.size());
+      if (!r.lambda.determined) {
+        t.penalty = std::max(t.penalty, kUndeterminedLambdaGain * t.pinhole_cost);
+        t.distortion_kept = t.pinhole_cost - t.distortion_cost > t.penalty;
+      }
       if (!t.distortion_kept) polished = *pinhole;
       r.distortion_test = t;
     }

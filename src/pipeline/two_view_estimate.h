@@ -24,7 +24,8 @@ struct ImageInfo : ImageFrame {
 // Is the estimated distortion worth its parameters? MSAC costs (px², over all
 // correspondences, at the model's threshold) of the refined pinhole and distortion models; the
 // distortion is kept when the cost drops by more than the penalty (BIC: extra parameters ×
-// σ̂² × ln(inliers), σ̂ the distortion model's RMS inlier error).
+// σ̂² × ln(inliers), σ̂ the distortion model's RMS inlier error; when λ is not determined, at
+// least a tenth of the pinhole cost).
 struct DistortionTest {
   double pinhole_cost = 0.0, distortion_cost = 0.0, penalty = 0.0;
   bool distortion_kept = true;
