@@ -70,6 +70,21 @@ TEST_F(RankPipeline, TiersThenScoreThenFailures) {
   EXPECT_NEAR(r.rows[1].score, static_cast<double>(r.rows[1].h_inliers) / r.rows[1].f_inliers, 1e-9);
   ASSERT_TRUE(r.rows[0].outcome.has_value());
   EXPECT_EQ(radmatch::rank_row_json(r.rows[0]).at("command"), "rank");
+  // The λ's are a determined model's (F first), or "cannot tell".
+  for (int k = 0; k < 2; ++k) {
+    const auto& est = r.rows[k].outcome->estimate();
+    const radmatch::ModelEstimate* by = nullptr;
+    for (radmatch::ModelKind kind : {radmatch::ModelKind::F, radmatch::ModelKind::H}) {
+      const radmatch::ModelEstimate* m = est.model(kind);
+      if (!by && m && m->lambda_certainty.determined) by = m;
+    }
+    if (by) {
+      EXPECT_EQ(r.rows[k].lambda1, by->lambda1);
+      EXPECT_EQ(r.rows[k].lambda2, by->lambda2);
+    } else {
+      EXPECT_TRUE(std::isnan(r.rows[k].lambda1) && std::isnan(r.rows[k].lambda2));
+    }
+  }
   // The failing pair: nan scores, its error, {command, images, error} as its report.
   const auto& bad = r.rows[2];
   EXPECT_EQ(bad.tier, 2);
@@ -114,8 +129,9 @@ TEST_F(RankPipeline, DeterministicWhateverTheJobsAndTheCache) {
       EXPECT_EQ(std::isnan(a.score), std::isnan(b.score));
       if (a.scored) {
         EXPECT_EQ(a.score, b.score);
-        EXPECT_EQ(a.lambda1, b.lambda1);
-        EXPECT_EQ(a.lambda2, b.lambda2);
+        // Equal, or both "cannot tell".
+        EXPECT_TRUE(a.lambda1 == b.lambda1 || (std::isnan(a.lambda1) && std::isnan(b.lambda1)));
+        EXPECT_TRUE(a.lambda2 == b.lambda2 || (std::isnan(a.lambda2) && std::isnan(b.lambda2)));
       }
     }
   }

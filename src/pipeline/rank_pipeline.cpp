@@ -210,8 +210,14 @@ RankRow rank_row(const std::string& image1, const std::string& image2, PairOutco
       r.h_inliers = h ? h->inliers : 0;
       r.score = est.seed_score.value_or(r.f_inliers ? static_cast<double>(r.h_inliers) / r.f_inliers : NAN);
       r.scored = std::isfinite(r.score);
-      r.lambda1 = f->lambda1;
-      r.lambda2 = f->lambda2;
+      // The lens's λ's, only as measured: F's when determined, else H's (an F of a plane is
+      // degenerate, its H is not), else "cannot tell" (NaN); the pinhole models' are 0.
+      for (const ModelEstimate* m : {f, h}) {
+        if (!m || !m->lambda_certainty.determined) continue;
+        r.lambda1 = est.distortion == DistortionMode::None ? 0.0 : m->lambda1;
+        r.lambda2 = est.distortion == DistortionMode::None ? 0.0 : m->lambda2;
+        break;
+      }
       if (keep_outcome) r.outcome = std::move(*outcome);
     }
   }

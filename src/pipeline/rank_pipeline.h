@@ -48,7 +48,7 @@ struct RankRow {
   bool scored = false;         // a finite score (else the failure tier)
   double score = NAN;          // H inliers / F inliers
   int f_inliers = 0, h_inliers = 0;
-  double lambda1 = NAN, lambda2 = NAN;  // of F, normalised units
+  double lambda1 = NAN, lambda2 = NAN;  // F's if determined, else H's, else NaN (normalised units)
   std::string error;           // why the pair failed (empty if it did not)
   std::optional<PairOutcome> outcome;  // the pair's result (RankOptions::keep_outcomes, and no error)
   int tier = 2;                // 0: scored with >= min_inliers F inliers, 1: other scored, 2: failed
