@@ -2,8 +2,11 @@
 // without distortion, σ-sized under σ noise through strong distortion, undefined off-domain.
 #include <gtest/gtest.h>
 
+#include <ceres/jet.h>
+
 #include <Eigen/LU>
 #include <cmath>
+#include <random>
 
 #include "data-synth/synth.h"
 #include "geometry/pixel_error.h"
@@ -98,4 +101,37 @@ TEST(PixelError, ClosedFormDistanceAgreesWithTheResiduals) {
       EXPECT_NEAR(f_distance2(*s.truth.F, l1, -0.1, a, b, 500.0, 500.0), d2, 1e-9 * (1.0 + d2));
     }
   }
+}
+
+// The closed-form Jacobian of the F residuals against automatic differentiation of the very
+// residuals (Ceres's dual numbers), on random points, F's and λ's of both signs.
+TEST(PixelError, ClosedFormFJacobianAgreesWithAutomaticDifferentiation) {
+  using Jet = ceres::Jet<double, 11>;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    Eigen::Matrix3d F;
+    for (int i = 0; i < 9; ++i) F(i / 3, i % 3) = u(rng);
+    const double l1 = 0.4 * u(rng), l2 = 0.4 * u(rng);
+    const Eigen::Vector2d x1(u(rng), 0.75 * u(rng)), x2(u(rng), 0.75 * u(rng));
+    const double s1 = 500.0, s2 = 640.0;
+    double r[4], JF[36], Jl1[4], Jl2[4];
+    const bool ok = radmatch::f_residuals_jacobian(F, l1, l2, x1, x2, s1, s2, r, JF, Jl1, Jl2);
+    Eigen::Matrix<Jet, 3, 3> Fj;
+    for (int i = 0; i < 9; ++i) Fj(i / 3, i % 3) = Jet(F(i / 3, i % 3), i);
+    Jet rj[4];
+    const bool ok_j = radmatch::f_residuals(Fj, Jet(l1, 9), Jet(l2, 10), x1, x2, s1, s2, rj);
+    ASSERT_EQ(ok, ok_j) << trial;
+    if (!ok) continue;
+    ++compared;
+    for (int k = 0; k < 4; ++k) {
+      const double scale = 1.0 + rj[k].v.cwiseAbs().maxCoeff();
+      EXPECT_NEAR(r[k], rj[k].a, 1e-12 * (1.0 + std::abs(rj[k].a))) << trial;
+      for (int p = 0; p < 9; ++p) EXPECT_NEAR(JF[9 * k + p], rj[k].v[p], 1e-9 * scale) << trial << " F" << p;
+      EXPECT_NEAR(Jl1[k], rj[k].v[9], 1e-9 * scale) << trial << " lambda1";
+      EXPECT_NEAR(Jl2[k], rj[k].v[10], 1e-9 * scale) << trial << " lambda2";
+    }
+  }
+  EXPECT_GT(compared, 400);
 }

@@ -95,6 +95,73 @@ bool f_residuals(const Eigen::Matrix<T, 3, 3>& F, const T& lambda1, const T& lam
   return true;
 }
 
+// f_residuals with its Jacobian in closed form, for the refinement's hot loop (the same values;
+// a test checks it against automatic differentiation of f_residuals). J_F (4 × 9, row-major:
+// J_F[9·k + 3·i + j] = ∂r_k/∂F_ij) and J_l1, J_l2 (4 each) are the derivatives of r by F's
+// entries, λ1 and λ2. With P_i = (p_i, 1), p_i = x_i/d_i, the lines
+// l2 = F P1, l1 = Fᵀ P2, e = P2ᵀ F P1 and g_i = M_i v_i, M_i = (d_i I − 2λ_i x_i x_iᵀ)/(d_i² s_i),
+// v_i the first two entries of l_i, the residual is r = −(e/G)(g1, g2), G = |g1|² + |g2|²:
+//   ∂e/∂F_ij = P2_i P1_j,  ∂v1_j/∂F_ij = P2_i,  ∂v2_i/∂F_ij = P1_j (j, i < 2),
+//   ∂p_i/∂λ_i = −x_i|x_i|²/d_i²,  ∂M_i/∂λ_i = ((|x_i|² I − 2 x_i x_iᵀ) − 2|x_i|² N_i/d_i)/(d_i² s_i)
+// with N_i = d_i I − 2λ_i x_i x_iᵀ; λ1 moves P1 (so l2, v2, e) and M1, λ2 moves P2 and M2.
+inline bool f_residuals_jacobian(const Eigen::Matrix3d& F, double lambda1, double lambda2, const Eigen::Vector2d& x1,
+                                 const Eigen::Vector2d& x2, double s1, double s2, double* r, double* J_F,
+                                 double* J_l1, double* J_l2) {
+  using Eigen::Matrix2d;
+  using Eigen::Vector2d;
+  using Eigen::Vector3d;
+  const double r1 = x1.squaredNorm(), r2 = x2.squaredNorm();
+  const double d1 = 1.0 + lambda1 * r1, d2 = 1.0 + lambda2 * r2;
+  if (!(d1 > 0.0) || !(d2 > 0.0) || (lambda1 > 0.0 && lambda1 * r1 > 1.0) || (lambda2 > 0.0 && lambda2 * r2 > 1.0))
+    return false;
+  const Vector3d P1(x1.x() / d1, x1.y() / d1, 1.0), P2(x2.x() / d2, x2.y() / d2, 1.0);
+  const Vector3d l2 = F * P1, l1 = F.transpose() * P2;
+  const double e = P2.dot(l2);
+  const Matrix2d N1 = d1 * Matrix2d::Identity() - 2.0 * lambda1 * x1 * x1.transpose();
+  const Matrix2d N2 = d2 * Matrix2d::Identity() - 2.0 * lambda2 * x2 * x2.transpose();
+  const double D1 = d1 * d1 * s1, D2 = d2 * d2 * s2;
+  const Matrix2d M1 = N1 / D1, M2 = N2 / D2;
+  const Vector2d v1 = l1.head<2>(), v2 = l2.head<2>();
+  const Vector2d g1 = M1 * v1, g2 = M2 * v2;
+  const double G = g1.squaredNorm() + g2.squaredNorm();
+  if (!(G > 1e-300)) return false;
+  const double k = e / G;
+  r[0] = -k * g1.x();
+  r[1] = -k * g1.y();
+  r[2] = -k * g2.x();
+  r[3] = -k * g2.y();
+  // One parameter's derivatives of e, g1, g2 give its column of ∂r.
+  auto column = [&](double de, const Vector2d& dg1, const Vector2d& dg2, double* out, int stride) {
+    const double dG = 2.0 * (g1.dot(dg1) + g2.dot(dg2));
+    const double dk = (de * G - e * dG) / (G * G);
+    out[0 * stride] = -(dk * g1.x() + k * dg1.x());
+    out[1 * stride] = -(dk * g1.y() + k * dg1.y());
+    out[2 * stride] = -(dk * g2.x() + k * dg2.x());
+    out[3 * stride] = -(dk * g2.y() + k * dg2.y());
+  };
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const Vector2d dv1 = j < 2 ? Vector2d(j == 0 ? P2(i) : 0.0, j == 1 ? P2(i) : 0.0) : Vector2d::Zero();
+      const Vector2d dv2 = i < 2 ? Vector2d(i == 0 ? P1(j) : 0.0, i == 1 ? P1(j) : 0.0) : Vector2d::Zero();
+      column(P2(i) * P1(j), M1 * dv1, M2 * dv2, J_F + 3 * i + j, 9);
+    }
+  // λ1: P1 moves (l2, v2, e), and M1.
+  {
+    const Vector3d dP1(-x1.x() * r1 / (d1 * d1), -x1.y() * r1 / (d1 * d1), 0.0);
+    const Vector3d dl2 = F * dP1;
+    const Matrix2d dM1 = ((r1 * Matrix2d::Identity() - 2.0 * x1 * x1.transpose()) - 2.0 * r1 * N1 / d1) / D1;
+    column(P2.dot(dl2), dM1 * v1, M2 * dl2.head<2>(), J_l1, 1);
+  }
+  // λ2: P2 moves (l1, v1, e), and M2.
+  {
+    const Vector3d dP2(-x2.x() * r2 / (d2 * d2), -x2.y() * r2 / (d2 * d2), 0.0);
+    const Vector3d dl1 = F.transpose() * dP2;
+    const Matrix2d dM2 = ((r2 * Matrix2d::Identity() - 2.0 * x2 * x2.transpose()) - 2.0 * r2 * N2 / d2) / D2;
+    column(dP2.dot(l2), M1 * dl1.head<2>(), dM2 * v2, J_l2, 1);
+  }
+  return true;
+}
+
 template <typename T>
 bool h_residuals(const Eigen::Matrix<T, 3, 3>& H, const Eigen::Matrix<T, 3, 3>& Hinv, const T& lambda1,
                  const T& lambda2, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,

@@ -131,18 +131,45 @@ Eigen::Matrix<T, 3, 3> adjugate(const Eigen::Matrix<T, 3, 3>& H) {
 }
 
 // λ block of size K: K = 1 is shared (λ1 = λ2) or none (held constant at 0), K = 2 separate.
+// The F residuals of one correspondence with their Jacobian in closed form
+// (geometry/pixel_error.h: f_residuals_jacobian; tested against automatic differentiation).
+// λ block of size K: K = 1 is shared (λ1 = λ2; ∂/∂λ = ∂/∂λ1 + ∂/∂λ2) or none (held constant),
+// K = 2 separate.
 template <int K>
-struct FCost {
-  Eigen::Vector2d x1, x2;
-  double s1, s2;
-  template <typename T>
-  bool operator()(const T* f, const T* lambda, T* r) const {
-    const Eigen::Matrix<T, 3, 3> F = Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>>(f);
-    const T l2 = K == 2 ? lambda[1] : lambda[0];
-    if (f_residuals(F, lambda[0], l2, x1, x2, s1, s2, r)) return true;
-    for (int i = 0; i < 4; ++i) r[i] = T(0.0);  // outside the domain: contributes nothing
+class FCost final : public ceres::SizedCostFunction<4, 9, K> {
+ public:
+  FCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) : x1_(x1), x2_(x2), s1_(s1), s2_(s2) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const Eigen::Matrix3d F = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
+    const double* lambda = parameters[1];
+    const double l2 = K == 2 ? lambda[1] : lambda[0];
+    double JF[36], Jl1[4], Jl2[4];
+    if (!f_residuals_jacobian(F, lambda[0], l2, x1_, x2_, s1_, s2_, residuals, JF, Jl1, Jl2)) {
+      // Outside the domain: contributes nothing.
+      std::fill(residuals, residuals + 4, 0.0);
+      std::fill(JF, JF + 36, 0.0);
+      std::fill(Jl1, Jl1 + 4, 0.0);
+      std::fill(Jl2, Jl2 + 4, 0.0);
+    }
+    if (!jacobians) return true;
+    if (jacobians[0]) std::copy(JF, JF + 36, jacobians[0]);
+    if (jacobians[1]) {
+      for (int k = 0; k < 4; ++k) {
+        if (K == 2) {
+          jacobians[1][2 * k] = Jl1[k];
+          jacobians[1][2 * k + 1] = Jl2[k];
+        } else {
+          jacobians[1][k] = Jl1[k] + Jl2[k];
+        }
+      }
+    }
     return true;
   }
+
+ private:
+  Eigen::Vector2d x1_, x2_;
+  double s1_, s2_;
 };
 
 template <int K>
@@ -185,11 +212,9 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = rank_two(model.M / model.M.norm());
     std::copy(Fr.data(), Fr.data() + 9, h);
     for (int i : indices) {
-      const FCost<1> c1{data.x1[i], data.x2[i], data.s1, data.s2};
       ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(
-                         new ceres::AutoDiffCostFunction<FCost<2>, 4, 9, 2>(new FCost<2>{c1.x1, c1.x2, c1.s1, c1.s2}))
-                   : new ceres::AutoDiffCostFunction<FCost<1>, 4, 9, 1>(new FCost<1>(c1));
+          separate ? static_cast<ceres::CostFunction*>(new FCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
+                   : new FCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
       problem.AddResidualBlock(cost, loss.get(), h, lambda);
     }
     problem.SetManifold(h, new RankTwoManifold);
