@@ -20,8 +20,18 @@ void add_synth_command(CLI::App& app, Action& run) {
     int jpeg_quality = 92, supersample = 3;
   };
   auto opt = std::make_shared<Options>();
-  cmd->add_option("--scene", opt->scene, "general | plane | rotation | static (sub-pixel motion)")
-      ->check(CLI::IsMember({"general", "plane", "rotation", "static"}))
+  std::string scenes;
+  for (const std::string& name : synth::scene_names()) {
+    if (!scenes.empty()) scenes += " | ";
+    scenes += name;
+  }
+  cmd->add_option("--scene", opt->scene,
+                  scenes + " (static: sub-pixel motion; plane_parallax: a dominant plane and --plane-fraction)")
+      ->check(CLI::IsMember(synth::scene_names()))
+      ->capture_default_str();
+  cmd->add_option("--plane-fraction", opt->params.plane_fraction,
+                  "plane_parallax: the share of the inliers on the plane, in [0, 1]")
+      ->check(finite_range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--size1", opt->size1, "Image 1 size")->check(size_validator())->capture_default_str();
   cmd->add_option("--size2", opt->size2, "Image 2 size")->check(size_validator())->capture_default_str();

@@ -151,6 +151,14 @@ std::vector<Surface> scene_surfaces(const SceneTruth& truth) {
       s.push_back(plane_surface(p.head<3>(), p[3], rng.index(1ull << 62)));
       break;
     }
+    case SceneType::PlaneParallax: {
+      // The plane, with three boxes in front of it (and through it): the share of the plane
+      // in the rendered matches is what the boxes leave of it, not plane_fraction.
+      const Eigen::Vector4d& p = *truth.plane;
+      s.push_back(plane_surface(p.head<3>(), p[3], rng.index(1ull << 62)));
+      add_boxes(rng, 3.6, 4.4, s);
+      break;
+    }
     case SceneType::Rotation:
       s.push_back(plane_surface(Eigen::Vector3d(0, 0, 1), 8.0, rng.index(1ull << 62)));
       break;

@@ -107,6 +107,7 @@ std::optional<SceneType> parse_scene(std::string_view name) {
   if (name == "plane") return SceneType::Plane;
   if (name == "rotation") return SceneType::Rotation;
   if (name == "static") return SceneType::Static;
+  if (name == "plane_parallax") return SceneType::PlaneParallax;
   return std::nullopt;
 }
 
@@ -116,8 +117,16 @@ const char* scene_name(SceneType scene) {
     case SceneType::Plane: return "plane";
     case SceneType::Rotation: return "rotation";
     case SceneType::Static: return "static";
+    case SceneType::PlaneParallax: return "plane_parallax";
   }
   return "?";
+}
+
+const std::vector<std::string>& scene_names() {
+  static const std::vector<std::string> names = {
+      scene_name(SceneType::General), scene_name(SceneType::Plane), scene_name(SceneType::Rotation),
+      scene_name(SceneType::Static), scene_name(SceneType::PlaneParallax)};
+  return names;
 }
 
 Scene generate(const SceneParams& p) {
@@ -130,6 +139,8 @@ Scene generate(const SceneParams& p) {
     throw std::invalid_argument("the noise must be a finite non-negative number of pixels");
   if (!std::isfinite(p.lambda1) || !std::isfinite(p.lambda2))
     throw std::invalid_argument("lambda must be finite");
+  if (p.scene == SceneType::PlaneParallax && !(p.plane_fraction >= 0.0 && p.plane_fraction <= 1.0))
+    throw std::invalid_argument("the plane fraction must be in [0, 1]");
 
   Rng rng(p.seed);
   Scene scene;
@@ -158,7 +169,7 @@ Scene generate(const SceneParams& p) {
   } else {
     random_second_camera(rng, truth.R, truth.t);
     truth.F = unit_frobenius(K2.inverse().transpose() * skew(truth.t) * truth.R * K1inv);
-    if (p.scene == SceneType::Plane) {
+    if (p.scene == SceneType::Plane || p.scene == SceneType::PlaneParallax) {
       // A plane through the scene centre, tilted up to 50° from facing camera 1, with both
       // cameras on the same side of it.
       for (int attempt = 0;; ++attempt) {
@@ -178,6 +189,9 @@ Scene generate(const SceneParams& p) {
 
   const int n_out = static_cast<int>(std::lround(p.outlier_fraction * p.n));
   const int n_in = p.n - n_out;
+  // plane_parallax: the first n_plane inliers on the plane, the rest off it.
+  const int n_plane =
+      p.scene == SceneType::PlaneParallax ? static_cast<int>(std::lround(p.plane_fraction * n_in)) : n_in;
   scene.matches.reserve(p.n);
   const long max_attempts = 1000L * (n_in + 10);
   long attempts = 0;
@@ -196,6 +210,17 @@ Scene generate(const SceneParams& p) {
       if (std::abs(denom) < 1e-9) continue;
       depth = plane_d / denom;
       if (depth <= 0.1) continue;
+    } else if (p.scene == SceneType::PlaneParallax) {
+      const double denom = normal.dot(ray);
+      if (std::abs(denom) < 1e-9) continue;
+      const double plane_depth = plane_d / denom;
+      if (static_cast<int>(scene.matches.size()) < n_plane) {
+        depth = plane_depth;
+        if (depth <= 0.1) continue;
+      } else {
+        depth = rng.uniform(kNearDepth, kFarDepth);
+        if (std::abs(depth - plane_depth) < 0.75) continue;
+      }
     }
     const Eigen::Vector3d X2 = truth.R * (depth * ray) + truth.t;
     if (X2.z() <= 0.1 * depth) continue;
@@ -222,7 +247,20 @@ Scene generate(const SceneParams& p) {
     scene.matches.push_back(c);
   }
   // Interleave outliers with inliers (Fisher–Yates on our own generator).
-  for (size_t i = scene.matches.size(); i > 1; --i) std::swap(scene.matches[i - 1], scene.matches[rng.index(i)]);
+  if (p.scene != SceneType::PlaneParallax) {
+    for (size_t i = scene.matches.size(); i > 1; --i) std::swap(scene.matches[i - 1], scene.matches[rng.index(i)]);
+    return scene;
+  }
+  // The same shuffle, with the inliers' plane membership carried along.
+  std::vector<int> tag(scene.matches.size());
+  for (size_t i = 0; i < tag.size(); ++i) tag[i] = static_cast<int>(i);
+  for (size_t i = scene.matches.size(); i > 1; --i) {
+    const size_t j = rng.index(i);
+    std::swap(scene.matches[i - 1], scene.matches[j]);
+    std::swap(tag[i - 1], tag[j]);
+  }
+  for (size_t i = 0; i < tag.size(); ++i)
+    if (tag[i] >= n_plane && tag[i] < n_in) truth.off_plane.push_back(static_cast<int>(i));
   return scene;
 }
 
@@ -251,6 +289,10 @@ nlohmann::json truth_to_json(const SceneTruth& t) {
   j["t"] = {t.t.x(), t.t.y(), t.t.z()};
   if (t.plane) j["plane"] = {{"normal", {(*t.plane)[0], (*t.plane)[1], (*t.plane)[2]}}, {"d", (*t.plane)[3]}};
   if (t.max_motion_px) j["max_motion_px"] = *t.max_motion_px;
+  if (p.scene == SceneType::PlaneParallax) {
+    j["plane_fraction"] = p.plane_fraction;
+    j["off_plane"] = t.off_plane;
+  }
   j["noise_px"] = p.noise_px;
   j["outlier_fraction"] = p.outlier_fraction;
   j["n"] = p.n;

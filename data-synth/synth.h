@@ -25,9 +25,14 @@ namespace radmatch::synth {
 // static: general depths, camera 2 has camera 1's focal length and moved by a tiny random
 // rotation and translation (t ≠ 0), scaled so that the largest image motion of a scene point
 // (SceneTruth::max_motion_px) is uniform in [0.1, 0.9] px.
-enum class SceneType { General, Plane, Rotation, Static };
+// plane_parallax: a dominant plane (the plane scene's) with a minority of points off it: of the
+// inliers, round(plane_fraction · inliers) on the plane, the others at the general depths
+// (3.5–6.5) at least 0.75 units in depth from the plane along their ray (SceneTruth::off_plane).
+enum class SceneType { General, Plane, Rotation, Static, PlaneParallax };
 std::optional<SceneType> parse_scene(std::string_view name);
 const char* scene_name(SceneType scene);
+// Every scene's name, in the order of SceneType.
+const std::vector<std::string>& scene_names();
 
 struct SceneParams {
   SceneType scene = SceneType::General;
@@ -38,6 +43,7 @@ struct SceneParams {
   double outlier_fraction = 0.0;        // in [0, 1]
   int n = 200;                          // correspondences in all
   uint64_t seed = 1;
+  double plane_fraction = 0.85;         // plane_parallax: the share of the inliers on the plane
 };
 
 struct Correspondence {
@@ -63,6 +69,8 @@ struct SceneTruth {
   // under so small a motion a pixel moves by a + b/depth to first order, so its largest motion
   // over the depths is at one end. A bound for every noise-free correspondence.
   std::optional<double> max_motion_px;
+  // plane_parallax: the indices of the matches that are inliers off the plane (ascending).
+  std::vector<int> off_plane;
 };
 
 struct Scene {
