@@ -27,7 +27,20 @@ EstimatorSettings settings_for(ModelKind kind, DistortionMode mode, const Estima
   s.distortion = mode;
   s.lambda_range = o.lambda_range;
   s.threshold_px = o.threshold.of(kind);
+  s.seed = o.ransac.seed;
   return s;
+}
+
+// DEGENSAC where it applies: F from 7-point samples. The sample's test is at twice the H
+// family's threshold: its H comes from three noisy points and F and transfers the sample's
+// other points worse than a fitted H would (bench_degensac, 10 seeds: at 1× the test missed the
+// plane on 2–4 seeds of 10 at plane fractions 0.8–0.95, at 2× on 1–2); a false alarm costs one
+// completion, whose model is kept only if it lowers the cost. The completion's own plane test
+// (on and off the plane) stays at the H threshold.
+void set_degeneracy_check(EstimatorSettings& s, const SolverInfo& sampler, const EstimateOptions& o) {
+  s.degeneracy_check = o.degeneracy_check && s.kind == ModelKind::F && sampler.sample_size == 7;
+  s.degeneracy_threshold_px = 2.0 * o.threshold.h_px;
+  s.plane_threshold_px = o.threshold.h_px;
 }
 
 double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vector<int>& idx) {
@@ -178,6 +191,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
                 std::to_string(d->size());
     return r;
   }
+  set_degeneracy_check(settings, *sampler_solver, o);
   TwoViewEstimator est(*d, *sampler_solver, settings);
   RansacOptions ro;
   ro.threshold = settings.threshold_px;
@@ -204,6 +218,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   const auto result = ransac(est, ro);
   r.iterations = result.iterations;
   r.found_at = result.found_at;
+  r.completions = result.completions;
+  r.completions_kept = result.completions_kept;
   // A model is found when it has more inliers than the points that determine one: the family's
   // minimal sample (5 for H + λ even when a 4-point sampled-λ generator drew the hypotheses).
   const int determining = settings.fixed_lambda ? m : std::max(m, minimal_solver(kind, mode).sample_size);
@@ -255,6 +271,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       EstimatorSettings pin_settings = settings_for(kind, DistortionMode::None, o);
       if (kind == ModelKind::F) pin_settings.non_minimal = find_solver("f8");
       const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
+      set_degeneracy_check(pin_settings, pin_solver, o);
       TwoViewEstimator pin_est(*d, pin_solver, pin_settings);
       // No more samples than the main search drew: under strong distortion the pinhole model
       // finds few inliers and would otherwise run to the iteration cap for nothing.

@@ -61,6 +61,9 @@ struct EstimateOptions {
   // λ is "determined" when its standard deviation from the refinement (both λ's for separate
   // distortion) is at most this, in normalised units (LambdaCertainty in two_view_estimate.h).
   double max_lambda_sigma = 0.02;
+  // DEGENSAC for F from 7-point samples (the default generators, robust/degeneracy.h): samples
+  // dominated by a plane are completed by plane and parallax. Off: the search as before it.
+  bool degeneracy_check = true;
 
   // Throws OptionError (io/errors.h) naming the first option out of its range: thresholds
   // finite and positive, confidence in (0, 1), iterations and voting samples ≥ 1, a valid λ
@@ -98,6 +101,9 @@ struct FamilyResult {
   std::vector<int> inliers;  // indices into the full input
   int iterations = 0;
   int found_at = 0;  // RANSAC's iteration that drew the best model's sample
+  // DEGENSAC (the main search only): H-degenerate best samples completed, and how many of the
+  // completed models became the new best.
+  int completions = 0, completions_kept = 0;
   double rms_initial = 0.0, rms_final = 0.0;
   int inliers_initial = 0;
   bool refined = false;

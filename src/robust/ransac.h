@@ -8,6 +8,11 @@
 //   double residual2(const Model& m, int i) const;   // squared residual, +inf if undefined
 //   void local_optimize(const Model& m, std::span<const int> inliers,
 //                       std::vector<Model>* models) const;   // candidates from the inliers
+//   // optional: more hypotheses when a sample's model is the new best (DEGENSAC's completion
+//   // of a degenerate sample, robust/degeneracy.h), with that best after its local
+//   // optimisation; called only then, as in Chum et al. 2005, so that its cost is negligible
+//   void complete_degenerate(std::span<const int> sample, const Model& best,
+//                            std::vector<Model>* models) const;
 //
 // Scoring is truncated quadratic, cost = Σ min(r², t²); a hypothesis is abandoned as soon as
 // its partial cost exceeds the best one (exact: the cost only grows), or earlier by Wald's
@@ -74,6 +79,8 @@ struct RansacResult {
   int local_optimizations = 0;
   int found_at = 0;     // the iteration whose sample gave the best model (before LO); 0: none
   bool prosac = false;  // the samples were PROSAC's
+  int completions = 0;       // complete_degenerate calls that gave models
+  int completions_kept = 0;  // of them, those whose model became the new best
 };
 
 // Iterations needed to draw one all-inlier sample of size m with the given confidence.
@@ -200,7 +207,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     best.prosac = true;
   }
   std::vector<int> sample(m), inliers;
-  std::vector<Model> models, lo_models;
+  std::vector<Model> models, lo_models, completed;
   auto iterations_needed = [&](int inliers_found) {
     return ransac_iterations_needed(std::max(inliers_found, opt.min_inliers_of_interest), n, m, opt.confidence,
                                     opt.max_iterations);
@@ -254,6 +261,26 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     if (!new_best) continue;
     detail::collect_inliers(est, best.model, t2, &best.inliers);
     if (opt.local_optimization) local_optimize(opt.max_local_steps);
+    // The completion sees the model after LO: a sampled-λ generator's model has its grid's λ,
+    // under which a plane of the scene is no homography of the sample's points; LO frees λ.
+    if constexpr (requires { est.complete_degenerate(std::span<const int>(sample), best.model, &completed); }) {
+      est.complete_degenerate(std::span<const int>(sample), best.model, &completed);
+      if (!completed.empty()) ++best.completions;
+      bool kept = false;
+      for (const Model& cand : completed) {
+        const double c = detail::msac_cost(est, cand, t2, best.cost);
+        if (c < best.cost) {
+          best.cost = c;
+          best.model = cand;
+          kept = true;
+        }
+      }
+      if (kept) {
+        ++best.completions_kept;
+        detail::collect_inliers(est, best.model, t2, &best.inliers);
+        if (opt.local_optimization) local_optimize(opt.max_local_steps);
+      }
+    }
     if (opt.sprt) sprt.set(static_cast<double>(best.inliers.size()) / n);
     needed = iterations_needed(static_cast<int>(best.inliers.size()));
   }

@@ -5,6 +5,7 @@
 
 #include "camera/division_model.h"
 #include "geometry/pixel_error.h"
+#include "robust/degeneracy.h"
 #include "robust/sampler.h"
 
 namespace radmatch {
@@ -55,6 +56,26 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
     if (settings_.kind == ModelKind::H && h.inverse.isZero(0.0)) continue;
     models->push_back(h);
   }
+}
+
+void TwoViewEstimator::complete_degenerate(std::span<const int> sample, const Model& h,
+                                           std::vector<Model>* models) const {
+  models->clear();
+  if (!settings_.degeneracy_check || settings_.kind != ModelKind::F || sample.size() != 7) return;
+  std::array<Eigen::Vector2d, 7> a, b;
+  for (int j = 0; j < 7; ++j) {
+    a[j] = data_.x1[sample[j]];
+    b[j] = data_.x2[sample[j]];
+  }
+  const auto plane = find_sample_plane(h.model, a, b, data_.s1, data_.s2, settings_.degeneracy_threshold_px);
+  if (!plane) return;
+  ParallaxOptions po;
+  po.h_threshold_px = settings_.plane_threshold_px;
+  po.f_threshold_px = settings_.threshold_px;
+  po.max_pairs = settings_.parallax_pairs;
+  const auto f = complete_by_parallax(plane->H, plane->H_inverse, h.model.lambda1, h.model.lambda2, data_, po,
+                                      parallax_rng_, &parallax_points_);
+  if (f && plausible(*f)) models->push_back(make_hypothesis(*f, settings_.kind));
 }
 
 void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const {

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <optional>
+#include <random>
 #include <span>
 #include <vector>
 
@@ -44,6 +45,19 @@ struct EstimatorSettings {
   bool local_refinement = true;
   int lo_iterations = 8;
   int lo_max_points = 120;  // LO refines on at most this many inliers (evenly spread)
+  // DEGENSAC (robust/degeneracy.h), for F from 7-point samples only (f7 and the sampled-λ F
+  // generators; other sample sizes are not covered and the flag does nothing): when a sample's
+  // F is RANSAC's new best, the sample is tested for a dominant plane (≥ 5 of its 7 points on
+  // one H compatible with F, at degeneracy_threshold_px of the H distance: twice the H
+  // family's threshold in estimate_family), and if it is one, up to parallax_pairs pairs of
+  // correspondences off that plane (H distance at least plane_threshold_px: the H threshold)
+  // complete it by plane and parallax; the best such F is one more hypothesis
+  // (complete_degenerate). Off: hypotheses and results as without it.
+  bool degeneracy_check = false;
+  double degeneracy_threshold_px = 6.0;
+  double plane_threshold_px = 3.0;
+  int parallax_pairs = 500;
+  uint64_t seed = 0;  // of the parallax pairs' generator
 };
 
 class TwoViewEstimator {
@@ -63,6 +77,10 @@ class TwoViewEstimator {
     return h_distance2(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
   }
   void local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const;
+  // RANSAC's hook for a new best model h from `sample` (robust/ransac.h): with
+  // degeneracy_check, h's F from an H-degenerate 7-point sample completed by plane and parallax
+  // (at most one model); nothing otherwise.
+  void complete_degenerate(std::span<const int> sample, const Model& h, std::vector<Model>* models) const;
 
   // Whether a model is finite and its λs are in the plausible range.
   bool plausible(const TwoViewModel& m) const;
@@ -75,6 +93,8 @@ class TwoViewEstimator {
   mutable std::vector<int> lo_points_;
   mutable std::vector<Eigen::Vector2d> lo_x1_, lo_x2_;
   mutable uint64_t inner_seed_ = 1;
+  mutable std::mt19937_64 parallax_rng_{settings_.seed ^ 0xd1b54a32d192ed03ull};
+  mutable std::vector<int> parallax_points_;
 };
 
 }  // namespace radmatch
