@@ -12,7 +12,8 @@
 //                         [DISTORTION [GENERATORS]]]]]
 //   (DISTORTION none|shared|separate overrides the per-pair choice, GENERATORS default|minimal|
 //   sampled the hypothesis generator of each family (solvers/registry.h), for comparisons; an
-//   argument "-" keeps its default)
+//   argument "-" keeps its default; RADMATCH_BENCH_DEGENSAC=0 in the environment turns DEGENSAC
+//   off, EstimateOptions::degeneracy_check, for the comparison)
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
@@ -60,6 +61,7 @@ int main(int argc, char** argv) {
     in.x1 = p.in1;
     in.x2 = p.in2;
     EstimateOptions o;
+    if (const char* dg = std::getenv("RADMATCH_BENCH_DEGENSAC")) o.degeneracy_check = std::string(dg) != "0";
     if (given(2)) o.threshold.f_px = std::atof(argv[2]);
     if (given(3)) o.threshold.h_px = std::atof(argv[3]);
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;
