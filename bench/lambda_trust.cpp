@@ -133,6 +133,8 @@ void summary(const Tally (&t)[4], const char* title) {
         // Not found counts as not determined.
         goal_line(kind, "lambda not determined (incl. no model)", s.total - s.determined, s.total, 95);
         break;
+      case synth::SceneType::PlaneParallax:  // not among this bench's kinds
+        break;
     }
     std::printf("%-8s |   found %d/%d (no model %d), F %d, H %d, determined %d, within 0.01 %d; |error| median %.4f,"
                 " 90%% %.4f, max %.4f\n",
