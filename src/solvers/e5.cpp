@@ -1,0 +1,321 @@
+// The five-point solver (Stewénius, Engels, Nistér 2006, §3), in radmatch's conventions (e5.h).
+//
+// 1. Each correspondence gives one row (r2 ⊗ r1)ᵀ e = 0 in e = vec_rows(E) (the rays scaled to
+//    unit length first, so every row has unit norm). The 5×9 system has a 4-dimensional null
+//    space; an orthonormal basis X, Y, Z, W comes from the Householder QR of its transpose
+//    (no structural zeros, unlike an echelon basis), which also detects rank < 5.
+// 2. E = xX + yY + zZ + W (dehomogenised at W's coefficient; the orthonormal basis makes a true
+//    E with no W component a set of measure zero). The cubic constraints
+//      det E = 0   and   2 EEᵀE − tr(EEᵀ) E = 0   (9 equations)
+//    are 10 equations in the 20 monomials of degree ≤ 3 in (x, y, z), ordered
+//      x³ x²y x²z xy² xyz xz² y³ y²z yz² z³ | x² xy xz y² yz z² x y z 1.
+// 3. Gauss–Jordan elimination (partial pivoting) of the first 10 columns: [I | G], each cubic
+//    monomial m_i = −G(i, :)·b on the basis b = (x², xy, xz, y², yz, z², x, y, z, 1). In
+//    grevlex order these 10 rows are a Gröbner basis for generic data and b a basis of the
+//    quotient ring (10 solutions).
+// 4. The action matrix of multiplication by x: x·b_j is a cubic of the first six basis monomials
+//    (x³, x²y, x²z, xy², xyz, xz², i.e. rows 0–5 of G) and a basis monomial for the last four
+//    (x·x = x², x·y = xy, x·z = xz, x·1 = x). Its right eigenvectors are b at the solutions;
+//    (x, y, z, 1) ~ entries 6..9 of the eigenvector give E = v6 X + v7 Y + v8 Z + v9 W without
+//    dividing by v9 (solutions near the chart's infinity stay finite).
+// 5. Only real eigenvalues are kept (Francis QR, then one step of inverse iteration per real
+//    eigenvalue: solvers/algebra/real_eigenpairs.h), then each E gets one Gauss–Newton step on
+//    the 10 cubic equations in the (x, y, z) chart of its largest coordinate, and is kept only if
+//    its constraints (det E and the trace constraint, relative to ‖E‖³) are small.
+#include "solvers/e5.h"
+
+#include <Eigen/Dense>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "solvers/algebra/gaussian_elimination.h"
+#include "solvers/algebra/null_space.h"
+#include "solvers/algebra/real_eigenpairs.h"
+#include "solvers/sampled_lambda.h"
+
+namespace radmatch {
+namespace {
+
+// Rank test of the 5×9 system (the column norms of its Householder QR, rows of unit norm).
+constexpr double kRankTol = 1e-10;
+// The 10×10 cubic block of step 3.
+constexpr double kPivotTol = 1e-12;
+// Eigenvalues with |Im| ≤ kImagTol (1 + |Re|) count as real (a real double root may come out as a
+// close complex pair).
+constexpr double kImagTol = 1e-8;
+// A returned E satisfies its cubic constraints to this, relative to ‖E‖³ = 1.
+constexpr double kConstraintTol = 1e-6;
+
+// Polynomials in (x, y, z): linear (x, y, z, 1), quadratic (the basis b) and cubic (20 monomials).
+using Lin = std::array<double, 4>;
+using Quad = std::array<double, 10>;
+using Cubic = std::array<double, 20>;
+
+// Exponents of the 20 monomials in the order of step 2.
+constexpr unsigned char kExp[20][3] = {{3, 0, 0}, {2, 1, 0}, {2, 0, 1}, {1, 2, 0}, {1, 1, 1}, {1, 0, 2}, {0, 3, 0},
+                                       {0, 2, 1}, {0, 1, 2}, {0, 0, 3}, {2, 0, 0}, {1, 1, 0}, {1, 0, 1}, {0, 2, 0},
+                                       {0, 1, 1}, {0, 0, 2}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 0}};
+constexpr unsigned char kLinExp[4][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0, 0, 0}};
+
+struct MonomialIndex {
+  int idx[4][4][4] = {};
+};
+constexpr MonomialIndex make_index() {
+  MonomialIndex m;
+  for (int i = 0; i < 20; ++i) m.idx[kExp[i][0]][kExp[i][1]][kExp[i][2]] = i;
+  return m;
+}
+constexpr MonomialIndex kIndex = make_index();
+
+constexpr int index_of(int a, int b, int c) { return kIndex.idx[a][b][c]; }
+
+// Products: linear × linear → quadratic (indices 10..19 of the cubic order, minus 10).
+constexpr std::array<std::array<int, 4>, 4> make_ll() {
+  std::array<std::array<int, 4>, 4> t{};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      t[i][j] = index_of(kLinExp[i][0] + kLinExp[j][0], kLinExp[i][1] + kLinExp[j][1], kLinExp[i][2] + kLinExp[j][2]) -
+                10;
+  return t;
+}
+constexpr auto kLL = make_ll();
+
+constexpr std::array<std::array<int, 4>, 10> make_ql() {
+  std::array<std::array<int, 4>, 10> t{};
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 4; ++j)
+      t[i][j] = index_of(kExp[10 + i][0] + kLinExp[j][0], kExp[10 + i][1] + kLinExp[j][1],
+                         kExp[10 + i][2] + kLinExp[j][2]);
+  return t;
+}
+constexpr auto kQL = make_ql();
+
+Quad mul(const Lin& a, const Lin& b) {
+  Quad q{};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) q[kLL[i][j]] += a[i] * b[j];
+  return q;
+}
+
+void add_mul(const Quad& a, const Lin& b, double s, Cubic* c) {
+  for (int i = 0; i < 10; ++i) {
+    const double ai = s * a[i];
+    if (ai == 0.0) continue;
+    for (int j = 0; j < 4; ++j) (*c)[kQL[i][j]] += ai * b[j];
+  }
+}
+
+Quad sub(const Quad& a, const Quad& b) {
+  Quad q;
+  for (int i = 0; i < 10; ++i) q[i] = a[i] - b[i];
+  return q;
+}
+
+using Basis = std::array<Eigen::Matrix3d, 4>;  // X, Y, Z, W
+
+// The 10 cubic constraints of step 2 as rows of the 10×20 coefficient matrix.
+Eigen::Matrix<double, 10, 20, Eigen::RowMajor> constraint_matrix(const Basis& N) {
+  Lin L[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) L[i][j] = {N[0](i, j), N[1](i, j), N[2](i, j), N[3](i, j)};
+  Eigen::Matrix<double, 10, 20, Eigen::RowMajor> M = Eigen::Matrix<double, 10, 20, Eigen::RowMajor>::Zero();
+  // det E by the first row's cofactors.
+  Cubic det{};
+  add_mul(sub(mul(L[1][1], L[2][2]), mul(L[1][2], L[2][1])), L[0][0], 1.0, &det);
+  add_mul(sub(mul(L[1][0], L[2][2]), mul(L[1][2], L[2][0])), L[0][1], -1.0, &det);
+  add_mul(sub(mul(L[1][0], L[2][1]), mul(L[1][1], L[2][0])), L[0][2], 1.0, &det);
+  for (int k = 0; k < 20; ++k) M(0, k) = det[k];
+  // Λ = EEᵀ − ½ tr(EEᵀ) I (symmetric), then Λ E = 0.
+  Quad S[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      Quad q{};
+      for (int k = 0; k < 3; ++k) {
+        const Quad p = mul(L[i][k], L[j][k]);
+        for (int m = 0; m < 10; ++m) q[m] += p[m];
+      }
+      S[i][j] = S[j][i] = q;
+    }
+  Quad half_trace;
+  for (int m = 0; m < 10; ++m) half_trace[m] = 0.5 * (S[0][0][m] + S[1][1][m] + S[2][2][m]);
+  for (int i = 0; i < 3; ++i) S[i][i] = sub(S[i][i], half_trace);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Cubic c{};
+      for (int k = 0; k < 3; ++k) add_mul(S[i][k], L[k][j], 1.0, &c);
+      for (int k = 0; k < 20; ++k) M(1 + 3 * i + j, k) = c[k];
+    }
+  return M;
+}
+
+Eigen::Matrix3d combine(const Basis& N, const Eigen::Vector4d& v) {
+  return v(0) * N[0] + v(1) * N[1] + v(2) * N[2] + v(3) * N[3];
+}
+
+// The 10 constraints at E with their gradient with respect to E (as 10×9, row-major vec).
+Eigen::Matrix<double, 10, 1> constraints(const Eigen::Matrix3d& E, Eigen::Matrix<double, 10, 9>* J) {
+  Eigen::Matrix<double, 10, 1> r;
+  r(0) = E.determinant();
+  const Eigen::Matrix3d EEt = E * E.transpose();
+  const Eigen::Matrix3d T = 2.0 * EEt * E - EEt.trace() * E;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(1 + 3 * i + j) = T(i, j);
+  if (J) {
+    // d det / dE = cofactor matrix.
+    Eigen::Matrix3d C;
+    C.row(0) = E.row(1).cross(E.row(2));
+    C.row(1) = E.row(2).cross(E.row(0));
+    C.row(2) = E.row(0).cross(E.row(1));
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) (*J)(0, 3 * a + b) = C(a, b);
+    // dT = 2(dE EᵀE + E dEᵀ E + EEᵀ dE) − 2 tr(E dEᵀ) E − tr(EEᵀ) dE.
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) {
+        Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
+        D(a, b) = 1.0;
+        const Eigen::Matrix3d dT = 2.0 * (D * E.transpose() * E + E * D.transpose() * E + EEt * D) -
+                                   2.0 * E(a, b) * E - EEt.trace() * D;
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) (*J)(1 + 3 * i + j, 3 * a + b) = dT(i, j);
+      }
+  }
+  return r;
+}
+
+// One Gauss–Newton step on the constraints in the null-space coordinates v (E = Σ v_k N_k), with
+// the largest |v_k| held fixed; v is rescaled to unit norm. Returns the relative residual after.
+double polish(const Basis& N, const Eigen::Matrix<double, 9, 4>& Nv, Eigen::Vector4d* v) {
+  Eigen::Index fixed;
+  v->cwiseAbs().maxCoeff(&fixed);
+  Eigen::Matrix3d E = combine(N, *v);
+  Eigen::Matrix<double, 10, 9> JE;
+  Eigen::Matrix<double, 10, 1> r = constraints(E, &JE);
+  const Eigen::Matrix<double, 10, 4> Jv = JE * Nv;  // Nv's columns are vec_rows(N[k])
+  Eigen::Matrix<double, 10, 3> J;
+  for (int k = 0, c = 0; k < 4; ++k)
+    if (k != fixed) J.col(c++) = Jv.col(k);
+  const Eigen::Vector3d d = J.colPivHouseholderQr().solve(-r);
+  if (d.allFinite()) {
+    Eigen::Vector4d w = *v;
+    for (int k = 0, c = 0; k < 4; ++k)
+      if (k != fixed) w(k) += d(c++);
+    const Eigen::Matrix3d E2 = combine(N, w);
+    const double n1 = E.norm(), n2 = E2.norm();
+    const double before = r.norm() / (n1 * n1 * n1);
+    const double after = constraints(E2, nullptr).norm() / (n2 * n2 * n2);
+    if (after <= before) {
+      *v = w / w.norm();
+      return after;
+    }
+    *v /= v->norm();
+    return before;
+  }
+  *v /= v->norm();
+  return r.norm() / std::pow(E.norm(), 3);
+}
+
+}  // namespace
+
+int e5(std::span<const Eigen::Vector3d> rays1, std::span<const Eigen::Vector3d> rays2,
+       std::vector<TwoViewModel>* models) {
+  models->clear();
+  if (rays1.size() < 5 || rays2.size() < 5) return 0;
+
+  // 1. The epipolar rows, as the columns of a 9×5 matrix.
+  Eigen::Matrix<double, 9, 5> At;
+  for (int i = 0; i < 5; ++i) {
+    const double n1 = rays1[i].norm(), n2 = rays2[i].norm();
+    if (!(n1 > 0.0) || !(n2 > 0.0) || !std::isfinite(n1) || !std::isfinite(n2)) return 0;
+    const Eigen::Vector3d r1 = rays1[i] / n1, r2 = rays2[i] / n2;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) At(3 * a + b, i) = r2(a) * r1(b);
+  }
+  Eigen::Matrix<double, 9, 4> Nv;
+  if (!linalg::orthonormal_null_space<9, 5>(At, &Nv, kRankTol)) return 0;
+  Basis N;
+  for (int k = 0; k < 4; ++k) N[k] = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(Nv.col(k).data());
+
+  // 2–3. The constraints, eliminated to [I | G].
+  Eigen::Matrix<double, 10, 20, Eigen::RowMajor> M = constraint_matrix(N);
+  if (!algebra::gauss_jordan<10, 20>(&M, kPivotTol) || !M.allFinite()) return 0;
+  const auto G = M.rightCols<10>();
+
+  // 4. Multiplication by x on b = (x², xy, xz, y², yz, z², x, y, z, 1).
+  Eigen::Matrix<double, 10, 10> A = Eigen::Matrix<double, 10, 10>::Zero();
+  for (int j = 0; j < 6; ++j) A.row(j) = -G.row(j);
+  A(6, 0) = 1.0;  // x·x = x²
+  A(7, 1) = 1.0;  // x·y = xy
+  A(8, 2) = 1.0;  // x·z = xz
+  A(9, 6) = 1.0;  // x·1 = x
+
+  // 5. Real eigenpairs; the readout of (x, y, z, 1) in the Hessenberg basis.
+  algebra::RealEigenpairs<10> eig;
+  if (!eig.compute(A)) return 0;
+  std::array<double, 10> mu;
+  const int n = eig.near_real_eigenvalues(std::numeric_limits<double>::infinity(), kImagTol, &mu);
+  Eigen::Matrix<double, 4, 10> W = Eigen::Matrix<double, 4, 10>::Zero();
+  for (int k = 0; k < 4; ++k) W(k, 6 + k) = 1.0;
+  eig.to_hessenberg_basis(&W);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Vector4d v = W * eig.hessenberg_eigenvector(mu[i]);
+    const double norm = v.norm();
+    if (!(norm > 0.0) || !std::isfinite(norm)) continue;
+    v /= norm;
+    const double residual = polish(N, Nv, &v);
+    if (!(residual <= kConstraintTol)) continue;
+    Eigen::Matrix3d E = combine(N, v);
+    const double en = E.norm();
+    if (!(en > 0.0) || !std::isfinite(en)) continue;
+    E /= en;
+    if (!E.allFinite()) continue;
+    models->push_back({E, 0.0, 0.0});
+  }
+  return static_cast<int>(models->size());
+}
+
+int e5(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1, double focal2,
+       std::vector<TwoViewModel>* models) {
+  models->clear();
+  if (x1.size() < 5 || x2.size() < 5) return 0;
+  if (!(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) || !std::isfinite(focal2)) return 0;
+  std::array<Eigen::Vector3d, 5> r1, r2;
+  for (int i = 0; i < 5; ++i) {
+    r1[i] = Eigen::Vector3d(x1[i].x() / focal1, x1[i].y() / focal1, 1.0);
+    r2[i] = Eigen::Vector3d(x2[i].x() / focal2, x2[i].y() / focal2, 1.0);
+  }
+  return e5(std::span<const Eigen::Vector3d>(r1), std::span<const Eigen::Vector3d>(r2), models);
+}
+
+int e5(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
+       std::vector<TwoViewModel>* models) {
+  return e5(x1, x2, 1.0, 1.0, models);
+}
+
+int e5_sampled_shared(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
+                      double focal2, std::vector<TwoViewModel>* models) {
+  models->clear();
+  if (x1.size() < 5 || x2.size() < 5) return 0;
+  if (!(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) || !std::isfinite(focal2)) return 0;
+  thread_local std::vector<TwoViewModel> solutions;  // no allocation per draw
+  std::array<Eigen::Vector3d, 5> r1, r2;
+  for (const double lambda : kSampledLambdas) {
+    bool ok = true;
+    for (int i = 0; i < 5 && ok; ++i) {
+      const double w1 = 1.0 + lambda * x1[i].squaredNorm(), w2 = 1.0 + lambda * x2[i].squaredNorm();
+      if (!(w1 > 1e-6) || !(w2 > 1e-6)) ok = false;  // as sampled_lambda.cpp: outside the model's domain
+      const Eigen::Vector2d p1 = x1[i] / w1, p2 = x2[i] / w2;
+      r1[i] = Eigen::Vector3d(p1.x() / focal1, p1.y() / focal1, 1.0);
+      r2[i] = Eigen::Vector3d(p2.x() / focal2, p2.y() / focal2, 1.0);
+    }
+    if (!ok) continue;
+    e5(std::span<const Eigen::Vector3d>(r1), std::span<const Eigen::Vector3d>(r2), &solutions);
+    for (TwoViewModel s : solutions) {
+      s.lambda1 = s.lambda2 = lambda;
+      models->push_back(s);
+    }
+  }
+  return static_cast<int>(models->size());
+}
+
+}  // namespace radmatch
