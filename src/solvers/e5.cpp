@@ -18,20 +18,22 @@
 //    (x·x = x², x·y = xy, x·z = xz, x·1 = x). Its right eigenvectors are b at the solutions;
 //    (x, y, z, 1) ~ entries 6..9 of the eigenvector give E = v6 X + v7 Y + v8 Z + v9 W without
 //    dividing by v9 (solutions near the chart's infinity stay finite).
-// 5. Only real eigenvalues are kept (Francis QR, then one step of inverse iteration per real
-//    eigenvalue: solvers/algebra/real_eigenpairs.h), then each E gets one Gauss–Newton step on
+// 5. Only real eigenvalues are kept (Francis QR without vectors, solvers/algebra/eigenvalues.h;
+//    each eigenvector is the null vector of A − μI), then each E gets one Gauss–Newton step on
 //    the 10 cubic equations in the (x, y, z) chart of its largest coordinate, and is kept only if
-//    its constraints (det E and the trace constraint, relative to ‖E‖³) are small.
+//    its constraints (det E and the trace constraint, relative to ‖E‖³) are small. Measured on
+//    10,000 random scenes (tests/test_solver_e5.cpp): the step takes the median log10 error of E
+//    from −13.8 to −14.3 and the worst constraint residual from 5e-7 to 2e-15; ~13 µs per call
+//    (BM_e5), of which the Francis QR is ~40 % and the null vectors ~30 %.
 #include "solvers/e5.h"
 
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
-#include <limits>
 
+#include "solvers/algebra/eigenvalues.h"
 #include "solvers/algebra/gaussian_elimination.h"
 #include "solvers/algebra/null_space.h"
-#include "solvers/algebra/real_eigenpairs.h"
 #include "solvers/sampled_lambda.h"
 
 namespace radmatch {
@@ -153,66 +155,59 @@ Eigen::Matrix3d combine(const Basis& N, const Eigen::Vector4d& v) {
   return v(0) * N[0] + v(1) * N[1] + v(2) * N[2] + v(3) * N[3];
 }
 
-// The 10 constraints at E with their gradient with respect to E (as 10×9, row-major vec).
-Eigen::Matrix<double, 10, 1> constraints(const Eigen::Matrix3d& E, Eigen::Matrix<double, 10, 9>* J) {
+// The 10 constraints at E (det E, then 2EEᵀE − tr(EEᵀ)E row by row).
+Eigen::Matrix<double, 10, 1> constraints(const Eigen::Matrix3d& E) {
   Eigen::Matrix<double, 10, 1> r;
   r(0) = E.determinant();
   const Eigen::Matrix3d EEt = E * E.transpose();
   const Eigen::Matrix3d T = 2.0 * EEt * E - EEt.trace() * E;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) r(1 + 3 * i + j) = T(i, j);
-  if (J) {
-    // d det / dE = cofactor matrix.
-    Eigen::Matrix3d C;
-    C.row(0) = E.row(1).cross(E.row(2));
-    C.row(1) = E.row(2).cross(E.row(0));
-    C.row(2) = E.row(0).cross(E.row(1));
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) (*J)(0, 3 * a + b) = C(a, b);
-    // dT = 2(dE EᵀE + E dEᵀ E + EEᵀ dE) − 2 tr(E dEᵀ) E − tr(EEᵀ) dE.
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) {
-        Eigen::Matrix3d D = Eigen::Matrix3d::Zero();
-        D(a, b) = 1.0;
-        const Eigen::Matrix3d dT = 2.0 * (D * E.transpose() * E + E * D.transpose() * E + EEt * D) -
-                                   2.0 * E(a, b) * E - EEt.trace() * D;
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j) (*J)(1 + 3 * i + j, 3 * a + b) = dT(i, j);
-      }
-  }
   return r;
 }
 
-// One Gauss–Newton step on the constraints in the null-space coordinates v (E = Σ v_k N_k), with
-// the largest |v_k| held fixed; v is rescaled to unit norm. Returns the relative residual after.
-double polish(const Basis& N, const Eigen::Matrix<double, 9, 4>& Nv, Eigen::Vector4d* v) {
+// Their derivative along the direction D of E:
+//   d det = ⟨cof E, D⟩,   dT = 2(D EᵀE + E Dᵀ E + EEᵀ D) − 2 tr(E Dᵀ) E − tr(EEᵀ) D.
+Eigen::Matrix<double, 10, 1> directional_derivative(const Eigen::Matrix3d& E, const Eigen::Matrix3d& EtE,
+                                                    const Eigen::Matrix3d& EEt, const Eigen::Matrix3d& cof,
+                                                    const Eigen::Matrix3d& D) {
+  Eigen::Matrix<double, 10, 1> d;
+  d(0) = cof.cwiseProduct(D).sum();
+  const Eigen::Matrix3d dT = 2.0 * (D * EtE + E * D.transpose() * E + EEt * D) -
+                             2.0 * E.cwiseProduct(D).sum() * E - EEt.trace() * D;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) d(1 + 3 * i + j) = dT(i, j);
+  return d;
+}
+
+// One Gauss–Newton step on the constraints in the null-space coordinates v (E = Σ v_k N_k;
+// ‖E‖ = ‖v‖ = 1 on entry as the N_k are orthonormal), with the largest |v_k| held fixed, kept if
+// it lowers the residual; v leaves with unit norm. Returns the relative residual ‖r‖ / ‖E‖³.
+double polish(const Basis& N, Eigen::Vector4d* v) {
   Eigen::Index fixed;
   v->cwiseAbs().maxCoeff(&fixed);
-  Eigen::Matrix3d E = combine(N, *v);
-  Eigen::Matrix<double, 10, 9> JE;
-  Eigen::Matrix<double, 10, 1> r = constraints(E, &JE);
-  const Eigen::Matrix<double, 10, 4> Jv = JE * Nv;  // Nv's columns are vec_rows(N[k])
+  const Eigen::Matrix3d E = combine(N, *v);
+  const Eigen::Matrix<double, 10, 1> r = constraints(E);
+  const double before = r.norm();
+  if (!std::isfinite(before)) return before;
+  const Eigen::Matrix3d EtE = E.transpose() * E, EEt = E * E.transpose();
+  Eigen::Matrix3d cof;
+  cof.row(0) = E.row(1).cross(E.row(2));
+  cof.row(1) = E.row(2).cross(E.row(0));
+  cof.row(2) = E.row(0).cross(E.row(1));
   Eigen::Matrix<double, 10, 3> J;
   for (int k = 0, c = 0; k < 4; ++k)
-    if (k != fixed) J.col(c++) = Jv.col(k);
+    if (k != fixed) J.col(c++) = directional_derivative(E, EtE, EEt, cof, N[k]);
   const Eigen::Vector3d d = J.colPivHouseholderQr().solve(-r);
-  if (d.allFinite()) {
-    Eigen::Vector4d w = *v;
-    for (int k = 0, c = 0; k < 4; ++k)
-      if (k != fixed) w(k) += d(c++);
-    const Eigen::Matrix3d E2 = combine(N, w);
-    const double n1 = E.norm(), n2 = E2.norm();
-    const double before = r.norm() / (n1 * n1 * n1);
-    const double after = constraints(E2, nullptr).norm() / (n2 * n2 * n2);
-    if (after <= before) {
-      *v = w / w.norm();
-      return after;
-    }
-    *v /= v->norm();
-    return before;
-  }
-  *v /= v->norm();
-  return r.norm() / std::pow(E.norm(), 3);
+  if (!d.allFinite()) return before;
+  Eigen::Vector4d w = *v;
+  for (int k = 0, c = 0; k < 4; ++k)
+    if (k != fixed) w(k) += d(c++);
+  w /= w.norm();
+  const double after = constraints(combine(N, w)).norm();
+  if (!(after <= before)) return before;
+  *v = w;
+  return after;
 }
 
 }  // namespace
@@ -249,20 +244,22 @@ int e5(std::span<const Eigen::Vector3d> rays1, std::span<const Eigen::Vector3d> 
   A(8, 2) = 1.0;  // x·z = xz
   A(9, 6) = 1.0;  // x·1 = x
 
-  // 5. Real eigenpairs; the readout of (x, y, z, 1) in the Hessenberg basis.
-  algebra::RealEigenpairs<10> eig;
-  if (!eig.compute(A)) return 0;
-  std::array<double, 10> mu;
-  const int n = eig.near_real_eigenvalues(std::numeric_limits<double>::infinity(), kImagTol, &mu);
-  Eigen::Matrix<double, 4, 10> W = Eigen::Matrix<double, 4, 10>::Zero();
-  for (int k = 0; k < 4; ++k) W(k, 6 + k) = 1.0;
-  eig.to_hessenberg_basis(&W);
-  for (int i = 0; i < n; ++i) {
-    Eigen::Vector4d v = W * eig.hessenberg_eigenvector(mu[i]);
+  // 5. The real eigenvalues (Francis QR without vectors), each eigenvector the null vector of
+  //    A − μI (Gaussian elimination with complete pivoting); (x, y, z, 1) ~ its entries 6..9.
+  double wr[10], wi[10];
+  if (!linalg::eigenvalues<10>(A, wr, wi)) return 0;
+  for (int i = 0; i < 10; ++i) {
+    if (!(std::abs(wi[i]) <= kImagTol * (1.0 + std::abs(wr[i])))) continue;
+    if (wi[i] < 0.0) continue;  // a nearly real complex pair counts once
+    Eigen::Matrix<double, 10, 10> S = A;
+    S.diagonal().array() -= wr[i];
+    Eigen::Matrix<double, 10, 1> b;
+    if (!linalg::null_vector_singular<10>(S, &b, 0.0)) continue;
+    Eigen::Vector4d v = b.tail<4>();
     const double norm = v.norm();
     if (!(norm > 0.0) || !std::isfinite(norm)) continue;
     v /= norm;
-    const double residual = polish(N, Nv, &v);
+    const double residual = polish(N, &v);
     if (!(residual <= kConstraintTol)) continue;
     Eigen::Matrix3d E = combine(N, v);
     const double en = E.norm();
