@@ -1,10 +1,17 @@
 // `radmatch rank`: flags → RankOptions, the ranking (src/pipeline/rank_pipeline.h), the TSV on
 // stdout and the reports with --json.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "cli_common.h"
+#include "imaging/image_file.h"
 #include "imaging/image_folder.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
@@ -24,6 +31,59 @@ std::string fmt(double v, const char* f) {
   return b;
 }
 
+// "K/N" with 1 ≤ K ≤ N.
+std::optional<std::pair<int, int>> parse_shard(const std::string& v) {
+  int k = 0, n = 0;
+  char slash = 0, extra = 0;
+  if (std::sscanf(v.c_str(), "%d%c%d%c", &k, &slash, &n, &extra) != 3 || slash != '/' || k < 1 || n < 1 || k > n)
+    return std::nullopt;
+  return std::make_pair(k, n);
+}
+
+// The ranking's lines (TSV) and reports (--json).
+void write_ranking(const std::vector<RankRow>& rows, const std::vector<nlohmann::json>& reports, bool header,
+                   const std::string& json) {
+  std::string text;
+  if (header) text += "score\tf_inliers\th_inliers\tlambda1\tlambda2\timage1\timage2\n";
+  for (const RankRow& r : rows)
+    text += fmt(r.score, "%.4f") + "\t" + std::to_string(r.f_inliers) + "\t" + std::to_string(r.h_inliers) + "\t" +
+            fmt(r.lambda1, "%.5f") + "\t" + fmt(r.lambda2, "%.5f") + "\t" + r.image1 + "\t" + r.image2 + "\n";
+  if (!json.empty()) write_file_atomically(json, nlohmann::json(reports).dump(2) + "\n");
+  std::cout << text << std::flush;
+}
+
+// rank --merge: the shards' reports, as one run would have ranked them.
+int merge_shards(const std::vector<std::string>& files, int top, bool header, const std::string& json) {
+  std::vector<RankRow> rows;
+  std::vector<std::string> sources;
+  std::vector<nlohmann::json> reports;
+  for (const std::string& f : files) {
+    nlohmann::json a;
+    const std::vector<unsigned char> bytes = imaging::read_file_bytes(f);
+    try {
+      a = nlohmann::json::parse(bytes.begin(), bytes.end());
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(f + ": not JSON (" + e.what() + ")");
+    }
+    if (!a.is_array()) throw InputError(f + ": not a rank --json report (an array)");
+    for (const auto& report : a) {
+      rows.push_back(rank_row_from_json(report, f));
+      sources.push_back(f);
+      reports.push_back(report);
+    }
+  }
+  std::vector<RankRow> merged = merge_rankings(rows, sources);
+  // Reports follow their rows into the merged order (positions are unique once merged).
+  std::map<int, const nlohmann::json*> by_position;
+  for (size_t i = 0; i < rows.size(); ++i) by_position[rows[i].position] = &reports[i];
+  const bool any_scored = std::any_of(merged.begin(), merged.end(), [](const RankRow& r) { return r.scored; });
+  if (top > 0 && static_cast<int>(merged.size()) > top) merged.resize(top);
+  std::vector<nlohmann::json> ordered;
+  for (const RankRow& r : merged) ordered.push_back(*by_position.at(r.position));
+  write_ranking(merged, ordered, header, json);
+  return any_scored ? kOk : kNoModel;
+}
+
 void print_timing(const RankTiming& t) {
   char line[512];
   std::snprintf(line, sizeof line,
@@ -40,7 +100,8 @@ void print_timing(const RankTiming& t) {
 void add_rank_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("rank", "Rank image pairs by seed score (H inliers / F inliers) for SfM initialisation");
   struct Options {
-    std::vector<std::string> inputs;
+    std::vector<std::string> inputs, merge;
+    std::string shard;
     std::string pairs_file, json, cache_dir, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
                                   lambda_selection = "ransac";
     int window = 0, top = 0, min_inliers = 50, jobs = 0;
@@ -51,6 +112,12 @@ void add_rank_command(CLI::App& app, Action& run) {
   auto opt = std::make_shared<Options>();
   cmd->add_option("IMAGES", opt->inputs, "Images and/or folders of images (every pair, or --window)");
   cmd->add_option("--pairs", opt->pairs_file, "File with two image paths a line (like COLMAP's pair lists)");
+  cmd->add_option("--shard", opt->shard,
+                  "K/N: rank only shard K of N of the pair list (every N-th pair from the K-th), for --merge")
+      ->check([](const std::string& v) { return parse_shard(v) ? std::string() : "must be K/N with 1 <= K <= N"; });
+  cmd->add_option("--merge", opt->merge,
+                  "Merge the --json reports of the shards of one pair list into the ranking of one run (no images)")
+      ->expected(1, -1);
   cmd->add_option("--window", opt->window, "Only pairs at most K apart in the sorted input order (video)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--f-threshold", opt->f_threshold, "F inlier threshold in pixels (loose)")
@@ -98,6 +165,12 @@ void add_rank_command(CLI::App& app, Action& run) {
   cmd->add_flag("--no-refine", opt->no_refine, "Skip the LM refinement");
 
   run = [opt]() -> int {
+    if (!opt->merge.empty()) {
+      if (!opt->inputs.empty() || !opt->pairs_file.empty() || !opt->shard.empty())
+        throw InputError("--merge: merges reports; give no images, --pairs or --shard with it");
+      refuse_overwriting_input(opt->json, opt->merge, "--json " + opt->json);
+      return merge_shards(opt->merge, opt->top, opt->header, opt->json);
+    }
     // Options → RankOptions (the estimate through the shared helper).
     EstimateCliOptions ec;
     ec.est = opt->pair.estimate;
@@ -134,6 +207,10 @@ void add_rank_command(CLI::App& app, Action& run) {
       input = RankInput::all_pairs(images, opt->window);
     }
     if (input.pairs.empty()) throw InputError(opt->pairs_file + ": no pairs");
+    if (!opt->shard.empty()) {
+      const auto [k, n] = *parse_shard(opt->shard);
+      input = input.shard(k, n);
+    }
     if (!opt->cache_dir.empty() && opt->no_feature_cache)
       throw InputError("--cache: cannot be combined with --no-feature-cache");
     std::vector<std::string> inputs = input.images;
@@ -143,23 +220,18 @@ void add_rank_command(CLI::App& app, Action& run) {
     ProgressBar progress("rank");
     ro.on_failure = [&](const std::string& error) { progress.print_line("radmatch: rank: " + error); };
     ro.on_progress = [&](int finished, int total) { progress.update(finished, total); };
-    RankResult result = rank_pairs(input, ro);
+    RankResult result = input.pairs.empty() ? RankResult{} : rank_pairs(input, ro);  // an empty shard
     progress.finish();
 
     const bool any_scored = result.any_scored();
     if (opt->top > 0 && static_cast<int>(result.rows.size()) > opt->top) result.rows.resize(opt->top);
-    std::string text;
-    if (opt->header) text += "score\tf_inliers\th_inliers\tlambda1\tlambda2\timage1\timage2\n";
-    nlohmann::json reports = nlohmann::json::array();
-    for (const RankRow& r : result.rows) {
-      text += fmt(r.score, "%.4f") + "\t" + std::to_string(r.f_inliers) + "\t" + std::to_string(r.h_inliers) + "\t" +
-              fmt(r.lambda1, "%.5f") + "\t" + fmt(r.lambda2, "%.5f") + "\t" + r.image1 + "\t" + r.image2 + "\n";
-      if (!opt->json.empty()) reports.push_back(rank_row_json(r));
-    }
-    if (!opt->json.empty()) write_file_atomically(opt->json, reports.dump(2) + "\n");
-    std::cout << text << std::flush;
+    std::vector<nlohmann::json> reports;
+    if (!opt->json.empty())
+      for (const RankRow& r : result.rows) reports.push_back(rank_row_json(r));
+    write_ranking(result.rows, reports, opt->header, opt->json);
     if (opt->timing) print_timing(result.timing);
-    return any_scored ? kOk : kNoModel;
+    // A shard with no pairs (more shards than pairs) is not a failure of the run.
+    return any_scored || input.pairs.empty() ? kOk : kNoModel;
   };
 }
 

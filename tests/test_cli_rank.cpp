@@ -205,3 +205,48 @@ TEST_F(CliRank, DiskCacheGivesTheSameRankingAndIsReadBack) {
 }
 
 }  // namespace
+
+// Sharding and merging: the shards of one pair list (--shard K/N), merged from their --json
+// reports (--merge), print exactly the ranking of one run; a missing or repeated shard is bad
+// input; a shard without pairs is empty and not a failure.
+TEST_F(CliRank, ShardsMergeIntoTheRankingOfOneRun) {
+  const std::string imgs = shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " " +
+                           shell_quote(path("p1.png")) + " " + shell_quote(path("p2.png"));
+  const auto whole = run_radmatch("rank " + imgs + " --seed 1 --header -j 1");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  ASSERT_EQ(parse_tsv(whole.out, true).size(), 6u);
+  std::string shards;
+  for (int k = 1; k <= 4; ++k) {
+    const std::string json = path("shard" + std::to_string(k) + ".json");
+    const auto s = run_radmatch("rank " + imgs + " --seed 1 -j 1 --shard " + std::to_string(k) + "/4 --json " +
+                                shell_quote(json));
+    // 1: none of this shard's pairs scored (the two images of different scenes share too little).
+    ASSERT_TRUE(s.exit_code == 0 || s.exit_code == 1) << s.err;
+    EXPECT_EQ(parse_tsv(s.out).size(), k <= 2 ? 2u : 1u);  // 6 pairs round robin over 4 shards
+    shards += " " + shell_quote(json);
+  }
+  const auto merged = run_radmatch("rank --header --merge" + shards + " --json " + shell_quote(path("merged.json")));
+  ASSERT_EQ(merged.exit_code, 0) << merged.err;
+  EXPECT_EQ(merged.out, whole.out);
+  std::ifstream jf(path("merged.json"));
+  const auto j = nlohmann::json::parse(jf);
+  ASSERT_EQ(j.size(), 6u);
+  const auto rows = parse_tsv(merged.out, true);
+  for (size_t k = 0; k < rows.size(); ++k) EXPECT_EQ(j[k].at("rank").at("images")[0], rows[k].a);
+
+  // A shard missing, or merged twice: exit 2, naming the problem.
+  const auto missing = run_radmatch("rank --merge " + shell_quote(path("shard1.json")) + " " +
+                                    shell_quote(path("shard2.json")) + " " + shell_quote(path("shard3.json")));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("a shard is missing"), std::string::npos) << missing.err;
+  const auto twice = run_radmatch("rank --merge" + shards + " " + shell_quote(path("shard4.json")));
+  EXPECT_EQ(twice.exit_code, 2);
+  EXPECT_NE(twice.err.find("is also in"), std::string::npos) << twice.err;
+  // More shards than pairs: an empty shard, exit 0; a bad shard spec: exit 2.
+  const auto empty = run_radmatch("rank " + imgs + " --shard 7/7");
+  EXPECT_EQ(empty.exit_code, 0) << empty.err;
+  EXPECT_EQ(empty.out, "");
+  EXPECT_EQ(run_radmatch("rank " + imgs + " --shard 0/3").exit_code, 2);
+  EXPECT_EQ(run_radmatch("rank " + imgs + " --shard 4/3").exit_code, 2);
+  EXPECT_EQ(run_radmatch("rank " + imgs + " --merge " + shell_quote(path("shard1.json"))).exit_code, 2);
+}

@@ -199,7 +199,9 @@ TEST(EstimatePipeline, UndeterminedLambdaMustBuyATenthOfThePinholeCost) {
       const DistortionTest& t = *m.distortion_test;
       EXPECT_GE(t.penalty, 0.1 * t.pinhole_cost - 1e-9) << "seed " << seed;
       EXPECT_EQ(t.distortion_kept, t.pinhole_cost - t.distortion_cost > t.penalty);
-      if (!t.distortion_kept) EXPECT_EQ(m.lambda1, 0.0);
+      if (!t.distortion_kept) {
+        EXPECT_EQ(m.lambda1, 0.0);
+      }
     }
   }
   EXPECT_GE(undetermined, 3);  // the rule was exercised

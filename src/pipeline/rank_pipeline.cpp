@@ -72,13 +72,12 @@ class Ranker {
       }
       result.timing.decode_ms += s->load_ms;
     }
-    // Ties by more F inliers, then input order (a stable sort).
     result.rows = std::move(rows_);
-    std::stable_sort(result.rows.begin(), result.rows.end(), [](const RankRow& a, const RankRow& b) {
-      if (a.tier != b.tier) return a.tier < b.tier;
-      if (a.scored && a.score != b.score) return a.score < b.score;
-      return a.f_inliers > b.f_inliers;
-    });
+    for (int k = 0; k < n_pairs; ++k) {
+      result.rows[k].position = input_.position(k);
+      result.rows[k].total_pairs = input_.total_pairs > 0 ? input_.total_pairs : n_pairs;
+    }
+    sort_ranking(result.rows);
     return result;
   }
 
@@ -179,6 +178,18 @@ RankInput RankInput::all_pairs(const std::vector<std::string>& images, int windo
   return in;
 }
 
+RankInput RankInput::shard(int k, int n) const {
+  RankInput out;
+  ImageIndex index{out, {}};
+  const int total = static_cast<int>(pairs.size());
+  for (int p = k - 1; p >= 0 && p < total; p += n) {
+    out.pairs.emplace_back(index(images[pairs[p].first]), index(images[pairs[p].second]));
+    out.positions.push_back(position(p));
+  }
+  out.total_pairs = total_pairs > 0 ? total_pairs : total;
+  return out;
+}
+
 RankInput RankInput::listed_pairs(const std::vector<ImagePathPair>& pairs) {
   RankInput in;
   ImageIndex index{in, {}};
@@ -222,8 +233,48 @@ RankRow rank_row(const std::string& image1, const std::string& image2, PairOutco
     }
   }
   if (!r.error.empty()) r.scored = false;
+  r.min_inliers = min_inliers;
   r.tier = !r.scored ? 2 : r.f_inliers >= min_inliers ? 0 : 1;
   return r;
+}
+
+void sort_ranking(std::vector<RankRow>& rows) {
+  std::sort(rows.begin(), rows.end(), [](const RankRow& a, const RankRow& b) {
+    if (a.tier != b.tier) return a.tier < b.tier;
+    if (a.scored && a.score != b.score) return a.score < b.score;
+    if (a.f_inliers != b.f_inliers) return a.f_inliers > b.f_inliers;
+    return a.position < b.position;
+  });
+}
+
+std::vector<RankRow> merge_rankings(std::vector<RankRow> rows, const std::vector<std::string>& sources) {
+  if (rows.empty()) return rows;
+  const int total = rows[0].total_pairs, min_inliers = rows[0].min_inliers;
+  std::vector<int> seen(std::max(total, 0), -1);
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const RankRow& r = rows[i];
+    const std::string& from = sources.at(i);
+    if (r.total_pairs != total)
+      throw InputError(from + ": a ranking of " + std::to_string(r.total_pairs) + " pairs, the others of " +
+                       std::to_string(total) + ": not shards of one list");
+    if (r.min_inliers != min_inliers)
+      throw InputError(from + ": ranked with --min-inliers " + std::to_string(r.min_inliers) + ", the others with " +
+                       std::to_string(min_inliers));
+    if (r.position < 0 || r.position >= total)
+      throw InputError(from + ": pair position " + std::to_string(r.position) + " outside the list of " +
+                       std::to_string(total));
+    if (seen[r.position] >= 0)
+      throw InputError(from + ": pair " + std::to_string(r.position + 1) + " (" + r.image1 + ", " + r.image2 +
+                       ") is also in " + sources.at(seen[r.position]));
+    seen[r.position] = static_cast<int>(i);
+  }
+  const auto missing = std::find(seen.begin(), seen.end(), -1);
+  if (missing != seen.end())
+    throw InputError(std::to_string(std::count(seen.begin(), seen.end(), -1)) + " of " + std::to_string(total) +
+                     " pairs are in none of the rankings (the first: pair " +
+                     std::to_string(missing - seen.begin() + 1) + "): a shard is missing");
+  sort_ranking(rows);
+  return rows;
 }
 
 RankResult rank_pairs(const RankInput& input, const RankOptions& options) { return Ranker(input, options).run(); }

@@ -22,11 +22,20 @@ namespace radmatch {
 struct RankInput {
   std::vector<std::string> images;
   std::vector<std::pair<int, int>> pairs;  // indices into images
+  // Each pair's position in the whole list when this is one shard of it (empty: the whole
+  // list, pair k at k) and the whole list's length: rows keep them, so that shards merge into
+  // the ranking of one run (merge_rankings).
+  std::vector<int> positions;
+  int total_pairs = 0;
 
   // Every pair of `images` (in their order), or only those at most `window` apart (0: all).
   static RankInput all_pairs(const std::vector<std::string>& images, int window = 0);
   // The listed pairs (e.g. read_pairs_file), their images in order of first appearance.
   static RankInput listed_pairs(const std::vector<ImagePathPair>& pairs);
+  // Shard k of n (1 ≤ k ≤ n): the pairs at positions k − 1, k − 1 + n, k − 1 + 2n, … of the
+  // whole list (round robin, so shards get pairs of every part of the list); may be empty.
+  RankInput shard(int k, int n) const;
+  int position(int pair) const { return positions.empty() ? pair : positions[pair]; }
 };
 
 struct RankOptions {
@@ -49,6 +58,9 @@ struct RankRow {
   double score = NAN;          // H inliers / F inliers
   int f_inliers = 0, h_inliers = 0;
   double lambda1 = NAN, lambda2 = NAN;  // F's if determined, else H's, else NaN (normalised units)
+  int position = 0;            // in the whole pair list (RankInput::position)
+  int total_pairs = 0;         // the whole list's length
+  int min_inliers = 0;         // the tier's threshold it was ranked with
   std::string error;           // why the pair failed (empty if it did not)
   std::optional<PairOutcome> outcome;  // the pair's result (RankOptions::keep_outcomes, and no error)
   int tier = 2;                // 0: scored with >= min_inliers F inliers, 1: other scored, 2: failed
@@ -79,5 +91,14 @@ RankResult rank_pairs(const RankInput& input, const RankOptions& options);
 // outcome is moved into the row when `keep_outcome`.
 RankRow rank_row(const std::string& image1, const std::string& image2, PairOutcome* outcome, std::string error,
                  int min_inliers, bool keep_outcome);
+
+// The ranking order: tier, then increasing score, then more F inliers, then position.
+void sort_ranking(std::vector<RankRow>& rows);
+
+// The rows of the shards of one pair list (RankInput::shard, each run with the same options)
+// as one run would have ranked them. Throws InputError naming `sources[i]` (the shard each row
+// came from) when the shards do not make one whole list: different list lengths or tier
+// thresholds, a position twice or out of range, or positions missing.
+std::vector<RankRow> merge_rankings(std::vector<RankRow> rows, const std::vector<std::string>& sources);
 
 }  // namespace radmatch

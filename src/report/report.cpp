@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "io/atomic_file.h"
+#include "io/errors.h"
 
 namespace radmatch {
 namespace {
@@ -117,9 +118,49 @@ nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& conte
   return j;
 }
 
+namespace {
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+double number_or_nan(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; }
+}  // namespace
+
 nlohmann::json rank_row_json(const RankRow& row) {
-  if (row.outcome && row.error.empty()) return pair_report_json(*row.outcome, ReportContext("rank"));
-  return {{"command", "rank"}, {"images", {row.image1, row.image2}}, {"error", row.error}};
+  nlohmann::json j = row.outcome && row.error.empty()
+                         ? pair_report_json(*row.outcome, ReportContext("rank"))
+                         : nlohmann::json{{"command", "rank"}, {"images", {row.image1, row.image2}}, {"error", row.error}};
+  // The row as ranked, enough to merge shards into one ranking (rank --merge).
+  j["rank"] = {{"images", {row.image1, row.image2}},
+               {"score", finite_or_null(row.score)},
+               {"f_inliers", row.f_inliers},
+               {"h_inliers", row.h_inliers},
+               {"lambda", {finite_or_null(row.lambda1), finite_or_null(row.lambda2)}},
+               {"tier", row.tier},
+               {"min_inliers", row.min_inliers},
+               {"position", row.position},
+               {"pairs", row.total_pairs}};
+  return j;
+}
+
+RankRow rank_row_from_json(const nlohmann::json& report, const std::string& source) {
+  try {
+    const nlohmann::json& k = report.at("rank");
+    RankRow r;
+    r.image1 = k.at("images").at(0).get<std::string>();
+    r.image2 = k.at("images").at(1).get<std::string>();
+    if (report.contains("error")) r.error = report.at("error").get<std::string>();
+    r.score = number_or_nan(k.at("score"));
+    r.f_inliers = k.at("f_inliers").get<int>();
+    r.h_inliers = k.at("h_inliers").get<int>();
+    r.lambda1 = number_or_nan(k.at("lambda").at(0));
+    r.lambda2 = number_or_nan(k.at("lambda").at(1));
+    r.tier = k.at("tier").get<int>();
+    r.min_inliers = k.at("min_inliers").get<int>();
+    r.position = k.at("position").get<int>();
+    r.total_pairs = k.at("pairs").get<int>();
+    r.scored = r.tier < 2;
+    return r;
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(source + ": not a rank report with its rank block (" + e.what() + ")");
+  }
 }
 
 void write_report(const std::string& path, const nlohmann::json& report) {

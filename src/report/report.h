@@ -33,8 +33,11 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& estimate, const Repor
 nlohmann::json pair_report_json(const PairOutcome& pair, const ReportContext& context);
 
 // A ranked pair's report: the pair's (command "rank"), or {command, images, error} for a pair
-// that failed.
+// that failed; with its "rank" block (score, inliers, λ's, tier, position in the pair list).
 nlohmann::json rank_row_json(const RankRow& row);
+// The row of a rank report (its "rank" block, images and error) back, for `rank --merge`;
+// throws InputError naming `source` when the report has no rank block or a malformed one.
+RankRow rank_row_from_json(const nlohmann::json& report, const std::string& source);
 
 nlohmann::json matrix_to_json(const Eigen::Matrix3d& M);
 
