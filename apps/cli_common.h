@@ -30,6 +30,7 @@ void add_features_command(CLI::App& app, Action& run);
 struct EstimateCliOptions {
   std::string model = "auto", distortion, solver, lambda_selection = "ransac", lambda_range = "-2,1", json;
   std::optional<double> threshold;
+  std::optional<double> focal, focal1, focal2;  // pixels
   bool no_refine = false;
   EstimateOptions est;
 };

@@ -1,5 +1,6 @@
 // `radmatch estimate MATCHES`: robust two-view estimation from a correspondence file.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -53,12 +54,20 @@ std::string solver_help() {
 }  // namespace
 
 void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
-  cmd->add_option("--model", o->model, "F | H | FH | auto (both; H when the seed score says no 3D structure)")
-      ->check(CLI::IsMember({"F", "H", "FH", "auto"}))
+  cmd->add_option("--model", o->model,
+                  "F | E | H | FH | auto (both; H when the seed score says no 3D structure). With focal lengths, E "
+                  "replaces F in auto and FH; E needs them")
+      ->check(CLI::IsMember({"F", "E", "H", "FH", "auto"}))
       ->capture_default_str();
   cmd->add_option("--distortion", o->distortion, "shared | separate | none (default: shared for equal image sizes)")
       ->check(CLI::IsMember({"shared", "separate", "none"}));
   cmd->add_option("--solver", o->solver, solver_help());
+  auto* focal = cmd->add_option("--focal", o->focal,
+                                "Focal length of both cameras in pixels: estimates E (with R, t) in place of F");
+  auto* focal1 = cmd->add_option("--focal1", o->focal1, "Focal length of camera 1 in pixels (with --focal2)");
+  auto* focal2 = cmd->add_option("--focal2", o->focal2, "Focal length of camera 2 in pixels (with --focal1)");
+  focal->excludes(focal1);
+  focal->excludes(focal2);
   cmd->add_option("--threshold", o->threshold, "Inlier threshold in pixels (default: 2 for F, 3 for H)")
       ->check(finite_range(1e-3, 1e4));
   cmd->add_option("--confidence", o->est.ransac.confidence, "RANSAC confidence")->check(finite_range(0.5, 0.999999))->capture_default_str();
@@ -74,7 +83,22 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
 
 EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   EstimateOptions o = c.est;
-  o.model = c.model == "F" ? ModelRequest::F : c.model == "H" ? ModelRequest::H : c.model == "FH" ? ModelRequest::FH : ModelRequest::Auto;
+  o.model = c.model == "F"    ? ModelRequest::F
+            : c.model == "E"  ? ModelRequest::E
+            : c.model == "H"  ? ModelRequest::H
+            : c.model == "FH" ? ModelRequest::FH
+                              : ModelRequest::Auto;
+  // A focal length: finite and positive, named by the option that gave it.
+  auto focal = [](const std::optional<double>& f, const char* option) {
+    if (f && !(std::isfinite(*f) && *f > 0.0)) throw OptionError(option, "must be a positive number of pixels");
+    return f;
+  };
+  if (c.focal) {
+    o.focal1_px = o.focal2_px = focal(c.focal, "focal");
+  } else {
+    o.focal1_px = focal(c.focal1, "focal1");
+    o.focal2_px = focal(c.focal2, "focal2");
+  }
   if (!c.distortion.empty()) o.distortion = parse_distortion_mode(c.distortion);
   o.solver = c.solver;
   if (c.threshold) o.threshold.f_px = o.threshold.h_px = *c.threshold;
@@ -95,7 +119,8 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
                 distortion_mode_name(rep.distortion), rep.sampling == Sampling::Prosac ? ", PROSAC sampling" : "");
   out << line;
   for (const auto& [kind, m] : rep.models) {
-    std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", model_kind_name(kind),
+    const char* name = rep.kind_name(kind);
+    std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", name,
                   m.inliers, n_matches ? 100.0 * m.inliers / n_matches : 0.0, m.lambda1, m.lambda2, m.rms_px);
     out << line;
     if (m.rms_px_initial) {
@@ -104,17 +129,24 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
     }
     out << ", solver " << m.solver << ", " << m.iterations << " iterations\n";
     if (const auto& s = m.lambda_certainty.sigma; s && m.lambda_certainty.determined) {
-      std::snprintf(line, sizeof line, "%s: lambda sigma %.2g %.2g\n", model_kind_name(kind), s->x(), s->y());
+      std::snprintf(line, sizeof line, "%s: lambda sigma %.2g %.2g\n", name, s->x(), s->y());
       out << line;
     }
     if (!m.lambda_certainty.determined)
-      out << model_kind_name(kind) << ": lambda not determined (" << m.lambda_certainty.reason << ")\n";
+      out << name << ": lambda not determined (" << m.lambda_certainty.reason << ")\n";
+    if (const auto& e = m.essential) {
+      std::snprintf(line, sizeof line,
+                    "%s: rotation %.3f deg, t (%.4f, %.4f, %.4f), baseline azimuth %.2f deg elevation %.2f deg\n", name,
+                    e->rotation_deg, e->t.x(), e->t.y(), e->t.z(), e->azimuth_deg, e->elevation_deg);
+      out << line;
+    }
   }
   if (rep.seed_score) {
-    std::snprintf(line, sizeof line, "seed score %.3f (H inliers / F inliers)\n", *rep.seed_score);
+    std::snprintf(line, sizeof line, "seed score %.3f (H inliers / %s inliers)\n", *rep.seed_score,
+                  rep.kind_name(ModelKind::F));
     out << line;
   }
-  if (rep.selection) out << "selected " << model_kind_name(rep.selection->kind) << ": " << rep.selection->reason << "\n";
+  if (rep.selection) out << "selected " << rep.kind_name(rep.selection->kind) << ": " << rep.selection->reason << "\n";
   if (!rep.found) out << "no model: " << rep.failure << "\n";
   std::snprintf(line, sizeof line, "time %.1f ms\n", total_ms);
   out << line;
@@ -180,7 +212,8 @@ void add_estimate_command(CLI::App& app, Action& run) {
     // The smallest sample any requested family needs: fewer rows is bad input, not "no model".
     const DistortionMode mode = eo.distortion.value_or(default_distortion(in.image1, in.image2));
     int need = 0;
-    if (eo.model != ModelRequest::H) need = std::max(need, choose_solver(ModelKind::F, mode, eo).sample_size);
+    if (eo.model != ModelRequest::H)
+      need = std::max(need, eo.essential() ? 5 : choose_solver(ModelKind::F, mode, eo).sample_size);
     if (eo.model != ModelRequest::F) need = std::max(need, choose_solver(ModelKind::H, mode, eo).sample_size);
     if (m.size() < need)
       throw InputError(opt->matches + ": " + std::to_string(m.size()) + " correspondences, fewer than the " +

@@ -13,6 +13,7 @@
 #include "geometry/pixel_error.h"
 #include "robust/ransac.h"
 #include "robust/two_view_estimator.h"
+#include "solvers/relative_pose.h"
 
 namespace radmatch {
 namespace {
@@ -89,6 +90,36 @@ ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const Est
   return m;
 }
 
+// The E family's E, R, t from the refined F of the lifted points: E = K2ᵀ F K1, the pose the
+// cheirality of the inliers picks (solvers/relative_pose.h), E reported as [t]×R.
+EssentialEstimate essential_of(const FamilyResult& r, const TwoViewData& d, const Eigen::Vector2d& focal,
+                               const EstimateOptions& o) {
+  EssentialEstimate e;
+  e.focal_px = Eigen::Vector2d(*o.focal1_px, *o.focal2_px);
+  const Eigen::Vector3d k1(focal.x(), focal.x(), 1.0), k2(focal.y(), focal.y(), 1.0);
+  const Eigen::Matrix3d E = k2.asDiagonal() * r.model.M * k1.asDiagonal();
+  std::vector<Eigen::Vector3d> rays1, rays2;
+  for (int i : r.inliers) {
+    const Eigen::Vector2d &a = d.x1[i], &b = d.x2[i];
+    rays1.emplace_back(a.x() / focal.x(), a.y() / focal.x(), 1.0 + r.model.lambda1 * a.squaredNorm());
+    rays2.emplace_back(b.x() / focal.y(), b.y() / focal.y(), 1.0 + r.model.lambda2 * b.squaredNorm());
+  }
+  RelativePose pose;
+  e.in_front = pose_from_essential(E, rays1, rays2, &pose);
+  e.R = pose.R;
+  e.t = pose.t;
+  Eigen::Matrix3d tx;
+  tx << 0.0, -e.t.z(), e.t.y(), e.t.z(), 0.0, -e.t.x(), -e.t.y(), e.t.x(), 0.0;
+  e.E = tx * e.R;
+  if (e.E.norm() > 0) e.E /= e.E.norm();
+  e.rotation_deg = std::acos(std::clamp(0.5 * (e.R.trace() - 1.0), -1.0, 1.0)) * 180.0 / M_PI;
+  e.baseline = -(e.R.transpose() * e.t);
+  if (e.baseline.norm() > 0) e.baseline.normalize();
+  e.azimuth_deg = std::atan2(e.baseline.x(), e.baseline.z()) * 180.0 / M_PI;
+  e.elevation_deg = std::asin(std::clamp(-e.baseline.y(), -1.0, 1.0)) * 180.0 / M_PI;
+  return e;
+}
+
 }  // namespace
 
 DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b) {
@@ -119,11 +150,22 @@ void EstimateOptions::check() const {
     throw OptionError("seed_score_cutoff", "must be in [0, 1]");
   if (refinement.max_iterations < 1) throw OptionError("refinement_iterations", "must be at least 1");
   if (!(max_lambda_sigma > 0.0)) throw OptionError("max_lambda_sigma", "must be positive");
+  if (focal1_px && !positive(*focal1_px)) throw OptionError("focal1", "must be a positive number of pixels");
+  if (focal2_px && !positive(*focal2_px)) throw OptionError("focal2", "must be a positive number of pixels");
+  if (focal1_px.has_value() != focal2_px.has_value())
+    throw OptionError(focal1_px ? "focal2" : "focal1", "the focal lengths of both images are needed");
+  if (model == ModelRequest::E && !focal1_px)
+    throw OptionError("model", "E needs the focal lengths of the cameras (--focal, or --focal1 and --focal2)");
   if (!solver.empty()) {
     const SolverInfo* s = find_solver(solver);
     if (!s) throw OptionError("solver", "unknown solver '" + solver + "'");
     if (distortion) choose_solver(s->kind, *distortion, *this);
   }
+}
+
+std::optional<Eigen::Vector2d> essential_focal(const EstimateOptions& o, const TwoViewData& d, ModelKind kind) {
+  if (kind != ModelKind::F || !o.essential()) return std::nullopt;
+  return Eigen::Vector2d(*o.focal1_px / d.s1, *o.focal2_px / d.s2);
 }
 
 std::vector<int> quality_order(const std::vector<double>& scores, uint64_t seed) {
@@ -157,18 +199,22 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     }
     d = &data;
   }
+  const std::optional<Eigen::Vector2d> focal = essential_focal(o, all, kind);
   const SolverInfo& solver = choose_solver(kind, mode, o);
   EstimatorSettings settings = settings_for(kind, mode, o);
+  settings.focal = focal;
   const SolverInfo* sampler_solver = &solver;
-  r.solver = solver.name;
+  r.solver = focal ? (mode == DistortionMode::None ? "e5" : "e5_sampled_shared") : solver.name;
   // A sampled-λ generator has λ = 0 on its grid already.
-  if (mode != DistortionMode::None && !solver.sampled_lambda)
+  if (mode != DistortionMode::None && !solver.sampled_lambda && !focal)
     settings.pinhole = &default_solver(kind, DistortionMode::None);
-  if (kind == ModelKind::F) settings.non_minimal = find_solver(mode == DistortionMode::None ? "f8" : "f9l");
+  // The E family: hypotheses from e5 (TwoViewEstimator, EstimatorSettings::focal); F's
+  // non-minimal and inner solvers would leave the essential matrices.
+  if (kind == ModelKind::F && !focal) settings.non_minimal = find_solver(mode == DistortionMode::None ? "f8" : "f9l");
   // F's separate λ's trade against each other along a shallow valley, and the refinement of the
   // best sample's model can stop in a basin beside the truth: exact 10-point models of the LO
   // inliers are other starts (bench_estimate_synthetic, 30 seeds: 6 → 2 more than 0.02 off).
-  if (kind == ModelKind::F && mode == DistortionMode::Separate) settings.inner = find_solver("f10l1l2");
+  if (kind == ModelKind::F && mode == DistortionMode::Separate && !focal) settings.inner = find_solver("f10l1l2");
 
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;
@@ -185,16 +231,17 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     r.voted_lambda = peak->lambda;
     settings.fixed_lambda = std::array<double, 2>{peak->lambda.x(), peak->lambda.y()};
     sampler_solver = &default_solver(kind, DistortionMode::None);
-    r.solver = std::string(voter.name) + "+voting+" + sampler_solver->name;
+    r.solver = std::string(voter.name) + "+voting+" + (focal ? "e5" : sampler_solver->name);
   }
 
-  const int m = sampler_solver->sample_size;
+  const int m = focal ? 5 : sampler_solver->sample_size;
   if (d->size() < m) {
-    r.failure = "needs at least " + std::to_string(m) + " correspondences for " + sampler_solver->name + ", has " +
-                std::to_string(d->size());
+    r.failure = "needs at least " + std::to_string(m) + " correspondences for " +
+                (focal ? std::string("e5") : std::string(sampler_solver->name)) + ", has " + std::to_string(d->size());
     return r;
   }
   set_degeneracy_check(settings, *sampler_solver, o);
+  if (focal) settings.degeneracy_check = false;  // DEGENSAC is for 7-point F samples
   TwoViewEstimator est(*d, *sampler_solver, settings);
   RansacOptions ro;
   ro.threshold = settings.threshold_px;
@@ -225,9 +272,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   r.completions_kept = result.completions_kept;
   // A model is found when it has more inliers than the points that determine one: the family's
   // minimal sample (5 for H + λ even when a 4-point sampled-λ generator drew the hypotheses).
-  const int determining = settings.fixed_lambda ? m : std::max(m, minimal_solver(kind, mode).sample_size);
+  // E + λ: 6 (e6l's sample).
+  const int determining = settings.fixed_lambda ? m
+                          : focal               ? 6
+                                                : std::max(m, minimal_solver(kind, mode).sample_size);
   if (!result.found || static_cast<int>(result.inliers.size()) <= determining) {
-    r.failure = std::string("no ") + model_kind_name(kind) + " with more than " + std::to_string(determining) +
+    r.failure = std::string("no ") + (focal ? "E" : model_kind_name(kind)) + " with more than " + std::to_string(determining) +
                 " inliers at " + std::to_string(settings.threshold_px) + " px";
     return r;
   }
@@ -247,8 +297,9 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     };
     auto polish = [&](const Hypothesis& from, const std::vector<int>& from_inliers, DistortionMode refine_mode,
                       int rounds = 2, int iterations = 0) {
-      const RefineOptions ropt = RefineOptions::for_family(kind, refine_mode, settings.threshold_px, o.lambda_range,
-                                                           iterations > 0 ? iterations : o.refinement.max_iterations);
+      RefineOptions ropt = RefineOptions::for_family(kind, refine_mode, settings.threshold_px, o.lambda_range,
+                                                     iterations > 0 ? iterations : o.refinement.max_iterations);
+      ropt.focal = focal;
       Polished p{from, from_inliers, msac_cost(est, from, settings.threshold_px)};
       for (int round = 0; round < rounds; ++round) {
         RefineSummary summary;
@@ -272,16 +323,18 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       // F can sit in a basin next to a wrong epipolar geometry that the pinhole search does
       // not see, and an H's λ can be bought by a few outliers.
       EstimatorSettings pin_settings = settings_for(kind, DistortionMode::None, o);
-      if (kind == ModelKind::F) pin_settings.non_minimal = find_solver("f8");
+      pin_settings.focal = focal;
+      if (kind == ModelKind::F && !focal) pin_settings.non_minimal = find_solver("f8");
       const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
       set_degeneracy_check(pin_settings, pin_solver, o);
+      if (focal) pin_settings.degeneracy_check = false;
       TwoViewEstimator pin_est(*d, pin_solver, pin_settings);
       // No more samples than the main search drew: under strong distortion the pinhole model
       // finds few inliers and would otherwise run to the iteration cap for nothing.
       RansacOptions pin_ro = ro;
       pin_ro.max_iterations = std::max(1, r.iterations);
       const auto pin = ransac(pin_est, pin_ro);
-      if (pin.found && static_cast<int>(pin.inliers.size()) > pin_solver.sample_size) {
+      if (pin.found && static_cast<int>(pin.inliers.size()) > pin_est.sample_size()) {
         pinhole = polish(pin.model, pin.inliers, DistortionMode::None);
         // The distortion family contains the pinhole model (λ = 0): refined from the pinhole
         // optimum too, it can only improve on it (polish keeps a step only if the cost drops),
@@ -371,14 +424,17 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
                      std::to_string(in.x1.size()) + " correspondences");
   const std::vector<int> order = quality_order(in.scores, o.ransac.seed);
   rep.sampling = order.empty() ? Sampling::Uniform : Sampling::Prosac;
+  if (o.essential()) rep.focal_px = Eigen::Vector2d(*o.focal1_px, *o.focal2_px);
 
   auto run = [&](ModelKind kind, const std::vector<int>& subset) {
     const auto t = std::chrono::steady_clock::now();
     FamilyResult r = estimate_family(data, subset, kind, mode, o, order);
-    rep.timing_ms.emplace_back(std::string("estimate_") + model_kind_name(kind), elapsed_ms(t));
-    if (r.found)
+    rep.timing_ms.emplace_back(std::string("estimate_") + rep.kind_name(kind), elapsed_ms(t));
+    if (r.found) {
       rep.models[kind] = to_model_estimate(r, kind, o, in.image1, in.image2);
-    else
+      if (const auto focal = essential_focal(o, data, kind))
+        rep.models[kind].essential = essential_of(r, data, *focal, o);
+    } else
       rep.failures[kind] = r.failure;
     return r;
   };
@@ -390,8 +446,8 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     return out;
   }
   std::vector<std::string> failures;
-  if (o.model == ModelRequest::F || o.model == ModelRequest::H) {
-    const ModelKind kind = o.model == ModelRequest::F ? ModelKind::F : ModelKind::H;
+  if (o.model == ModelRequest::F || o.model == ModelRequest::E || o.model == ModelRequest::H) {
+    const ModelKind kind = o.model == ModelRequest::H ? ModelKind::H : ModelKind::F;
     const FamilyResult r = run(kind, {});
     out.found = r.found;
     if (!r.found) out.failure = r.failure;
@@ -409,23 +465,24 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
       if (!f.found) out.failure = f.failure;
     } else {
       char why[200];
+      const char* fname = rep.kind_name(ModelKind::F);
       std::optional<ModelKind> selected;
       if (rep.seed_score && *rep.seed_score >= o.seed_score_cutoff) {
         selected = ModelKind::H;
         std::snprintf(why, sizeof why,
-                      "seed score %.3f >= %.2f: the F inliers are explained by a homography (a plane or a "
-                      "pure rotation), so F is not determined",
-                      *rep.seed_score, o.seed_score_cutoff);
+                      "seed score %.3f >= %.2f: the %s inliers are explained by a homography (a plane or a "
+                      "pure rotation), so %s is not determined",
+                      *rep.seed_score, o.seed_score_cutoff, fname, fname);
       } else if (rep.seed_score) {
         selected = ModelKind::F;
         std::snprintf(why, sizeof why, "seed score %.3f < %.2f: the scene has 3D structure", *rep.seed_score,
                       o.seed_score_cutoff);
       } else if (f.found) {
         selected = ModelKind::F;
-        std::snprintf(why, sizeof why, "no homography among the F inliers");
+        std::snprintf(why, sizeof why, "no homography among the %s inliers", fname);
       } else if (h.found) {
         selected = ModelKind::H;
-        std::snprintf(why, sizeof why, "no F found; H on all correspondences");
+        std::snprintf(why, sizeof why, "no %s found; H on all correspondences", fname);
       }
       if (selected) rep.selection = ModelSelection{*selected, why};
       out.found = rep.selection.has_value();

@@ -15,7 +15,8 @@
 
 namespace radmatch {
 
-enum class ModelRequest { F, H, FH, Auto };
+// E: the F family as an essential matrix (needs the focal lengths, EstimateOptions::focal1_px).
+enum class ModelRequest { F, H, FH, Auto, E };
 
 // Inlier thresholds in pixels of the distorted images (geometry/pixel_error.h).
 struct Thresholds {
@@ -64,10 +65,15 @@ struct EstimateOptions {
   // DEGENSAC for F from 7-point samples (the default generators, robust/degeneracy.h): samples
   // dominated by a plane are completed by plane and parallax. Off: the search as before it.
   bool degeneracy_check = true;
+  // The focal lengths of the two cameras in pixels (both or neither). With them, every request
+  // but F estimates the E family in place of F (essential(): E + λ, reported with R, t).
+  std::optional<double> focal1_px, focal2_px;
+  bool essential() const { return focal1_px && focal2_px && model != ModelRequest::F; }
 
   // Throws OptionError (io/errors.h) naming the first option out of its range: thresholds
   // finite and positive, confidence in (0, 1), iterations and voting samples ≥ 1, a valid λ
-  // range, the seed-score cutoff in [0, 1], a known solver that fits the distortion.
+  // range, the seed-score cutoff in [0, 1], a known solver that fits the distortion, focal
+  // lengths finite and positive, both or neither, and present for model E.
   void check() const;
 };
 
@@ -92,6 +98,10 @@ DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b);
 const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& options);
 
 TwoViewEstimate estimate_two_view(const EstimateInput& input, const EstimateOptions& options);
+
+// The E family's focal lengths (f1, f2) in normalised units (f_px / s of each image) when the
+// options ask for E and `kind` is F; none otherwise.
+std::optional<Eigen::Vector2d> essential_focal(const EstimateOptions& options, const TwoViewData& data, ModelKind kind);
 
 // One family on a subset of the correspondences (all when `subset` is empty).
 struct FamilyResult {

@@ -61,6 +61,7 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
                                            double threshold_px, const EstimateOptions& o, size_t min_half) {
   RefineOptions ro = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, o.refinement.max_iterations);
   ro.lambda_sigma = true;
+  ro.focal = essential_focal(o, d, kind);
   const int components = mode == DistortionMode::Separate ? 2 : 1;
   for (int axis = 0; axis < 2; ++axis) {
     std::vector<int> half[2];
@@ -108,6 +109,7 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   LambdaCertainty c;
   RefineOptions so = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, 0);
   so.lambda_sigma = true;
+  so.focal = essential_focal(o, d, kind);
   RefineSummary ss;
   refine_model(model, d, inliers, so, &ss);
   if (!ss.lambda_sigma) return c;

@@ -47,6 +47,22 @@ struct LambdaCertainty {
   std::string reason;
 };
 
+// The E family (EstimateOptions::essential()): the F model's essential matrix and relative
+// pose. E ~ [t]×R, r2ᵀ E r1 = 0 on the calibrated rays r = (x_n / f, 1 + λ|x_n|²) (solvers/e5.h),
+// F = K2⁻ᵀ E K1⁻¹ (the ModelEstimate's matrix).
+struct EssentialEstimate {
+  Eigen::Matrix3d E = Eigen::Matrix3d::Zero();  // [t]×R with unit Frobenius norm
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // X2 = R X1 + t
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();      // unit length
+  double rotation_deg = 0.0;                        // the angle of R
+  // Camera 2's centre seen from camera 1 (−Rᵀt, unit): azimuth atan2(x, z) and elevation
+  // asin(−y) (y points down), degrees.
+  Eigen::Vector3d baseline = Eigen::Vector3d::Zero();
+  double azimuth_deg = 0.0, elevation_deg = 0.0;
+  Eigen::Vector2d focal_px = Eigen::Vector2d::Zero();
+  int in_front = 0;  // inliers triangulated in front of both cameras by (R, t)
+};
+
 // One estimated model (F or H) in the convention of docs/conventions.md.
 struct ModelEstimate {
   Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  // unit Frobenius norm
@@ -66,6 +82,7 @@ struct ModelEstimate {
   std::optional<DistortionTest> separate_test;
   std::optional<Eigen::Vector2d> voted_lambda;  // kernel voting's (λ1, λ2), when it chose λ
   LambdaCertainty lambda_certainty;
+  std::optional<EssentialEstimate> essential;  // the F family estimated as E
 };
 
 struct MatchRecord {
@@ -94,6 +111,12 @@ struct TwoViewEstimate {
   LambdaSelection lambda_selection = LambdaSelection::Ransac;
   Sampling sampling = Sampling::Uniform;  // of every RANSAC of the estimate
   std::map<ModelKind, ModelEstimate> models;
+  // The focal lengths (pixels) of the E family: the kind F is then E (kind_name).
+  std::optional<Eigen::Vector2d> focal_px;
+  // "E" for kind F when the E family was estimated, else model_kind_name.
+  const char* kind_name(ModelKind kind) const {
+    return kind == ModelKind::F && focal_px ? "E" : model_kind_name(kind);
+  }
   std::map<ModelKind, std::string> failures;  // why a family found no model
   std::optional<double> seed_score;           // H inliers / F inliers
   std::optional<ModelSelection> selection;

@@ -106,6 +106,99 @@ class RankTwoManifold final : public ceres::Manifold {
   }
 };
 
+// The essential matrices E = s U diag(1, 1, 0) Vᵀ (U, V rotations, s > 0 the scale, fixed) as
+// a Ceres manifold on E's nine entries (row-major), the tangent a rotation of U and one of V
+// about its first two axes:
+//   E ⊞ δ = s U R(δu) diag(1, 1, 0) R(δv)ᵀ Vᵀ,   δv = (δ3, δ4, 0),
+// five dimensions: a rotation about the third axis applied to both U and V commutes with
+// diag(1, 1, 0) and leaves E unchanged, so δv_z would only duplicate δu_z.
+class EssentialManifold final : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 9; }
+  int TangentSize() const override { return 5; }
+
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    Frame f;
+    if (!f.of(x)) return false;
+    Eigen::Matrix3d Ru, Rv;
+    const double dv[3] = {delta[3], delta[4], 0.0};
+    ceres::AngleAxisToRotationMatrix(delta, ceres::ColumnMajorAdapter3x3(Ru.data()));
+    ceres::AngleAxisToRotationMatrix(dv, ceres::ColumnMajorAdapter3x3(Rv.data()));
+    const Eigen::Matrix3d y = f.s * f.U * Ru * kD() * Rv.transpose() * f.V.transpose();
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(x_plus_delta);
+    out = y;
+    return y.allFinite();
+  }
+
+  // d(E ⊞ δ)/dδ at δ = 0: s U [e_k]× D Vᵀ (k = 1, 2, 3), −s U D [e_k]× Vᵀ (k = 1, 2).
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    Frame f;
+    if (!f.of(x)) return false;
+    Eigen::Map<Eigen::Matrix<double, 9, 5, Eigen::RowMajor>> J(jacobian);
+    for (int k = 0; k < 3; ++k) set_column(J, k, f.s * f.U * skew(Eigen::Vector3d::Unit(k)) * kD() * f.V.transpose());
+    for (int k = 0; k < 2; ++k)
+      set_column(J, 3 + k, -(f.s * f.U * kD() * skew(Eigen::Vector3d::Unit(k)) * f.V.transpose()));
+    return J.allFinite();
+  }
+
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
+    Eigen::Matrix<double, 5, 9> Jp;
+    if (!pseudo_inverse(x, &Jp)) return false;
+    const Eigen::Map<const Eigen::Matrix<double, 9, 1>> a(y), b(x);
+    Eigen::Map<Eigen::Matrix<double, 5, 1>> out(y_minus_x);
+    out = Jp * (a - b);
+    return true;
+  }
+  bool MinusJacobian(const double* x, double* jacobian) const override {
+    Eigen::Matrix<double, 5, 9> Jp;
+    if (!pseudo_inverse(x, &Jp)) return false;
+    Eigen::Map<Eigen::Matrix<double, 5, 9, Eigen::RowMajor>> out(jacobian);
+    out = Jp;
+    return true;
+  }
+
+ private:
+  static Eigen::Matrix3d kD() { return Eigen::Vector3d(1.0, 1.0, 0.0).asDiagonal(); }
+  struct Frame {
+    Eigen::Matrix3d U, V;
+    double s = 0.0;
+    bool of(const double* x) {
+      const Eigen::Matrix3d E = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x);
+      if (!E.allFinite()) return false;
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      U = svd.matrixU();
+      V = svd.matrixV();
+      if (U.determinant() < 0) U.col(2) *= -1.0;
+      if (V.determinant() < 0) V.col(2) *= -1.0;
+      s = 0.5 * (svd.singularValues()(0) + svd.singularValues()(1));
+      return s > 0.0;
+    }
+  };
+  static Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
+    Eigen::Matrix3d S;
+    S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+    return S;
+  }
+  static void set_column(Eigen::Map<Eigen::Matrix<double, 9, 5, Eigen::RowMajor>>& J, int c, const Eigen::Matrix3d& M) {
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) J(3 * i + j, c) = M(i, j);
+  }
+  bool pseudo_inverse(const double* x, Eigen::Matrix<double, 5, 9>* Jp) const {
+    Eigen::Matrix<double, 9, 5, Eigen::RowMajor> J;
+    if (!PlusJacobian(x, J.data())) return false;
+    *Jp = (J.transpose() * J).ldlt().solve(J.transpose());
+    return Jp->allFinite();
+  }
+};
+
+// E projected onto the essential matrices: its two largest singular values replaced by their
+// mean, the smallest by zero.
+Eigen::Matrix3d nearest_essential(const Eigen::Matrix3d& E) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const double m = 0.5 * (svd.singularValues()(0) + svd.singularValues()(1));
+  return svd.matrixU() * Eigen::Vector3d(m, m, 0.0).asDiagonal() * svd.matrixV().transpose();
+}
+
 // F made exactly rank 2 (the smallest singular value zeroed), as the manifold needs.
 Eigen::Matrix3d rank_two(const Eigen::Matrix3d& F) {
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -172,6 +265,32 @@ class FCost final : public ceres::SizedCostFunction<4, 9, K> {
   double s1_, s2_;
 };
 
+// The E family: the F residuals of F = K2⁻ᵀ E K1⁻¹, F_ij = E_ij k2_i k1_j with k = (1/f, 1/f, 1),
+// so ∂r/∂E_ij = ∂r/∂F_ij k2_i k1_j.
+template <int K>
+class ECost final : public ceres::SizedCostFunction<4, 9, K> {
+ public:
+  ECost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2, const Eigen::Vector2d& focal)
+      : f_(x1, x2, s1, s2), k1_(1.0 / focal.x(), 1.0 / focal.x(), 1.0), k2_(1.0 / focal.y(), 1.0 / focal.y(), 1.0) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    double F[9];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) F[3 * i + j] = parameters[0][3 * i + j] * k2_[i] * k1_[j];
+    const double* p[2] = {F, parameters[1]};
+    if (!f_.Evaluate(p, residuals, jacobians)) return false;
+    if (jacobians && jacobians[0])
+      for (int r = 0; r < 4; ++r)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) jacobians[0][9 * r + 3 * i + j] *= k2_[i] * k1_[j];
+    return true;
+  }
+
+ private:
+  FCost<K> f_;
+  Eigen::Vector3d k1_, k2_;
+};
+
 template <int K>
 struct HCost {
   Eigen::Vector2d x1, x2;
@@ -208,7 +327,24 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   if (opt.distortion == DistortionMode::Shared) lambda[0] = 0.5 * (model.lambda1 + model.lambda2);
 
   double h[9];
-  if (opt.kind == ModelKind::F) {
+  const bool essential = opt.kind == ModelKind::F && opt.focal;
+  Eigen::Vector3d k1(1.0, 1.0, 1.0), k2(1.0, 1.0, 1.0);  // K's diagonals (the E family)
+  if (essential) {
+    k1 = Eigen::Vector3d(opt.focal->x(), opt.focal->x(), 1.0);
+    k2 = Eigen::Vector3d(opt.focal->y(), opt.focal->y(), 1.0);
+    if (!(k1.allFinite() && k2.allFinite() && k1.x() > 0 && k2.x() > 0)) return model;
+    // E = K2ᵀ F K1, onto the essential manifold.
+    const Eigen::Matrix3d E = k2.asDiagonal() * model.M * k1.asDiagonal();
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Er = nearest_essential(E / E.norm());
+    std::copy(Er.data(), Er.data() + 9, h);
+    for (int i : indices) {
+      ceres::CostFunction* cost =
+          separate ? static_cast<ceres::CostFunction*>(new ECost<2>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal))
+                   : new ECost<1>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal);
+      problem.AddResidualBlock(cost, loss.get(), h, lambda);
+    }
+    problem.SetManifold(h, new EssentialManifold);
+  } else if (opt.kind == ModelKind::F) {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = rank_two(model.M / model.M.norm());
     std::copy(Fr.data(), Fr.data() + 9, h);
     for (int i : indices) {
@@ -250,6 +386,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
 
   TwoViewModel out = model;
   out.M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(h);
+  if (essential) out.M = k2.cwiseInverse().asDiagonal() * out.M * k1.cwiseInverse().asDiagonal();  // F = K2⁻ᵀ E K1⁻¹
   out.lambda1 = lambda[0];
   out.lambda2 = separate ? lambda[1] : lambda[0];
   const double norm = out.M.norm();
@@ -258,8 +395,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   out.M /= norm;
   sum.usable = true;
   if (opt.lambda_sigma && opt.distortion != DistortionMode::None) {
-    // Parameters on their manifolds: F 3 + 3 + 1, H 8, plus the λ's.
-    const int params = (opt.kind == ModelKind::F ? 7 : 8) + (separate ? 2 : 1);
+    // Parameters on their manifolds: F 3 + 3 + 1, E 3 + 2, H 8, plus the λ's.
+    const int params = (essential ? 5 : opt.kind == ModelKind::F ? 7 : 8) + (separate ? 2 : 1);
     const int residuals = 4 * static_cast<int>(indices.size());
     const double inf = std::numeric_limits<double>::infinity();
     Eigen::Vector2d sigma_l(inf, inf);

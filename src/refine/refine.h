@@ -2,7 +2,8 @@
 // correspondences, minimising the pixel residuals of geometry/pixel_error.h under a robust loss.
 // F keeps rank 2 on a manifold of its nine entries, F = U diag(s1, s2, 0) Vᵀ with a tangent of
 // two rotations and s2/s1 (the orthonormal representation, as a local chart); H lives on the
-// unit sphere in R⁹. λ is one parameter (shared), two
+// unit sphere in R⁹. With focal lengths (the E family) F = K2⁻ᵀ E K1⁻¹ and E lives on the
+// essential manifold E = U diag(1, 1, 0) Vᵀ (five parameters). λ is one parameter (shared), two
 // (separate) or held at zero (none).
 #pragma once
 
@@ -26,6 +27,11 @@ struct RefineOptions {
   LambdaRange lambda_range;
   // Also the standard deviation of λ at the result (RefineSummary::lambda_sigma).
   bool lambda_sigma = false;
+  // The E family (kind F): the focal lengths (f1, f2) in normalised units. The model's M is
+  // still the F of the lifted points, but it is refined as F = K2⁻ᵀ E K1⁻¹ (K = diag(f, f, 1))
+  // with E on the manifold of essential matrices (five parameters) and the result is an F
+  // that is exactly such an E in disguise.
+  std::optional<Eigen::Vector2d> focal;
 
   // The refinement of a family's model: Huber scale at its inlier threshold.
   static RefineOptions for_family(ModelKind kind, DistortionMode distortion, double threshold_px,

@@ -36,6 +36,19 @@ nlohmann::json model_json(const ModelEstimate& m) {
                              {"distortion_cost_px2", m.distortion_test->distortion_cost},
                              {"penalty_px2", m.distortion_test->penalty},
                              {"kept", m.distortion_test->distortion_kept ? "distortion" : "pinhole"}};
+  if (const auto& e = m.essential) {
+    // The E family: "matrix" is E, the F it implies beside it.
+    mj["F"] = mj["matrix"];
+    mj["matrix"] = matrix_to_json(e->E);
+    mj["R"] = matrix_to_json(e->R);
+    mj["t"] = {e->t.x(), e->t.y(), e->t.z()};
+    mj["rotation_deg"] = e->rotation_deg;
+    mj["translation_direction"] = {{"baseline", {e->baseline.x(), e->baseline.y(), e->baseline.z()}},
+                                   {"azimuth_deg", e->azimuth_deg},
+                                   {"elevation_deg", e->elevation_deg}};
+    mj["focal_px"] = {e->focal_px.x(), e->focal_px.y()};
+    mj["inliers_in_front"] = e->in_front;
+  }
   return mj;
 }
 
@@ -70,13 +83,13 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
   j["sampling"] = sampling_name(e.sampling);
   j["models"] = nlohmann::json::object();
   for (const auto& [kind, m] : e.models) {
-    j["models"][model_kind_name(kind)] = model_json(m);
-    if (m.voted_lambda) j["voted_lambda"][model_kind_name(kind)] = {m.voted_lambda->x(), m.voted_lambda->y()};
+    j["models"][e.kind_name(kind)] = model_json(m);
+    if (m.voted_lambda) j["voted_lambda"][e.kind_name(kind)] = {m.voted_lambda->x(), m.voted_lambda->y()};
   }
-  for (const auto& [kind, why] : e.failures) j["failures"][model_kind_name(kind)] = why;
+  for (const auto& [kind, why] : e.failures) j["failures"][e.kind_name(kind)] = why;
   j["seed_score"] = e.seed_score ? nlohmann::json(*e.seed_score) : nlohmann::json(nullptr);
   if (e.selection) {
-    j["selected_model"] = model_kind_name(e.selection->kind);
+    j["selected_model"] = e.kind_name(e.selection->kind);
     j["selection_reason"] = e.selection->reason;
   }
   nlohmann::json mj = nlohmann::json::array();

@@ -7,6 +7,7 @@
 #include "geometry/pixel_error.h"
 #include "robust/degeneracy.h"
 #include "robust/sampler.h"
+#include "solvers/e5.h"
 
 namespace radmatch {
 
@@ -40,8 +41,23 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
       b[j] = *pb;
     }
   }
-  solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
   const SolverInfo* pin = settings_.pinhole;
+  if (settings_.focal) {
+    const double f1 = settings_.focal->x(), f2 = settings_.focal->y();
+    if (settings_.fixed_lambda || settings_.distortion == DistortionMode::None)
+      e5(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
+    else
+      e5_sampled_shared(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
+    // F = K2⁻ᵀ E K1⁻¹ on the lifted points.
+    const Eigen::Vector3d k1(1.0 / f1, 1.0 / f1, 1.0), k2(1.0 / f2, 1.0 / f2, 1.0);
+    for (TwoViewModel& m : solutions_) {
+      m.M = k2.asDiagonal() * m.M * k1.asDiagonal();
+      m.M /= m.M.norm();
+    }
+    pin = nullptr;  // λ = 0 is on e5_sampled_shared's grid
+  } else {
+    solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
+  }
   if (pin && pin != &solver_ && pin->sample_size <= k) {
     pin->solve(std::span(a.data(), pin->sample_size), std::span(b.data(), pin->sample_size), &pinhole_solutions_);
     solutions_.insert(solutions_.end(), pinhole_solutions_.begin(), pinhole_solutions_.end());
@@ -89,8 +105,10 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
   } else {
     for (size_t j = 0; j < cap; ++j) lo_points_.push_back(inliers[j * n / cap]);
   }
-  const RefineOptions opt = RefineOptions::for_family(settings_.kind, settings_.distortion, settings_.threshold_px,
+  const RefineOptions lo_opt = RefineOptions::for_family(settings_.kind, settings_.distortion, settings_.threshold_px,
                                                       settings_.lambda_range, settings_.lo_iterations);
+  RefineOptions opt = lo_opt;
+  opt.focal = settings_.focal;
   auto refine_from = [&](const TwoViewModel& start) {
     RefineSummary summary;
     const TwoViewModel refined = refine_model(start, data_, lo_points_, opt, &summary);

@@ -58,6 +58,11 @@ struct EstimatorSettings {
   double plane_threshold_px = 3.0;
   int parallax_pairs = 500;
   uint64_t seed = 0;  // of the parallax pairs' generator
+  // The E family (kind F): the focal lengths (f1, f2) in normalised units. Hypotheses then come
+  // from e5_sampled_shared (solvers/e5.h; e5 alone for DistortionMode::None or a fixed λ),
+  // 5-point samples, the solver's own generator unused; each E is scored as the F it implies,
+  // K2⁻ᵀ E K1⁻¹, and LO refines on the essential manifold (RefineOptions::focal).
+  std::optional<Eigen::Vector2d> focal;
 };
 
 class TwoViewEstimator {
@@ -67,7 +72,7 @@ class TwoViewEstimator {
   TwoViewEstimator(const TwoViewData& data, const SolverInfo& solver, const EstimatorSettings& settings)
       : data_(data), solver_(solver), settings_(settings) {}
 
-  int sample_size() const { return solver_.sample_size; }
+  int sample_size() const { return settings_.focal ? 5 : solver_.sample_size; }
   int num_data() const { return data_.size(); }
   void generate(std::span<const int> sample, std::vector<Model>* models) const;
   double residual2(const Model& h, int i) const {  // inline: RANSAC's hot loop
