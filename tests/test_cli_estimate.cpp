@@ -2,11 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 #include <fstream>
 #include <iomanip>
 #include <random>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include <nlohmann/json.hpp>
 
@@ -193,4 +198,67 @@ TEST_F(CliEstimate, ScoreColumnSamplesByProsacAndRefusesABadScore) {
   EXPECT_EQ(word.exit_code, 2);
   EXPECT_NE(word.err.find(missing + ":1: score in column 5 is not a finite number: 'x'"), std::string::npos) << word.err;
   EXPECT_EQ(run_radmatch("estimate '" + path + "'" + args + " --score-column 3").exit_code, 2);
+}
+
+// The E family: --focal writes E, R, t and λ; a bad focal length or E without one is exit 2.
+TEST_F(CliEstimate, FocalLengthEstimatesTheEssentialMatrixWithPose) {
+  radmatch::synth::SceneParams p;
+  p.scene = radmatch::synth::SceneType::General;
+  p.lambda1 = p.lambda2 = -0.2;
+  p.noise_px = 0.5;
+  p.outlier_fraction = 0.3;
+  p.n = 200;
+  p.seed = 5;
+  const auto scene = radmatch::synth::generate(p);
+  std::ostringstream text;
+  radmatch::synth::write_matches(text, scene);
+  const std::string path = write("m.txt", text.str());
+  std::ostringstream focal;  // the synthetic cameras' focal lengths differ
+  focal << std::setprecision(17) << scene.truth.focal1_px << " --focal2 " << scene.truth.focal2_px;
+  const std::string base = "estimate '" + path + "' --size1 1000x1000 --size2 1000x1000 --seed 2 --json -";
+  for (const std::string& model : std::vector<std::string>{"E", "auto"}) {
+    const auto r = run_radmatch(base + " --model " + model + " --focal1 " + focal.str());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_TRUE(j.at("models").contains("E")) << model;
+    EXPECT_FALSE(j.at("models").contains("F"));
+    const auto& E = j.at("models").at("E");
+    EXPECT_EQ(E.at("solver"), "e5_sampled_shared");
+    EXPECT_NEAR(E.at("lambda").at(0).get<double>(), -0.2, 0.01);
+    EXPECT_TRUE(E.at("lambda_sigma").at(0).is_number());
+    EXPECT_EQ(E.at("R").size(), 3u);
+    EXPECT_EQ(E.at("F").size(), 3u);
+    EXPECT_EQ(E.at("focal_px").at(0).get<double>(), scene.truth.focal1_px);
+    Eigen::Vector3d t(E.at("t").at(0).get<double>(), E.at("t").at(1).get<double>(), E.at("t").at(2).get<double>());
+    EXPECT_NEAR(t.norm(), 1.0, 1e-9);
+    EXPECT_GT(t.dot(scene.truth.t.normalized()), std::cos(2.0 * M_PI / 180.0));
+    Eigen::Matrix3d R;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) R(a, b) = E.at("R").at(a).at(b).get<double>();
+    const double rot_err = std::acos(std::clamp(0.5 * ((R * scene.truth.R.transpose()).trace() - 1.0), -1.0, 1.0));
+    EXPECT_LT(rot_err * 180.0 / M_PI, 0.5);
+    EXPECT_TRUE(E.at("rotation_deg").is_number());
+    EXPECT_TRUE(E.at("translation_direction").at("azimuth_deg").is_number());
+    EXPECT_TRUE(j.at("timing_ms").contains("estimate_E"));
+    if (model == "auto") {
+      EXPECT_EQ(j.at("selected_model"), "E");
+    }
+  }
+  // The text summary names E and its pose.
+  const auto s = run_radmatch("estimate '" + path + "' --size1 1000x1000 --size2 1000x1000 --focal 1000");
+  ASSERT_EQ(s.exit_code, 0) << s.err;
+  EXPECT_NE(s.out.find("E: rotation"), std::string::npos) << s.out;
+  // Bad focal lengths and E without them: exit 2, one line naming the option.
+  const std::string plain = "estimate '" + path + "' --size1 1000x1000 --size2 1000x1000";
+  for (const auto& [args, option] : std::vector<std::pair<std::string, std::string>>{
+           {" --focal 0", "--focal"},
+           {" --focal -5", "--focal"},
+           {" --focal nan", "--focal"},
+           {" --focal1 1000 --focal2 0", "--focal2"},
+           {" --focal1 1000", "--focal2"},
+           {" --model E", "--model"}}) {
+    const auto r = run_radmatch(plain + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
+  }
 }

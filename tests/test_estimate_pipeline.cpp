@@ -2,13 +2,17 @@
 // the seed score and the model selection, against the ground truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "data-synth/synth.h"
 #include "pipeline/estimate_pipeline.h"
 #include "pipeline/lambda_checks.h"
 #include "solvers/registry.h"
+#include "io/errors.h"
 
 using namespace radmatch;
 
@@ -199,7 +203,9 @@ TEST(EstimatePipeline, UndeterminedLambdaMustBuyATenthOfThePinholeCost) {
       const DistortionTest& t = *m.distortion_test;
       EXPECT_GE(t.penalty, 0.1 * t.pinhole_cost - 1e-9) << "seed " << seed;
       EXPECT_EQ(t.distortion_kept, t.pinhole_cost - t.distortion_cost > t.penalty);
-      if (!t.distortion_kept) EXPECT_EQ(m.lambda1, 0.0);
+      if (!t.distortion_kept) {
+        EXPECT_EQ(m.lambda1, 0.0);
+      }
     }
   }
   EXPECT_GE(undetermined, 3);  // the rule was exercised
@@ -451,4 +457,117 @@ TEST(EstimatePipeline, FanOfMatchesOntoOnePointDoesNotDetermineLambda) {
     EXPECT_TRUE(c.models.at(ModelKind::F).lambda_certainty.determined) << c.models.at(ModelKind::F).lambda_certainty.reason;
   }
   EXPECT_EQ(fans, 3);  // the fan is all inliers of some F: RANSAC takes it
+}
+
+namespace {
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+double rotation_error_deg(const Eigen::Matrix3d& R, const Eigen::Matrix3d& truth) {
+  return std::acos(std::clamp(0.5 * ((R * truth.transpose()).trace() - 1.0), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+// The E family (--focal) on calibrated scenes: λ = −0.2, 30–50 % outliers, σ 0.5 px.
+TEST(EstimatePipeline, EssentialWithSharedDistortion) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const double outliers = seed % 2 ? 0.3 : 0.5;
+    const Data d = make(synth::SceneType::General, -0.2, -0.2, outliers, seed);
+    EstimateOptions o;
+    o.model = ModelRequest::E;
+    o.focal1_px = d.scene.truth.focal1_px;
+    o.focal2_px = d.scene.truth.focal2_px;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    ASSERT_TRUE(r.focal_px);
+    EXPECT_STREQ(r.kind_name(ModelKind::F), "E");
+    const ModelEstimate& E = r.models.at(ModelKind::F);
+    ASSERT_TRUE(E.essential);
+    EXPECT_EQ(E.solver, "e5_sampled_shared");
+    EXPECT_NEAR(E.lambda1, -0.2, 0.01) << "seed " << seed;
+    ASSERT_TRUE(E.lambda_certainty.sigma);
+    EXPECT_TRUE(E.lambda_certainty.determined) << E.lambda_certainty.reason;
+    EXPECT_LT(rotation_error_deg(E.essential->R, d.scene.truth.R), 0.5) << "seed " << seed;
+    EXPECT_LT(angle_deg(E.essential->t, d.scene.truth.t), 2.0) << "seed " << seed;
+    EXPECT_GE(quality(d, E.inlier_indices).recall, 0.95) << "seed " << seed;
+    // E is [t]×R, and F = K2⁻ᵀ E K1⁻¹ up to scale.
+    const double f1 = *o.focal1_px / d.input.image1.scale, f2 = *o.focal2_px / d.input.image2.scale;
+    Eigen::Matrix3d F = Eigen::Vector3d(1 / f2, 1 / f2, 1).asDiagonal() * E.essential->E *
+                        Eigen::Vector3d(1 / f1, 1 / f1, 1).asDiagonal();
+    F /= F.norm();
+    if (F.cwiseProduct(E.matrix).sum() < 0) F = -F;
+    EXPECT_LT((F - E.matrix).norm(), 1e-9);
+  }
+}
+
+TEST(EstimatePipeline, EssentialOptionsAndAuto) {
+  EstimateOptions o;
+  o.model = ModelRequest::E;
+  EXPECT_THROW(o.check(), OptionError);
+  o.focal1_px = 1000.0;
+  EXPECT_THROW(o.check(), OptionError);  // both or neither
+  o.focal2_px = -1.0;
+  EXPECT_THROW(o.check(), OptionError);
+  o.focal2_px = 1000.0;
+  EXPECT_NO_THROW(o.check());
+  // auto with focal lengths: E and H, E selected on a general scene.
+  const Data d = make(synth::SceneType::General, -0.2, -0.2, 0.4, 7);
+  o.model = ModelRequest::Auto;
+  o.focal1_px = d.scene.truth.focal1_px;
+  o.focal2_px = d.scene.truth.focal2_px;
+  o.ransac.seed = 7;
+  const auto r = estimate_two_view(d.input, o);
+  ASSERT_TRUE(r.found) << r.failure;
+  ASSERT_TRUE(r.selection);
+  EXPECT_EQ(r.selection->kind, ModelKind::F);
+  EXPECT_STREQ(r.kind_name(r.selection->kind), "E");
+  ASSERT_TRUE(r.models.at(ModelKind::F).essential);
+  // A plane: H selected by the seed score on E's inliers.
+  const Data plane = make(synth::SceneType::Plane, -0.2, -0.2, 0.3, 7);
+  o.focal1_px = plane.scene.truth.focal1_px;
+  o.focal2_px = plane.scene.truth.focal2_px;
+  const auto rp = estimate_two_view(plane.input, o);
+  ASSERT_TRUE(rp.found) << rp.failure;
+  ASSERT_TRUE(rp.selection);
+  EXPECT_EQ(rp.selection->kind, ModelKind::H) << rp.selection->reason;
+}
+
+// E against F on the same scenes: accuracy and time per estimate (printed; the README's numbers).
+TEST(EstimatePipeline, EssentialAgainstFundamental) {
+  const int seeds = 10;
+  double ms[2] = {0, 0}, lam[2] = {0, 0}, rot_max = 0, tdir_max = 0, recall_min[2] = {1, 1};
+  for (uint64_t seed = 1; seed <= seeds; ++seed) {
+    const Data d = make(synth::SceneType::General, -0.2, -0.2, seed % 2 ? 0.3 : 0.5, 100 + seed);
+    for (int e = 0; e < 2; ++e) {
+      EstimateOptions o;
+      o.model = e ? ModelRequest::E : ModelRequest::F;
+      if (e) {
+        o.focal1_px = d.scene.truth.focal1_px;
+        o.focal2_px = d.scene.truth.focal2_px;
+      }
+      o.ransac.seed = seed;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = estimate_two_view(d.input, o);
+      ms[e] += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / seeds;
+      ASSERT_TRUE(r.found) << r.failure;
+      const ModelEstimate& m = r.models.at(ModelKind::F);
+      lam[e] = std::max(lam[e], std::abs(m.lambda1 + 0.2));
+      recall_min[e] = std::min(recall_min[e], quality(d, m.inlier_indices).recall);
+      if (e) {
+        rot_max = std::max(rot_max, rotation_error_deg(m.essential->R, d.scene.truth.R));
+        tdir_max = std::max(tdir_max, angle_deg(m.essential->t, d.scene.truth.t));
+      }
+    }
+  }
+  std::printf("F: %.1f ms per estimate, max |dlambda| %.4f, min recall %.3f\n", ms[0], lam[0], recall_min[0]);
+  std::printf("E: %.1f ms per estimate, max |dlambda| %.4f, min recall %.3f, max rotation error %.3f deg, max "
+              "translation direction error %.3f deg\n",
+              ms[1], lam[1], recall_min[1], rot_max, tdir_max);
+  EXPECT_LT(lam[1], 0.01);
+  EXPECT_LT(rot_max, 0.5);
+  EXPECT_LT(tdir_max, 2.0);
+  EXPECT_GE(recall_min[1], 0.95);
 }
