@@ -159,7 +159,7 @@ double total_ms(const StageTimes& timing) {
 }
 
 void add_estimate_command(CLI::App& app, Action& run) {
-  auto* cmd = app.add_subcommand("estimate", "Robust F and/or H with radial distortion from a correspondence file");
+  auto* cmd = app.add_subcommand("estimate", "Robust F (E with --focal) and/or H with radial distortion from a correspondence file");
   struct Options {
     std::string matches, size1, size2, image1, image2, center1, center2;
     bool strict = false;
