@@ -16,70 +16,42 @@
 namespace radmatch {
 namespace {
 
-// The rank-2 matrices F = U diag(s1, s2, 0) Vᵀ as a Ceres manifold on F's nine entries
-// (row-major): the tangent is a rotation of U, one of V and a change of s2/s1,
-//   F ⊞ δ = U R(δu) diag(s1, s2 + s1 δσ, 0) R(δv)ᵀ Vᵀ,   R(ω) = exp([ω]×),
-// so the cost functions see F itself (no rotations built per residual) and rank 2 holds by
-// construction. s1 stays fixed: F's scale is free and normalised at the end.
-class RankTwoManifold final : public ceres::Manifold {
+// What the two matrix manifolds below share: a chart on the nine entries (row-major) of a
+// rank-2 matrix M = U diag(s1, s2, 0) Vᵀ with U, V proper rotations, whose PlusJacobian the
+// derived class gives (a Tangent-dimensional tangent); Minus to first order, δ = J⁺ (y − x)
+// (Ceres's trust-region solver uses only Plus).
+template <int Tangent>
+class SvdChart : public ceres::Manifold {
  public:
   int AmbientSize() const override { return 9; }
-  int TangentSize() const override { return 7; }
+  int TangentSize() const override { return Tangent; }
 
-  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
-    Frame f;
-    if (!f.of(x)) return false;
-    Eigen::Matrix3d Ru, Rv;
-    ceres::AngleAxisToRotationMatrix(delta, ceres::ColumnMajorAdapter3x3(Ru.data()));
-    ceres::AngleAxisToRotationMatrix(delta + 3, ceres::ColumnMajorAdapter3x3(Rv.data()));
-    const Eigen::Vector3d d(f.s1, f.s2 + f.s1 * delta[6], 0.0);
-    const Eigen::Matrix3d y = f.U * Ru * d.asDiagonal() * Rv.transpose() * f.V.transpose();
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(x_plus_delta);
-    out = y;
-    return y.allFinite();
-  }
-
-  // d(F ⊞ δ)/dδ at δ = 0: U [e_k]× D Vᵀ, −U D [e_k]× Vᵀ (D = diag(s1, s2, 0)), s1 u2 v2ᵀ.
-  bool PlusJacobian(const double* x, double* jacobian) const override {
-    Frame f;
-    if (!f.of(x)) return false;
-    Eigen::Map<Eigen::Matrix<double, 9, 7, Eigen::RowMajor>> J(jacobian);
-    const Eigen::Matrix3d D = Eigen::Vector3d(f.s1, f.s2, 0.0).asDiagonal();
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Matrix3d E = skew(Eigen::Vector3d::Unit(k));
-      set_column(J, k, f.U * E * D * f.V.transpose());
-      set_column(J, 3 + k, -(f.U * D * E * f.V.transpose()));
-    }
-    set_column(J, 6, f.s1 * f.U.col(1) * f.V.col(1).transpose());
-    return J.allFinite();
-  }
-
-  // To first order, δ = J⁺ (y − x) (Ceres's trust-region solver uses only Plus).
   bool Minus(const double* y, const double* x, double* y_minus_x) const override {
-    Eigen::Matrix<double, 7, 9> Jp;
+    Eigen::Matrix<double, Tangent, 9> Jp;
     if (!pseudo_inverse(x, &Jp)) return false;
     const Eigen::Map<const Eigen::Matrix<double, 9, 1>> a(y), b(x);
-    Eigen::Map<Eigen::Matrix<double, 7, 1>> out(y_minus_x);
+    Eigen::Map<Eigen::Matrix<double, Tangent, 1>> out(y_minus_x);
     out = Jp * (a - b);
     return true;
   }
   bool MinusJacobian(const double* x, double* jacobian) const override {
-    Eigen::Matrix<double, 7, 9> Jp;
+    Eigen::Matrix<double, Tangent, 9> Jp;
     if (!pseudo_inverse(x, &Jp)) return false;
-    Eigen::Map<Eigen::Matrix<double, 7, 9, Eigen::RowMajor>> out(jacobian);
+    Eigen::Map<Eigen::Matrix<double, Tangent, 9, Eigen::RowMajor>> out(jacobian);
     out = Jp;
     return true;
   }
 
- private:
+ protected:
+  using Jacobian = Eigen::Map<Eigen::Matrix<double, 9, Tangent, Eigen::RowMajor>>;
   // The SVD of x with U, V proper rotations (the third columns multiply s3 = 0).
   struct Frame {
     Eigen::Matrix3d U, V;
     double s1 = 0.0, s2 = 0.0;
     bool of(const double* x) {
-      const Eigen::Matrix3d F = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x);
-      if (!F.allFinite()) return false;
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x);
+      if (!M.allFinite()) return false;
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
       U = svd.matrixU();
       V = svd.matrixV();
       if (U.determinant() < 0) U.col(2) *= -1.0;
@@ -89,106 +61,96 @@ class RankTwoManifold final : public ceres::Manifold {
       return s1 > 0.0;
     }
   };
+  static Eigen::Matrix3d rotation(const double* angle_axis) {
+    Eigen::Matrix3d R;
+    ceres::AngleAxisToRotationMatrix(angle_axis, ceres::ColumnMajorAdapter3x3(R.data()));
+    return R;
+  }
+  static bool store(const Eigen::Matrix3d& y, double* x_plus_delta) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(x_plus_delta);
+    out = y;
+    return y.allFinite();
+  }
   static Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
     Eigen::Matrix3d S;
     S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
     return S;
   }
-  static void set_column(Eigen::Map<Eigen::Matrix<double, 9, 7, Eigen::RowMajor>>& J, int c, const Eigen::Matrix3d& M) {
+  static void set_column(Jacobian& J, int c, const Eigen::Matrix3d& M) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) J(3 * i + j, c) = M(i, j);
   }
-  bool pseudo_inverse(const double* x, Eigen::Matrix<double, 7, 9>* Jp) const {
-    Eigen::Matrix<double, 9, 7, Eigen::RowMajor> J;
+
+ private:
+  bool pseudo_inverse(const double* x, Eigen::Matrix<double, Tangent, 9>* Jp) const {
+    Eigen::Matrix<double, 9, Tangent, Eigen::RowMajor> J;
     if (!PlusJacobian(x, J.data())) return false;
     *Jp = (J.transpose() * J).ldlt().solve(J.transpose());
     return Jp->allFinite();
   }
 };
 
-// The essential matrices E = s U diag(1, 1, 0) Vᵀ (U, V rotations, s > 0 the scale, fixed) as
-// a Ceres manifold on E's nine entries (row-major), the tangent a rotation of U and one of V
-// about its first two axes:
-//   E ⊞ δ = s U R(δu) diag(1, 1, 0) R(δv)ᵀ Vᵀ,   δv = (δ3, δ4, 0),
-// five dimensions: a rotation about the third axis applied to both U and V commutes with
-// diag(1, 1, 0) and leaves E unchanged, so δv_z would only duplicate δu_z.
-class EssentialManifold final : public ceres::Manifold {
+// The rank-2 matrices F = U diag(s1, s2, 0) Vᵀ as a Ceres manifold on F's nine entries
+// (row-major): the tangent is a rotation of U, one of V and a change of s2/s1,
+//   F ⊞ δ = U R(δu) diag(s1, s2 + s1 δσ, 0) R(δv)ᵀ Vᵀ,   R(ω) = exp([ω]×),
+// so the cost functions see F itself (no rotations built per residual) and rank 2 holds by
+// construction. s1 stays fixed: F's scale is free and normalised at the end.
+class RankTwoManifold final : public SvdChart<7> {
  public:
-  int AmbientSize() const override { return 9; }
-  int TangentSize() const override { return 5; }
-
   bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
     Frame f;
     if (!f.of(x)) return false;
-    Eigen::Matrix3d Ru, Rv;
+    const Eigen::Vector3d d(f.s1, f.s2 + f.s1 * delta[6], 0.0);
+    return store(f.U * rotation(delta) * d.asDiagonal() * rotation(delta + 3).transpose() * f.V.transpose(),
+                 x_plus_delta);
+  }
+
+  // d(F ⊞ δ)/dδ at δ = 0: U [e_k]× D Vᵀ, −U D [e_k]× Vᵀ (D = diag(s1, s2, 0)), s1 u2 v2ᵀ.
+  bool PlusJacobian(const double* x, double* jacobian) const override {
+    Frame f;
+    if (!f.of(x)) return false;
+    Jacobian J(jacobian);
+    const Eigen::Matrix3d D = Eigen::Vector3d(f.s1, f.s2, 0.0).asDiagonal();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Matrix3d E = skew(Eigen::Vector3d::Unit(k));
+      set_column(J, k, f.U * E * D * f.V.transpose());
+      set_column(J, 3 + k, -(f.U * D * E * f.V.transpose()));
+    }
+    set_column(J, 6, f.s1 * f.U.col(1) * f.V.col(1).transpose());
+    return J.allFinite();
+  }
+};
+
+// The essential matrices E = s U diag(1, 1, 0) Vᵀ (U, V rotations, s > 0 the scale, fixed: the
+// mean of the two singular values) as a Ceres manifold on E's nine entries (row-major), the
+// tangent a rotation of U and one of V about its first two axes:
+//   E ⊞ δ = s U R(δu) diag(1, 1, 0) R(δv)ᵀ Vᵀ,   δv = (δ3, δ4, 0),
+// five dimensions: a rotation about the third axis applied to both U and V commutes with
+// diag(1, 1, 0) and leaves E unchanged, so δv_z would only duplicate δu_z.
+class EssentialManifold final : public SvdChart<5> {
+ public:
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override {
+    Frame f;
+    if (!f.of(x)) return false;
     const double dv[3] = {delta[3], delta[4], 0.0};
-    ceres::AngleAxisToRotationMatrix(delta, ceres::ColumnMajorAdapter3x3(Ru.data()));
-    ceres::AngleAxisToRotationMatrix(dv, ceres::ColumnMajorAdapter3x3(Rv.data()));
-    const Eigen::Matrix3d y = f.s * f.U * Ru * kD() * Rv.transpose() * f.V.transpose();
-    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(x_plus_delta);
-    out = y;
-    return y.allFinite();
+    return store(scale(f) * f.U * rotation(delta) * kD() * rotation(dv).transpose() * f.V.transpose(), x_plus_delta);
   }
 
   // d(E ⊞ δ)/dδ at δ = 0: s U [e_k]× D Vᵀ (k = 1, 2, 3), −s U D [e_k]× Vᵀ (k = 1, 2).
   bool PlusJacobian(const double* x, double* jacobian) const override {
     Frame f;
     if (!f.of(x)) return false;
-    Eigen::Map<Eigen::Matrix<double, 9, 5, Eigen::RowMajor>> J(jacobian);
-    for (int k = 0; k < 3; ++k) set_column(J, k, f.s * f.U * skew(Eigen::Vector3d::Unit(k)) * kD() * f.V.transpose());
+    Jacobian J(jacobian);
+    const double s = scale(f);
+    for (int k = 0; k < 3; ++k) set_column(J, k, s * f.U * skew(Eigen::Vector3d::Unit(k)) * kD() * f.V.transpose());
     for (int k = 0; k < 2; ++k)
-      set_column(J, 3 + k, -(f.s * f.U * kD() * skew(Eigen::Vector3d::Unit(k)) * f.V.transpose()));
+      set_column(J, 3 + k, -(s * f.U * kD() * skew(Eigen::Vector3d::Unit(k)) * f.V.transpose()));
     return J.allFinite();
-  }
-
-  bool Minus(const double* y, const double* x, double* y_minus_x) const override {
-    Eigen::Matrix<double, 5, 9> Jp;
-    if (!pseudo_inverse(x, &Jp)) return false;
-    const Eigen::Map<const Eigen::Matrix<double, 9, 1>> a(y), b(x);
-    Eigen::Map<Eigen::Matrix<double, 5, 1>> out(y_minus_x);
-    out = Jp * (a - b);
-    return true;
-  }
-  bool MinusJacobian(const double* x, double* jacobian) const override {
-    Eigen::Matrix<double, 5, 9> Jp;
-    if (!pseudo_inverse(x, &Jp)) return false;
-    Eigen::Map<Eigen::Matrix<double, 5, 9, Eigen::RowMajor>> out(jacobian);
-    out = Jp;
-    return true;
   }
 
  private:
   static Eigen::Matrix3d kD() { return Eigen::Vector3d(1.0, 1.0, 0.0).asDiagonal(); }
-  struct Frame {
-    Eigen::Matrix3d U, V;
-    double s = 0.0;
-    bool of(const double* x) {
-      const Eigen::Matrix3d E = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(x);
-      if (!E.allFinite()) return false;
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(E, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      U = svd.matrixU();
-      V = svd.matrixV();
-      if (U.determinant() < 0) U.col(2) *= -1.0;
-      if (V.determinant() < 0) V.col(2) *= -1.0;
-      s = 0.5 * (svd.singularValues()(0) + svd.singularValues()(1));
-      return s > 0.0;
-    }
-  };
-  static Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
-    Eigen::Matrix3d S;
-    S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-    return S;
-  }
-  static void set_column(Eigen::Map<Eigen::Matrix<double, 9, 5, Eigen::RowMajor>>& J, int c, const Eigen::Matrix3d& M) {
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) J(3 * i + j, c) = M(i, j);
-  }
-  bool pseudo_inverse(const double* x, Eigen::Matrix<double, 5, 9>* Jp) const {
-    Eigen::Matrix<double, 9, 5, Eigen::RowMajor> J;
-    if (!PlusJacobian(x, J.data())) return false;
-    *Jp = (J.transpose() * J).ldlt().solve(J.transpose());
-    return Jp->allFinite();
-  }
+  static double scale(const Frame& f) { return 0.5 * (f.s1 + f.s2); }
 };
 
 // E projected onto the essential matrices: its two largest singular values replaced by their
@@ -223,7 +185,6 @@ Eigen::Matrix<T, 3, 3> adjugate(const Eigen::Matrix<T, 3, 3>& H) {
   return A;
 }
 
-// λ block of size K: K = 1 is shared (λ1 = λ2) or none (held constant at 0), K = 2 separate.
 // The F residuals of one correspondence with their Jacobian in closed form
 // (geometry/pixel_error.h: f_residuals_jacobian; tested against automatic differentiation).
 // λ block of size K: K = 1 is shared (λ1 = λ2; ∂/∂λ = ∂/∂λ1 + ∂/∂λ2) or none (held constant),
