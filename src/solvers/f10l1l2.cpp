@@ -42,6 +42,7 @@
 #include <cmath>
 #include <limits>
 
+#include "solvers/algebra/rank_two.h"
 #include "solvers/algebra/newton_polish.h"
 #include "solvers/algebra/real_roots.h"
 
@@ -342,15 +343,10 @@ int f10l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d
     const Eigen::Matrix<double, 10, 1> p = -G * q;
     Eigen::Matrix3d F;
     F << p(0), p(1), p(4), p(2), p(3), p(5), s(0), s(1), s(2);
-    if (!F.allFinite()) continue;
     // 5. Rank 2 and unit Frobenius norm.
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Vector3d sv = svd.singularValues();
-    sv(2) = 0.0;
-    F = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
-    const double n = F.norm();
-    if (!(n > 0.0) || !std::isfinite(n)) continue;
-    TwoViewModel model{F / n, L1, L2};
+    const auto unit = algebra::unit_rank_two(F);
+    if (!unit) continue;
+    TwoViewModel model{*unit, L1, L2};
     if (!model.M.allFinite()) continue;
     // A duplicate replaces the earlier copy if it polished to a smaller residual.
     const auto dup =

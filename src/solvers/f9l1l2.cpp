@@ -34,6 +34,7 @@
 #include <cmath>
 #include <limits>
 
+#include "solvers/algebra/rank_two.h"
 #include "solvers/algebra/action_matrix.h"
 #include "solvers/algebra/elimination_template.h"
 #include "solvers/algebra/newton_polish.h"
@@ -232,15 +233,10 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     const Eigen::Matrix<double, 9, 1> g = R * m;
     Eigen::Matrix3d F;
     F << -g(0), -g(1), a, -g(2), -g(3), b, -g(5), -g(7), 1.0;
-    if (!F.allFinite()) continue;
     // Rank 2 (det F = 0 holds to the accuracy of the root) and unit Frobenius norm.
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Vector3d sv = svd.singularValues();
-    sv(2) = 0.0;
-    F = svd.matrixU() * sv.asDiagonal() * svd.matrixV().transpose();
-    const double n = F.norm();
-    if (!(n > 0.0) || !std::isfinite(n)) continue;
-    TwoViewModel model{F / n, l1, l2};
+    const auto unit = algebra::unit_rank_two(F);
+    if (!unit) continue;
+    TwoViewModel model{*unit, l1, l2};
     if (std::any_of(models->begin(), models->end(), [&](const TwoViewModel& o) { return same_solution(o, model); }))
       continue;
     models->push_back(model);
