@@ -135,3 +135,39 @@ TEST(PixelError, ClosedFormFJacobianAgreesWithAutomaticDifferentiation) {
   }
   EXPECT_GT(compared, 400);
 }
+
+// The same for the H residuals (H⁻¹ as the adjugate, as the refinement uses).
+TEST(PixelError, ClosedFormHJacobianAgreesWithAutomaticDifferentiation) {
+  using Jet = ceres::Jet<double, 11>;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int compared = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+    for (int i = 0; i < 9; ++i) H(i / 3, i % 3) += 0.3 * u(rng);
+    const double l1 = 0.3 * u(rng), l2 = 0.3 * u(rng);
+    const Eigen::Vector2d x1(0.9 * u(rng), 0.7 * u(rng)), x2(0.9 * u(rng), 0.7 * u(rng));
+    const double s1 = 500.0, s2 = 640.0;
+    double r[4], JH[36], Jl1[4], Jl2[4];
+    const bool ok = radmatch::h_residuals_jacobian(H, l1, l2, x1, x2, s1, s2, r, JH, Jl1, Jl2);
+    Eigen::Matrix<Jet, 3, 3> Hj;
+    for (int i = 0; i < 9; ++i) Hj(i / 3, i % 3) = Jet(H(i / 3, i % 3), i);
+    Eigen::Matrix<Jet, 3, 3> Aj;  // the adjugate, as the refinement's cost takes H⁻¹
+    Aj.col(0) = Eigen::Matrix<Jet, 3, 1>(Hj.row(1).transpose()).cross(Eigen::Matrix<Jet, 3, 1>(Hj.row(2).transpose()));
+    Aj.col(1) = Eigen::Matrix<Jet, 3, 1>(Hj.row(2).transpose()).cross(Eigen::Matrix<Jet, 3, 1>(Hj.row(0).transpose()));
+    Aj.col(2) = Eigen::Matrix<Jet, 3, 1>(Hj.row(0).transpose()).cross(Eigen::Matrix<Jet, 3, 1>(Hj.row(1).transpose()));
+    Jet rj[4];
+    const bool ok_j = radmatch::h_residuals(Hj, Aj, Jet(l1, 9), Jet(l2, 10), x1, x2, s1, s2, rj);
+    ASSERT_EQ(ok, ok_j) << trial;
+    if (!ok) continue;
+    ++compared;
+    for (int k = 0; k < 4; ++k) {
+      const double scale = 1.0 + rj[k].v.cwiseAbs().maxCoeff();
+      EXPECT_NEAR(r[k], rj[k].a, 1e-9 * (1.0 + std::abs(rj[k].a))) << trial;
+      for (int p = 0; p < 9; ++p) EXPECT_NEAR(JH[9 * k + p], rj[k].v[p], 1e-9 * scale) << trial << " H" << p;
+      EXPECT_NEAR(Jl1[k], rj[k].v[9], 1e-9 * scale) << trial << " lambda1";
+      EXPECT_NEAR(Jl2[k], rj[k].v[10], 1e-9 * scale) << trial << " lambda2";
+    }
+  }
+  EXPECT_GT(compared, 400);
+}

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 
@@ -175,6 +176,95 @@ bool h_residuals(const Eigen::Matrix<T, 3, 3>& H, const Eigen::Matrix<T, 3, 3>& 
   r[1] = T(s2) * (y2.y() - b.y());
   r[2] = T(s1) * (y1.x() - a.x());
   r[3] = T(s1) * (y1.y() - a.y());
+  return true;
+}
+
+namespace pixel_error_detail {
+
+// One transfer x → undistort(λ_from) → M → distort(λ_to) with its derivatives: y (2), by the
+// product M P (dy_dq, 2 × 3, with P = (p, 1) the undistorted point), by λ_from and by λ_to.
+//   u = (q0, q1)/q2, q = M P;  y = c u, c = 2/(1 + w), w = √(1 − 4 λ_to |u|²):
+//   ∂y/∂u = c I + u (8 λ_to u / (w (1 + w)²))ᵀ,  ∂y/∂λ_to = u · 4|u|² / (w (1 + w)²);
+//   ∂p/∂λ_from = −x |x|² / d², d = 1 + λ_from |x|².
+struct TransferJacobian {
+  Eigen::Vector2d y;
+  Eigen::Vector3d P;
+  Eigen::Matrix<double, 2, 3> dy_dq;
+  Eigen::Vector2d dy_dlambda_from, dy_dlambda_to;
+};
+
+inline bool transfer_jacobian(const Eigen::Matrix3d& M, const Eigen::Vector2d& x, double lambda_from,
+                              double lambda_to, TransferJacobian* t) {
+  const double r = x.squaredNorm(), d = 1.0 + lambda_from * r;
+  if (!(d > 0.0) || (lambda_from > 0.0 && lambda_from * r > 1.0)) return false;
+  t->P = Eigen::Vector3d(x.x() / d, x.y() / d, 1.0);
+  const Eigen::Vector3d q = M * t->P;
+  if (!(std::abs(q.z()) > 1e-12 * (std::abs(q.x()) + std::abs(q.y())))) return false;
+  const Eigen::Vector2d u(q.x() / q.z(), q.y() / q.z());
+  const double disc = 1.0 - 4.0 * lambda_to * u.squaredNorm();
+  if (!(disc > 0.0)) return false;
+  const double w = std::sqrt(disc), c = 2.0 / (1.0 + w), k = 1.0 / (w * (1.0 + w) * (1.0 + w));
+  t->y = c * u;
+  const Eigen::Matrix2d dy_du = c * Eigen::Matrix2d::Identity() + u * (8.0 * lambda_to * k * u).transpose();
+  Eigen::Matrix<double, 2, 3> du_dq;
+  du_dq << 1.0 / q.z(), 0.0, -q.x() / (q.z() * q.z()), 0.0, 1.0 / q.z(), -q.y() / (q.z() * q.z());
+  t->dy_dq = dy_du * du_dq;
+  t->dy_dlambda_to = u * (4.0 * u.squaredNorm() * k);
+  const Eigen::Vector3d dP(-x.x() * r / (d * d), -x.y() * r / (d * d), 0.0);
+  t->dy_dlambda_from = t->dy_dq * (M * dP);
+  return true;
+}
+
+}  // namespace pixel_error_detail
+
+// h_residuals (with H⁻¹ taken as adj(H), H⁻¹ up to scale) and their Jacobian in closed form,
+// for the refinement; a test checks it against automatic differentiation. J_H (4 × 9,
+// row-major: J_H[9·k + 3·i + j] = ∂r_k/∂H_ij), J_l1, J_l2 (4 each). The forward transfer depends
+// on H through q = H P1 (∂q/∂H_ij = e_i P1_j); the backward one on adj(H) P2 = v0 (h2 × h3) +
+// v1 (h3 × h1) + v2 (h1 × h2) (h_i the rows of H, v = P2), linear in each row:
+//   ∂/∂h1 = v1 [h3]× − v2 [h2]×,  ∂/∂h2 = v2 [h1]× − v0 [h3]×,  ∂/∂h3 = v0 [h2]× − v1 [h1]×.
+inline bool h_residuals_jacobian(const Eigen::Matrix3d& H, double lambda1, double lambda2, const Eigen::Vector2d& x1,
+                                 const Eigen::Vector2d& x2, double s1, double s2, double* r, double* J_H,
+                                 double* J_l1, double* J_l2) {
+  namespace d = pixel_error_detail;
+  Eigen::Matrix3d A;  // adj(H): columns h2 × h3, h3 × h1, h1 × h2
+  const Eigen::Vector3d h1 = H.row(0), h2 = H.row(1), h3 = H.row(2);
+  A.col(0) = h2.cross(h3);
+  A.col(1) = h3.cross(h1);
+  A.col(2) = h1.cross(h2);
+  d::TransferJacobian f, b;
+  if (!d::transfer_jacobian(H, x1, lambda1, lambda2, &f) || !d::transfer_jacobian(A, x2, lambda2, lambda1, &b))
+    return false;
+  r[0] = s2 * (f.y.x() - x2.x());
+  r[1] = s2 * (f.y.y() - x2.y());
+  r[2] = s1 * (b.y.x() - x1.x());
+  r[3] = s1 * (b.y.y() - x1.y());
+  auto skew = [](const Eigen::Vector3d& w) {
+    Eigen::Matrix3d S;
+    S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
+    return S;
+  };
+  const Eigen::Vector3d& v = b.P;
+  const Eigen::Matrix3d dq_dh[3] = {v.y() * skew(h3) - v.z() * skew(h2), v.z() * skew(h1) - v.x() * skew(h3),
+                                    v.x() * skew(h2) - v.y() * skew(h1)};
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Matrix<double, 2, 3> back = b.dy_dq * dq_dh[i];  // by the row h_i
+    for (int j = 0; j < 3; ++j) {
+      const int c = 3 * i + j;
+      J_H[0 * 9 + c] = s2 * f.dy_dq(0, i) * f.P(j);
+      J_H[1 * 9 + c] = s2 * f.dy_dq(1, i) * f.P(j);
+      J_H[2 * 9 + c] = s1 * back(0, j);
+      J_H[3 * 9 + c] = s1 * back(1, j);
+    }
+  }
+  J_l1[0] = s2 * f.dy_dlambda_from.x();
+  J_l1[1] = s2 * f.dy_dlambda_from.y();
+  J_l1[2] = s1 * b.dy_dlambda_to.x();
+  J_l1[3] = s1 * b.dy_dlambda_to.y();
+  J_l2[0] = s2 * f.dy_dlambda_to.x();
+  J_l2[1] = s2 * f.dy_dlambda_to.y();
+  J_l2[2] = s1 * b.dy_dlambda_from.x();
+  J_l2[3] = s1 * b.dy_dlambda_from.y();
   return true;
 }
 

@@ -169,55 +169,45 @@ Eigen::Matrix3d rank_two(const Eigen::Matrix3d& F) {
   return svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
 }
 
-// The adjugate: H⁻¹ up to scale, which is all a transfer needs, and smooth for autodiff.
-template <typename T>
-Eigen::Matrix<T, 3, 3> adjugate(const Eigen::Matrix<T, 3, 3>& H) {
-  Eigen::Matrix<T, 3, 3> A;
-  A(0, 0) = H(1, 1) * H(2, 2) - H(1, 2) * H(2, 1);
-  A(0, 1) = H(0, 2) * H(2, 1) - H(0, 1) * H(2, 2);
-  A(0, 2) = H(0, 1) * H(1, 2) - H(0, 2) * H(1, 1);
-  A(1, 0) = H(1, 2) * H(2, 0) - H(1, 0) * H(2, 2);
-  A(1, 1) = H(0, 0) * H(2, 2) - H(0, 2) * H(2, 0);
-  A(1, 2) = H(0, 2) * H(1, 0) - H(0, 0) * H(1, 2);
-  A(2, 0) = H(1, 0) * H(2, 1) - H(1, 1) * H(2, 0);
-  A(2, 1) = H(0, 1) * H(2, 0) - H(0, 0) * H(2, 1);
-  A(2, 2) = H(0, 0) * H(1, 1) - H(0, 1) * H(1, 0);
-  return A;
+// The residuals' derivatives by the λ block from those by λ1 and λ2: K = 2 both (row-major
+// 4 × 2), K = 1 their sum (one λ for both images, or none, held constant).
+template <int K>
+void lambda_jacobian(const double* J_l1, const double* J_l2, double* out) {
+  for (int k = 0; k < 4; ++k) {
+    if (K == 2) {
+      out[2 * k] = J_l1[k];
+      out[2 * k + 1] = J_l2[k];
+    } else {
+      out[k] = J_l1[k] + J_l2[k];
+    }
+  }
 }
 
-// The F residuals of one correspondence with their Jacobian in closed form
-// (geometry/pixel_error.h: f_residuals_jacobian; tested against automatic differentiation).
-// λ block of size K: K = 1 is shared (λ1 = λ2; ∂/∂λ = ∂/∂λ1 + ∂/∂λ2) or none (held constant),
-// K = 2 separate.
-template <int K>
-class FCost final : public ceres::SizedCostFunction<4, 9, K> {
+// The F or H residuals of one correspondence with their Jacobian in closed form
+// (geometry/pixel_error.h: f_residuals_jacobian, h_residuals_jacobian with H⁻¹ taken as adj(H);
+// each tested against automatic differentiation of the residuals). λ block of size K: K = 1 is
+// shared (λ1 = λ2; ∂/∂λ = ∂/∂λ1 + ∂/∂λ2) or none (held constant), K = 2 separate.
+using ResidualsWithJacobian = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&,
+                                       const Eigen::Vector2d&, double, double, double*, double*, double*, double*);
+template <int K, ResidualsWithJacobian Residuals>
+class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
  public:
-  FCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) : x1_(x1), x2_(x2), s1_(s1), s2_(s2) {}
+  ClosedFormCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2)
+      : x1_(x1), x2_(x2), s1_(s1), s2_(s2) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    const Eigen::Matrix3d F = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
+    const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
     const double* lambda = parameters[1];
-    const double l2 = K == 2 ? lambda[1] : lambda[0];
-    double JF[36], Jl1[4], Jl2[4];
-    if (!f_residuals_jacobian(F, lambda[0], l2, x1_, x2_, s1_, s2_, residuals, JF, Jl1, Jl2)) {
-      // Outside the domain: contributes nothing.
-      std::fill(residuals, residuals + 4, 0.0);
-      std::fill(JF, JF + 36, 0.0);
+    double JM[36], Jl1[4], Jl2[4];
+    if (!Residuals(M, lambda[0], K == 2 ? lambda[1] : lambda[0], x1_, x2_, s1_, s2_, residuals, JM, Jl1, Jl2)) {
+      std::fill(residuals, residuals + 4, 0.0);  // outside the domain: contributes nothing
+      std::fill(JM, JM + 36, 0.0);
       std::fill(Jl1, Jl1 + 4, 0.0);
       std::fill(Jl2, Jl2 + 4, 0.0);
     }
     if (!jacobians) return true;
-    if (jacobians[0]) std::copy(JF, JF + 36, jacobians[0]);
-    if (jacobians[1]) {
-      for (int k = 0; k < 4; ++k) {
-        if (K == 2) {
-          jacobians[1][2 * k] = Jl1[k];
-          jacobians[1][2 * k + 1] = Jl2[k];
-        } else {
-          jacobians[1][k] = Jl1[k] + Jl2[k];
-        }
-      }
-    }
+    if (jacobians[0]) std::copy(JM, JM + 36, jacobians[0]);
+    if (jacobians[1]) lambda_jacobian<K>(Jl1, Jl2, jacobians[1]);
     return true;
   }
 
@@ -225,6 +215,10 @@ class FCost final : public ceres::SizedCostFunction<4, 9, K> {
   Eigen::Vector2d x1_, x2_;
   double s1_, s2_;
 };
+template <int K>
+using FCost = ClosedFormCost<K, &f_residuals_jacobian>;
+template <int K>
+using HCost = ClosedFormCost<K, &h_residuals_jacobian>;
 
 // The E family: the F residuals of F = K2⁻ᵀ E K1⁻¹, F_ij = E_ij k2_i k1_j with k = (1/f, 1/f, 1),
 // so ∂r/∂E_ij = ∂r/∂F_ij k2_i k1_j.
@@ -250,21 +244,6 @@ class ECost final : public ceres::SizedCostFunction<4, 9, K> {
  private:
   FCost<K> f_;
   Eigen::Vector3d k1_, k2_;
-};
-
-template <int K>
-struct HCost {
-  Eigen::Vector2d x1, x2;
-  double s1, s2;
-  template <typename T>
-  bool operator()(const T* h, const T* lambda, T* r) const {
-    const Eigen::Map<const Eigen::Matrix<T, 3, 3, Eigen::RowMajor>> H(h);
-    const Eigen::Matrix<T, 3, 3> Hm = H;
-    const T l2 = K == 2 ? lambda[1] : lambda[0];
-    if (h_residuals(Hm, adjugate(Hm), lambda[0], l2, x1, x2, s1, s2, r)) return true;
-    for (int i = 0; i < 4; ++i) r[i] = T(0.0);
-    return true;
-  }
 };
 
 }  // namespace
@@ -319,11 +298,9 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
     for (int i : indices) {
-      const HCost<1> c1{data.x1[i], data.x2[i], data.s1, data.s2};
       ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(
-                         new ceres::AutoDiffCostFunction<HCost<2>, 4, 9, 2>(new HCost<2>{c1.x1, c1.x2, c1.s1, c1.s2}))
-                   : new ceres::AutoDiffCostFunction<HCost<1>, 4, 9, 1>(new HCost<1>(c1));
+          separate ? static_cast<ceres::CostFunction*>(new HCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
+                   : new HCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
       problem.AddResidualBlock(cost, loss.get(), h, lambda);
     }
     problem.SetManifold(h, new ceres::SphereManifold<9>);
