@@ -19,6 +19,8 @@
 #include <cmath>
 #include <limits>
 
+#include "geometry/matrix3.h"
+
 namespace radmatch {
 
 namespace pixel_error_detail {
@@ -239,11 +241,6 @@ inline bool h_residuals_jacobian(const Eigen::Matrix3d& H, double lambda1, doubl
   r[1] = s2 * (f.y.y() - x2.y());
   r[2] = s1 * (b.y.x() - x1.x());
   r[3] = s1 * (b.y.y() - x1.y());
-  auto skew = [](const Eigen::Vector3d& w) {
-    Eigen::Matrix3d S;
-    S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-    return S;
-  };
   const Eigen::Vector3d& v = b.P;
   const Eigen::Matrix3d dq_dh[3] = {v.y() * skew(h3) - v.z() * skew(h2), v.z() * skew(h1) - v.x() * skew(h3),
                                     v.x() * skew(h2) - v.y() * skew(h1)};

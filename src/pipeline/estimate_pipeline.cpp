@@ -10,6 +10,7 @@
 #include "io/errors.h"
 #include "pipeline/lambda_checks.h"
 #include "robust/kernel_voting.h"
+#include "geometry/matrix3.h"
 #include "geometry/pixel_error.h"
 #include "robust/ransac.h"
 #include "robust/two_view_estimator.h"
@@ -32,14 +33,14 @@ EstimatorSettings settings_for(ModelKind kind, DistortionMode mode, const Estima
   return s;
 }
 
-// DEGENSAC where it applies: F from 7-point samples. The sample's test is at twice the H
+// DEGENSAC where it applies: F from 7-point samples (not E's 5-point ones). The sample's test is at twice the H
 // family's threshold: its H comes from three noisy points and F and transfers the sample's
 // other points worse than a fitted H would (bench_degensac, 10 seeds: at 1× the test missed the
 // plane on 2–4 seeds of 10 at plane fractions 0.8–0.95, at 2× on 1–2); a false alarm costs one
 // completion, whose model is kept only if it lowers the cost. The completion's own plane test
 // (on and off the plane) stays at the H threshold.
 void set_degeneracy_check(EstimatorSettings& s, const SolverInfo& sampler, const EstimateOptions& o) {
-  s.degeneracy_check = o.degeneracy_check && s.kind == ModelKind::F && sampler.sample_size == 7;
+  s.degeneracy_check = o.degeneracy_check && s.kind == ModelKind::F && !s.focal && sampler.sample_size == 7;
   s.degeneracy_threshold_px = 2.0 * o.threshold.h_px;
   s.plane_threshold_px = o.threshold.h_px;
 }
@@ -96,8 +97,7 @@ EssentialEstimate essential_of(const FamilyResult& r, const TwoViewData& d, cons
                                const EstimateOptions& o) {
   EssentialEstimate e;
   e.focal_px = Eigen::Vector2d(*o.focal1_px, *o.focal2_px);
-  const Eigen::Vector3d k1(focal.x(), focal.x(), 1.0), k2(focal.y(), focal.y(), 1.0);
-  const Eigen::Matrix3d E = k2.asDiagonal() * r.model.M * k1.asDiagonal();
+  const Eigen::Matrix3d E = essential_from_fundamental(r.model.M, focal.x(), focal.y());
   std::vector<Eigen::Vector3d> rays1, rays2;
   for (int i : r.inliers) {
     const Eigen::Vector2d &a = d.x1[i], &b = d.x2[i];
@@ -108,9 +108,7 @@ EssentialEstimate essential_of(const FamilyResult& r, const TwoViewData& d, cons
   e.in_front = pose_from_essential(E, rays1, rays2, &pose);
   e.R = pose.R;
   e.t = pose.t;
-  Eigen::Matrix3d tx;
-  tx << 0.0, -e.t.z(), e.t.y(), e.t.z(), 0.0, -e.t.x(), -e.t.y(), e.t.x(), 0.0;
-  e.E = tx * e.R;
+  e.E = skew(e.t) * e.R;
   if (e.E.norm() > 0) e.E /= e.E.norm();
   e.rotation_deg = std::acos(std::clamp(0.5 * (e.R.trace() - 1.0), -1.0, 1.0)) * 180.0 / M_PI;
   e.baseline = -(e.R.transpose() * e.t);
@@ -241,7 +239,6 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     return r;
   }
   set_degeneracy_check(settings, *sampler_solver, o);
-  if (focal) settings.degeneracy_check = false;  // DEGENSAC is for 7-point F samples
   TwoViewEstimator est(*d, *sampler_solver, settings);
   RansacOptions ro;
   ro.threshold = settings.threshold_px;
@@ -327,7 +324,6 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       if (kind == ModelKind::F && !focal) pin_settings.non_minimal = find_solver("f8");
       const SolverInfo& pin_solver = default_solver(kind, DistortionMode::None);
       set_degeneracy_check(pin_settings, pin_solver, o);
-      if (focal) pin_settings.degeneracy_check = false;
       TwoViewEstimator pin_est(*d, pin_solver, pin_settings);
       // No more samples than the main search drew: under strong distortion the pinhole model
       // finds few inliers and would otherwise run to the iteration cap for nothing.

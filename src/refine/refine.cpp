@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "geometry/matrix3.h"
 #include "geometry/pixel_error.h"
 
 namespace radmatch {
@@ -70,11 +71,6 @@ class SvdChart : public ceres::Manifold {
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> out(x_plus_delta);
     out = y;
     return y.allFinite();
-  }
-  static Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
-    Eigen::Matrix3d S;
-    S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
-    return S;
   }
   static void set_column(Jacobian& J, int c, const Eigen::Matrix3d& M) {
     for (int i = 0; i < 3; ++i)
@@ -161,13 +157,6 @@ Eigen::Matrix3d nearest_essential(const Eigen::Matrix3d& E) {
   return svd.matrixU() * Eigen::Vector3d(m, m, 0.0).asDiagonal() * svd.matrixV().transpose();
 }
 
-// F made exactly rank 2 (the smallest singular value zeroed), as the manifold needs.
-Eigen::Matrix3d rank_two(const Eigen::Matrix3d& F) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(F, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d s = svd.singularValues();
-  s(2) = 0.0;
-  return svd.matrixU() * s.asDiagonal() * svd.matrixV().transpose();
-}
 
 // The residuals' derivatives by the λ block from those by λ1 and λ2: K = 2 both (row-major
 // 4 × 2), K = 1 their sum (one λ for both images, or none, held constant).
@@ -285,7 +274,9 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     }
     problem.SetManifold(h, new EssentialManifold);
   } else if (opt.kind == ModelKind::F) {
-    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = rank_two(model.M / model.M.norm());
+    const auto unit = unit_rank_two(model.M);  // exactly rank 2, as the manifold needs
+    if (!unit) return model;
+    const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = *unit;
     std::copy(Fr.data(), Fr.data() + 9, h);
     for (int i : indices) {
       ceres::CostFunction* cost =

@@ -6,17 +6,13 @@
 #include <cmath>
 
 #include "camera/division_model.h"
+#include "geometry/matrix3.h"
 #include "geometry/pixel_error.h"
+#include "robust/ransac.h"
 #include "robust/sampler.h"
 
 namespace radmatch {
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 // The lifted point, or false where the division model is undefined (as the residuals say).
 bool lifted(const Eigen::Vector2d& x, double lambda, Eigen::Vector3d* p) {
@@ -178,11 +174,7 @@ std::optional<TwoViewModel> complete_by_parallax(const Eigen::Matrix3d& H, const
     best_support = support;
     best = TwoViewModel{*F, lambda1, lambda2};
     // Pairs needed to draw two off-plane inliers with the confidence, at the best's ratio.
-    const double w = static_cast<double>(support) / n;
-    const double p_good = w * w;
-    if (p_good >= 1.0) break;
-    const double k = std::log(1.0 - o.confidence) / std::log1p(-p_good);
-    needed = k < o.max_pairs ? static_cast<int>(std::ceil(k)) : o.max_pairs;
+    needed = ransac_iterations_needed(support, n, 2, o.confidence, o.max_pairs);
   }
   return best;
 }

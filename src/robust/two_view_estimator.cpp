@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "camera/division_model.h"
+#include "geometry/matrix3.h"
 #include "geometry/pixel_error.h"
 #include "robust/degeneracy.h"
 #include "robust/sampler.h"
@@ -48,12 +49,7 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
       e5(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
     else
       e5_sampled_shared(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
-    // F = K2⁻ᵀ E K1⁻¹ on the lifted points.
-    const Eigen::Vector3d k1(1.0 / f1, 1.0 / f1, 1.0), k2(1.0 / f2, 1.0 / f2, 1.0);
-    for (TwoViewModel& m : solutions_) {
-      m.M = k2.asDiagonal() * m.M * k1.asDiagonal();
-      m.M /= m.M.norm();
-    }
+    for (TwoViewModel& m : solutions_) m.M = fundamental_from_essential(m.M, f1, f2);
     pin = nullptr;  // λ = 0 is on e5_sampled_shared's grid
   } else {
     solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
@@ -105,9 +101,8 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
   } else {
     for (size_t j = 0; j < cap; ++j) lo_points_.push_back(inliers[j * n / cap]);
   }
-  const RefineOptions lo_opt = RefineOptions::for_family(settings_.kind, settings_.distortion, settings_.threshold_px,
-                                                      settings_.lambda_range, settings_.lo_iterations);
-  RefineOptions opt = lo_opt;
+  RefineOptions opt = RefineOptions::for_family(settings_.kind, settings_.distortion, settings_.threshold_px,
+                                                settings_.lambda_range, settings_.lo_iterations);
   opt.focal = settings_.focal;
   auto refine_from = [&](const TwoViewModel& start) {
     RefineSummary summary;

@@ -295,18 +295,10 @@ int e5_sampled_shared(std::span<const Eigen::Vector2d> x1, std::span<const Eigen
   if (x1.size() < 5 || x2.size() < 5) return 0;
   if (!(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) || !std::isfinite(focal2)) return 0;
   thread_local std::vector<TwoViewModel> solutions;  // no allocation per draw
-  std::array<Eigen::Vector3d, 5> r1, r2;
+  std::array<Eigen::Vector2d, 5> p1, p2;
   for (const double lambda : kSampledLambdas) {
-    bool ok = true;
-    for (int i = 0; i < 5 && ok; ++i) {
-      const double w1 = 1.0 + lambda * x1[i].squaredNorm(), w2 = 1.0 + lambda * x2[i].squaredNorm();
-      if (!(w1 > 1e-6) || !(w2 > 1e-6)) ok = false;  // as sampled_lambda.cpp: outside the model's domain
-      const Eigen::Vector2d p1 = x1[i] / w1, p2 = x2[i] / w2;
-      r1[i] = Eigen::Vector3d(p1.x() / focal1, p1.y() / focal1, 1.0);
-      r2[i] = Eigen::Vector3d(p2.x() / focal2, p2.y() / focal2, 1.0);
-    }
-    if (!ok) continue;
-    e5(std::span<const Eigen::Vector3d>(r1), std::span<const Eigen::Vector3d>(r2), &solutions);
+    if (!undistort_sample(x1, lambda, p1) || !undistort_sample(x2, lambda, p2)) continue;
+    e5(std::span<const Eigen::Vector2d>(p1), std::span<const Eigen::Vector2d>(p2), focal1, focal2, &solutions);
     for (TwoViewModel s : solutions) {
       s.lambda1 = s.lambda2 = lambda;
       models->push_back(s);

@@ -42,7 +42,7 @@
 #include <cmath>
 #include <limits>
 
-#include "solvers/algebra/rank_two.h"
+#include "geometry/matrix3.h"
 #include "solvers/algebra/newton_polish.h"
 #include "solvers/algebra/real_roots.h"
 
@@ -344,7 +344,7 @@ int f10l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d
     Eigen::Matrix3d F;
     F << p(0), p(1), p(4), p(2), p(3), p(5), s(0), s(1), s(2);
     // 5. Rank 2 and unit Frobenius norm.
-    const auto unit = algebra::unit_rank_two(F);
+    const auto unit = unit_rank_two(F);
     if (!unit) continue;
     TwoViewModel model{*unit, L1, L2};
     if (!model.M.allFinite()) continue;

@@ -31,6 +31,8 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "geometry/matrix3.h"
+
 namespace radmatch {
 namespace {
 
@@ -57,14 +59,9 @@ void design_rows(const Eigen::Vector2d& a, const Eigen::Vector2d& b, Row9* d1, R
 
 // Rank 2 (zero the smallest singular value) and unit Frobenius norm; false if degenerate.
 bool rank2_unit(const Eigen::Matrix<double, 9, 1>& f, Eigen::Matrix3d* F) {
-  const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data());
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d s = svd.singularValues();
-  const double n = std::hypot(s(0), s(1));
-  if (!(n > 0.0) || !std::isfinite(n)) return false;
-  *F = svd.matrixU() * Eigen::Vector3d(s(0) / n, s(1) / n, 0.0).asDiagonal() *
-       svd.matrixV().transpose();
-  return F->allFinite();
+  const auto unit = unit_rank_two(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(f.data()));
+  if (unit) *F = *unit;
+  return unit.has_value();
 }
 
 // Solves (A1 + λA2 + λ²A3) f = 0 around λ0 (A1, K already shifted). Returns false if A1 is

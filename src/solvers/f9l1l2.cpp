@@ -34,7 +34,7 @@
 #include <cmath>
 #include <limits>
 
-#include "solvers/algebra/rank_two.h"
+#include "geometry/matrix3.h"
 #include "solvers/algebra/action_matrix.h"
 #include "solvers/algebra/elimination_template.h"
 #include "solvers/algebra/newton_polish.h"
@@ -234,7 +234,7 @@ int f9l1l2(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d>
     Eigen::Matrix3d F;
     F << -g(0), -g(1), a, -g(2), -g(3), b, -g(5), -g(7), 1.0;
     // Rank 2 (det F = 0 holds to the accuracy of the root) and unit Frobenius norm.
-    const auto unit = algebra::unit_rank_two(F);
+    const auto unit = unit_rank_two(F);
     if (!unit) continue;
     TwoViewModel model{*unit, l1, l2};
     if (std::any_of(models->begin(), models->end(), [&](const TwoViewModel& o) { return same_solution(o, model); }))

@@ -11,17 +11,6 @@ using PinholeSolver = int (*)(std::span<const Eigen::Vector2d>, std::span<const 
 
 constexpr int kMaxSample = 7;
 
-// p = x / (1 + λ|x|²), the undistorted point (x, 1 + λ|x|²) ~ (p, 1) that the pinhole solver
-// sees; false where the division model is undefined.
-bool undistort_sample(std::span<const Eigen::Vector2d> x, double lambda, std::span<Eigen::Vector2d> out) {
-  for (size_t i = 0; i < out.size(); ++i) {
-    const double w = 1.0 + lambda * x[i].squaredNorm();
-    if (!(w > 1e-6)) return false;
-    out[i] = x[i] / w;
-  }
-  return true;
-}
-
 int sampled(PinholeSolver solve, int m, bool separate, std::span<const Eigen::Vector2d> x1,
             std::span<const Eigen::Vector2d> x2, std::vector<TwoViewModel>* models) {
   models->clear();
@@ -46,6 +35,15 @@ int sampled(PinholeSolver solve, int m, bool separate, std::span<const Eigen::Ve
 }
 
 }  // namespace
+
+bool undistort_sample(std::span<const Eigen::Vector2d> x, double lambda, std::span<Eigen::Vector2d> out) {
+  for (size_t i = 0; i < out.size(); ++i) {
+    const double w = 1.0 + lambda * x[i].squaredNorm();
+    if (!(w > 1e-6)) return false;
+    out[i] = x[i] / w;
+  }
+  return true;
+}
 
 int f7_sampled_shared(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
                       std::vector<TwoViewModel>* models) {

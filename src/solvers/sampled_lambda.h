@@ -23,6 +23,11 @@ namespace radmatch {
 
 inline constexpr std::array<double, 3> kSampledLambdas = {0.0, -0.15, -0.30};
 
+// out[i] = x[i] / (1 + λ|x[i]|²) for the first out.size() points: the undistorted point
+// (x, 1 + λ|x|²) ~ (p, 1) a pinhole solver sees; false where the division model is undefined
+// (1 + λ|x|² ≤ 1e-6).
+bool undistort_sample(std::span<const Eigen::Vector2d> x, double lambda, std::span<Eigen::Vector2d> out);
+
 // Each appends every solution of the pinhole solver for every λ (pair) of the grid to *models
 // after clearing it, and returns their number. Points where 1 + λ|x|² ≤ 0 make that λ give no
 // solution. The sample sizes are the pinhole solvers': 7 for F (f7), 4 for H (h4).
