@@ -56,7 +56,7 @@ void add_pair_command(CLI::App& app, Action& run) {
     PairOptions pair;
     EstimateCliOptions est;
     int candidates = 1;
-    bool no_consensus = false;
+    bool no_consensus = false, exif_focal = false;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("A", opt->a, "Image 1 (any format OpenCV reads)")->required();
@@ -85,6 +85,8 @@ void add_pair_command(CLI::App& app, Action& run) {
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   add_estimate_options(cmd, &opt->est);
+  cmd->add_flag("--exif-focal", opt->exif_focal,
+                "Estimate E with the focal lengths from both photos' EXIF (35 mm equivalent), when no --focal is given");
   cmd->add_option("--draw", opt->draw, "Write the images side by side with inliers (green) and outliers (red)");
   cmd->add_option("--draw-undistorted", opt->draw_undistorted, "The same after undistortion with the estimated λs");
   cmd->add_option("--undistort", opt->undistort_dir, "Write both undistorted images into this folder");
@@ -94,6 +96,7 @@ void add_pair_command(CLI::App& app, Action& run) {
     po.ncc.mutual = opt->candidates == 1;
     po.ncc.max_candidates = opt->candidates;
     po.consensus_filter = !opt->no_consensus;
+    po.exif_focal = opt->exif_focal;
     if (!opt->window.empty()) {
       int w = 0, h = 0;
       if (parse_size(opt->window, w, h)) {
@@ -134,6 +137,11 @@ void add_pair_command(CLI::App& app, Action& run) {
     if (!out.fallback_reason.empty()) text << out.fallback_reason << "\n";
     for (const LoadedImage* im : {&im1, &im2})
       if (im->exif_orientation != 1) text << im->path << ": EXIF orientation " << im->exif_orientation << " applied\n";
+    if (rep.focal_px && rep.focal_source == "exif_35mm") {
+      std::snprintf(line, sizeof line, "focal lengths from EXIF (35 mm equivalent %.0f and %.0f mm): %.1f and %.1f px\n",
+                    *im1.focal_35mm, *im2.focal_35mm, rep.focal_px->x(), rep.focal_px->y());
+      text << line;
+    }
 
     // Pictures.
     if (!opt->draw.empty()) write_image(opt->draw, draw_matches(im1.colour, im2.colour, drawn_matches(rep)));

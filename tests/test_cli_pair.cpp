@@ -5,7 +5,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -156,6 +158,45 @@ TEST_F(CliPair, GreySixteenBitAndExifRotatedInputsAreReported) {
   EXPECT_EQ(jt.at("images").at(0).at("height"), 360);
   EXPECT_NE(t.err.find("EXIF orientation 6 applied"), std::string::npos) << t.err;
   EXPECT_NEAR(jt.at("models").at("H").at("lambda").at(0).get<double>(), -0.2, 0.03);
+}
+
+TEST_F(CliPair, ExifFocalLengthsGiveThePoseWhenAsked) {
+  const auto truth = render(synth::SceneType::General, -0.3, -0.3, 2);
+  // The 35 mm equivalents of the true focal lengths, rounded to whole mm as EXIF stores them.
+  const double diagonal_ratio = std::hypot(480.0, 360.0) / std::hypot(36.0, 24.0);
+  const int f35[] = {static_cast<int>(std::lround(truth.focal1_px / diagonal_ratio)),
+                     static_cast<int>(std::lround(truth.focal2_px / diagonal_ratio))};
+  for (int k = 0; k < 2; ++k) {
+    const std::string name = k == 0 ? "image1" : "image2";
+    const auto bytes = radmatch::testing::jpeg_with_exif(cv::imread(path(name + ".jpg")), 1, f35[k]);
+    std::ofstream(path(name + "_exif.jpg"), std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  }
+  const std::string exif_images = shell_quote(path("image1_exif.jpg")) + " " + shell_quote(path("image2_exif.jpg"));
+  const auto r = run_radmatch("pair " + exif_images + " --json - --seed 1 --exif-focal");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("exif_focal_35mm"), nlohmann::json({f35[0], f35[1]}));
+  ASSERT_TRUE(j.at("models").contains("E")) << r.out.substr(0, 2000);
+  const auto& E = j.at("models").at("E");
+  EXPECT_EQ(E.at("focal_source"), "exif_35mm");
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(E.at("focal_px").at(k).get<double>(), f35[k] * diagonal_ratio, 1e-9);
+  const double true_angle = Eigen::AngleAxisd(truth.R).angle() * 180.0 / M_PI;
+  EXPECT_NEAR(E.at("rotation_deg").get<double>(), true_angle, 0.5);
+  EXPECT_NE(r.err.find("focal lengths from EXIF"), std::string::npos) << r.err;
+  // Not asked for, or overridden by --focal: F, or E with the given focal length.
+  const auto off = nlohmann::json::parse(run_radmatch("pair " + exif_images + " --json - --seed 1").out);
+  EXPECT_EQ(off.at("exif_focal_35mm"), nlohmann::json({f35[0], f35[1]}));
+  EXPECT_TRUE(off.at("models").contains("F"));
+  EXPECT_FALSE(off.at("models").contains("E"));
+  const auto given = nlohmann::json::parse(run_radmatch("pair " + exif_images + " --json - --seed 1 --exif-focal --focal 500").out);
+  EXPECT_EQ(given.at("models").at("E").at("focal_source"), "option");
+  EXPECT_EQ(given.at("models").at("E").at("focal_px").at(0).get<double>(), 500.0);
+  // Only one image with a focal length: no E.
+  const auto one = nlohmann::json::parse(run_radmatch("pair " + shell_quote(path("image1_exif.jpg")) + " " +
+                                                      shell_quote(path("image2.jpg")) + " --json - --seed 1 --exif-focal").out);
+  EXPECT_EQ(one.at("exif_focal_35mm"), nlohmann::json({nlohmann::json(f35[0]), nlohmann::json(nullptr)}));
+  EXPECT_FALSE(one.at("models").contains("E"));
 }
 
 TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -65,6 +66,40 @@ TEST(ImageIo, ExifOrientationIsReadAndApplied) {
   cv::imencode(".jpg", img, plain);
   EXPECT_EQ(exif_orientation(plain.data(), plain.size()), 1);
   std::filesystem::remove_all(dir);
+}
+
+TEST(ImageIo, ExifFocalLength35mmIsRead) {
+  const cv::Mat img(60, 90, CV_8UC3, cv::Scalar(10, 20, 30));
+  for (bool big : {true, false}) {
+    const auto with = radmatch::testing::jpeg_with_exif(img, 3, 28, big);
+    EXPECT_EQ(exif_focal_35mm(with.data(), with.size()), 28.0) << big;
+    EXPECT_EQ(exif_orientation(with.data(), with.size()), 3) << big;  // both tags in one segment
+    const auto unknown = radmatch::testing::jpeg_with_exif(img, 1, 0, big);  // no sub-IFD
+    EXPECT_FALSE(exif_focal_35mm(unknown.data(), unknown.size()));
+  }
+  std::vector<uchar> plain;
+  cv::imencode(".jpg", img, plain);
+  EXPECT_FALSE(exif_focal_35mm(plain.data(), plain.size()));
+  // A sub-IFD pointer past the segment's end is no focal length, and no crash.
+  auto bad = radmatch::testing::jpeg_with_exif(img, 0, 28);
+  const size_t tiff = 2 + 10;  // after SOI, the APP1 marker, its length and "Exif\0\0"
+  bad[tiff + 8 + 2 + 8 + 3] = 0xF0;  // IFD0's entry 0 (the pointer): its LONG value's low byte
+  EXPECT_FALSE(exif_focal_35mm(bad.data(), bad.size()));
+  const std::string dir = radmatch::testing::make_temp_dir();
+  const auto with = radmatch::testing::jpeg_with_exif(img, 0, 50);
+  write_bytes(dir + "/f.jpg", with);
+  EXPECT_EQ(load_image(dir + "/f.jpg").focal_35mm, 50.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ImageIo, FocalFrom35mmEquivalentKeepsTheDiagonalFieldOfView) {
+  // A 3:2 frame is the 36 × 24 mm frame scaled: f_px / width = f_35 / 36 mm.
+  EXPECT_NEAR(focal_px_from_35mm(36.0, 6000, 4000), 6000.0, 1e-9);
+  EXPECT_NEAR(focal_px_from_35mm(24.0, 3000, 2000), 2000.0, 1e-9);
+  // 4:3 (a phone): the diagonal decides, 26 mm on 4032 × 3024 is about 3026 px.
+  const double f = focal_px_from_35mm(26.0, 4032, 3024);
+  EXPECT_NEAR(f, 26.0 * 5040.0 / std::hypot(36.0, 24.0), 1e-9);
+  EXPECT_NEAR(focal_px_from_35mm(26.0, 3024, 4032), f, 1e-9);  // portrait, the same lens
 }
 
 TEST(ImageIo, TruncatedJpegAndSixteenBit) {

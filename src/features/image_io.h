@@ -3,6 +3,8 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+
+#include <optional>
 #include <string>
 
 #include "imaging/exif.h"  // exif_orientation
@@ -16,6 +18,7 @@ struct LoadedImage {
   int source_depth_bits = 8;    // 8 or 16 (other depths are converted)
   int source_channels = 3;
   int exif_orientation = 1;     // 1–8 (1: none or no EXIF); already applied to the pixels
+  std::optional<double> focal_35mm;  // EXIF FocalLengthIn35mmFilm in mm, when the file has it
 };
 
 // Throws InputError: missing file, not an image, truncated data, an empty image (the

@@ -1,6 +1,7 @@
 #include "imaging/exif.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "imaging/codecs.h"
 
@@ -16,32 +17,33 @@ unsigned long read32(const unsigned char* p, bool big_endian) {
                     : (static_cast<unsigned long>(p[3]) << 24) | (p[2] << 16) | (p[1] << 8) | p[0];
 }
 
-// Orientation from a TIFF structure (the body of an Exif APP1 segment).
-int tiff_orientation(const unsigned char* t, size_t n) {
-  if (n < 8) return 1;
-  bool big;
-  if (t[0] == 'I' && t[1] == 'I') big = false;
-  else if (t[0] == 'M' && t[1] == 'M') big = true;
-  else return 1;
-  if (read16(t + 2, big) != 42) return 1;
-  const unsigned long ifd = read32(t + 4, big);
-  if (ifd + 2 > n) return 1;
-  const unsigned count = read16(t + ifd, big);
-  for (unsigned k = 0; k < count; ++k) {
-    const unsigned long e = ifd + 2 + 12ul * k;
-    if (e + 12 > n) return 1;
-    if (read16(t + e, big) == 0x0112 && read16(t + e + 2, big) == 3) {  // Orientation, SHORT
-      const unsigned v = read16(t + e + 8, big);
-      return v >= 1 && v <= 8 ? static_cast<int>(v) : 1;
+// The TIFF structure that is the body of an Exif APP1 segment.
+struct Tiff {
+  const unsigned char* t = nullptr;
+  size_t n = 0;
+  bool big = false;
+
+  // The SHORT or LONG value of `tag` in the IFD at offset `ifd`, if present.
+  std::optional<unsigned long> value(unsigned long ifd, unsigned tag) const {
+    if (ifd + 2 > n) return std::nullopt;
+    const unsigned count = read16(t + ifd, big);
+    for (unsigned k = 0; k < count; ++k) {
+      const unsigned long e = ifd + 2 + 12ul * k;
+      if (e + 12 > n) return std::nullopt;
+      if (read16(t + e, big) != tag) continue;
+      const unsigned type = read16(t + e + 2, big);
+      if (type == 3) return read16(t + e + 8, big);  // SHORT
+      if (type == 4) return read32(t + e + 8, big);  // LONG
+      return std::nullopt;
     }
+    return std::nullopt;
   }
-  return 1;
-}
+  unsigned long ifd0() const { return read32(t + 4, big); }
+};
 
-}  // namespace
-
-int exif_orientation(const unsigned char* d, size_t n) {
-  if (!imaging::is_jpeg_data({d, n})) return 1;
+// The Exif APP1 segment's TIFF body of a JPEG, if any.
+std::optional<Tiff> exif_tiff(const unsigned char* d, size_t n) {
+  if (!imaging::is_jpeg_data({d, n})) return std::nullopt;
   size_t pos = 2;
   // Walk the marker segments before the image data (SOS, FF DA).
   while (pos + 4 <= n && d[pos] == 0xFF) {
@@ -50,10 +52,39 @@ int exif_orientation(const unsigned char* d, size_t n) {
     const size_t len = read16(d + pos + 2, true);
     if (len < 2 || pos + 2 + len > n) break;
     const unsigned char* body = d + pos + 4;
-    if (marker == 0xE1 && len >= 8 && std::equal(body, body + 6, "Exif\0\0")) return tiff_orientation(body + 6, len - 8);
+    if (marker == 0xE1 && len >= 16 && std::equal(body, body + 6, "Exif\0\0")) {
+      Tiff tiff{body + 6, len - 8, false};
+      if (body[6] == 'M' && body[7] == 'M') tiff.big = true;
+      else if (!(body[6] == 'I' && body[7] == 'I')) return std::nullopt;
+      if (read16(tiff.t + 2, tiff.big) != 42) return std::nullopt;
+      return tiff;
+    }
     pos += 2 + len;
   }
-  return 1;
+  return std::nullopt;
+}
+
+}  // namespace
+
+int exif_orientation(const unsigned char* d, size_t n) {
+  const std::optional<Tiff> tiff = exif_tiff(d, n);
+  if (!tiff) return 1;
+  const std::optional<unsigned long> v = tiff->value(tiff->ifd0(), 0x0112);  // Orientation
+  return v && *v >= 1 && *v <= 8 ? static_cast<int>(*v) : 1;
+}
+
+std::optional<double> exif_focal_35mm(const unsigned char* d, size_t n) {
+  const std::optional<Tiff> tiff = exif_tiff(d, n);
+  if (!tiff) return std::nullopt;
+  const std::optional<unsigned long> sub = tiff->value(tiff->ifd0(), 0x8769);  // the Exif sub-IFD
+  if (!sub) return std::nullopt;
+  const std::optional<unsigned long> f = tiff->value(*sub, 0xA405);  // FocalLengthIn35mmFilm
+  if (!f || *f == 0) return std::nullopt;
+  return static_cast<double>(*f);
+}
+
+double focal_px_from_35mm(double focal_35mm, int width, int height) {
+  return focal_35mm * std::hypot(static_cast<double>(width), static_cast<double>(height)) / std::hypot(36.0, 24.0);
 }
 
 void apply_exif_orientation(int orientation, cv::Mat* image) {

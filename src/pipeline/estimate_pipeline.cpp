@@ -420,7 +420,10 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
                      std::to_string(in.x1.size()) + " correspondences");
   const std::vector<int> order = quality_order(in.scores, o.ransac.seed);
   rep.sampling = order.empty() ? Sampling::Uniform : Sampling::Prosac;
-  if (o.essential()) rep.focal_px = Eigen::Vector2d(*o.focal1_px, *o.focal2_px);
+  if (o.essential()) {
+    rep.focal_px = Eigen::Vector2d(*o.focal1_px, *o.focal2_px);
+    rep.focal_source = o.focal_source;
+  }
 
   auto run = [&](ModelKind kind, const std::vector<int>& subset) {
     const auto t = std::chrono::steady_clock::now();

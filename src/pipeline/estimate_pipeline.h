@@ -68,6 +68,8 @@ struct EstimateOptions {
   // The focal lengths of the two cameras in pixels (both or neither). With them, every request
   // but F estimates the E family in place of F (essential(): E + λ, reported with R, t).
   std::optional<double> focal1_px, focal2_px;
+  // Where they came from, for the report: "option" (given) or "exif_35mm" (pair's EXIF focal).
+  std::string focal_source = "option";
   bool essential() const { return focal1_px && focal2_px && model != ModelRequest::F; }
 
   // Throws OptionError (io/errors.h) naming the first option out of its range: thresholds

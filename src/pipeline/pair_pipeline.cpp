@@ -199,6 +199,20 @@ double ImageFeatures::detect_ms() const {
   return ms_;
 }
 
+namespace {
+
+// PairOptions::exif_focal: the focal lengths from both images' EXIF, unless some were given.
+PairOptions with_exif_focal(const PairOptions& o, const LoadedImage& a, const LoadedImage& b) {
+  PairOptions r = o;
+  if (!o.exif_focal || o.estimate.focal1_px || o.estimate.focal2_px || !a.focal_35mm || !b.focal_35mm) return r;
+  r.estimate.focal1_px = focal_px_from_35mm(*a.focal_35mm, a.grey.cols, a.grey.rows);
+  r.estimate.focal2_px = focal_px_from_35mm(*b.focal_35mm, b.grey.cols, b.grey.rows);
+  r.estimate.focal_source = "exif_35mm";
+  return r;
+}
+
+}  // namespace
+
 void PairOptions::check() const {
   if (harris.max_points < 1) throw OptionError("max_points", "must be at least 1");
   if (!(ncc.threshold >= -1.0f && ncc.threshold <= 1.0f)) throw OptionError("ncc_threshold", "must be in [-1, 1]");
@@ -219,11 +233,12 @@ PairOutcome match_pair(const LoadedImage& a, const LoadedImage& b, const PairOpt
   return match_pair(fa, fb, o);
 }
 
-PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o) {
-  o.check();
+PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& options) {
+  options.check();
   const auto start = Clock::now();
   const LoadedImage& a = fa.image();
   const LoadedImage& b = fb.image();
+  const PairOptions o = with_exif_focal(options, a, b);
   check_workable(a);
   check_workable(b);
   if (a.grey.size() == b.grey.size() && cv::norm(a.grey, b.grey, cv::NORM_INF) == 0.0)
@@ -273,6 +288,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
   const PairAttempt& r = out.result;
   out.matcher_requested = o.matcher;
   out.exif_orientation = {a.exif_orientation, b.exif_orientation};
+  out.exif_focal_35mm = {a.focal_35mm, b.focal_35mm};
   out.source_depth_bits = {a.source_depth_bits, b.source_depth_bits};
   if (r.matcher == MatcherKind::Ncc) {
     const int ww = o.ncc.window_width > 0 ? o.ncc.window_width : default_ncc_window(a.grey.cols, a.grey.rows);

@@ -45,6 +45,12 @@ struct PairOptions {
   // otherwise run to the full cap before SIFT gets its turn).
   int ncc_attempt_max_iterations = 2000;
   EstimateOptions estimate;
+  // When no focal lengths are given and both images carry EXIF's 35 mm equivalent focal
+  // length: estimate the E family with the focal lengths it implies (focal_px_from_35mm),
+  // reported with focal_source "exif_35mm" (`pair --exif-focal`). Not the default: E's λ
+  // follows the focal length, and EXIF's whole millimetres are 1-2 % off (on a rendered
+  // scene, f 1.5 % long moved λ from −0.301 to −0.361 with σ 0.003).
+  bool exif_focal = false;
 
   // Throws OptionError (io/errors.h) naming the first option out of its range (the front
   // end's, then estimate.check()); called by match_pair.
@@ -70,6 +76,7 @@ struct PairOutcome {
   // Front-end facts of the reported attempt.
   MatcherKind matcher_requested = MatcherKind::Auto;
   std::array<int, 2> exif_orientation{1, 1};
+  std::array<std::optional<double>, 2> exif_focal_35mm;  // mm, when the files have it
   std::array<int, 2> source_depth_bits{8, 8};
   std::optional<std::array<int, 2>> ncc_window;  // the correlation search window, when it ran
   // The whole pair's stages: decode (match_pair_files), the abandoned attempt's, the front

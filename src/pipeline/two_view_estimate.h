@@ -113,6 +113,7 @@ struct TwoViewEstimate {
   std::map<ModelKind, ModelEstimate> models;
   // The focal lengths (pixels) of the E family: the kind F is then E (kind_name).
   std::optional<Eigen::Vector2d> focal_px;
+  std::string focal_source;  // "option" or "exif_35mm" (EstimateOptions::focal_source)
   // "E" for kind F when the E family was estimated, else model_kind_name.
   const char* kind_name(ModelKind kind) const {
     return kind == ModelKind::F && focal_px ? "E" : model_kind_name(kind);

@@ -85,6 +85,7 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
   j["models"] = nlohmann::json::object();
   for (const auto& [kind, m] : e.models) {
     j["models"][e.kind_name(kind)] = model_json(m);
+    if (m.essential) j["models"][e.kind_name(kind)]["focal_source"] = e.focal_source;
     if (m.voted_lambda) j["voted_lambda"][e.kind_name(kind)] = {m.voted_lambda->x(), m.voted_lambda->y()};
   }
   for (const auto& [kind, why] : e.failures) j["failures"][e.kind_name(kind)] = why;
@@ -116,6 +117,8 @@ nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& conte
   j["putative_matches_before_consensus"] = r.raw_putative;
   j["inlier_coverage"] = r.coverage();
   j["exif_orientation"] = p.exif_orientation;
+  j["exif_focal_35mm"] = nlohmann::json::array();
+  for (const auto& f : p.exif_focal_35mm) j["exif_focal_35mm"].push_back(f ? nlohmann::json(*f) : nlohmann::json(nullptr));
   j["source_depth_bits"] = p.source_depth_bits;
   if (p.ncc_window) j["ncc_window"] = *p.ncc_window;
   if (!p.abandoned.empty()) {

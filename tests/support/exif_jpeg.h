@@ -1,28 +1,74 @@
-// Test images: a JPEG carrying an EXIF Orientation tag.
+// Test images: JPEGs carrying EXIF tags (Orientation, FocalLengthIn35mmFilm).
 #pragma once
 
 #include <opencv2/imgcodecs.hpp>
 
-#include <iterator>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 namespace radmatch::testing {
 
-// A JPEG with an Exif APP1 segment carrying the Orientation tag.
-inline std::vector<uchar> jpeg_with_orientation(const cv::Mat& img, int orientation) {
+// A JPEG with an Exif APP1 segment: IFD0 holds the Orientation tag (when orientation > 0) and,
+// when focal_35mm > 0, the pointer to an Exif sub-IFD with FocalLengthIn35mmFilm (SHORT).
+// Byte order big-endian ("MM") or little-endian ("II").
+inline std::vector<uchar> jpeg_with_exif(const cv::Mat& img, int orientation, int focal_35mm = 0, bool big_endian = true) {
+  std::vector<uchar> tiff;
+  auto put16 = [&](unsigned v) {
+    const std::array<uchar, 2> b{static_cast<uchar>(v >> 8), static_cast<uchar>(v & 0xFF)};
+    if (big_endian) tiff.insert(tiff.end(), b.begin(), b.end());
+    else tiff.insert(tiff.end(), b.rbegin(), b.rend());
+  };
+  auto put32 = [&](uint32_t v) {
+    if (big_endian) {
+      put16(v >> 16);
+      put16(v & 0xFFFF);
+    } else {
+      put16(v & 0xFFFF);
+      put16(v >> 16);
+    }
+  };
+  // An IFD entry whose value fits its 4-byte field: SHORT (3) left-justified, or LONG (4).
+  auto entry = [&](unsigned tag, unsigned type, uint32_t value) {
+    put16(tag);
+    put16(type);
+    put32(1);
+    if (type == 3) {
+      put16(value);
+      put16(0);
+    } else {
+      put32(value);
+    }
+  };
+  tiff.push_back(big_endian ? 'M' : 'I');
+  tiff.push_back(big_endian ? 'M' : 'I');
+  put16(42);
+  put32(8);  // IFD0 at 8
+  const unsigned n0 = (orientation > 0 ? 1 : 0) + (focal_35mm > 0 ? 1 : 0);
+  put16(n0);
+  const uint32_t sub_ifd = 8 + 2 + 12 * n0 + 4;
+  if (orientation > 0) entry(0x0112, 3, static_cast<uint32_t>(orientation));
+  if (focal_35mm > 0) entry(0x8769, 4, sub_ifd);
+  put32(0);  // no next IFD
+  if (focal_35mm > 0) {
+    put16(1);
+    entry(0xA405, 3, static_cast<uint32_t>(focal_35mm));
+    put32(0);
+  }
   std::vector<uchar> jpg;
   cv::imencode(".jpg", img, jpg);
-  const uchar tiff[] = {'M', 'M', 0, 42, 0, 0, 0, 8,                            // header, IFD at 8
-                        0, 1,                                                   // one entry
-                        0x01, 0x12, 0, 3, 0, 0, 0, 1, 0, static_cast<uchar>(orientation), 0, 0,
-                        0, 0, 0, 0};                                            // no next IFD
   std::vector<uchar> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
-  app1.insert(app1.end(), std::begin(tiff), std::end(tiff));
+  app1.insert(app1.end(), tiff.begin(), tiff.end());
   const size_t len = app1.size() - 2;
   app1[2] = static_cast<uchar>(len >> 8);
   app1[3] = static_cast<uchar>(len & 0xFF);
   jpg.insert(jpg.begin() + 2, app1.begin(), app1.end());
   return jpg;
+}
+
+// A JPEG with an Exif APP1 segment carrying the Orientation tag.
+inline std::vector<uchar> jpeg_with_orientation(const cv::Mat& img, int orientation) {
+  return jpeg_with_exif(img, orientation);
 }
 
 }  // namespace radmatch::testing
