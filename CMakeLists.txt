@@ -70,7 +70,7 @@ radmatch_layer(io PUBLIC Eigen3::Eigen)
 radmatch_layer(imaging PUBLIC radmatch_io radmatch_camera opencv_core opencv_imgproc
                PRIVATE JPEG::JPEG PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS})
 target_include_directories(radmatch_imaging SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
-radmatch_layer(features PUBLIC radmatch_imaging radmatch_io opencv_core opencv_features2d opencv_flann)
+radmatch_layer(features PUBLIC radmatch_imaging radmatch_io opencv_core opencv_features2d opencv_flann opencv_calib3d)
 
 radmatch_layer(pipeline PUBLIC radmatch_robust radmatch_features radmatch_imaging)
 radmatch_layer(report PUBLIC radmatch_pipeline radmatch_io nlohmann_json::nlohmann_json)

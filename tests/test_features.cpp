@@ -12,6 +12,7 @@
 
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
+#include "features/coarse_motion.h"
 #include "features/image_io.h"
 #include "features/keypoints.h"
 #include "features/motion_consensus.h"
@@ -182,6 +183,48 @@ TEST(Ncc, FindsAShiftToSubPixelAccuracyInsideTheWindowOnly) {
   for (const auto& q : match_ncc(g1, k1, g2, k2, o))
     good_small += (k2[q.i2].px - k1[q.i1].px - Eigen::Vector2d(sx, sy)).norm() < 1.5;
   EXPECT_EQ(good_small, 0);
+}
+
+// Two crops of one larger textured image, 150 px apart across and 40 px down, rotated by 6°:
+// beyond the default ±50 px window. The coarse level finds the motion, and the full-resolution
+// windows centred where it predicts find the matches the plain search cannot.
+TEST(CoarseToFine, FindsMotionsBeyondTheWindow) {
+  const cv::Mat big = textured(720, 480, 5);
+  const double sx = 150.0, sy = 40.0, angle = 6.0;
+  const cv::Mat g1 = big(cv::Rect(0, 0, 480, 360)).clone();
+  // Image-2 pixel y maps to big's pixel R(y − c) + c + (sx, sy): image-1 point x appears at
+  // y = Rᵀ(x − s − c) + c.
+  const cv::Point2f c(239.5f, 179.5f);
+  cv::Mat A = cv::getRotationMatrix2D(c, -angle, 1.0);  // maps image-2 pixels to big's, before the shift
+  A.at<double>(0, 2) += sx;
+  A.at<double>(1, 2) += sy;
+  cv::Mat g2;
+  cv::warpAffine(big, g2, A, cv::Size(480, 360), cv::INTER_CUBIC | cv::WARP_INVERSE_MAP, cv::BORDER_REFLECT);
+  cv::Mat Ainv;
+  cv::invertAffineTransform(A, Ainv);
+  auto truth = [&](const Eigen::Vector2d& x) {  // image 1 (= big) → image 2
+    return Eigen::Vector2d(Ainv.at<double>(0, 0) * x.x() + Ainv.at<double>(0, 1) * x.y() + Ainv.at<double>(0, 2),
+                           Ainv.at<double>(1, 0) * x.x() + Ainv.at<double>(1, 1) * x.y() + Ainv.at<double>(1, 2));
+  };
+  const CoarseMotion m = estimate_coarse_motion(prepare_coarse(g1), prepare_coarse(g2));
+  ASSERT_TRUE(m.found) << m.matches << " coarse matches, " << m.anchors << " anchors";
+  // getRotationMatrix2D's −6° maps image 2 into big: image 1's content turns 6° counter-
+  // clockwise on screen into image 2, which is −6° from x towards y.
+  EXPECT_NEAR(m.rotation_deg, -angle, 1.5);
+  EXPECT_NEAR(m.scale, 1.0, 0.03);
+  const Eigen::Vector2d centre(239.5, 179.5);
+  EXPECT_LT((centre + Eigen::Vector2d(m.shift_x, m.shift_y) - truth(centre)).norm(), 8.0);
+  const auto k1 = detect_harris(g1), k2 = detect_harris(g2);
+  auto correct = [&](const NccOptions& o) {
+    int good = 0;
+    for (const auto& q : match_ncc(g1, k1, g2, k2, o))
+      good += (k2[q.i2].px + Eigen::Vector2d(q.dx2, q.dy2) - truth(k1[q.i1].px)).norm() < 1.5;
+    return good;
+  };
+  NccOptions plain, guided;
+  guided.motion = m.field;
+  EXPECT_LT(correct(plain), 5);
+  EXPECT_GT(correct(guided), 100);
 }
 
 TEST(MotionConsensus, KeepsCoherentMotionDropsRandomMatches) {

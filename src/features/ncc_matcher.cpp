@@ -7,6 +7,24 @@
 
 namespace radmatch {
 
+Eigen::Vector2d MotionField::predict(const Eigen::Vector2d& x) const {
+  const int n = static_cast<int>(from.size()), kk = std::min(k, n);
+  if (kk == 0) return x;
+  // The kk nearest anchors by partial selection over all (a few hundred anchors at most).
+  std::vector<std::pair<double, int>> d(n);
+  for (int i = 0; i < n; ++i) d[i] = {(from[i] - x).squaredNorm(), i};
+  std::nth_element(d.begin(), d.begin() + (kk - 1), d.end());
+  std::vector<double> dx(kk), dy(kk);
+  for (int j = 0; j < kk; ++j) {
+    const Eigen::Vector2d m = to[d[j].second] - from[d[j].second];
+    dx[j] = m.x();
+    dy[j] = m.y();
+  }
+  std::nth_element(dx.begin(), dx.begin() + kk / 2, dx.end());
+  std::nth_element(dy.begin(), dy.begin() + kk / 2, dy.end());
+  return x + Eigen::Vector2d(dx[kk / 2], dy[kk / 2]);
+}
+
 int default_ncc_window(int width, int height) {
   const double mp = static_cast<double>(width) * height / 1e6;
   return static_cast<int>(std::lround(100.0 * std::sqrt(std::max(1.0, mp))));
@@ -97,18 +115,19 @@ inline float dot(const float* a, const float* b, int n) {
   return s;
 }
 
-// For every point of A, its best `K` partners in B within the window (score ≥ threshold),
-// written to out[i*K ...] in decreasing score, count[i] of them.
+// For every point of A, its best `K` partners in B within the window (score ≥ threshold) centred
+// where `motion` (if any) takes it, written to out[i*K ...] in decreasing score, count[i] of them.
 void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const std::vector<Keypoint>& kb,
                    const PatchSet& pb, const Grid& gb, double hw, double hh, float threshold, int K,
-                   std::vector<PutativeMatch>* out, std::vector<int>* count) {
+                   const std::optional<MotionField>& motion, std::vector<PutativeMatch>* out, std::vector<int>* count) {
   const int n = static_cast<int>(ka.size());
   out->assign(static_cast<size_t>(n) * K, PutativeMatch{});
   count->assign(n, 0);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int i = range.start; i < range.end; ++i) {
       if (!pa.valid[i]) continue;
-      const double x = ka[i].px.x(), y = ka[i].px.y();
+      const Eigen::Vector2d centre = motion ? motion->predict(ka[i].px) : ka[i].px;
+      const double x = centre.x(), y = centre.y();
       PutativeMatch* best = out->data() + static_cast<size_t>(i) * K;
       int nb = 0;
       const float* a = pa.row(i);
@@ -183,13 +202,14 @@ std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::v
   const int K = o.mutual ? 1 : std::max(1, o.max_candidates);
   std::vector<PutativeMatch> fwd;
   std::vector<int> nfwd;
-  best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, K, &fwd, &nfwd);
+  best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, K, o.motion, &fwd, &nfwd);
 
   if (o.mutual) {
     const Grid g1(k1, p1.valid, cols1, rows1, cell);
     std::vector<PutativeMatch> bwd;
     std::vector<int> nbwd;
-    best_partners(k2, p2, k1, p1, g1, hw, hh, o.threshold, 1, &bwd, &nbwd);
+    const std::optional<MotionField> back = o.motion ? std::optional<MotionField>(o.motion->inverse()) : std::nullopt;
+    best_partners(k2, p2, k1, p1, g1, hw, hh, o.threshold, 1, back, &bwd, &nbwd);
     for (size_t i = 0; i < k1.size(); ++i) {
       if (!nfwd[i]) continue;
       const PutativeMatch& m = fwd[i];

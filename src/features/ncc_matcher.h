@@ -1,6 +1,7 @@
 // Correlation-window putative matching (Fitzgibbon 2001 §7): every interest point of image 1
-// against every point of image 2 inside a search window around the same position, accepted
-// where the normalised cross-correlation of their neighbourhoods passes a threshold.
+// against every point of image 2 inside a search window around the same position (or around
+// where a predicted motion takes it, NccOptions::motion), accepted where the normalised
+// cross-correlation of their neighbourhoods passes a threshold.
 //
 // Each point's patch is sampled once (bilinear, at its sub-pixel position, on a lightly
 // smoothed image) and normalised to zero mean and unit norm, so the NCC of two patches is
@@ -9,6 +10,8 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+
+#include <optional>
 #include <vector>
 
 #include "features/keypoints.h"
@@ -21,6 +24,17 @@ struct PutativeMatch {
   // Where the match puts the point in image 2, relative to keypoint i2 (NCC's sub-pixel
   // refinement; zero otherwise).
   float dx2 = 0, dy2 = 0;
+};
+
+// A smooth image motion known at a few anchor points (coarse-to-fine search,
+// features/coarse_motion.h): any other point moves like its k nearest anchors (the
+// coordinate-wise median of their displacements, so one wrong anchor among them does not
+// count). Follows 3D parallax, rotation and scale as far as the anchors sample them.
+struct MotionField {
+  std::vector<Eigen::Vector2d> from, to;  // anchor positions in image 1 and image 2, pixels
+  int k = 5;
+  Eigen::Vector2d predict(const Eigen::Vector2d& x) const;
+  MotionField inverse() const { return {to, from, k}; }
 };
 
 struct NccOptions {
@@ -38,6 +52,9 @@ struct NccOptions {
   // through the scores at ±1 px on each axis): the two corners are located independently,
   // the correlation aligns the neighbourhoods themselves.
   bool refine_subpixel = true;
+  // Where to centre the windows: where this motion takes each image-1 point (and its inverse
+  // each image-2 point, for the mutual check); none: the same position.
+  std::optional<MotionField> motion;
 };
 
 // 100 px for images up to 1 megapixel, growing with the square root of the area beyond.

@@ -33,42 +33,55 @@ void estimate_attempt(PairAttempt* at, const LoadedImage& a, const LoadedImage& 
   at->estimate = estimate_two_view(in, eo);
 }
 
+// Both images' features in parallel (a no-op for those already computed); the milliseconds.
+template <class Prepare>
+double prepare_both(const ImageFeatures& fa, const ImageFeatures& fb, Prepare&& prepare) {
+  const auto t0 = Clock::now();
+  std::exception_ptr failure;
+  std::thread other([&] {
+    try {
+      prepare(fb);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  });
+  try {
+    prepare(fa);
+  } catch (...) {
+    other.join();
+    throw;
+  }
+  other.join();
+  if (failure) std::rethrow_exception(failure);
+  return ms_since(t0);
+}
+
+// The coarse-to-fine search's motion (PairOptions::coarse_to_fine), when it applies.
+std::optional<CoarseMotion> coarse_motion_of(const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o) {
+  if (!o.coarse_to_fine || o.ncc.motion) return std::nullopt;
+  prepare_both(fa, fb, [](const ImageFeatures& f) { f.coarse(); });
+  return estimate_coarse_motion(fa.coarse(), fb.coarse(), o.coarse);
+}
+
 PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o,
-                        const EstimateOptions& eo) {
+                        const EstimateOptions& eo, const std::optional<CoarseMotion>& coarse = std::nullopt) {
   PairAttempt at;
   at.matcher = kind;
   const LoadedImage& a = fa.image();
   const LoadedImage& b = fb.image();
-  // Both images' features in parallel (a no-op for those already computed).
-  auto prepare_both = [&](auto&& prepare) {
-    const auto t0 = Clock::now();
-    std::exception_ptr failure;
-    std::thread other([&] {
-      try {
-        prepare(fb);
-      } catch (...) {
-        failure = std::current_exception();
-      }
-    });
-    try {
-      prepare(fa);
-    } catch (...) {
-      other.join();
-      throw;
-    }
-    other.join();
-    if (failure) std::rethrow_exception(failure);
-    return ms_since(t0);
-  };
+  auto prepare = [&](auto&& f) { return prepare_both(fa, fb, f); };
   if (kind == MatcherKind::Ncc) {
-    at.detect_ms = prepare_both([](const ImageFeatures& f) { f.ncc(); });
+    at.detect_ms = prepare([](const ImageFeatures& f) { f.ncc(); });
     const auto t0 = Clock::now();
     at.k1 = fa.harris();
     at.k2 = fb.harris();
-    at.putative = match_ncc_prepared(fa.ncc(), at.k1, fb.ncc(), at.k2, o.ncc);
+    NccOptions ncc = o.ncc;
+    at.coarse = coarse;
+    if (coarse && coarse->found) ncc.motion = coarse->field;
+    at.putative = match_ncc_prepared(fa.ncc(), at.k1, fb.ncc(), at.k2, ncc);
     at.match_ms = ms_since(t0);
   } else {
-    at.detect_ms = prepare_both([](const ImageFeatures& f) { f.sift(); });
+    at.detect_ms = prepare([](const ImageFeatures& f) { f.sift(); });
     const auto t0 = Clock::now();
     at.k1 = fa.sift().kps;
     at.k2 = fb.sift().kps;
@@ -139,6 +152,7 @@ double PairAttempt::coverage() const {
 ImageFeatures::ImageFeatures(LoadedImage image, const PairOptions& o, const FeatureDiskCache* disk_cache)
     : image_(std::move(image)),
       harris_options_(o.harris),
+      coarse_options_(o.coarse),
       patch_radius_(o.ncc.patch_radius),
       sift_options_(o.sift),
       disk_cache_(disk_cache) {}
@@ -166,6 +180,15 @@ const NccPatches& ImageFeatures::ncc() const {
     account(t0, false);
   });
   return ncc_;
+}
+
+const CoarseLevel& ImageFeatures::coarse() const {
+  std::call_once(coarse_once_, [&] {
+    const auto t0 = Clock::now();
+    coarse_ = prepare_coarse(image_.grey, coarse_options_);
+    account(t0, false);
+  });
+  return coarse_;
 }
 
 const SiftFeatures& ImageFeatures::sift() const {
@@ -201,6 +224,42 @@ double ImageFeatures::detect_ms() const {
 
 namespace {
 
+// The front-end facts of the reported attempt, and the stages: the front end's ahead of the
+// estimate's, "total" last.
+PairOutcome finish_outcome(PairOutcome out, const LoadedImage& a, const LoadedImage& b, const PairOptions& o,
+                           Clock::time_point start) {
+  const PairAttempt& r = out.result;
+  out.matcher_requested = o.matcher;
+  out.exif_orientation = {a.exif_orientation, b.exif_orientation};
+  out.exif_focal_35mm = {a.focal_35mm, b.focal_35mm};
+  out.source_depth_bits = {a.source_depth_bits, b.source_depth_bits};
+  out.coarse_motion = r.coarse;
+  for (const auto& at : out.abandoned)
+    if (!out.coarse_motion) out.coarse_motion = at.coarse;
+  if (r.matcher == MatcherKind::Ncc) {
+    const int ww = o.ncc.window_width > 0 ? o.ncc.window_width : default_ncc_window(a.grey.cols, a.grey.rows);
+    out.ncc_window = std::array<int, 2>{ww, o.ncc.window_height > 0 ? o.ncc.window_height : ww};
+  }
+  StageTimes timing;
+  for (const auto& at : out.abandoned) {
+    std::string p = matcher_name(at.matcher);
+    p.append("_attempt_");
+    timing.emplace_back(p + "detect", at.detect_ms);
+    timing.emplace_back(p + "match", at.match_ms);
+    double est = 0.0;
+    for (const auto& [stage, ms] : at.estimate.timing_ms)
+      if (stage == "total") est = ms;
+    timing.emplace_back(p + "estimate", est);
+  }
+  timing.emplace_back("detect", r.detect_ms);
+  timing.emplace_back("match", r.match_ms);
+  for (const auto& st : r.estimate.timing_ms)
+    if (st.first != "total") timing.push_back(st);
+  timing.emplace_back("total", ms_since(start));
+  out.timing_ms = std::move(timing);
+  return out;
+}
+
 // PairOptions::exif_focal: the focal lengths from both images' EXIF, unless some were given.
 PairOptions with_exif_focal(const PairOptions& o, const LoadedImage& a, const LoadedImage& b) {
   PairOptions r = o;
@@ -225,6 +284,10 @@ void PairOptions::check() const {
   if (!(min_verified_share >= 0.0 && min_verified_share <= 1.0) || !(min_coverage >= 0.0 && min_coverage <= 1.0))
     throw OptionError("min_verified", "shares must be in [0, 1]");
   if (ncc_attempt_max_iterations < 1) throw OptionError("max_iterations", "must be at least 1");
+  if (coarse.max_side < 32 || coarse.max_points < 4 || coarse.min_anchors < 4)
+    throw OptionError("coarse", "the coarse level needs at least 32 px, 4 corners and 4 anchors");
+  if (!(ncc_max_rotation_deg >= 0.0) || !(ncc_max_scale_change >= 1.0))
+    throw OptionError("coarse", "rotation limit must be ≥ 0 and scale limit ≥ 1");
   estimate.check();
 }
 
@@ -261,7 +324,25 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     trial.ransac.f_min_inliers_of_interest = std::max(trial.ransac.f_min_inliers_of_interest, o.min_verified);
     const DistortionMode asked = o.estimate.distortion.value_or(default_distortion(image_info_for(a), image_info_for(b)));
     if (asked == DistortionMode::Separate && o.estimate.solver.empty()) trial.distortion = DistortionMode::Shared;
-    PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial);
+    const auto t_coarse = Clock::now();
+    const std::optional<CoarseMotion> coarse = coarse_motion_of(fa, fb, o);
+    const double coarse_ms = ms_since(t_coarse);
+    if (coarse && coarse->found &&
+        (std::abs(coarse->rotation_deg) > o.ncc_max_rotation_deg || coarse->scale > o.ncc_max_scale_change ||
+         coarse->scale < 1.0 / o.ncc_max_scale_change)) {
+      char why[300];
+      std::snprintf(why, sizeof why,
+                    "ncc not tried: the coarse motion turns the image by %.0f deg and scales it by %.2f (correlation "
+                    "windows are compared unrotated and unscaled; limits %.0f deg, %.2f): sift",
+                    coarse->rotation_deg, coarse->scale, o.ncc_max_rotation_deg, o.ncc_max_scale_change);
+      out.fallback_reason = why;
+      out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);
+      out.result.coarse = coarse;
+      out.result.detect_ms += coarse_ms;
+      return finish_outcome(std::move(out), a, b, o, start);
+    }
+    PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial, coarse);
+    ncc.detect_ms += coarse_ms;
     const int v = ncc.verified();
     const double share = ncc.putative.empty() ? 0.0 : static_cast<double>(v) / ncc.putative.size();
     const double cover = ncc.coverage();
@@ -281,37 +362,14 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
       out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);
     }
   } else {
-    out.result = run_attempt(o.matcher, fa, fb, o, o.estimate);
+    const auto t_coarse = Clock::now();
+    const std::optional<CoarseMotion> coarse =
+        o.matcher == MatcherKind::Ncc ? coarse_motion_of(fa, fb, o) : std::optional<CoarseMotion>();
+    const double coarse_ms = ms_since(t_coarse);
+    out.result = run_attempt(o.matcher, fa, fb, o, o.estimate, coarse);
+    out.result.detect_ms += coarse_ms;
   }
-
-  // The front-end facts, and the stages: the front end's ahead of the estimate's.
-  const PairAttempt& r = out.result;
-  out.matcher_requested = o.matcher;
-  out.exif_orientation = {a.exif_orientation, b.exif_orientation};
-  out.exif_focal_35mm = {a.focal_35mm, b.focal_35mm};
-  out.source_depth_bits = {a.source_depth_bits, b.source_depth_bits};
-  if (r.matcher == MatcherKind::Ncc) {
-    const int ww = o.ncc.window_width > 0 ? o.ncc.window_width : default_ncc_window(a.grey.cols, a.grey.rows);
-    out.ncc_window = std::array<int, 2>{ww, o.ncc.window_height > 0 ? o.ncc.window_height : ww};
-  }
-  StageTimes timing;
-  for (const auto& at : out.abandoned) {
-    std::string p = matcher_name(at.matcher);
-    p.append("_attempt_");
-    timing.emplace_back(p + "detect", at.detect_ms);
-    timing.emplace_back(p + "match", at.match_ms);
-    double est = 0.0;
-    for (const auto& [stage, ms] : at.estimate.timing_ms)
-      if (stage == "total") est = ms;
-    timing.emplace_back(p + "estimate", est);
-  }
-  timing.emplace_back("detect", r.detect_ms);
-  timing.emplace_back("match", r.match_ms);
-  for (const auto& st : r.estimate.timing_ms)
-    if (st.first != "total") timing.push_back(st);
-  timing.emplace_back("total", ms_since(start));
-  out.timing_ms = std::move(timing);
-  return out;
+  return finish_outcome(std::move(out), a, b, o, start);
 }
 
 PairOutcome match_pair_files(const std::string& path1, const std::string& path2, const PairOptions& o,

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "features/coarse_motion.h"
 #include "features/feature_cache.h"
 #include "features/image_io.h"
 #include "features/keypoints.h"
@@ -30,6 +31,14 @@ struct PairOptions {
   NccOptions ncc;
   SiftOptions sift;
   bool consensus_filter = true;  // NCC: drop matches whose motion no neighbour shares
+  // NCC: centre the windows where the motion found on a coarse pyramid level takes each point
+  // (features/coarse_motion.h), unless the caller gave NccOptions::motion.
+  bool coarse_to_fine = true;
+  CoarseOptions coarse;
+  // auto: the correlation attempt is skipped when the coarse motion turns or scales the image
+  // more than this (the windows are compared unrotated and unscaled; SIFT is not bothered).
+  double ncc_max_rotation_deg = 20.0;
+  double ncc_max_scale_change = 1.25;
   ConsensusOptions consensus;
   // auto: the correlation matcher's result stands when the selected model has at least this
   // many inliers, they are at least this share of the putative matches, and they cover at
@@ -63,6 +72,7 @@ struct PairAttempt {
   std::vector<Keypoint> k1, k2;
   std::vector<PutativeMatch> putative;  // what the estimation saw
   int raw_putative = 0;                 // before the consensus filter
+  std::optional<CoarseMotion> coarse;   // NCC: the coarse level's motion, when it was estimated
   TwoViewEstimate estimate;
   double detect_ms = 0.0, match_ms = 0.0;
   int verified() const;  // inliers of the selected (or requested) model; 0 if none
@@ -79,6 +89,7 @@ struct PairOutcome {
   std::array<std::optional<double>, 2> exif_focal_35mm;  // mm, when the files have it
   std::array<int, 2> source_depth_bits{8, 8};
   std::optional<std::array<int, 2>> ncc_window;  // the correlation search window, when it ran
+  std::optional<CoarseMotion> coarse_motion;     // the coarse-to-fine search's, when it ran
   // The whole pair's stages: decode (match_pair_files), the abandoned attempt's, the front
   // end's, the estimate's; "total" last.
   StageTimes timing_ms;
@@ -100,6 +111,7 @@ class ImageFeatures {
   const LoadedImage& image() const { return image_; }
   const std::vector<Keypoint>& harris() const;
   const NccPatches& ncc() const;  // patches of harris()
+  const CoarseLevel& coarse() const;  // the coarse-to-fine search's level (PairOptions::coarse)
   const SiftFeatures& sift() const;
   // Milliseconds spent computing (or reading from the disk cache) the features so far.
   double detect_ms() const;
@@ -109,14 +121,16 @@ class ImageFeatures {
  private:
   LoadedImage image_;
   HarrisOptions harris_options_;
+  CoarseOptions coarse_options_;
   int patch_radius_;
   SiftOptions sift_options_;
   const FeatureDiskCache* disk_cache_;
   // Adds the time since `since` (and a disk-cache hit) to the counters.
   void account(std::chrono::steady_clock::time_point since, bool disk_hit) const;
-  mutable std::once_flag harris_once_, ncc_once_, sift_once_;
+  mutable std::once_flag harris_once_, ncc_once_, coarse_once_, sift_once_;
   mutable std::vector<Keypoint> harris_;
   mutable NccPatches ncc_;
+  mutable CoarseLevel coarse_;
   mutable SiftFeatures sift_;
   mutable std::mutex ms_mutex_;
   mutable double ms_ = 0.0;

@@ -121,6 +121,15 @@ nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& conte
   for (const auto& f : p.exif_focal_35mm) j["exif_focal_35mm"].push_back(f ? nlohmann::json(*f) : nlohmann::json(nullptr));
   j["source_depth_bits"] = p.source_depth_bits;
   if (p.ncc_window) j["ncc_window"] = *p.ncc_window;
+  if (const auto& c = p.coarse_motion)
+    j["ncc_coarse_motion"] = {{"found", c->found},
+                              {"factor", c->factor},
+                              {"matches", c->matches},
+                              {"anchors", c->anchors},
+                              {"similarity_inliers", c->similarity_inliers},
+                              {"shift_px", {c->shift_x, c->shift_y}},
+                              {"rotation_deg", c->rotation_deg},
+                              {"scale", c->scale}};
   if (!p.abandoned.empty()) {
     const PairAttempt& at = p.abandoned.back();
     j["abandoned_attempt"] = {{"matcher", matcher_name(at.matcher)},
