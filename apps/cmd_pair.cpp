@@ -56,7 +56,7 @@ void add_pair_command(CLI::App& app, Action& run) {
     PairOptions pair;
     EstimateCliOptions est;
     int candidates = 1;
-    bool no_consensus = false, exif_focal = false, no_coarse = false;
+    bool no_consensus = false, exif_focal = false, no_coarse = false, no_guided = false;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("A", opt->a, "Image 1 (any format OpenCV reads)")->required();
@@ -81,6 +81,8 @@ void add_pair_command(CLI::App& app, Action& run) {
   cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(finite_range(0.1, 1.0))->capture_default_str();
   cmd->add_flag("--sift-mutual", opt->pair.sift.mutual, "SIFT: keep only mutual best matches (after the ratio test)");
   cmd->add_flag("--no-consensus", opt->no_consensus, "Skip the motion-consensus filter ahead of RANSAC");
+  cmd->add_flag("--no-guided", opt->no_guided,
+                "Skip guided re-matching (correlation matches near the first model's prediction, then one more estimate)");
   cmd->add_flag("--no-coarse-to-fine", opt->no_coarse,
                 "NCC: centre the search windows at the same position, not where the coarse level's motion predicts");
   cmd->add_option("--min-verified", opt->pair.min_verified, "auto: inliers NCC must verify, else SIFT runs")
@@ -100,6 +102,7 @@ void add_pair_command(CLI::App& app, Action& run) {
     po.consensus_filter = !opt->no_consensus;
     po.exif_focal = opt->exif_focal;
     po.coarse_to_fine = !opt->no_coarse;
+    po.guided = !opt->no_guided;
     if (!opt->window.empty()) {
       int w = 0, h = 0;
       if (parse_size(opt->window, w, h)) {

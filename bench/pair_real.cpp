@@ -8,6 +8,9 @@
 // median of RUNS runs, in one run of this program, and the ratio radmatch / baseline; and the
 // same in-process (no process start-up: the pipelines alone, decoding included).
 // The baseline is bench/baseline/pair_baseline_opencv.cpp, a program linked to OpenCV only.
+// RUNS = 0: accuracy only, issue 19's comparison of guided re-matching: the ground-truth error
+// of auto with guided re-matching (the default), of auto without it, and of the SIFT-only path
+// (--matcher sift --no-guided), no timing.
 //   usage: pair_real [DATA_DIR=<repo>/../shared/data/real [RUNS=5 [ONLY]]]  (ONLY: pairs whose path contains it)
 #include <unistd.h>
 
@@ -61,7 +64,7 @@ std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
 
 int main(int argc, char** argv) {
   const fs::path root = argc > 1 ? fs::path(argv[1]) : fs::path(RADMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "real";
-  const int runs = std::max(1, argc > 2 ? std::atoi(argv[2]) : 5);
+  const int runs = std::max(0, argc > 2 ? std::atoi(argv[2]) : 5);
   const std::string only = argc > 3 ? argv[3] : "";
   const fs::path self = fs::absolute(argv[0]);
   const fs::path radmatch = self.parent_path() / "radmatch";
@@ -71,6 +74,7 @@ int main(int argc, char** argv) {
               "kind", "mtch", "puta", "inl", "rm_err", "lambda1", "lambda2", "cv_err", "winner", "auto_ms", "ncc_ms",
               "sift_ms", "cv_ms", "r_auto", "r_ncc", "r_sift", "in_rm", "in_cv", "r_in");
   int dist_better = 0, dist_n = 0, clean_ok = 0, clean_n = 0;
+  int guided_n = 0, guided_ok = 0, guided_lower = 0, ncc_accepted = 0;  // RUNS = 0
   std::vector<double> r_ncc, r_ncc_forced, r_auto_fallback, r_sift, r_auto_all, ri_ncc, ri_fallback;
   for (const fs::path& dir : pair_dirs(root)) {
     if (!only.empty() && dir.string().find(only) == std::string::npos) continue;
@@ -80,6 +84,7 @@ int main(int argc, char** argv) {
     const fs::path a = image_in(dir, "A"), b = image_in(dir, "B");
     if (a.empty() || b.empty()) continue;
     PairOptions o;
+    o.guided = true;  // as `radmatch pair`
     o.estimate.model = is_f ? ModelRequest::F : ModelRequest::H;
     o.estimate.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
     double rm_err = INFINITY, l1 = NAN, l2 = NAN;
@@ -99,6 +104,36 @@ int main(int argc, char** argv) {
       }
     } catch (const std::exception& e) {
       std::printf("%-24s skipped: %s\n", p.name.c_str(), e.what());
+      continue;
+    }
+    if (runs == 0) {
+      auto error_with = [&](MatcherKind matcher, bool guided, std::string* used_matcher, int* added) -> double {
+        PairOptions q = o;
+        q.matcher = matcher;
+        q.guided = guided;
+        try {
+          const PairOutcome out = match_pair_files(a.string(), b.string(), q);
+          if (used_matcher) *used_matcher = matcher_name(out.result.matcher);
+          if (added) *added = out.result.guided_matches;
+          if (!out.found()) return INFINITY;
+          const ModelEstimate& m = out.estimate().models.at(is_f ? ModelKind::F : ModelKind::H);
+          return gt_error(p, m.matrix, m.lambda1, m.lambda2);
+        } catch (const std::exception&) {
+          return INFINITY;
+        }
+      };
+      int added = 0;
+      std::string plain_used;
+      const double e_plain = error_with(MatcherKind::Auto, false, &plain_used, nullptr);
+      const double e_sift = error_with(MatcherKind::Sift, false, nullptr, nullptr);
+      error_with(MatcherKind::Auto, true, nullptr, &added);
+      ++guided_n;
+      guided_ok += rm_err <= e_sift * 1.05 + 0.05;
+      guided_lower += rm_err < e_sift;
+      ncc_accepted += used == "ncc";
+      std::printf("%-24s %-4s | %-4s guided %8.3f (+%4d) | auto unguided %-4s %8.3f | sift unguided %8.3f\n",
+                  p.name.c_str(), p.kind.c_str(), used.c_str(), rm_err, added, plain_used.c_str(), e_plain, e_sift);
+      std::fflush(stdout);
       continue;
     }
     // The baseline's model, from one run of its program.
@@ -145,6 +180,12 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   fs::remove(matrix_file);
+  if (runs == 0) {
+    std::printf("guided re-matching: auto's error no worse than the SIFT-only path (5 %% + 0.05 px) on %d of %d pairs, "
+                "lower on %d; ncc's model accepted by auto on %d\n",
+                guided_ok, guided_n, guided_lower, ncc_accepted);
+    return 0;
+  }
   std::printf("distorted: radmatch lower error on %d of %d pairs; clean: no worse on %d of %d\n", dist_better, dist_n,
               clean_ok, clean_n);
   std::printf("time ratio radmatch/baseline (median of %d runs each): ncc path (auto, ncc ran) median %.2f over %zu "

@@ -31,6 +31,7 @@ void check_camera(const std::string& name, ModelRequest model) {
   int determined = 0;
   for (size_t i = 0; i + 1 < views.size(); ++i) {
     PairOptions o;
+    o.guided = true;  // as `radmatch pair`
     o.estimate.model = model;
     o.estimate.distortion = DistortionMode::Shared;
     const PairOutcome out = match_pair_files(views[i], views[i + 1], o);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 
 namespace radmatch {
 
@@ -116,17 +117,19 @@ inline float dot(const float* a, const float* b, int n) {
 }
 
 // For every point of A, its best `K` partners in B within the window (score ≥ threshold) centred
-// where `motion` (if any) takes it, written to out[i*K ...] in decreasing score, count[i] of them.
+// at centre(x) and admitted by admit(x, y) (x in A, y in B), written to out[i*K ...] in
+// decreasing score, count[i] of them.
+template <class Centre, class Admit>
 void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const std::vector<Keypoint>& kb,
                    const PatchSet& pb, const Grid& gb, double hw, double hh, float threshold, int K,
-                   const std::optional<MotionField>& motion, std::vector<PutativeMatch>* out, std::vector<int>* count) {
+                   const Centre& centre_of, const Admit& admit, std::vector<PutativeMatch>* out, std::vector<int>* count) {
   const int n = static_cast<int>(ka.size());
   out->assign(static_cast<size_t>(n) * K, PutativeMatch{});
   count->assign(n, 0);
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
     for (int i = range.start; i < range.end; ++i) {
       if (!pa.valid[i]) continue;
-      const Eigen::Vector2d centre = motion ? motion->predict(ka[i].px) : ka[i].px;
+      const Eigen::Vector2d centre = centre_of(ka[i].px);
       const double x = centre.x(), y = centre.y();
       PutativeMatch* best = out->data() + static_cast<size_t>(i) * K;
       int nb = 0;
@@ -139,6 +142,7 @@ void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const st
             if (std::abs(kb[j].px.x() - x) > hw || std::abs(kb[j].px.y() - y) > hh) continue;
             const float s = dot(a, pb.row(j), pa.dim);
             if (s < threshold || (nb == K && s <= best[K - 1].score)) continue;
+            if (!admit(ka[i].px, kb[j].px)) continue;
             // Insert into the sorted top-K list.
             int pos = nb < K ? nb++ : K - 1;
             while (pos > 0 && best[pos - 1].score < s) {
@@ -202,14 +206,18 @@ std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::v
   const int K = o.mutual ? 1 : std::max(1, o.max_candidates);
   std::vector<PutativeMatch> fwd;
   std::vector<int> nfwd;
-  best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, K, o.motion, &fwd, &nfwd);
+  auto admit_all = [](const Eigen::Vector2d&, const Eigen::Vector2d&) { return true; };
+  auto centre = [&](const std::optional<MotionField>& motion) {
+    return [&motion](const Eigen::Vector2d& x) { return motion ? motion->predict(x) : x; };
+  };
+  best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, K, centre(o.motion), admit_all, &fwd, &nfwd);
 
   if (o.mutual) {
     const Grid g1(k1, p1.valid, cols1, rows1, cell);
     std::vector<PutativeMatch> bwd;
     std::vector<int> nbwd;
     const std::optional<MotionField> back = o.motion ? std::optional<MotionField>(o.motion->inverse()) : std::nullopt;
-    best_partners(k2, p2, k1, p1, g1, hw, hh, o.threshold, 1, back, &bwd, &nbwd);
+    best_partners(k2, p2, k1, p1, g1, hw, hh, o.threshold, 1, centre(back), admit_all, &bwd, &nbwd);
     for (size_t i = 0; i < k1.size(); ++i) {
       if (!nfwd[i]) continue;
       const PutativeMatch& m = fwd[i];
@@ -224,6 +232,34 @@ std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::v
       }
   }
   if (o.refine_subpixel) refine_matches(f2, k2, p1, o.patch_radius, &result);
+  return result;
+}
+
+std::vector<PutativeMatch> match_ncc_guided(const NccPatches& p1, const std::vector<Keypoint>& k1,
+                                            const NccPatches& p2, const std::vector<Keypoint>& k2, const NccOptions& o,
+                                            const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& predict,
+                                            const std::function<bool(const Eigen::Vector2d&, const Eigen::Vector2d&)>& admissible) {
+  CV_Assert(p1.radius == o.patch_radius && p2.radius == o.patch_radius);
+  std::vector<PutativeMatch> result;
+  if (k1.empty() || k2.empty()) return result;
+  const int cols1 = p1.smoothed.cols, rows1 = p1.smoothed.rows;
+  const int ww = o.window_width > 0 ? o.window_width : default_ncc_window(cols1, rows1);
+  const int wh = o.window_height > 0 ? o.window_height : ww;
+  const double hw = 0.5 * ww, hh = 0.5 * wh;
+  const Grid g2(k2, p2.valid, p2.smoothed.cols, p2.smoothed.rows, std::max(16.0, 0.5 * std::max(ww, wh)));
+  std::vector<PutativeMatch> fwd;
+  std::vector<int> nfwd;
+  best_partners(k1, p1, k2, p2, g2, hw, hh, o.threshold, 1, predict, admissible, &fwd, &nfwd);
+  // One match per image-2 point: the best-correlating of the image-1 points that chose it.
+  std::vector<int> owner(k2.size(), -1);
+  for (size_t i = 0; i < k1.size(); ++i) {
+    if (!nfwd[i]) continue;
+    int& w = owner[fwd[i].i2];
+    if (w < 0 || fwd[w].score < fwd[i].score) w = static_cast<int>(i);
+  }
+  for (size_t i = 0; i < k1.size(); ++i)
+    if (nfwd[i] && owner[fwd[i].i2] == static_cast<int>(i)) result.push_back(fwd[i]);
+  if (o.refine_subpixel) refine_matches(p2.smoothed, k2, p1, o.patch_radius, &result);
   return result;
 }
 

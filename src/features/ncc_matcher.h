@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -76,6 +77,14 @@ NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, in
 std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::vector<Keypoint>& k1,
                                               const NccPatches& p2, const std::vector<Keypoint>& k2,
                                               const NccOptions& options);
+
+// Guided matching (after a first model): for each image-1 point x, the best-correlating
+// image-2 point y inside the window centred at predict(x) with admissible(x, y) (e.g. the
+// model's inlier test), then one match per image-2 point (its best), with sub-pixel peaks.
+std::vector<PutativeMatch> match_ncc_guided(const NccPatches& p1, const std::vector<Keypoint>& k1,
+                                            const NccPatches& p2, const std::vector<Keypoint>& k2, const NccOptions& options,
+                                            const std::function<Eigen::Vector2d(const Eigen::Vector2d&)>& predict,
+                                            const std::function<bool(const Eigen::Vector2d&, const Eigen::Vector2d&)>& admissible);
 
 std::vector<PutativeMatch> match_ncc(const cv::Mat& grey1, const std::vector<Keypoint>& k1, const cv::Mat& grey2,
                                      const std::vector<Keypoint>& k2, const NccOptions& options);

@@ -1,10 +1,13 @@
 #include "pipeline/pair_pipeline.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <functional>
 #include <thread>
 
+#include "geometry/pixel_error.h"
 #include "io/errors.h"
 #include "io/paths.h"
 
@@ -96,6 +99,100 @@ PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFe
   }
   estimate_attempt(&at, a, b, eo);
   return at;
+}
+
+// PairOptions::guided, on an attempt with a model.
+void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o,
+                    const EstimateOptions& eo) {
+  const TwoViewEstimate& e = at->estimate;
+  const std::optional<ModelKind> kind = e.found ? e.reported_kind() : std::nullopt;
+  const ModelEstimate* m = kind ? e.model(*kind) : nullptr;
+  if (!m || m->inliers < 8 || e.images.size() != 2) return;
+  const auto t0 = Clock::now();
+  prepare_both(fa, fb, [](const ImageFeatures& f) { f.ncc(); });
+  const ImageFrame f1 = e.images[0], f2 = e.images[1];
+  const double t2 = m->threshold_px * m->threshold_px;
+  const Eigen::Matrix3d M = m->matrix;
+  Eigen::Matrix3d Minv = Eigen::Matrix3d::Zero();
+  if (*kind == ModelKind::H) {
+    Eigen::FullPivLU<Eigen::Matrix3d> lu(M);
+    if (!lu.isInvertible()) return;
+    Minv = lu.inverse();
+  }
+  const double l1 = m->lambda1, l2 = m->lambda2;
+  auto admissible = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) {
+    const Eigen::Vector2d a = f1.normalize(x1), b = f2.normalize(x2);
+    const double d2 = *kind == ModelKind::H ? h_distance2(M, Minv, l1, l2, a, b, f1.scale, f2.scale)
+                                            : f_distance2(M, l1, l2, a, b, f1.scale, f2.scale);
+    return d2 < t2;
+  };
+  MotionField field;
+  for (int i : m->inlier_indices) {
+    field.from.push_back(e.matches[i].x1);
+    field.to.push_back(e.matches[i].x2);
+  }
+  std::function<Eigen::Vector2d(const Eigen::Vector2d&)> predict = [&](const Eigen::Vector2d& x) { return field.predict(x); };
+  if (*kind == ModelKind::H) {
+    predict = [&](const Eigen::Vector2d& x) {
+      Eigen::Vector2d y;
+      return pixel_error_detail::transfer(M, f1.normalize(x), l1, l2, &y) ? f2.denormalize(y) : field.predict(x);
+    };
+  }
+  const std::vector<Keypoint>& h1 = fa.harris();
+  const std::vector<Keypoint>& h2 = fb.harris();
+  const std::vector<PutativeMatch> guided = match_ncc_guided(fa.ncc(), h1, fb.ncc(), h2, o.ncc, predict, admissible);
+  PairAttempt first = *at;
+  at->inliers_before_guided = first.inliers_before_guided = m->inliers;
+  at->guided_matches = first.guided_matches = static_cast<int>(guided.size());
+  // The union: the attempt's matches and the guided ones, on one keypoint list per image
+  // (the same corner matched twice, by both, is harmless: RANSAC counts it twice at most).
+  if (at->matcher == MatcherKind::Ncc) {
+    // The same Harris corners: keep each image-1 corner's first match.
+    std::vector<char> has(h1.size(), 0);
+    for (const PutativeMatch& p : at->putative) has[p.i1] = 1;
+    for (const PutativeMatch& g : guided)
+      if (!has[g.i1]) at->putative.push_back(g);
+  } else {
+    const int off1 = static_cast<int>(at->k1.size()), off2 = static_cast<int>(at->k2.size());
+    at->k1.insert(at->k1.end(), h1.begin(), h1.end());
+    at->k2.insert(at->k2.end(), h2.begin(), h2.end());
+    for (PutativeMatch g : guided) {
+      g.i1 += off1;
+      g.i2 += off2;
+      at->putative.push_back(g);
+    }
+  }
+  at->match_ms += ms_since(t0);
+  estimate_attempt(at, fa.image(), fb.image(), eo);
+  if (!at->estimate.found) {
+    *at = std::move(first);  // the first model rather than none
+    return;
+  }
+  // The guided matches were chosen by the first model with its λ: they confirm that λ, they
+  // cannot establish one, and their number would shrink σ as if they were independent (on a
+  // fisheye pair λ went from not determined to +0.535 ± 0.008, the calibration says −0.394).
+  // So λ stays not determined where the first estimate could not determine it, and becomes
+  // so where it moved beyond the first estimate's uncertainty.
+  for (auto& [k, model] : at->estimate.models) {
+    LambdaCertainty& c = model.lambda_certainty;
+    if (!c.determined) continue;
+    const ModelEstimate* before = first.estimate.model(k);
+    if (!before || !before->lambda_certainty.determined) {
+      c.determined = false;
+      c.reason = "not determined before guided re-matching, whose matches were chosen with that lambda";
+      continue;
+    }
+    const Eigen::Vector2d s = before->lambda_certainty.sigma.value_or(Eigen::Vector2d::Zero());
+    const double moved = std::max(std::abs(model.lambda1 - before->lambda1) - std::max(3.0 * s.x(), 0.02),
+                                  std::abs(model.lambda2 - before->lambda2) - std::max(3.0 * s.y(), 0.02));
+    if (moved > 0.0) {
+      char why[200];
+      std::snprintf(why, sizeof why, "guided re-matching moved lambda from %.3f, %.3f to %.3f, %.3f", before->lambda1,
+                    before->lambda2, model.lambda1, model.lambda2);
+      c.determined = false;
+      c.reason = why;
+    }
+  }
 }
 
 void check_workable(const LoadedImage& im) {
@@ -339,6 +436,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
       out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);
       out.result.coarse = coarse;
       out.result.detect_ms += coarse_ms;
+      if (o.guided) guided_rematch(&out.result, fa, fb, o, o.estimate);
       return finish_outcome(std::move(out), a, b, o, start);
     }
     PairAttempt ncc = run_attempt(MatcherKind::Ncc, fa, fb, o, trial, coarse);
@@ -369,6 +467,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     out.result = run_attempt(o.matcher, fa, fb, o, o.estimate, coarse);
     out.result.detect_ms += coarse_ms;
   }
+  if (o.guided) guided_rematch(&out.result, fa, fb, o, o.estimate);
   return finish_outcome(std::move(out), a, b, o, start);
 }
 

@@ -39,6 +39,13 @@ struct PairOptions {
   // more than this (the windows are compared unrotated and unscaled; SIFT is not bothered).
   double ncc_max_rotation_deg = 20.0;
   double ncc_max_scale_change = 1.25;
+  // Guided re-matching after the first model (either matcher's): every Harris corner of image 1
+  // correlated with the corners of image 2 near where the reported model's inliers move
+  // (MotionField over them; for H, the model's transfer itself) that pass the model's inlier
+  // test, added to the putative matches, and the pair estimated once more on all of them.
+  // λ is then determined only where the first estimate determined it and the second agrees.
+  // `radmatch pair` sets it (--no-guided clears it).
+  bool guided = false;
   ConsensusOptions consensus;
   // auto: the correlation matcher's result stands when the selected model has at least this
   // many inliers, they are at least this share of the putative matches, and they cover at
@@ -73,6 +80,8 @@ struct PairAttempt {
   std::vector<PutativeMatch> putative;  // what the estimation saw
   int raw_putative = 0;                 // before the consensus filter
   std::optional<CoarseMotion> coarse;   // NCC: the coarse level's motion, when it was estimated
+  int guided_matches = -1;              // correlation matches added by guided re-matching (-1: not run)
+  int inliers_before_guided = 0;        // the reported model's inliers before it
   TwoViewEstimate estimate;
   double detect_ms = 0.0, match_ms = 0.0;
   int verified() const;  // inliers of the selected (or requested) model; 0 if none

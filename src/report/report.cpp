@@ -121,6 +121,8 @@ nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& conte
   for (const auto& f : p.exif_focal_35mm) j["exif_focal_35mm"].push_back(f ? nlohmann::json(*f) : nlohmann::json(nullptr));
   j["source_depth_bits"] = p.source_depth_bits;
   if (p.ncc_window) j["ncc_window"] = *p.ncc_window;
+  if (r.guided_matches >= 0)
+    j["guided"] = {{"matches", r.guided_matches}, {"inliers_before", r.inliers_before_guided}};
   if (const auto& c = p.coarse_motion)
     j["ncc_coarse_motion"] = {{"found", c->found},
                               {"factor", c->factor},
