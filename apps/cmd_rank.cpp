@@ -17,6 +17,7 @@
 #include "io/errors.h"
 #include "io/paths.h"
 #include "pipeline/rank_pipeline.h"
+#include "pipeline/shortlist.h"
 #include "progress.h"
 #include "report/report.h"
 
@@ -88,10 +89,10 @@ void print_timing(const RankTiming& t) {
   char line[512];
   std::snprintf(line, sizeof line,
                 "timing: %d images, %d pairs, %d jobs: wall %.1f ms; decode %.1f ms; features %.1f ms (%d "
-                "sets read from the disk cache); pairs %.1f ms, of which %.1f ms decoding, detecting or "
-                "waiting for features and %.1f ms matching and estimating (times summed over jobs)\n",
-                t.images, t.pairs, t.jobs, t.wall_ms, t.decode_ms, t.feature_ms, t.disk_hits, t.pair_ms,
-                t.pair_feature_ms, t.pair_ms - t.pair_feature_ms);
+                "sets read from the disk cache); shortlist %.1f ms; pairs %.1f ms, of which %.1f ms decoding, "
+                "detecting or waiting for features and %.1f ms matching and estimating (times summed over jobs)\n",
+                t.images, t.pairs, t.jobs, t.wall_ms, t.decode_ms, t.feature_ms, t.disk_hits, t.shortlist_ms,
+                t.pair_ms, t.pair_feature_ms, t.pair_ms - t.pair_feature_ms);
   std::cerr << line;
 }
 
@@ -101,10 +102,10 @@ void add_rank_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("rank", "Rank image pairs by seed score (H inliers / F inliers) for SfM initialisation");
   struct Options {
     std::vector<std::string> inputs, merge;
-    std::string shard;
+    std::string shard, shortlist_out;
     std::string pairs_file, json, cache_dir, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
                                   lambda_selection = "ransac";
-    int window = 0, top = 0, min_inliers = 50, jobs = 0;
+    int window = 0, top = 0, min_inliers = 50, jobs = 0, shortlist = 0;
     bool header = false, pinhole = false, no_refine = false, no_feature_cache = false, timing = false;
     double f_threshold = 10.0, h_threshold = 3.0;
     PairOptions pair;
@@ -120,6 +121,11 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->expected(1, -1);
   cmd->add_option("--window", opt->window, "Only pairs at most K apart in the sorted input order (video)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--shortlist", opt->shortlist,
+                  "Only each image's K most similar images (VLAD of its SIFT features; the symmetric union)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--shortlist-out", opt->shortlist_out,
+                  "With --shortlist: write the shortlisted pairs to FILE (a pairs file for --pairs) and rank nothing");
   cmd->add_option("--f-threshold", opt->f_threshold, "F inlier threshold in pixels (loose)")
       ->check(finite_range(1e-3, 1e4))
       ->capture_default_str();
@@ -166,8 +172,8 @@ void add_rank_command(CLI::App& app, Action& run) {
 
   run = [opt]() -> int {
     if (!opt->merge.empty()) {
-      if (!opt->inputs.empty() || !opt->pairs_file.empty() || !opt->shard.empty())
-        throw InputError("--merge: merges reports; give no images, --pairs or --shard with it");
+      if (!opt->inputs.empty() || !opt->pairs_file.empty() || !opt->shard.empty() || opt->shortlist)
+        throw InputError("--merge: merges reports; give no images, --pairs, --shard or --shortlist with it");
       refuse_overwriting_input(opt->json, opt->merge, "--json " + opt->json);
       return merge_shards(opt->merge, opt->top, opt->header, opt->json);
     }
@@ -196,31 +202,65 @@ void add_rank_command(CLI::App& app, Action& run) {
     ro.keep_outcomes = !opt->json.empty();
 
     // The images and the pairs.
-    if (!opt->pairs_file.empty() && (!opt->inputs.empty() || opt->window))
-      throw InputError("--pairs: give either a pairs file or images (with --window), not both");
+    if (!opt->pairs_file.empty() && (!opt->inputs.empty() || opt->window || opt->shortlist))
+      throw InputError("--pairs: give either a pairs file or images (with --window or --shortlist), not both");
+    if (!opt->shortlist_out.empty() && !opt->shortlist) throw InputError("--shortlist-out: needs --shortlist K");
+    if (!opt->shortlist_out.empty() && !opt->shard.empty())
+      throw InputError("--shortlist-out: writes the whole list; give --shard to the runs that rank it (--pairs)");
+    if (!opt->cache_dir.empty() && opt->no_feature_cache)
+      throw InputError("--cache: cannot be combined with --no-feature-cache");
+    if (opt->shortlist && opt->no_feature_cache)
+      throw InputError("--shortlist: keeps every image's features; cannot be combined with --no-feature-cache");
     RankInput input;
+    std::vector<std::string> inputs;
     if (!opt->pairs_file.empty()) {
       input = RankInput::listed_pairs(read_pairs_file(opt->pairs_file));
+      inputs = input.images;
+      inputs.push_back(opt->pairs_file);
     } else {
-      const std::vector<std::string> images = imaging::expand_image_inputs(opt->inputs);
-      if (images.size() < 2) throw InputError("rank: needs at least two images (or --pairs FILE)");
-      input = RankInput::all_pairs(images, opt->window);
+      inputs = imaging::expand_image_inputs(opt->inputs);
+      if (inputs.size() < 2) throw InputError("rank: needs at least two images (or --pairs FILE)");
+      if (!opt->shortlist) input = RankInput::all_pairs(inputs, opt->window);
+    }
+    refuse_overwriting_input(opt->json, inputs, "--json " + opt->json);
+    refuse_overwriting_input(opt->shortlist_out, inputs, "--shortlist-out " + opt->shortlist_out);
+    // One store for the shortlist and the pairs: features detected once, for both.
+    FeatureStore store(inputs, po, ro.feature_cache ? ro.disk_cache_dir : "");
+    ProgressBar progress("rank");
+    ro.on_failure = [&](const std::string& error) { progress.print_line("radmatch: rank: " + error); };
+    double shortlist_ms = 0.0;
+    if (opt->shortlist) {
+      // Distinct paths in order (a folder and a file in it given twice are one image).
+      std::vector<std::string> images;
+      for (const std::string& p : inputs)
+        if (std::find(images.begin(), images.end(), p) == images.end()) images.push_back(p);
+      ShortlistOptions so;
+      so.k = opt->shortlist;
+      so.jobs = opt->jobs;
+      so.on_failure = ro.on_failure;
+      const Shortlist sl = make_shortlist(images, store, so);
+      shortlist_ms = sl.ms;
+      input = shortlisted_input(images, sl, opt->window);
+      if (!opt->shortlist_out.empty()) {
+        std::string text = "# radmatch rank --shortlist " + std::to_string(opt->shortlist) + ": " +
+                           std::to_string(input.pairs.size()) + " pairs of " + std::to_string(images.size()) +
+                           " images\n";
+        for (const auto& [i, j] : input.pairs) text += images[i] + "\t" + images[j] + "\n";
+        write_file_atomically(opt->shortlist_out, text);
+        progress.finish();
+        return input.pairs.empty() ? kNoModel : kOk;
+      }
+      if (input.pairs.empty()) throw InputError("--shortlist: no pairs (fewer than two images have SIFT features)");
     }
     if (input.pairs.empty()) throw InputError(opt->pairs_file + ": no pairs");
     if (!opt->shard.empty()) {
       const auto [k, n] = *parse_shard(opt->shard);
       input = input.shard(k, n);
     }
-    if (!opt->cache_dir.empty() && opt->no_feature_cache)
-      throw InputError("--cache: cannot be combined with --no-feature-cache");
-    std::vector<std::string> inputs = input.images;
-    if (!opt->pairs_file.empty()) inputs.push_back(opt->pairs_file);
-    refuse_overwriting_input(opt->json, inputs, "--json " + opt->json);
 
-    ProgressBar progress("rank");
-    ro.on_failure = [&](const std::string& error) { progress.print_line("radmatch: rank: " + error); };
     ro.on_progress = [&](int finished, int total) { progress.update(finished, total); };
-    RankResult result = input.pairs.empty() ? RankResult{} : rank_pairs(input, ro);  // an empty shard
+    RankResult result = input.pairs.empty() ? RankResult{} : rank_pairs(input, ro, store);  // an empty shard
+    result.timing.shortlist_ms = shortlist_ms;
     progress.finish();
 
     const bool any_scored = result.any_scored();

@@ -5,11 +5,39 @@
 
 #include "cli_common.h"
 #include "imaging/codecs.h"
+#include "data-synth/collection.h"
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
 #include "io/errors.h"
 
 namespace radmatch::cli {
+
+namespace {
+
+// synth --collection: render the views and write their overlaps.
+template <class Options>
+int write_collection_command(const Options& opt) {
+  synth::CollectionParams cp = opt.collection;
+  cp.seed = opt.params.seed;
+  parse_size(opt.collection_size, cp.width, cp.height);
+  if (uint64_t(cp.width) * cp.height * opt.supersample * opt.supersample > imaging::max_image_pixels())
+    throw InputError("--size: " + opt.collection_size + " at " + std::to_string(opt.supersample) +
+                     "x supersampling is more than the limit of " + std::to_string(imaging::max_image_pixels()) +
+                     " pixels to render (RADMATCH_MAX_PIXELS raises it)");
+  const synth::Collection c = synth::make_collection(cp);
+  std::error_code ec;
+  std::filesystem::create_directories(opt.out, ec);
+  if (ec) throw IoError(opt.out + ": cannot create folder: " + ec.message());
+  synth::RenderOptions ro;
+  ro.supersample = opt.supersample;
+  synth::write_collection(opt.out, c, ro, opt.image_format, opt.jpeg_quality);
+  std::cout << "synth: a collection of " << c.views.size() << " views of " << c.params.scenes << " scenes ("
+            << cp.width << "x" << cp.height << ") -> " << opt.out << "/s*_v*." << opt.image_format << ", " << opt.out
+            << "/truth.json\n";
+  return kOk;
+}
+
+}  // namespace
 
 void add_synth_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("synth", "Write a synthetic scene with ground truth (matches.txt, truth.json)");
@@ -18,6 +46,8 @@ void add_synth_command(CLI::App& app, Action& run) {
     synth::SceneParams params;
     bool render = false;
     int jpeg_quality = 92, supersample = 3;
+    synth::CollectionParams collection{.views = 0};
+    std::string collection_size = "320x240";
   };
   auto opt = std::make_shared<Options>();
   std::string scenes;
@@ -54,7 +84,30 @@ void add_synth_command(CLI::App& app, Action& run) {
   cmd->add_option("--supersample", opt->supersample, "Samples per pixel along each axis (with --render)")
       ->check(CLI::Range(1, 8))
       ->capture_default_str();
+  auto* views = cmd->add_option("--collection", opt->collection.views,
+                                 "Render a collection of N views of --scenes rooms (images and truth.json with every "
+                                 "pair's overlap) instead of a pair")
+                     ->check(CLI::Range(2, 100000));
+  views->excludes(cmd->get_option("--scene"), cmd->get_option("--plane-fraction"), cmd->get_option("--size1"),
+                  cmd->get_option("--size2"), cmd->get_option("--lambda1"), cmd->get_option("--lambda2"),
+                  cmd->get_option("--noise"), cmd->get_option("--outliers"), cmd->get_option("--n"));
+  cmd->add_option("--scenes", opt->collection.scenes, "--collection: rooms the views are spread over (default: N/50 rounded up)")
+      ->check(CLI::Range(1, 100000))
+      ->needs(views);
+  cmd->add_option("--size", opt->collection_size, "--collection: the images' size")
+      ->check(size_validator())
+      ->capture_default_str()
+      ->needs(views);
+  cmd->add_option("--lambda", opt->collection.lambda, "--collection: the views' division-model λ, normalised units")
+      ->check(finite_range(-10, 10))
+      ->capture_default_str()
+      ->needs(views);
+  cmd->add_option("--hfov", opt->collection.hfov_deg, "--collection: horizontal field of view in degrees (before distortion)")
+      ->check(finite_range(10.0, 150.0))
+      ->capture_default_str()
+      ->needs(views);
   run = [opt]() -> int {
+    if (opt->collection.views > 0) return write_collection_command(*opt);
     synth::SceneParams p = opt->params;
     p.scene = *synth::parse_scene(opt->scene);
     parse_size(opt->size1, p.width1, p.height1);

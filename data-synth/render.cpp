@@ -57,20 +57,6 @@ Surface plane_surface(const Eigen::Vector3d& n, double d, uint64_t seed) {
   return s;
 }
 
-// One camera's view: normalised focal length, distortion, and its pose in camera 1's frame.
-struct View {
-  DivisionCamera cam;
-  double focal_n = 1.0;
-  Eigen::Matrix3d to_world = Eigen::Matrix3d::Identity();  // camera → camera-1 frame
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();          // in camera 1's frame
-
-  std::optional<Eigen::Vector3d> ray(const Eigen::Vector2d& px) const {
-    const auto p = undistort(cam.normalize(px), cam.lambda);
-    if (!p) return std::nullopt;
-    return to_world * Eigen::Vector3d(p->x() / focal_n, p->y() / focal_n, 1.0);
-  }
-};
-
 View view1(const SceneTruth& t) { return View{t.cam1, t.focal1_px / t.cam1.scale, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()}; }
 View view2(const SceneTruth& t) {
   return View{t.cam2, t.focal2_px / t.cam2.scale, t.R.transpose(), -t.R.transpose() * t.t};
@@ -79,6 +65,22 @@ View view2(const SceneTruth& t) {
 double gaussian_from_hash(uint64_t h) {
   const double u1 = ((h >> 11) + 1) * 0x1.0p-53, u2 = (splitmix(h) >> 11) * 0x1.0p-53;
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+}
+
+}  // namespace
+
+std::optional<Eigen::Vector3d> View::ray(const Eigen::Vector2d& px) const {
+  const auto p = undistort(cam.normalize(px), cam.lambda);
+  if (!p) return std::nullopt;
+  return to_world * Eigen::Vector3d(p->x() / focal_n, p->y() / focal_n, 1.0);
+}
+
+std::optional<Eigen::Vector2d> View::project(const Eigen::Vector3d& X) const {
+  const Eigen::Vector3d c = to_world.transpose() * (X - centre);
+  if (c.z() <= 1e-9) return std::nullopt;
+  const auto xn = distort(Eigen::Vector2d(focal_n * c.x() / c.z(), focal_n * c.y() / c.z()), cam.lambda);
+  if (!xn) return std::nullopt;
+  return cam.denormalize(*xn);
 }
 
 cv::Mat render_view(const View& v, const std::vector<Surface>& surfaces, const RenderOptions& o, uint64_t noise_seed) {
@@ -115,6 +117,8 @@ cv::Mat render_view(const View& v, const std::vector<Surface>& surfaces, const R
   });
   return img;
 }
+
+namespace {
 
 // Three boxes (half sizes 0.3–0.55, turned 10–35°) with centres at depths z_lo–z_hi.
 void add_boxes(Rng& rng, double z_lo, double z_hi, std::vector<Surface>& s) {

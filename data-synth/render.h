@@ -42,6 +42,19 @@ struct Hit {
 std::optional<Hit> cast_ray(const std::vector<Surface>& surfaces, const Eigen::Vector3d& origin,
                             const Eigen::Vector3d& direction);
 
+// One camera: its division model, normalised focal length and pose in the scene's frame.
+struct View {
+  DivisionCamera cam;
+  double focal_n = 1.0;                                      // focal length / cam.scale
+  Eigen::Matrix3d to_world = Eigen::Matrix3d::Identity();  // camera → scene frame
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();          // in the scene's frame
+  // The ray (scene frame, not unit) through a pixel; nullopt outside the model's domain.
+  std::optional<Eigen::Vector3d> ray(const Eigen::Vector2d& px) const;
+  // The pixel of a scene point (not checked against the image's size); nullopt behind the
+  // camera or outside the model's domain.
+  std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& X) const;
+};
+
 struct RenderOptions {
   int supersample = 3;       // samples per pixel along each axis
   double noise_grey = 1.0;   // σ of Gaussian noise on each channel, grey levels
@@ -52,6 +65,11 @@ struct RenderedScene {
   std::vector<Surface> surfaces;
   std::vector<Correspondence> matches;  // true correspondences of rendered points, per params
 };
+
+// The view's image (8-bit BGR, cam's size), each pixel the mean of supersample² rays shaded by
+// the first surface they meet; Gaussian grey noise drawn from `noise_seed`.
+cv::Mat render_view(const View& view, const std::vector<Surface>& surfaces, const RenderOptions& options,
+                    uint64_t noise_seed);
 
 // The truth's params give n, noise and outliers for the correspondences (points of image 1
 // whose surface point is seen, unoccluded, inside image 2). Deterministic for the truth.

@@ -5,6 +5,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -249,4 +250,51 @@ TEST_F(CliRank, ShardsMergeIntoTheRankingOfOneRun) {
   EXPECT_EQ(run_radmatch("rank " + imgs + " --shard 0/3").exit_code, 2);
   EXPECT_EQ(run_radmatch("rank " + imgs + " --shard 4/3").exit_code, 2);
   EXPECT_EQ(run_radmatch("rank " + imgs + " --merge " + shell_quote(path("shard1.json"))).exit_code, 2);
+}
+
+// Issue 17's recipe: three shards run by GNU parallel (Debian's `parallel`, installed by
+// scripts/setup.sh), merged: byte for byte the TSV of one run.
+TEST_F(CliRank, ThreeShardsThroughGnuParallelMergeToTheSingleRunsBytes) {
+  if (std::system("parallel --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "GNU parallel is not installed";
+  const std::string imgs = shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " " +
+                           shell_quote(path("p1.png")) + " " + shell_quote(path("p2.png"));
+  const auto whole = run_radmatch("rank " + imgs + " --seed 2 --header -j 1");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const std::string dir = path("gnu");
+  std::filesystem::create_directories(dir);
+  const std::string cmd = "cd " + shell_quote(dir) + " && parallel --will-cite --halt now,fail=1 '" +
+                          std::string(RADMATCH_BINARY) + " rank " + imgs +
+                          " --seed 2 -j 1 --shard {}/3 --json shard{}.json > /dev/null || [ $? -eq 1 ]' ::: 1 2 3 && " +
+                          std::string(RADMATCH_BINARY) + " rank --header --merge shard1.json shard2.json shard3.json > merged.tsv";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_EQ(radmatch::testing::read_text(dir + "/merged.tsv"), whole.out);
+}
+
+// A damaged shard file (cut short), a foreign JSON file, and a shard of another pair list are
+// each refused with exit 2, naming the file.
+TEST_F(CliRank, DamagedOrForeignShardIsRefusedNamingIt) {
+  const std::string imgs = shell_quote(path("g1.png")) + " " + shell_quote(path("g2.png")) + " " + shell_quote(path("p1.png"));
+  for (int k = 1; k <= 2; ++k) {
+    const auto s = run_radmatch("rank " + imgs + " --seed 1 -j 1 --matcher ncc --shard " + std::to_string(k) + "/2 --json " +
+                                shell_quote(path("part" + std::to_string(k) + ".json")));
+    ASSERT_TRUE(s.exit_code == 0 || s.exit_code == 1) << s.err;
+  }
+  ASSERT_EQ(run_radmatch("rank --merge " + shell_quote(path("part1.json")) + " " + shell_quote(path("part2.json"))).exit_code, 0);
+  const std::string text = radmatch::testing::read_text(path("part2.json"));
+  std::ofstream(path("cut.json")) << text.substr(0, text.size() / 2);
+  std::ofstream(path("foreign.json")) << R"([{"command": "pair", "images": ["a.png", "b.png"]}])";
+  std::ofstream(path("object.json")) << R"({"rank": {}})";
+  // The same images in another order: another list of the same length.
+  const auto other = run_radmatch("rank " + shell_quote(path("p1.png")) + " " + shell_quote(path("g1.png")) + " " +
+                                  shell_quote(path("g2.png")) + " --seed 1 -j 1 --matcher ncc --shard 2/2 --json " +
+                                  shell_quote(path("other2.json")));
+  ASSERT_TRUE(other.exit_code == 0 || other.exit_code == 1) << other.err;
+  for (const char* bad : {"cut.json", "foreign.json", "object.json", "other2.json"}) {
+    const auto r = run_radmatch("rank --merge " + shell_quote(path("part1.json")) + " " + shell_quote(path(bad)));
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+    EXPECT_EQ(r.out, "") << bad;
+  }
+  const auto r = run_radmatch("rank --merge " + shell_quote(path("part1.json")) + " " + shell_quote(path("other2.json")));
+  EXPECT_NE(r.err.find("another pair list"), std::string::npos) << r.err;
 }

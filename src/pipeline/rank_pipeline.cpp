@@ -29,21 +29,24 @@ struct ImageIndex {
   }
 };
 
-// One image, loaded and described on first use by whichever pair needs it first.
-struct ImageSlot {
-  std::once_flag once;
-  std::unique_ptr<ImageFeatures> features;
-  std::string error;
-  double load_ms = 0.0;
-};
+// FNV-1a over the list's pairs of paths, in order.
+uint64_t list_fingerprint(const RankInput& in) {
+  uint64_t h = 1469598103934665603ull;
+  auto add = [&](const std::string& text, char end) {
+    for (const char c : text) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+    h = (h ^ static_cast<unsigned char>(end)) * 1099511628211ull;
+  };
+  for (const auto& [i, j] : in.pairs) {
+    add(in.images[i], '\t');
+    add(in.images[j], '\n');
+  }
+  return h;
+}
 
 class Ranker {
  public:
-  Ranker(const RankInput& input, const RankOptions& options)
-      : input_(input), options_(options), slots_(input.images.size()), rows_(input.pairs.size()) {
-    for (auto& s : slots_) s = std::make_unique<ImageSlot>();
-    if (!options.disk_cache_dir.empty()) disk_cache_ = std::make_unique<FeatureDiskCache>(options.disk_cache_dir);
-  }
+  Ranker(const RankInput& input, const RankOptions& options, FeatureStore& store)
+      : input_(input), options_(options), store_(store), rows_(input.pairs.size()) {}
 
   RankResult run() {
     const auto wall0 = Clock::now();
@@ -60,22 +63,21 @@ class Ranker {
     for (int k = 0; k < n_pairs; ++k)
       if (!started_[k]) rows_[k] = rank_row(path(k, 0), path(k, 1), nullptr, "not started (interrupted)", options_.min_inliers, false);
     result.timing.wall_ms = ms_since(wall0);
-    result.timing.images = static_cast<int>(slots_.size());
+    result.timing.images = std::max(static_cast<int>(input_.images.size()), store_.size());
     result.timing.pairs = n_pairs;
     result.timing.jobs = jobs;
     result.timing.pair_ms = pair_ms_;
     result.timing.pair_feature_ms = pair_feature_ms_;
-    for (const auto& s : slots_) {
-      if (s->features) {
-        result.timing.feature_ms += s->features->detect_ms();
-        result.timing.disk_hits += s->features->disk_hits();
-      }
-      result.timing.decode_ms += s->load_ms;
-    }
+    result.timing.feature_ms = store_.feature_ms();
+    result.timing.disk_hits = store_.disk_hits();
+    result.timing.decode_ms = store_.decode_ms();
     result.rows = std::move(rows_);
     for (int k = 0; k < n_pairs; ++k) {
-      result.rows[k].position = input_.position(k);
-      result.rows[k].total_pairs = input_.total_pairs > 0 ? input_.total_pairs : n_pairs;
+      RankRow& r = result.rows[k];
+      r.position = input_.position(k);
+      r.total_pairs = input_.total_pairs > 0 ? input_.total_pairs : n_pairs;
+      r.list_hash = input_.list_hash;
+      if (!input_.similarity.empty()) r.similarity = input_.similarity[k];
     }
     sort_ranking(result.rows);
     return result;
@@ -85,23 +87,6 @@ class Ranker {
   const std::string& path(int pair, int side) const {
     const auto& [i, j] = input_.pairs[pair];
     return input_.images[side == 0 ? i : j];
-  }
-
-  const ImageFeatures* features_of(int image) {
-    ImageSlot& s = *slots_[image];
-    std::call_once(s.once, [&] {
-      const auto t0 = Clock::now();
-      try {
-        LoadedImage im = load_image(input_.images[image]);
-        im.colour.release();  // only the grey image is worked on; many images stay in memory
-        s.features = std::make_unique<ImageFeatures>(std::move(im), options_.pair, disk_cache_.get());
-      } catch (const std::exception& e) {
-        s.error = e.what();
-      }
-      s.load_ms = ms_since(t0);
-    });
-    if (!s.error.empty()) throw InputError(s.error);
-    return s.features.get();
   }
 
   // The pair's estimate; adds its time in feature detection (or waiting for it) to `feature_ms`.
@@ -117,9 +102,7 @@ class Ranker {
       feature_ms += ms_since(d0);
       out = match_pair(im1, im2, options_.pair);
     } else {
-      const ImageFeatures* a = features_of(i);
-      const ImageFeatures* b = features_of(j);
-      out = match_pair(*a, *b, options_.pair);
+      out = match_pair(store_.get(p1), store_.get(p2), options_.pair);
     }
     feature_ms += out.result.detect_ms;
     for (const auto& a : out.abandoned) feature_ms += a.detect_ms;
@@ -155,8 +138,7 @@ class Ranker {
 
   const RankInput& input_;
   const RankOptions& options_;
-  std::unique_ptr<FeatureDiskCache> disk_cache_;
-  std::vector<std::unique_ptr<ImageSlot>> slots_;
+  FeatureStore& store_;
   std::vector<RankRow> rows_;
   std::unique_ptr<std::atomic<bool>[]> started_ = std::make_unique<std::atomic<bool>[]>(rows_.size());
   std::atomic<int> next_{0}, finished_{0};
@@ -175,6 +157,17 @@ RankInput RankInput::all_pairs(const std::vector<std::string>& images, int windo
   const int n = static_cast<int>(ids.size());
   for (int i = 0; i < n; ++i)
     for (int j = i + 1; j < n && (!window || j - i <= window); ++j) in.pairs.emplace_back(ids[i], ids[j]);
+  in.list_hash = list_fingerprint(in);
+  return in;
+}
+
+RankInput RankInput::chosen_pairs(const std::vector<std::string>& images, std::vector<std::pair<int, int>> pairs,
+                                  std::vector<double> similarity) {
+  RankInput in;
+  in.images = images;
+  in.pairs = std::move(pairs);
+  in.similarity = std::move(similarity);
+  in.list_hash = list_fingerprint(in);
   return in;
 }
 
@@ -185,8 +178,10 @@ RankInput RankInput::shard(int k, int n) const {
   for (int p = k - 1; p >= 0 && p < total; p += n) {
     out.pairs.emplace_back(index(images[pairs[p].first]), index(images[pairs[p].second]));
     out.positions.push_back(position(p));
+    if (!similarity.empty()) out.similarity.push_back(similarity[p]);
   }
   out.total_pairs = total_pairs > 0 ? total_pairs : total;
+  out.list_hash = list_hash;
   return out;
 }
 
@@ -197,6 +192,7 @@ RankInput RankInput::listed_pairs(const std::vector<ImagePathPair>& pairs) {
     const int i = index(a);
     in.pairs.emplace_back(i, index(b));
   }
+  in.list_hash = list_fingerprint(in);
   return in;
 }
 
@@ -257,6 +253,9 @@ std::vector<RankRow> merge_rankings(std::vector<RankRow> rows, const std::vector
     if (r.total_pairs != total)
       throw InputError(from + ": a ranking of " + std::to_string(r.total_pairs) + " pairs, the others of " +
                        std::to_string(total) + ": not shards of one list");
+    if (r.list_hash != rows[0].list_hash)
+      throw InputError(from + ": a shard of another pair list than " + sources.at(0) +
+                       " (another shortlist, pairs file or image order)");
     if (r.min_inliers != min_inliers)
       throw InputError(from + ": ranked with --min-inliers " + std::to_string(r.min_inliers) + ", the others with " +
                        std::to_string(min_inliers));
@@ -277,6 +276,13 @@ std::vector<RankRow> merge_rankings(std::vector<RankRow> rows, const std::vector
   return rows;
 }
 
-RankResult rank_pairs(const RankInput& input, const RankOptions& options) { return Ranker(input, options).run(); }
+RankResult rank_pairs(const RankInput& input, const RankOptions& options) {
+  FeatureStore store(input.images, options.pair, options.disk_cache_dir);
+  return rank_pairs(input, options, store);
+}
+
+RankResult rank_pairs(const RankInput& input, const RankOptions& options, FeatureStore& store) {
+  return Ranker(input, options, store).run();
+}
 
 }  // namespace radmatch

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "io/pairs_file.h"
+#include "pipeline/feature_store.h"
 #include "pipeline/pair_pipeline.h"
 
 namespace radmatch {
@@ -27,11 +28,19 @@ struct RankInput {
   // the ranking of one run (merge_rankings).
   std::vector<int> positions;
   int total_pairs = 0;
+  // With a shortlist: each pair's similarity of global descriptors (empty: not shortlisted).
+  std::vector<double> similarity;
+  // A fingerprint of the whole list (its pairs' paths in order), kept by shards: shards of
+  // different lists (another shortlist, another order) are refused by merge_rankings.
+  uint64_t list_hash = 0;
 
   // Every pair of `images` (in their order), or only those at most `window` apart (0: all).
   static RankInput all_pairs(const std::vector<std::string>& images, int window = 0);
   // The listed pairs (e.g. read_pairs_file), their images in order of first appearance.
   static RankInput listed_pairs(const std::vector<ImagePathPair>& pairs);
+  // The given pairs of `images` (distinct paths; indices into them), in the order given.
+  static RankInput chosen_pairs(const std::vector<std::string>& images, std::vector<std::pair<int, int>> pairs,
+                                std::vector<double> similarity = {});
   // Shard k of n (1 ≤ k ≤ n): the pairs at positions k − 1, k − 1 + n, k − 1 + 2n, … of the
   // whole list (round robin, so shards get pairs of every part of the list); may be empty.
   RankInput shard(int k, int n) const;
@@ -61,6 +70,8 @@ struct RankRow {
   int position = 0;            // in the whole pair list (RankInput::position)
   int total_pairs = 0;         // the whole list's length
   int min_inliers = 0;         // the tier's threshold it was ranked with
+  double similarity = NAN;     // the shortlist's similarity of the two images (NaN: not shortlisted)
+  uint64_t list_hash = 0;      // RankInput::list_hash of the list it was ranked in
   std::string error;           // why the pair failed (empty if it did not)
   std::optional<PairOutcome> outcome;  // the pair's result (RankOptions::keep_outcomes, and no error)
   int tier = 2;                // 0: scored with >= min_inliers F inliers, 1: other scored, 2: failed
@@ -70,6 +81,7 @@ struct RankTiming {
   int images = 0, pairs = 0, jobs = 0;
   double wall_ms = 0;
   double decode_ms = 0;        // loading images for the feature cache
+  double shortlist_ms = 0;     // the shortlist's vocabulary, global descriptors and similarities (wall)
   double feature_ms = 0;       // detecting features (or reading them from the disk cache), once per image
   int disk_hits = 0;           // feature sets read from the disk cache
   double pair_ms = 0;          // the pairs' time, summed over workers
@@ -85,6 +97,9 @@ struct RankResult {
 
 // Throws IoError if the disk cache cannot be created; a failing pair is a failed row.
 RankResult rank_pairs(const RankInput& input, const RankOptions& options);
+// The same with the images' features from `store` (built with options.pair), which may already
+// hold some (the shortlist's); options.feature_cache and disk_cache_dir are then the store's.
+RankResult rank_pairs(const RankInput& input, const RankOptions& options, FeatureStore& store);
 
 // The one place where a pair's outcome becomes its row: `outcome` is the pair's estimate
 // (nullptr when it failed before one), `error` why it failed (empty if it did not); the
@@ -98,7 +113,7 @@ void sort_ranking(std::vector<RankRow>& rows);
 // The rows of the shards of one pair list (RankInput::shard, each run with the same options)
 // as one run would have ranked them. Throws InputError naming `sources[i]` (the shard each row
 // came from) when the shards do not make one whole list: different list lengths or tier
-// thresholds, a position twice or out of range, or positions missing.
+// thresholds or list fingerprints, a position twice or out of range, or positions missing.
 std::vector<RankRow> merge_rankings(std::vector<RankRow> rows, const std::vector<std::string>& sources);
 
 }  // namespace radmatch

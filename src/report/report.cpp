@@ -1,6 +1,8 @@
 #include "report/report.h"
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <iostream>
 
 #include "io/atomic_file.h"
@@ -136,6 +138,14 @@ nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 double number_or_nan(const nlohmann::json& v) { return v.is_number() ? v.get<double>() : NAN; }
 }  // namespace
 
+namespace {
+std::string list_hash_hex(uint64_t h) {
+  char b[17];
+  std::snprintf(b, sizeof b, "%016llx", static_cast<unsigned long long>(h));
+  return b;
+}
+}  // namespace
+
 nlohmann::json rank_row_json(const RankRow& row) {
   nlohmann::json j = row.outcome && row.error.empty()
                          ? pair_report_json(*row.outcome, ReportContext("rank"))
@@ -149,7 +159,9 @@ nlohmann::json rank_row_json(const RankRow& row) {
                {"tier", row.tier},
                {"min_inliers", row.min_inliers},
                {"position", row.position},
-               {"pairs", row.total_pairs}};
+               {"pairs", row.total_pairs},
+               {"list", list_hash_hex(row.list_hash)},
+               {"similarity", finite_or_null(row.similarity)}};
   return j;
 }
 
@@ -169,10 +181,15 @@ RankRow rank_row_from_json(const nlohmann::json& report, const std::string& sour
     r.min_inliers = k.at("min_inliers").get<int>();
     r.position = k.at("position").get<int>();
     r.total_pairs = k.at("pairs").get<int>();
+    // Reports of versions before the list fingerprint: 0 (merge only with each other).
+    if (k.contains("list")) r.list_hash = std::stoull(k.at("list").get<std::string>(), nullptr, 16);
+    r.similarity = k.contains("similarity") ? number_or_nan(k.at("similarity")) : NAN;
     r.scored = r.tier < 2;
     return r;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source + ": not a rank report with its rank block (" + e.what() + ")");
+  } catch (const std::logic_error&) {  // std::stoull
+    throw InputError(source + ": not a rank report with its rank block (its list fingerprint is not hexadecimal)");
   }
 }
 
