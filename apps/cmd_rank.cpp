@@ -6,6 +6,7 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -105,7 +106,7 @@ void add_rank_command(CLI::App& app, Action& run) {
     std::string shard, shortlist_out;
     std::string pairs_file, json, cache_dir, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
                                   lambda_selection = "ransac";
-    int window = 0, top = 0, min_inliers = 50, jobs = 0, shortlist = 0;
+    int window = 0, top = 0, min_inliers = 50, jobs = 0, shortlist = 0, shortlist_words = 64;
     bool header = false, pinhole = false, no_refine = false, no_feature_cache = false, timing = false;
     double f_threshold = 10.0, h_threshold = 3.0;
     PairOptions pair;
@@ -124,6 +125,10 @@ void add_rank_command(CLI::App& app, Action& run) {
   cmd->add_option("--shortlist", opt->shortlist,
                   "Only each image's K most similar images (VLAD of its SIFT features; the symmetric union)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--shortlist-words", opt->shortlist_words,
+                  "With --shortlist: the VLAD vocabulary's size (k-means words trained on the collection)")
+      ->check(CLI::Range(1, 4096))
+      ->capture_default_str();
   cmd->add_option("--shortlist-out", opt->shortlist_out,
                   "With --shortlist: write the shortlisted pairs to FILE (a pairs file for --pairs) and rank nothing");
   cmd->add_option("--f-threshold", opt->f_threshold, "F inlier threshold in pixels (loose)")
@@ -225,17 +230,19 @@ void add_rank_command(CLI::App& app, Action& run) {
     refuse_overwriting_input(opt->json, inputs, "--json " + opt->json);
     refuse_overwriting_input(opt->shortlist_out, inputs, "--shortlist-out " + opt->shortlist_out);
     // One store for the shortlist and the pairs: features detected once, for both.
-    FeatureStore store(inputs, po, ro.feature_cache ? ro.disk_cache_dir : "");
+    FeatureStore store(opt->pairs_file.empty() ? inputs : input.images, po, ro.feature_cache ? ro.disk_cache_dir : "");
     ProgressBar progress("rank");
     ro.on_failure = [&](const std::string& error) { progress.print_line("radmatch: rank: " + error); };
     double shortlist_ms = 0.0;
     if (opt->shortlist) {
       // Distinct paths in order (a folder and a file in it given twice are one image).
       std::vector<std::string> images;
+      std::set<std::string> seen;
       for (const std::string& p : inputs)
-        if (std::find(images.begin(), images.end(), p) == images.end()) images.push_back(p);
+        if (seen.insert(p).second) images.push_back(p);
       ShortlistOptions so;
       so.k = opt->shortlist;
+      so.words = opt->shortlist_words;
       so.jobs = opt->jobs;
       so.on_failure = ro.on_failure;
       const Shortlist sl = make_shortlist(images, store, so);
@@ -248,6 +255,15 @@ void add_rank_command(CLI::App& app, Action& run) {
         for (const auto& [i, j] : input.pairs) text += images[i] + "\t" + images[j] + "\n";
         write_file_atomically(opt->shortlist_out, text);
         progress.finish();
+        if (opt->timing) {
+          RankTiming t;
+          t.images = store.size();
+          t.decode_ms = store.decode_ms();
+          t.feature_ms = store.feature_ms();
+          t.disk_hits = store.disk_hits();
+          t.shortlist_ms = sl.ms;
+          print_timing(t);
+        }
         return input.pairs.empty() ? kNoModel : kOk;
       }
       if (input.pairs.empty()) throw InputError("--shortlist: no pairs (fewer than two images have SIFT features)");

@@ -8,7 +8,8 @@ views (2, 4 and 8 rooms) are the three collections measured.
 1. Recall: `radmatch rank --shortlist K --shortlist-out` on the 200 and the 400 views (features
    from a cache filled once by `radmatch features`); the share of the pairs whose overlap (the
    smaller of the two views' shares, truth.json) is at least 30 % that the shortlist keeps, for
-   K = 5, 10, 20.
+   K = 5, 10, 15, 20; and the recall of an oracle shortlist, each view's K largest true overlaps
+   (the union): what any K-per-view shortlist can reach on this collection.
 2. Seeds: the exhaustive ranking (every pair) of a smaller collection (EXHAUSTIVE views: the
    first EXHAUSTIVE/2 views of each of the first two rooms, so that half the pairs are of
    unrelated rooms) against its K = 10 shortlisted ranking: is the exhaustive best seed among
@@ -17,7 +18,9 @@ views (2, 4 and 8 rooms) are the three collections measured.
 3. Time: `radmatch rank --shortlist 10 --timing` on 100, 200 and 400 views with nothing cached
    (features detected in the run), the --timing split per image and per pair.
 
-  usage: bench/rank_shortlist.py [--jobs 2] [--exhaustive 40] [--skip-timing]
+  --per-room 25: the same 400 views over 16 rooms (a sparser capture: fewer neighbours a view).
+
+  usage: bench/rank_shortlist.py [--jobs 2] [--per-room 50] [--exhaustive 100] [--skip-timing] [--skip-seeds]
   environment: BUILD (default build), DATA (default /tmp/radmatch-shortlist-bench)
 """
 import argparse
@@ -34,17 +37,19 @@ radmatch = os.path.join(build, "radmatch")
 data = os.environ.get("DATA", "/tmp/radmatch-shortlist-bench")
 ap = argparse.ArgumentParser()
 ap.add_argument("--jobs", type=int, default=2)
-ap.add_argument("--exhaustive", type=int, default=40)
+ap.add_argument("--exhaustive", type=int, default=100)
 ap.add_argument("--skip-timing", action="store_true")
 ap.add_argument("--skip-seeds", action="store_true")
+ap.add_argument("--per-room", type=int, default=50, help="views per room (400 / rooms)")
 args = ap.parse_args()
 jobs = str(args.jobs)
 
-coll = os.path.join(data, "collection-400")
+rooms = 400 // args.per_room
+coll = os.path.join(data, "collection-400" + ("" if rooms == 8 else f"-{rooms}"))
 if not os.path.exists(os.path.join(coll, ".complete")):
     t0 = time.time()
-    subprocess.run([radmatch, "synth", "--collection", "400", "--supersample", "2", "--seed", "1", "--out", coll],
-                   check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([radmatch, "synth", "--collection", "400", "--scenes", str(rooms), "--supersample", "2", "--seed", "1",
+                    "--out", coll], check=True, stdout=subprocess.DEVNULL)
     open(os.path.join(coll, ".complete"), "w").close()
     print(f"rendered 400 views in {time.time() - t0:.0f} s")
 truth = json.load(open(os.path.join(coll, "truth.json")))
@@ -68,6 +73,19 @@ def pairs_file(path):
 def truth_pairs(names, threshold=0.3):
     s = set(names)
     return {p for p, o in overlap.items() if o >= threshold and p[0] in s and p[1] in s}
+
+
+def oracle(names, k):
+    """The recall of a shortlist that knew the overlaps: each view's k largest, the union."""
+    s = set(names)
+    nb = {n: [] for n in names}
+    for (a, b), o in overlap.items():
+        if a in s and b in s:
+            nb[a].append((o, b))
+            nb[b].append((o, a))
+    kept = {tuple(sorted((a, b))) for a in names for _, b in sorted(nb[a], reverse=True)[:k]}
+    want = truth_pairs(names)
+    return len(want & kept) / len(want)
 
 
 def timing(stderr):
@@ -94,21 +112,21 @@ print(f"collection: {len(views)} views of {truth['scenes']} rooms, {truth['camer
       f"{len(truth_pairs(views))}, per view {2 * len(truth_pairs(views)) / len(views):.1f}")
 
 # 1. Recall, with features from a cache filled once.
-cache = os.path.join(data, "cache")
+print(f"{'views':>5} {'K':>3} {'pairs':>6} {'of all':>7} {'>=30%':>6} {'kept':>5} {'recall':>7} {'oracle':>6} "
+      f"{'>=50% recall':>12} {'shortlist s':>11}")
+cache = os.path.join(data, "cache" + ("" if rooms == 8 else f"-{rooms}"))
 f = subprocess.run([radmatch, "features", coll, "--cache", cache, "-j", jobs], capture_output=True, text=True, check=True)
 print(f.stdout.strip())
-print(f"{'views':>5} {'K':>3} {'pairs':>6} {'of all':>7} {'>=30%':>6} {'kept':>5} {'recall':>7} {'>=50% recall':>12} "
-      f"{'shortlist s':>11}")
 for n in (200, 400):
     names = views[:n]
-    for k in (5, 10, 20):
-        out = os.path.join(data, f"short-{n}-{k}.txt")
+    for k in (5, 10, 15, 20):
+        out = os.path.join(data, f"short-{rooms}-{n}-{k}.txt")
         _, t = rank(names, "--shortlist", str(k), "--cache", cache, "--shortlist-out", out)
         kept = pairs_file(out)
         want, want50 = truth_pairs(names), truth_pairs(names, 0.5)
         hit = len(want & kept)
         print(f"{n:5} {k:3} {len(kept):6} {len(kept) / (n * (n - 1) / 2):7.3f} {len(want):6} {hit:5} "
-              f"{hit / len(want):7.3f} {len(want50 & kept) / len(want50):12.3f} {t['shortlist']:11.2f}")
+              f"{hit / len(want):7.3f} {oracle(names, k):6.3f} {len(want50 & kept) / len(want50):12.3f} {t['shortlist']:11.2f}")
 
 # 2. The best seed of the exhaustive ranking among the shortlisted top 3.
 if not args.skip_seeds:

@@ -109,13 +109,45 @@ Shortlist make_shortlist(const std::vector<std::string>& images, FeatureStore& s
   });
   const int dims = vocabulary.size() * kSiftDims;
   // Each pair once (row i: j ≥ i), mirrored: the matrix is exactly symmetric.
-  for_each_index(n, threads, [&](int i) {
-    if (!valid[i]) return;
-    for (int j = i; j < n; ++j)
-      if (valid[j])
-        out.matrix[static_cast<size_t>(i) * n + j] = out.matrix[static_cast<size_t>(j) * n + i] =
-            dot(v[i].data(), v[j].data(), dims);
-  });
+  const auto cosines = [&] {
+    for_each_index(n, threads, [&](int i) {
+      if (!valid[i]) return;
+      for (int j = i; j < n; ++j)
+        if (valid[j])
+          out.matrix[static_cast<size_t>(i) * n + j] = out.matrix[static_cast<size_t>(j) * n + i] =
+              dot(v[i].data(), v[j].data(), dims);
+    });
+  };
+  cosines();
+  if (o.expansion > 0) {
+    // α-weighted query expansion (Radenović, Tolias, Chum 2018): each VLAD plus its `expansion`
+    // most similar ones weighted by similarity^α (α = 3), normalised, and the cosines again;
+    // views that share a part of the scene through a common neighbour come closer.
+    std::vector<std::vector<float>> expanded(n);
+    for_each_index(n, threads, [&](int i) {
+      if (!valid[i]) return;
+      std::vector<int> others;
+      for (int j = 0; j < n; ++j)
+        if (j != i && valid[j]) others.push_back(j);
+      const double* row = &out.matrix[static_cast<size_t>(i) * n];
+      const int take = std::min<int>(o.expansion, static_cast<int>(others.size()));
+      std::partial_sort(others.begin(), others.begin() + take, others.end(),
+                        [&](int a, int b) { return row[a] != row[b] ? row[a] > row[b] : a < b; });
+      std::vector<double> acc(v[i].begin(), v[i].end());
+      for (int m = 0; m < take; ++m) {
+        const double w = std::pow(std::max(row[others[m]], 0.0), 3.0);
+        const std::vector<float>& vj = v[others[m]];
+        for (int d = 0; d < dims; ++d) acc[d] += w * vj[d];
+      }
+      double nrm = 0.0;
+      for (double x : acc) nrm += x * x;
+      nrm = nrm > 0.0 ? 1.0 / std::sqrt(nrm) : 0.0;
+      expanded[i].resize(dims);
+      for (int d = 0; d < dims; ++d) expanded[i][d] = static_cast<float>(acc[d] * nrm);
+    });
+    v = std::move(expanded);
+    cosines();
+  }
   out.pairs = top_k_union(out.matrix, valid, o.k);
   for (const auto& [i, j] : out.pairs) out.similarity.push_back(out.matrix[static_cast<size_t>(i) * n + j]);
   out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

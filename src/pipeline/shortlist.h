@@ -1,7 +1,7 @@
 // Shortlisting (`radmatch rank IMAGES... --shortlist K`): instead of every pair, each image's K
 // most similar images. Similar by the cosine of global descriptors (features/global_descriptor.h:
 // VLAD over RootSIFT with a vocabulary of k-means words trained on a sample of the collection's
-// own SIFT descriptors); the pairs are the symmetric union of every image's top K (a pair is kept
+// own SIFT descriptors, then α-weighted query expansion); the pairs are the symmetric union of every image's top K (a pair is kept
 // when either image has the other among its K), each once, ordered by the images' positions in
 // the input. Deterministic: the same images in the same order give the same list, whatever the
 // number of threads, so every shard of a ranking (--shard) computes the same shortlist.
@@ -22,6 +22,7 @@ struct ShortlistOptions {
   int words = 64;             // the VLAD vocabulary's size
   int max_samples = 30000;    // descriptors the vocabulary is trained on, at most (about)
   int min_samples_per_image = 16;
+  int expansion = 3;          // query expansion: each VLAD with its this many most similar (0: none)
   int jobs = 0;               // threads (0: the number of cores)
   std::function<void(const std::string& error)> on_failure;  // an image left out, and why
 };
