@@ -21,12 +21,11 @@ struct Generator {
   bool slow;            // --check takes more than ~60 s
 };
 
-// --check times measured on the 2-core CI machine: h5l1l2 ~6 s, f9l1l2 ~2 s, e6l ~3 min (its
-// verification against a degree-9 Macaulay matrix).
+// --check times measured on the 2-core CI machine: h5l1l2 ~6 s, f9l1l2 ~2 s, e6l ~1 s.
 const Generator kGenerators[] = {
     {"h5l1l2_template.py", "import sympy", false},
     {"f9l1l2_template.py", "import numpy, sympy", false},
-    {"e6l_template.py", "import numpy", true},
+    {"e6l_template.py", "import numpy", false},
 };
 
 bool succeeds(const std::string& command) { return std::system((command + " >/dev/null 2>&1").c_str()) == 0; }

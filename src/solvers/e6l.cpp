@@ -7,39 +7,44 @@
 //    e.g. e13 appears as u2(1 + λρ1) and e33 = 1 as (1 + λρ2)(1 + λρ1). G-J elimination of the
 //    first six columns (§3.1.1, eq. 7) gives rows "pivot_k + g_k = 0", g_k linear in the last 9
 //    monomials, so (eq. 8) e11 = −g1, e12 = −g2, e21 = −g3, e22 = −g4, e13 = −g6.
-// 2. The unknowns left are a = e23, b = e31, c = e32, L = λ, and (eqs. 9–12)
+// 2. The unknowns left are a = e23, b = e31, c = e32 and L = λ − λ0 (a fixed shift λ0, step 3),
+//    and (eqs. 9–12)
 //      P0 = g5 − λ g6 = 0                                 (degree 3, from λ·e13 = −g5),
 //      P1 = det E = 0                                     (degree 5),
 //      P2..P10 = 2 EEᵀE − tr(EEᵀ) E = 0                   (degree 5 and 6),
 //    E = [[−g1, −g2, −g6], [−g3, −g4, a], [b, c, 1]], computed here by dense polynomial
 //    arithmetic in (a, b, c, L) up to degree 6. 52 solutions.
-// 3. Action matrix for multiplication by λ on the 52 standard monomials of grevlex
-//    a > b > c > λ (the paper's B of §3.1.2). The elimination template was derived for the actual
-//    coefficient structure and verified exactly over Z_p by scripts/e6l_template.py: 204 monomial
-//    multiples of P0..P10 on 256 monomials (180 excess, 24 reducible, 52 basis), i.e. one 204×204
-//    LU with 52 right-hand sides (the paper's generator used G-J steps up to 147×182 on
-//    successively generated polynomials).
-// 4. The eigenvectors of the 52×52 action matrix are the basis monomials evaluated at the
-//    solutions: a, b, c are read from them (divided by the entry of the monomial 1), λ is the
-//    eigenvalue.
-// 5. The template is NOT stable enough in double on its own (with e33 = 1 a realistic E has
-//    |e33| ≪ the other entries: the solution is far out in the affine chart). Every eigenpair
-//    therefore seeds Gauss-Newton on P0..P10, and only converged points are kept (duplicates
-//    removed). E follows from step 1. Measured on data-synth general scenes (see
-//    tests/test_solver_e6l.cpp): median log10 λ error ≈ −12, but ~20 % of samples — almost all
-//    with |e33| < 0.03 ‖E‖ — lose the true solution. A dehomogenisation free of e33 (or a
-//    larger template with basis selection) is the open work.
+// 3. The 39×95 elimination template of Martyushev, Vrablikova & Pajdla (CVPR 2022,
+//    relpose_6p_rad), rebuilt and checked exactly over Z_p by scripts/e6l_template.py: 39
+//    monomial multiples of P0..P10, columns [19 excess | 20 monomials R without L | 56 monomials
+//    B with L]. QR of the excess columns, then the 20×20 R block gives R in terms of B, and
+//    multiplication by 1/L maps B into B ∪ R: a 56×56 action matrix (52 roots, 4 spurious).
+//    A root with L = 0 makes the R block singular; λ = 0 (no distortion) is common, so
+//    L = λ − λ0 with λ0 outside the physical range (the supports do not change under the shift).
+// 4. Real eigenvalues 1/L by Francis QR without Schur vectors, each eigenvector by one step of
+//    inverse iteration (algebra/real_eigenpairs.h); (a, b, c, L) are read from the basis
+//    monomials aL, bL, cL, L², L; Gauss-Newton on P0..P10 (up to 15 steps) polishes them and
+//    rejects the spurious eigenvalues. E follows from step 1.
+// 5. The chart e33 = 1 is poor for realistic motion: with a small rotation E ≈ [t]× and
+//    |e33| ≪ ‖E‖ (0.01–0.1 on data-synth's general scenes), the solution is far out in the chart
+//    and the template loses digits; a pure translation (e33 = 0) is out of reach. The loss depends
+//    on the frame, so the problem is solved twice, as given and with both images rotated by
+//    0.7 rad about the distortion centre (ρ is unchanged, E ↦ Rz E Rzᵀ), and the roots of the two
+//    are merged. Measured on data-synth general scenes (tests/test_solver_e6l.cpp, 500
+//    instances): failures (no root within 1e-6) 9.8 % with one solve, 3.4 % with two, 2.6 % with
+//    three; median log10 λ error −11.8. A chart that does not vanish (an off-diagonal entry of E,
+//    which needs its own template) is the open work.
 #include "solvers/e6l.h"
 
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
-#include <complex>
+#include <limits>
 
 #include "solvers/algebra/action_matrix.h"
 #include "solvers/algebra/dense_polynomial.h"
-#include "solvers/algebra/elimination_template.h"
 #include "solvers/algebra/newton_polish.h"
+#include "solvers/algebra/real_eigenpairs.h"
 #include "solvers/e6l_template.h"
 
 namespace radmatch {
@@ -49,17 +54,24 @@ namespace tpl = e6l_template;
 
 // Polynomials in (a, b, c, L) up to degree 6 (the degree of P2..P10).
 using Poly = poly::DensePoly4<6>;
-constexpr int kMonos = Poly::kMonomials;
-static_assert(kMonos == 210);
 constexpr const auto& kTable = poly::kMonomialTable4<6>;
 
 int mono(int a, int b, int c, int d) { return Poly::monomial(a, b, c, d); }
 
-// The last 9 monomials of X as (a, b, c, L) exponents: aL bL cL L² a b c L 1.
+// The last 9 monomials of X as (a, b, c, λ) exponents: aλ bλ cλ λ² a b c λ 1.
 constexpr unsigned char kGMonos[9][4] = {{1, 0, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, 0, 2}, {1, 0, 0, 0},
                                          {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}, {0, 0, 0, 0}};
 
 using Mat6x9 = Eigen::Matrix<double, 6, 9>;
+
+// g written in L = λ − λ0 instead of λ: the same 9 monomials with λ → L (aλ = aL + λ0 a, …).
+Mat6x9 shift_lambda(const Mat6x9& g, double l0) {
+  Mat6x9 s = g;
+  for (int v = 0; v < 3; ++v) s.col(4 + v) += l0 * g.col(v);                  // a, b, c
+  s.col(7) += 2.0 * l0 * g.col(3);                                            // L
+  s.col(8) += l0 * g.col(7) + l0 * l0 * g.col(3);                             // 1
+  return s;
+}
 
 Poly g_poly(const Mat6x9& g, int k, double sign) {
   Poly p;
@@ -68,19 +80,18 @@ Poly g_poly(const Mat6x9& g, int k, double sign) {
   return p;
 }
 
-Poly variable(int v) { return Poly::variable(v); }
-
-// P0..P10 of step 2.
-std::array<Poly, 11> system_polys(const Mat6x9& g) {
+// P0..P10 of step 2 from the shifted g (λ = L + l0).
+std::array<Poly, 11> system_polys(const Mat6x9& g, double l0) {
   std::array<std::array<Poly, 3>, 3> E;
   E[0] = {g_poly(g, 0, -1), g_poly(g, 1, -1), g_poly(g, 5, -1)};
-  E[1] = {g_poly(g, 2, -1), g_poly(g, 3, -1), variable(0)};
-  E[2] = {variable(1), variable(2), Poly{}};
+  E[1] = {g_poly(g, 2, -1), g_poly(g, 3, -1), Poly::variable(0)};
+  E[2] = {Poly::variable(1), Poly::variable(2), Poly{}};
   E[2][2].c[0] = 1.0;
   std::array<Poly, 11> P;
-  // P0 = g5 − L g6
+  // P0 = g5 − (L + l0) g6
   P[0] = g_poly(g, 4, 1);
-  poly::mul_add(P[0], variable(3), g_poly(g, 5, 1), -1.0);
+  poly::mul_add(P[0], Poly::variable(3), g_poly(g, 5, 1), -1.0);
+  poly::add(P[0], g_poly(g, 5, 1), -l0);
   // P1 = det E by cofactors of the first row.
   for (int j = 0; j < 3; ++j) {
     const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
@@ -89,7 +100,7 @@ std::array<Poly, 11> system_polys(const Mat6x9& g) {
     poly::mul_add(minor, E[1][j2], E[2][j1], -1.0);
     poly::mul_add(P[1], E[0][j], minor, 1.0);
   }
-  // P2..P10 = 2 EEᵀE − tr(EEᵀ) E
+  // P2..P10 = 2 EEᵀE − tr(EEᵀ) E, row-major.
   std::array<std::array<Poly, 3>, 3> EEt;
   Poly tr;
   for (int i = 0; i < 3; ++i)
@@ -112,20 +123,24 @@ constexpr int basis_index(int a, int b, int c, int d) {
       return i;
   return -1;
 }
-constexpr int kB1 = basis_index(0, 0, 0, 0), kBa = basis_index(1, 0, 0, 0), kBb = basis_index(0, 1, 0, 0),
-              kBc = basis_index(0, 0, 1, 0);
-static_assert(kB1 >= 0 && kBa >= 0 && kBb >= 0 && kBc >= 0, "the basis must contain 1, a, b, c");
+// The readout of step 4: aL, bL, cL, L², L.
+constexpr int kReadout[5] = {basis_index(1, 0, 0, 1), basis_index(0, 1, 0, 1), basis_index(0, 0, 1, 1),
+                             basis_index(0, 0, 0, 2), basis_index(0, 0, 0, 1)};
+static_assert(kReadout[0] >= 0 && kReadout[1] >= 0 && kReadout[2] >= 0 && kReadout[3] >= 0 && kReadout[4] >= 0,
+              "the basis must contain aL, bL, cL, L², L");
 
-// The template is solved for a' = a/σ, b' = b/σ, c' = c/σ: with e33 = 1 the other entries of a
-// realistic E are several times larger than 1, and σ = 5 balances the monomial columns (measured:
-// median log10 λ error −0.9 with σ = 1, −2.6 with σ = 5 before polishing).
+// The shift of step 3, in the units of λ (normalised units over the calibrated rays): physical
+// division-model λ lie well inside (−2, 1).
+constexpr double kLambda0 = 2.0;
+// The template is solved for a' = a/σ, b' = b/σ, c' = c/σ (with e33 = 1 the other entries of a
+// realistic E are several times larger than 1; σ balances the monomial columns).
 constexpr double kSigma = 5.0;
-// Every eigenvalue, real or not, seeds Gauss-Newton (an ill-conditioned template turns real
-// roots into complex pairs); a seed is kept only if it converges.
-constexpr int kPolishIterations = 15;
+// Roots: relative residual of P0..P10 after the polish.
+constexpr double kRootResidual = 1e-10;
+// The solves of step 5: the frame as given and rotated by 0.7 rad.
+constexpr double kRotations[2] = {0.0, 0.7};
 using ActionMatrix = Eigen::Matrix<double, tpl::kB, tpl::kB>;
-using Template = algebra::DenseTemplate<tpl::kE, tpl::kR, tpl::kB>;
-static_assert(Template::kRows == tpl::kRows && Template::kCols == tpl::kCols);
+using TemplateMatrix = Eigen::Matrix<double, tpl::kRows, tpl::kCols>;
 
 // P0..P10 at x = (a, b, c, L), each scaled to unit max-norm, for Gauss-Newton; returns the
 // residual relative to the sum of the absolute values of the terms (0 = exact), the worst of the
@@ -153,16 +168,103 @@ double system_residual(const std::array<Poly, 11>& P, const double scale[11], co
   return worst;
 }
 
-// Gauss-Newton from every seed (converged: relative residual < 1e-15; hopeless: > 1e-4 after 6
-// steps); a non-finite step ends the iteration where it is.
 algebra::NewtonOptions polish_options() {
   algebra::NewtonOptions o;
-  o.max_steps = kPolishIterations;
+  o.max_steps = 15;
   o.residual_tol = 1e-15;
-  o.hopeless_after = 6;
-  o.hopeless_residual = 1e-4;
   o.fail_on_bad_step = false;
   return o;
+}
+
+// One solve with both images rotated by `angle` about the distortion centre (ρ does not change):
+// appends the solutions not yet in *models, in the original frame.
+void solve_rotated(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
+                   double focal2, double angle, std::vector<TwoViewModel>* models) {
+  const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(angle).toRotationMatrix();
+  Eigen::Matrix3d R3 = Eigen::Matrix3d::Identity();
+  R3.topLeftCorner<2, 2>() = Rz;
+
+  // Step 1: the 6×15 epipolar system on X, then G-J of its first six columns.
+  Eigen::Matrix<double, 6, 15> M;
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector2d p1 = Rz * x1[i] / focal1, p2 = Rz * x2[i] / focal2;
+    const double u1 = p1.x(), v1 = p1.y();
+    const double u2 = p2.x(), v2 = p2.y();
+    const double r1 = x1[i].squaredNorm(), r2 = x2[i].squaredNorm();
+    M.row(i) << u2 * u1, u2 * v1, v2 * u1, v2 * v1, u2 * r1, u2, v2 * r1, r2 * u1, r2 * v1, r1 * r2, v2, u1, v1,
+        r1 + r2, 1.0;
+  }
+  if (!M.allFinite()) return;
+  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu6(M.leftCols<6>());
+  if (lu6.rcond() < 1e-12) return;  // degenerate sample (e.g. repeated or collinear points)
+  const Mat6x9 g = lu6.solve(M.rightCols<9>());
+
+  // Step 2: P0..P10 in the shifted L, each scaled to unit max-norm; the template's copy also in
+  // the scaled a', b', c'.
+  const std::array<Poly, 11> P = system_polys(shift_lambda(g, kLambda0), kLambda0);
+  double coef[tpl::kEquations][95];
+  double pscale[tpl::kEquations];
+  static_assert(sizeof(tpl::kMonomials[0]) / sizeof(tpl::kMonomials[0][0]) <= 95);
+  for (int k = 0; k < tpl::kEquations; ++k) {
+    double scale = 0.0;
+    pscale[k] = 0.0;
+    for (int j = 0; j < tpl::kSupport[k]; ++j) {
+      const auto& e = tpl::kMonomials[k][j];
+      const double c = P[k].c[mono(e[0], e[1], e[2], e[3])];
+      coef[k][j] = c * std::pow(kSigma, e[0] + e[1] + e[2]);
+      scale = std::max(scale, std::abs(coef[k][j]));
+      pscale[k] = std::max(pscale[k], std::abs(c));
+    }
+    if (!(scale > 0.0) || !std::isfinite(scale)) return;
+    for (int j = 0; j < tpl::kSupport[k]; ++j) coef[k][j] /= scale;
+  }
+
+  // Step 3: the template; QR of the excess columns, then the R block of the rows left.
+  TemplateMatrix T = TemplateMatrix::Zero();
+  for (const auto& en : tpl::kTemplate) T(en.row, en.col) = coef[en.eq][en.coeff];
+  constexpr int kElim = tpl::kRows - tpl::kR;  // = kE
+  const Eigen::HouseholderQR<Eigen::Matrix<double, tpl::kRows, tpl::kE>> qr(T.leftCols<tpl::kE>());
+  Eigen::Matrix<double, tpl::kRows, tpl::kR + tpl::kB> rest = T.rightCols<tpl::kR + tpl::kB>();
+  rest.applyOnTheLeft(qr.householderQ().adjoint());
+  const Eigen::PartialPivLU<Eigen::Matrix<double, tpl::kR, tpl::kR>> luR(rest.bottomLeftCorner<tpl::kR, tpl::kR>());
+  if (!(luR.rcond() > 1e-16)) return;
+  const Eigen::Matrix<double, tpl::kR, tpl::kB> XR = luR.solve(rest.bottomRightCorner<tpl::kR, tpl::kB>());
+  static_assert(kElim == tpl::kE);
+  if (!XR.allFinite()) return;
+  const ActionMatrix A = algebra::fixed_basis_action_matrix<tpl::kB>(tpl::kAction, XR);
+
+  // Step 4: real eigenvalues 1/L, eigenvectors → (a, b, c, L) → polish → E.
+  algebra::RealEigenpairs<tpl::kB> eig;
+  if (!eig.compute(A)) return;
+  std::array<double, tpl::kB> candidates;
+  const int n_candidates = eig.near_real_eigenvalues(std::numeric_limits<double>::infinity(), 1e-2, &candidates);
+  Eigen::Matrix<double, 5, tpl::kB> W = Eigen::Matrix<double, 5, tpl::kB>::Zero();
+  for (int i = 0; i < 5; ++i) W(i, kReadout[i]) = 1.0;
+  eig.to_hessenberg_basis(&W);
+  const algebra::NewtonOptions polish = polish_options();
+  for (int k = 0; k < n_candidates; ++k) {
+    const Eigen::Matrix<double, 5, 1> v = W * eig.hessenberg_eigenvector(candidates[k]);
+    if (!(std::abs(v(4)) > 1e-300)) continue;
+    Eigen::Vector4d x(kSigma * v(0) / v(4), kSigma * v(1) / v(4), kSigma * v(2) / v(4), v(3) / v(4));
+    const double rel = algebra::newton_polish<11, 4>(
+        [&](const Eigen::Vector4d& y, Eigen::Matrix<double, 11, 1>* r, Eigen::Matrix<double, 11, 4>* J) {
+          return system_residual(P, pscale, y, r, J);
+        },
+        &x, polish);
+    if (!(rel < kRootResidual)) continue;
+    const double L = x[3] + kLambda0;
+    bool dup = false;
+    for (const auto& q : *models) dup = dup || std::abs(q.lambda1 - L) < 1e-9 * (1.0 + std::abs(L));
+    if (dup) continue;
+    const Eigen::Matrix<double, 9, 1> m =
+        (Eigen::Matrix<double, 9, 1>() << x[0] * L, x[1] * L, x[2] * L, L * L, x[0], x[1], x[2], L, 1.0).finished();
+    const Eigen::Matrix<double, 6, 1> gv = g * m;
+    Eigen::Matrix3d E;
+    E << -gv(0), -gv(1), -gv(5), -gv(2), -gv(3), x[0], x[1], x[2], 1.0;
+    const double n = E.norm();
+    if (!std::isfinite(n) || !std::isfinite(L) || !(n > 0.0)) continue;
+    models->push_back({R3.transpose() * E * R3 / n, L, L});
+  }
 }
 
 }  // namespace
@@ -173,81 +275,7 @@ int e6l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
   if (x1.size() < 6 || x2.size() < 6 || !(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) ||
       !std::isfinite(focal2))
     return 0;
-
-  // Step 1: the 6×15 epipolar system on X, then G-J of its first six columns.
-  Eigen::Matrix<double, 6, 15> M;
-  for (int i = 0; i < 6; ++i) {
-    const double u1 = x1[i].x() / focal1, v1 = x1[i].y() / focal1;
-    const double u2 = x2[i].x() / focal2, v2 = x2[i].y() / focal2;
-    const double r1 = x1[i].squaredNorm(), r2 = x2[i].squaredNorm();
-    M.row(i) << u2 * u1, u2 * v1, v2 * u1, v2 * v1, u2 * r1, u2, v2 * r1, r2 * u1, r2 * v1, r1 * r2, v2, u1, v1,
-        r1 + r2, 1.0;
-  }
-  if (!M.allFinite()) return 0;
-  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu6(M.leftCols<6>());
-  if (lu6.rcond() < 1e-12) return 0;  // degenerate sample (e.g. repeated or collinear points)
-  const Mat6x9 g = lu6.solve(M.rightCols<9>());
-
-  // Step 2: P0..P10, each scaled to unit max-norm (rows of the template are their multiples).
-  const std::array<Poly, 11> P = system_polys(g);
-  double coef[tpl::kEquations][95];
-  double pscale[tpl::kEquations];
-  static_assert(sizeof(tpl::kMonomials[0]) / sizeof(tpl::kMonomials[0][0]) <= 95);
-  for (int k = 0; k < tpl::kEquations; ++k) {
-    double scale = 0.0;
-    for (int j = 0; j < tpl::kSupport[k]; ++j) {
-      const auto& e = tpl::kMonomials[k][j];
-      coef[k][j] = P[k].c[mono(e[0], e[1], e[2], e[3])] * std::pow(kSigma, e[0] + e[1] + e[2]);
-      scale = std::max(scale, std::abs(coef[k][j]));
-    }
-    if (!(scale > 0.0) || !std::isfinite(scale)) return 0;
-    pscale[k] = 0.0;
-    for (int j = 0; j < tpl::kSupport[k]; ++j) {
-      const auto& e = tpl::kMonomials[k][j];
-      pscale[k] = std::max(pscale[k], std::abs(P[k].c[mono(e[0], e[1], e[2], e[3])]));
-    }
-    for (int j = 0; j < tpl::kSupport[k]; ++j) coef[k][j] /= scale;
-  }
-
-  // Step 3: the template, one LU of its square block, the action matrix.
-  thread_local Template tmpl;
-  Eigen::MatrixXd& T = tmpl.matrix();
-  T.setZero();
-  for (const auto& en : tpl::kTemplate) T(en.row, en.col) = coef[en.eq][en.coeff];
-  if (!tmpl.reduce()) return 0;
-  const ActionMatrix A = algebra::fixed_basis_action_matrix<tpl::kB>(tpl::kAction, tmpl.reducible());
-
-  // Step 4: eigenvectors → (a, b, c, λ) → E.
-  const Eigen::EigenSolver<ActionMatrix> es(A, true);
-  if (es.info() != Eigen::Success) return 0;
-  const auto& vals = es.eigenvalues();
-  const auto vecs = es.eigenvectors();
-  const algebra::NewtonOptions polish = polish_options();
-  for (int s = 0; s < tpl::kB; ++s) {
-    const std::complex<double> l = vals(s);
-    const std::complex<double> v1 = vecs(kB1, s);
-    if (std::abs(v1) < 1e-14 * vecs.col(s).norm()) continue;  // solution at infinity
-    const double a = kSigma * (vecs(kBa, s) / v1).real(), b = kSigma * (vecs(kBb, s) / v1).real(), c = kSigma * (vecs(kBc, s) / v1).real();
-    Eigen::Vector4d x(a, b, c, l.real());
-    const double rel = algebra::newton_polish<11, 4>(
-        [&](const Eigen::Vector4d& y, Eigen::Matrix<double, 11, 1>* r, Eigen::Matrix<double, 11, 4>* J) {
-          return system_residual(P, pscale, y, r, J);
-        },
-        &x, polish);
-    if (!(rel < 1e-10)) continue;
-    const double L = x[3];
-    bool dup = false;
-    for (const auto& q : *models) dup = dup || std::abs(q.lambda1 - L) < 1e-9 * (1.0 + std::abs(L));
-    if (dup) continue;
-    const Eigen::Matrix<double, 9, 1> m = (Eigen::Matrix<double, 9, 1>() << x[0] * L, x[1] * L, x[2] * L, L * L, x[0], x[1], x[2], L, 1.0)
-                                              .finished();
-    const Eigen::Matrix<double, 6, 1> gv = g * m;
-    Eigen::Matrix3d E;
-    E << -gv(0), -gv(1), -gv(5), -gv(2), -gv(3), x[0], x[1], x[2], 1.0;
-    const double n = E.norm();
-    if (!std::isfinite(n) || !std::isfinite(L) || !(n > 0.0)) continue;
-    models->push_back({E / n, L, L});
-  }
+  for (const double angle : kRotations) solve_rotated(x1, x2, focal1, focal2, angle, models);
   return static_cast<int>(models->size());
 }
 

@@ -4,13 +4,14 @@
 // A template is a matrix T of monomial multiples of the equations, its columns ordered
 // [E | R | B]: excess monomials E, reducible monomials R = x·B \ B (x the action variable) and
 // the basis B. Eliminating the E and R columns leaves every R monomial as a combination of the
-// basis monomials; the action matrix of x on B follows (action_matrix.h). Three ways of doing the
+// basis monomials; the action matrix of x on B follows (action_matrix.h). Two ways of doing the
 // elimination, by template size:
 //   * reduce_fixed_basis: a small square [E R] block, fixed basis — in-place elimination with
 //     partial pivoting, then the R rows by back substitution (h5l1l2, 13×18);
-//   * DenseTemplate: a large square block, fixed basis — one blocked LU of it (e6l, 204×256);
 //   * BasisSelectingTemplate: B replaced by a larger set P of permissible monomials, the basis
 //     chosen at run time among them by complete pivoting (f9l1l2, 113×137).
+// (e6l's 39×95 template, whose action is 1/L, is eliminated in solvers/e6l.cpp: QR of its excess
+// columns, then LU of its R block.)
 // The scatter of the equations' coefficients into T is in the generated files.
 #pragma once
 
@@ -63,29 +64,6 @@ bool reduce_fixed_basis(Eigen::Matrix<double, E + R, E + R + B, Eigen::RowMajor>
   }
   return XR->allFinite();
 }
-
-// A large template with a fixed basis: T is Rows × (Rows + B), Rows = E + R, filled by the caller
-// (zero it first); one LU with partial pivoting of the square block.
-template <int E, int R, int B>
-class DenseTemplate {
- public:
-  static constexpr int kRows = E + R, kCols = kRows + B;
-
-  Eigen::MatrixXd& matrix() { return T_; }
-  // False if the solution is not finite (a singular block).
-  bool reduce() {
-    lu_.compute(T_.leftCols(kRows));
-    X_.noalias() = lu_.solve(T_.rightCols(B));
-    return X_.allFinite();
-  }
-  // Row j: R_j + reducible()(j, :)·B = 0.
-  auto reducible() const { return X_.middleRows(E, R); }
-
- private:
-  Eigen::MatrixXd T_ = Eigen::MatrixXd::Zero(kRows, kCols);
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu_{kRows};
-  Eigen::MatrixXd X_ = Eigen::MatrixXd::Zero(kRows, B);
-};
 
 // A template with columns [E | R | P] and the basis (B of the P monomials) chosen at run time.
 // T is row-major Rows × (E + R + P). Gaussian elimination with partial pivoting removes the E and
