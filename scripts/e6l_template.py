@@ -44,7 +44,6 @@ With --write, src/solvers/e6l_template.h is (re)generated; --check exits 0 iff i
 Usage: python3 scripts/e6l_template.py [--write | --check] [--checks N]
 """
 import argparse
-import itertools
 import random
 
 import numpy as np
@@ -55,10 +54,6 @@ P = 32003  # ≡ 3 (mod 4): square roots are a^((P+1)/4)
 NV = 4
 NAMES = ("a", "b", "c", "L")  # e23, e31, e32, λ − λ0
 NSOL = 52
-
-
-def mono(**e):
-    return tuple(e.get(v, 0) for v in NAMES)
 
 
 def monos(text):
@@ -258,9 +253,6 @@ def grevlex_key(m):
 
 def shift(m, e):
     return tuple(a + b for a, b in zip(m, e))
-
-
-L1 = mono(L=1)
 
 
 def layout(system):

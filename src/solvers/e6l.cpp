@@ -220,16 +220,15 @@ void solve_rotated(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::V
   }
 
   // Step 3: the template; QR of the excess columns, then the R block of the rows left.
+  static_assert(tpl::kRows == tpl::kE + tpl::kR && tpl::kCols == tpl::kRows + tpl::kB);
   TemplateMatrix T = TemplateMatrix::Zero();
   for (const auto& en : tpl::kTemplate) T(en.row, en.col) = coef[en.eq][en.coeff];
-  constexpr int kElim = tpl::kRows - tpl::kR;  // = kE
   const Eigen::HouseholderQR<Eigen::Matrix<double, tpl::kRows, tpl::kE>> qr(T.leftCols<tpl::kE>());
   Eigen::Matrix<double, tpl::kRows, tpl::kR + tpl::kB> rest = T.rightCols<tpl::kR + tpl::kB>();
   rest.applyOnTheLeft(qr.householderQ().adjoint());
   const Eigen::PartialPivLU<Eigen::Matrix<double, tpl::kR, tpl::kR>> luR(rest.bottomLeftCorner<tpl::kR, tpl::kR>());
   if (!(luR.rcond() > 1e-16)) return;
   const Eigen::Matrix<double, tpl::kR, tpl::kB> XR = luR.solve(rest.bottomRightCorner<tpl::kR, tpl::kB>());
-  static_assert(kElim == tpl::kE);
   if (!XR.allFinite()) return;
   const ActionMatrix A = algebra::fixed_basis_action_matrix<tpl::kB>(tpl::kAction, XR);
 
