@@ -11,6 +11,16 @@ endif()
 
 option(RADMATCH_WERROR "Treat warnings as errors" OFF)
 option(RADMATCH_NATIVE "Optimise for this machine (-march=native)" OFF)
+# The Python module alone (pyproject.toml sets it for `pip install .`): the library, the codec
+# module and python/'s extension; no command-line tool, tests or benchmarks.
+option(RADMATCH_PYTHON_ONLY "Build only the library and the Python module" OFF)
+if(RADMATCH_PYTHON_ONLY)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)  # the static layers go into a shared extension
+  find_program(RADMATCH_CCACHE ccache)
+  if(RADMATCH_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${RADMATCH_CCACHE})
+  endif()
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d)
@@ -18,10 +28,12 @@ find_package(JPEG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
+if(NOT RADMATCH_PYTHON_ONLY)
+  find_package(CLI11 REQUIRED)
+  find_package(GTest REQUIRED)
+  find_package(benchmark REQUIRED)
+endif()
 
 # Warnings for our own targets only.
 add_library(radmatch_warnings INTERFACE)
@@ -88,6 +100,11 @@ target_link_libraries(radmatch_opencv_codecs PRIVATE opencv_imgcodecs opencv_cor
 target_include_directories(radmatch_opencv_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(radmatch_imaging PRIVATE RADMATCH_CODECS_MODULE_PATH="$<TARGET_FILE:radmatch_opencv_codecs>")
 add_dependencies(radmatch_imaging radmatch_opencv_codecs)
+
+if(RADMATCH_PYTHON_ONLY)
+  add_subdirectory(python)
+  return()
+endif()
 
 # Synthetic scenes with ground truth.
 file(GLOB RADMATCH_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/data-synth/*.cpp)

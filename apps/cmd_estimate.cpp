@@ -209,15 +209,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
     in.x1 = m.x1;
     in.x2 = m.x2;
     in.scores = m.scores;
-    // The smallest sample any requested family needs: fewer rows is bad input, not "no model".
-    const DistortionMode mode = eo.distortion.value_or(default_distortion(in.image1, in.image2));
-    int need = 0;
-    if (eo.model != ModelRequest::H)
-      need = std::max(need, eo.essential() ? 5 : choose_solver(ModelKind::F, mode, eo).sample_size);
-    if (eo.model != ModelRequest::F) need = std::max(need, choose_solver(ModelKind::H, mode, eo).sample_size);
-    if (m.size() < need)
-      throw InputError(opt->matches + ": " + std::to_string(m.size()) + " correspondences, fewer than the " +
-                       std::to_string(need) + " a minimal sample needs");
+    require_minimal_sample(in, eo, opt->matches);
     const TwoViewEstimate r = estimate_two_view(in, eo);
     ReportContext context("estimate");
     context.matches_file = opt->matches;

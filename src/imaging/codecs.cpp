@@ -48,8 +48,9 @@ const Module& module() {
     // OpenCV's decoders read their pixel limit from the environment when the module loads.
     setenv("OPENCV_IO_MAX_IMAGE_PIXELS", std::to_string(max_image_pixels()).c_str(), 0);
     // Next to the executable (the build tree), in an install's lib/radmatch/ beside its bin/
-    // (cmake/install.cmake: relative, so a moved prefix works), then where the build put it,
-    // then the loader's search path; RADMATCH_CODECS_MODULE overrides them all.
+    // (cmake/install.cmake: relative, so a moved prefix works), next to the shared object that
+    // holds this code when it is not the executable (the Python module, python/), then where
+    // the build put it, then the loader's search path; RADMATCH_CODECS_MODULE overrides them all.
     std::vector<std::string> candidates;
     if (const char* env = std::getenv("RADMATCH_CODECS_MODULE")) candidates.emplace_back(env);
     std::error_code ec;
@@ -58,6 +59,9 @@ const Module& module() {
       candidates.push_back((exe.parent_path() / kModuleName).string());
       candidates.push_back((exe.parent_path() / ".." / "lib" / "radmatch" / kModuleName).string());
     }
+    Dl_info self{};
+    if (dladdr(reinterpret_cast<const void*>(&module), &self) && self.dli_fname && *self.dli_fname)
+      candidates.push_back((std::filesystem::path(self.dli_fname).parent_path() / kModuleName).string());
 #ifdef RADMATCH_CODECS_MODULE_PATH
     candidates.emplace_back(RADMATCH_CODECS_MODULE_PATH);
 #endif

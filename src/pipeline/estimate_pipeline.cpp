@@ -135,6 +135,17 @@ const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const Estim
   return *s;
 }
 
+void require_minimal_sample(const EstimateInput& in, const EstimateOptions& o, const std::string& source) {
+  const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
+  int need = 0;
+  if (o.model != ModelRequest::H) need = std::max(need, o.essential() ? 5 : choose_solver(ModelKind::F, mode, o).sample_size);
+  if (o.model != ModelRequest::F) need = std::max(need, choose_solver(ModelKind::H, mode, o).sample_size);
+  const int n = static_cast<int>(in.x1.size());
+  if (n < need)
+    throw InputError(source + ": " + std::to_string(n) + " correspondences, fewer than the " + std::to_string(need) +
+                     " a minimal sample needs");
+}
+
 void EstimateOptions::check() const {
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
   if (!positive(threshold.f_px)) throw OptionError("f_threshold", "must be a positive number of pixels");

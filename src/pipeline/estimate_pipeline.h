@@ -97,6 +97,11 @@ DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b);
 // one that does not fit the family.
 const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& options);
 
+// The smallest sample any family the options ask for needs: fewer correspondences is bad
+// input, not "no model". Throws InputError("SOURCE: N correspondences, fewer than the M a
+// minimal sample needs").
+void require_minimal_sample(const EstimateInput& input, const EstimateOptions& options, const std::string& source);
+
 TwoViewEstimate estimate_two_view(const EstimateInput& input, const EstimateOptions& options);
 
 // The E family's focal lengths (f1, f2) in normalised units (f_px / s of each image) when the
