@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ libopencv-dev libjpeg-dev libpng-dev zlib1g-dev libeigen3-dev libceres-dev libcli11-dev
           nlohmann-json3-dev libgtest-dev libbenchmark-dev python3-numpy python3-sympy
-          colmap help2man dpkg-dev file)
+          colmap help2man dpkg-dev file python3-dev python3-venv python3-pytest)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
