@@ -9,5 +9,5 @@ ctest --test-dir build --output-on-failure -j"$(nproc)"
 
 venv=build-python/venv
 [ -x "$venv/bin/python" ] || /usr/bin/python3 -m venv --system-site-packages "$venv"
-CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" "$venv/bin/python" -m pip install --quiet --disable-pip-version-check .
+CCACHE_BASEDIR="$PWD" CMAKE_BUILD_PARALLEL_LEVEL="$(nproc)" "$venv/bin/python" -m pip install --quiet --disable-pip-version-check .
 (cd python/tests && RADMATCH_BINARY="$PWD/../../build/radmatch" "../../$venv/bin/python" -m pytest -q -p no:cacheprovider)

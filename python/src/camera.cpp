@@ -76,43 +76,34 @@ const char* const kWarpOptions =
 }  // namespace
 
 void bind_camera(py::module_& m) {
-  m.def(
-      "undistort_points",
-      [](const py::handle& points, double lam, const py::object& size, const py::object& center) {
-        return map_points(points, lam, size, center, true);
-      },
-      py::arg("points"), py::arg("lam"), py::kw_only(), py::arg("size") = py::none(), py::arg("center") = py::none(),
-      "undistort_points(points, lam, *, size=None, center=None) -> N×2 array\n\nThe division model's undistortion "
-      "p = x/(1 + λ|x|²) of N×2 points: normalised (x − c)/s without size, else pixels of an image of size (W, H) "
-      "with centre `center` (default ((W−1)/2, (H−1)/2)). NaN rows outside the model's domain.");
-  m.def(
-      "distort_points",
-      [](const py::handle& points, double lam, const py::object& size, const py::object& center) {
-        return map_points(points, lam, size, center, false);
-      },
-      py::arg("points"), py::arg("lam"), py::kw_only(), py::arg("size") = py::none(), py::arg("center") = py::none(),
-      "distort_points(points, lam, *, size=None, center=None) -> N×2 array\n\nThe inverse of undistort_points (the "
-      "root continuous with r = r_p at λ = 0); NaN rows where it has none.");
-  m.def(
-      "undistort",
-      [](const py::array& image, double lam, const std::string& fit, const py::object& center,
-         const std::string& interp) { return warp(image, lam, fit, center, interp, imaging::WarpDirection::Undistort); },
-      py::arg("image"), py::arg("lam"), py::kw_only(), py::arg("fit") = "same", py::arg("center") = py::none(),
-      py::arg("interp") = "linear",
-      (std::string("undistort(image, lam, *, fit='same', center=None, interp='linear') -> image\n\nStraight lines "
-                   "back: the image with the division-model distortion removed. ") +
-       kWarpOptions)
-          .c_str());
-  m.def(
-      "distort",
-      [](const py::array& image, double lam, const std::string& fit, const py::object& center,
-         const std::string& interp) { return warp(image, lam, fit, center, interp, imaging::WarpDirection::Distort); },
-      py::arg("image"), py::arg("lam"), py::kw_only(), py::arg("fit") = "same", py::arg("center") = py::none(),
-      py::arg("interp") = "linear",
-      (std::string("distort(image, lam, *, fit='same', center=None, interp='linear') -> image\n\nThe exact inverse "
-                   "of undistort: applies the distortion. ") +
-       kWarpOptions)
-          .c_str());
+  for (const bool forward : {true, false}) {
+    m.def(
+        forward ? "undistort_points" : "distort_points",
+        [forward](const py::handle& points, double lam, const py::object& size, const py::object& center) {
+          return map_points(points, lam, size, center, forward);
+        },
+        py::arg("points"), py::arg("lam"), py::kw_only(), py::arg("size") = py::none(), py::arg("center") = py::none(),
+        forward ? "undistort_points(points, lam, *, size=None, center=None) -> N×2 array\n\nThe division model's "
+                  "undistortion p = x/(1 + λ|x|²) of N×2 points: normalised (x − c)/s without size, else pixels of an "
+                  "image of size (W, H) with centre `center` (default ((W−1)/2, (H−1)/2)). NaN rows outside the "
+                  "model's domain."
+                : "distort_points(points, lam, *, size=None, center=None) -> N×2 array\n\nThe inverse of "
+                  "undistort_points (the root continuous with r = r_p at λ = 0); NaN rows where it has none.");
+  }
+  for (const auto direction : {imaging::WarpDirection::Undistort, imaging::WarpDirection::Distort}) {
+    const bool forward = direction == imaging::WarpDirection::Undistort;
+    const std::string doc =
+        forward ? "undistort(image, lam, *, fit='same', center=None, interp='linear') -> image\n\nStraight lines "
+                  "back: the image with the division-model distortion removed. "
+                : "distort(image, lam, *, fit='same', center=None, interp='linear') -> image\n\nThe exact inverse "
+                  "of undistort: applies the distortion. ";
+    m.def(
+        forward ? "undistort" : "distort",
+        [direction](const py::array& image, double lam, const std::string& fit, const py::object& center,
+                    const std::string& interp) { return warp(image, lam, fit, center, interp, direction); },
+        py::arg("image"), py::arg("lam"), py::kw_only(), py::arg("fit") = "same", py::arg("center") = py::none(),
+        py::arg("interp") = "linear", (doc + kWarpOptions).c_str());
+  }
   m.def(
       "read_image",
       [](const std::filesystem::path& file) {

@@ -67,7 +67,10 @@ std::pair<int, int> size_from(const py::handle& size, const std::string& name) {
 cv::Mat mat_view(const py::array& image, const std::string& name) {
   const char kind = image.dtype().kind();
   const py::ssize_t bytes = image.dtype().itemsize();
-  const int depth = kind == 'u' && bytes == 1 ? CV_8U : kind == 'u' && bytes == 2 ? CV_16U : kind == 'f' && bytes == 4 ? CV_32F : -1;
+  const int depth = kind == 'u' && bytes == 1   ? CV_8U
+                    : kind == 'u' && bytes == 2 ? CV_16U
+                    : kind == 'f' && bytes == 4 ? CV_32F
+                                                : -1;
   if (depth < 0)
     throw py::value_error(name + ": expected an image of uint8, uint16 or float32 pixels, got " +
                           std::string(py::str(image.dtype())));
@@ -96,7 +99,8 @@ py::object json_to(const nlohmann::json& value) {
   return py::module_::import("json").attr("loads")(value.dump());
 }
 
-Kwargs::Kwargs(const py::kwargs& kwargs, std::string function) : kwargs_(kwargs.attr("copy")()), function_(std::move(function)) {}
+Kwargs::Kwargs(const py::kwargs& kwargs, std::string function)
+    : kwargs_(kwargs.attr("copy")()), function_(std::move(function)) {}
 
 py::object Kwargs::take_object(const char* key) {
   if (!kwargs_.contains(key)) return py::none();

@@ -76,7 +76,8 @@ EstimateOptions estimate_options(Kwargs& kw) {
   if (focal && (focal1 || focal2)) throw OptionError("focal", "excludes focal1 and focal2");
   o.focal1_px = focal ? focal : focal1;
   o.focal2_px = focal ? focal : focal2;
-  if (focal && !(std::isfinite(*focal) && *focal > 0.0)) throw OptionError("focal", "must be a positive number of pixels");
+  if (focal && !(std::isfinite(*focal) && *focal > 0.0))
+    throw OptionError("focal", "must be a positive number of pixels");
   kw.take_into("confidence", &o.ransac.confidence);
   kw.take_into("max_iterations", &o.ransac.max_iterations);
   if (const auto seed = kw.take<long long>("seed")) {
@@ -103,7 +104,7 @@ ImageInfo image_info(const py::handle& size, const py::object& center, const cha
 }
 
 py::object estimate(const py::handle& x1, const py::handle& x2, const py::handle& size1, const py::handle& size2,
-                  const py::kwargs& kwargs) {
+                    const py::kwargs& kwargs) {
   Kwargs kw(kwargs, "estimate");
   EstimateInput in;
   in.image1 = image_info(size1, kw.take_object("center1"), "size1", "center1");
@@ -134,7 +135,7 @@ py::object estimate(const py::handle& x1, const py::handle& x2, const py::handle
                                 " with a point more than " + std::to_string(static_cast<int>(kBorderTolerancePx)) +
                                 " px outside its image dropped (first: row " + std::to_string(border.first_line) +
                                 " of x" + std::to_string(border.first_image) + "); the report's dropped_rows lists them";
-    PyErr_WarnEx(PyExc_UserWarning, warning.c_str(), 1);
+    if (PyErr_WarnEx(PyExc_UserWarning, warning.c_str(), 1) < 0) throw py::error_already_set();  // -W error
   }
   in.x1 = std::move(m.x1);
   in.x2 = std::move(m.x2);

@@ -1,5 +1,6 @@
 #include "solvers.h"
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -44,7 +45,8 @@ std::string solver_doc(const SolverInfo& s) {
                                                                      : std::string("(") + mk + ", lambda1, lambda2)";
   return std::string(s.name) + "(x1, x2) -> list of " + shape + "\n\n" + mk + " with " +
          distortion_mode_name(s.distortion) + " distortion from " + std::to_string(s.sample_size) +
-         " correspondences (its minimal sample): x1, x2 are N×2 arrays of distorted normalised points (x − c)/s, the matrices act on (x, y, 1 + λ|x|²) "
+         " correspondences (its minimal sample): x1, x2 are N×2 arrays of distorted normalised points (x − c)/s, "
+         "the matrices act on (x, y, 1 + λ|x|²) "
          "with unit Frobenius norm" +
          (s.sampled_lambda ? "; a pinhole solver at the sampled λ grid {0, -0.15, -0.30}" : "") + ".";
 }
@@ -62,6 +64,26 @@ py::list solver_listing() {
     listing.append(d);
   }
   return listing;
+}
+
+using CalibratedSolver = int (*)(std::span<const Eigen::Vector2d>, std::span<const Eigen::Vector2d>, double, double,
+                                 std::vector<TwoViewModel>*);
+
+// A solver of calibrated cameras: the focal lengths (normalised units) after the points.
+void def_calibrated(py::module_& m, const char* name, int sample_size, CalibratedSolver solve, DistortionMode mode,
+                    const char* doc) {
+  m.def(
+      name,
+      [name, sample_size, solve, mode](const py::handle& x1, const py::handle& x2, double focal1, double focal2) {
+        const Sample sample = sample_of(x1, x2, name, sample_size);
+        std::vector<TwoViewModel> models;
+        {
+          py::gil_scoped_release release;
+          solve(sample.x1, sample.x2, focal1, focal2, &models);
+        }
+        return solutions(models, mode);
+      },
+      py::arg("x1"), py::arg("x2"), py::arg("focal1"), py::arg("focal2"), doc);
 }
 
 }  // namespace
@@ -86,36 +108,14 @@ void bind_solvers(py::module_& m) {
         "solvers() -> list of dict: every hypothesis generator (name, model, distortion, sample_size, default, "
         "sampled_lambda), each also a function of this module");
 
-  m.def(
-      "e5",
-      [](const py::handle& x1, const py::handle& x2, double focal1, double focal2) {
-        const Sample sample = sample_of(x1, x2, "e5", 5);
-        std::vector<TwoViewModel> models;
-        {
-          py::gil_scoped_release release;
-          e5(sample.x1, sample.x2, focal1, focal2, &models);
-        }
-        return solutions(models, DistortionMode::None);
-      },
-      py::arg("x1"), py::arg("x2"), py::arg("focal1"), py::arg("focal2"),
-      "e5(x1, x2, focal1, focal2) -> list of E\n\nThe essential matrix of two calibrated pinhole cameras from 5 "
-      "correspondences (normalised points, focal lengths in normalised units f_px / s): r2ᵀ E r1 = 0 on the rays "
-      "(x/f, 1), E ~ [t]×R, unit Frobenius norm.");
-  m.def(
-      "e6l",
-      [](const py::handle& x1, const py::handle& x2, double focal1, double focal2) {
-        const Sample sample = sample_of(x1, x2, "e6l", 6);
-        std::vector<TwoViewModel> models;
-        {
-          py::gil_scoped_release release;
-          e6l(sample.x1, sample.x2, focal1, focal2, &models);
-        }
-        return solutions(models, DistortionMode::Shared);
-      },
-      py::arg("x1"), py::arg("x2"), py::arg("focal1"), py::arg("focal2"),
-      "e6l(x1, x2, focal1, focal2) -> list of (E, lambda)\n\nE and one shared λ from 6 correspondences of two "
-      "calibrated cameras (distorted normalised points, focal lengths in normalised units): r2ᵀ E r1 = 0 on "
-      "(x/f, 1 + λ|x|²). Not yet reliable: about a quarter of noise-free samples lose the true solution.");
+  def_calibrated(m, "e5", 5, static_cast<CalibratedSolver>(&e5), DistortionMode::None,
+                 "e5(x1, x2, focal1, focal2) -> list of E\n\nThe essential matrix of two calibrated pinhole cameras "
+                 "from 5 correspondences (normalised points, focal lengths in normalised units f_px / s): r2ᵀ E r1 = 0 "
+                 "on the rays (x/f, 1), E ~ [t]×R, unit Frobenius norm.");
+  def_calibrated(m, "e6l", 6, static_cast<CalibratedSolver>(&e6l), DistortionMode::Shared,
+                 "e6l(x1, x2, focal1, focal2) -> list of (E, lambda)\n\nE and one shared λ from 6 correspondences of "
+                 "two calibrated cameras (distorted normalised points, focal lengths in normalised units): r2ᵀ E r1 = 0 "
+                 "on (x/f, 1 + λ|x|²). Not yet reliable: about a quarter of noise-free samples lose the true solution.");
 }
 
 }  // namespace radmatch::python

@@ -82,3 +82,23 @@ def test_image_errors(cli, rendered_png, tmp_path):
     assert f"{rendered_png}: " + re.sub(r"fit='(\w+)'", r"--fit \1", str(e.value)) in r.stderr
     with pytest.raises(radmatch.InputError, match="nothing.png: no such file"):
         radmatch.read_image(tmp_path / "nothing.png")
+
+
+def write_bmp(path, bgr):
+    """A 24-bit BMP (rows bottom-up, each padded to 4 bytes)."""
+    h, w, _ = bgr.shape
+    row = w * 3 + (-w * 3) % 4
+    pixels = np.zeros((h, row), np.uint8)
+    pixels[:, : w * 3] = bgr[::-1].reshape(h, w * 3)
+    header = b"BM" + (54 + pixels.size).to_bytes(4, "little") + bytes(4) + (54).to_bytes(4, "little")
+    info = (40).to_bytes(4, "little") + w.to_bytes(4, "little") + h.to_bytes(4, "little") + (1).to_bytes(2, "little")
+    info += (24).to_bytes(2, "little") + bytes(24)
+    path.write_bytes(header + info + pixels.tobytes())
+
+
+def test_formats_beyond_jpeg_and_png_load_through_the_codec_module(tmp_path):
+    # BMP is decoded by libradmatch_opencv_codecs.so, installed beside the extension.
+    rng = np.random.default_rng(4)
+    bgr = rng.integers(0, 256, size=(7, 5, 3), dtype=np.uint8)
+    write_bmp(tmp_path / "small.bmp", bgr)
+    assert np.array_equal(radmatch.read_image(tmp_path / "small.bmp"), bgr)
