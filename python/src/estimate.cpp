@@ -46,7 +46,8 @@ std::string pair_keywords() {
          ", candidates=1, max_points=" + std::to_string(d.harris.max_points) + ", max_features=" +
          std::to_string(d.sift.max_features) + ", ratio=" + text(d.sift.ratio) + ", sift_mutual=" +
          (d.sift.mutual ? "True" : "False") + ", consensus=" + (d.consensus_filter ? "True" : "False") +
-         ", min_verified=" + std::to_string(d.min_verified) + ", ";
+         ", coarse_to_fine=" + (d.coarse_to_fine ? "True" : "False") +
+         ", guided=True (as `radmatch pair`), exif_focal=False, min_verified=" + std::to_string(d.min_verified) + ", ";
 }
 
 template <typename Enum>
@@ -177,6 +178,10 @@ py::object pair(const std::filesystem::path& path1, const std::filesystem::path&
   kw.take_into("ratio", &po.sift.ratio);
   kw.take_into("sift_mutual", &po.sift.mutual);
   kw.take_into("consensus", &po.consensus_filter);
+  kw.take_into("coarse_to_fine", &po.coarse_to_fine);
+  po.guided = true;  // `radmatch pair`'s default
+  kw.take_into("guided", &po.guided);
+  kw.take_into("exif_focal", &po.exif_focal);
   kw.take_into("min_verified", &po.min_verified);
   po.estimate = estimate_options(kw);
   kw.finish();

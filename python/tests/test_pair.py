@@ -43,3 +43,10 @@ def test_pair_errors(tmp_path, cli):
     assert r.stderr.strip() == f"radmatch: {e.value}"
     with pytest.raises(radmatch.InputError, match="matcher: expected one of ncc, sift, auto, got 'orb'"):
         radmatch.pair(str(FOLDER / "image1.jpg"), str(FOLDER / "image2.jpg"), matcher="orb")
+
+
+def test_pair_guided_rematching_as_the_cli_unless_turned_off(reports):
+    mine, _ = reports
+    assert mine["guided"]["matches"] >= 0  # ran, as `radmatch pair` does by default
+    plain = radmatch.pair(str(FOLDER / "image1.jpg"), str(FOLDER / "image2.jpg"), seed=2, guided=False)
+    assert "guided" not in plain
