@@ -199,6 +199,24 @@ TEST_F(CliPair, ExifFocalLengthsGiveThePoseWhenAsked) {
   EXPECT_FALSE(one.at("models").contains("E"));
 }
 
+TEST_F(CliPair, GuidedRematchingAddsTrueCorrelationMatchesAfterSift) {
+  const auto truth = render(synth::SceneType::General, -0.3, -0.3, 3);
+  const auto r = run_radmatch("pair " + images() + " --matcher sift --model F --json - --seed 1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("guided"));
+  EXPECT_GT(j.at("guided").at("matches").get<int>(), 20);
+  const int before = j.at("guided").at("inliers_before").get<int>();
+  EXPECT_GT(j.at("models").at("F").at("inliers").get<int>(), before);
+  EXPECT_GE(true_share(j, "F", truth, 2.5), 0.9);  // the added matches are true ones
+  const auto off = nlohmann::json::parse(run_radmatch("pair " + images() + " --matcher sift --model F --json - --seed 1 --no-guided").out);
+  EXPECT_FALSE(off.contains("guided"));
+  EXPECT_EQ(off.at("models").at("F").at("inliers").get<int>(), before);
+  // Not after a correlation model.
+  const auto ncc = nlohmann::json::parse(run_radmatch("pair " + images() + " --matcher ncc --model F --json - --seed 1").out);
+  EXPECT_FALSE(ncc.contains("guided"));
+}
+
 TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {
   render(synth::SceneType::Plane, -0.2, -0.2, 5);
   std::ofstream(path("text.png")) << "not an image\n";

@@ -45,8 +45,8 @@ def test_pair_errors(tmp_path, cli):
         radmatch.pair(str(FOLDER / "image1.jpg"), str(FOLDER / "image2.jpg"), matcher="orb")
 
 
-def test_pair_guided_rematching_as_the_cli_unless_turned_off(reports):
-    mine, _ = reports
-    assert mine["guided"]["matches"] >= 0  # ran, as `radmatch pair` does by default
-    plain = radmatch.pair(str(FOLDER / "image1.jpg"), str(FOLDER / "image2.jpg"), seed=2, guided=False)
-    assert "guided" not in plain
+def test_pair_guided_rematching_after_sift_unless_turned_off():
+    a, b = str(FOLDER / "image1.jpg"), str(FOLDER / "image2.jpg")
+    guided = radmatch.pair(a, b, seed=2, matcher="sift")  # on by default, as in `radmatch pair`
+    assert guided["guided"]["matches"] > 0
+    assert "guided" not in radmatch.pair(a, b, seed=2, matcher="sift", guided=False)

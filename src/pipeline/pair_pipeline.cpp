@@ -107,7 +107,10 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
   const TwoViewEstimate& e = at->estimate;
   const std::optional<ModelKind> kind = e.found ? e.reported_kind() : std::nullopt;
   const ModelEstimate* m = kind ? e.model(*kind) : nullptr;
-  if (!m || m->inliers < 8 || e.images.size() != 2) return;
+  // After a SIFT model only: a correlation model's matches are these corners' already, and
+  // more of them carry more of the correlation's radial bias under strong distortion (on the
+  // bundled example, λ −0.308 → −0.320 with the truth −0.300, the halves disagreeing).
+  if (!m || m->inliers < 8 || e.images.size() != 2 || at->matcher != MatcherKind::Sift) return;
   const auto t0 = Clock::now();
   prepare_both(fa, fb, [](const ImageFeatures& f) { f.ncc(); });
   const ImageFrame f1 = e.images[0], f2 = e.images[1];

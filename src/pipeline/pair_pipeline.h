@@ -39,7 +39,7 @@ struct PairOptions {
   // more than this (the windows are compared unrotated and unscaled; SIFT is not bothered).
   double ncc_max_rotation_deg = 20.0;
   double ncc_max_scale_change = 1.25;
-  // Guided re-matching after the first model (either matcher's): every Harris corner of image 1
+  // Guided re-matching after a SIFT model: every Harris corner of image 1
   // correlated with the corners of image 2 near where the reported model's inliers move
   // (MotionField over them; for H, the model's transfer itself) that pass the model's inlier
   // test, added to the putative matches, and the pair estimated once more on all of them.
