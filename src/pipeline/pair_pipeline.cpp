@@ -79,7 +79,6 @@ PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFe
     at.k1 = fa.harris();
     at.k2 = fb.harris();
     NccOptions ncc = o.ncc;
-    at.coarse = coarse;
     if (coarse && coarse->found) ncc.motion = coarse->field;
     at.putative = match_ncc_prepared(fa.ncc(), at.k1, fb.ncc(), at.k2, ncc);
     at.match_ms = ms_since(t0);
@@ -333,9 +332,6 @@ PairOutcome finish_outcome(PairOutcome out, const LoadedImage& a, const LoadedIm
   out.exif_orientation = {a.exif_orientation, b.exif_orientation};
   out.exif_focal_35mm = {a.focal_35mm, b.focal_35mm};
   out.source_depth_bits = {a.source_depth_bits, b.source_depth_bits};
-  out.coarse_motion = r.coarse;
-  for (const auto& at : out.abandoned)
-    if (!out.coarse_motion) out.coarse_motion = at.coarse;
   if (r.matcher == MatcherKind::Ncc) {
     const int ww = o.ncc.window_width > 0 ? o.ncc.window_width : default_ncc_window(a.grey.cols, a.grey.rows);
     out.ncc_window = std::array<int, 2>{ww, o.ncc.window_height > 0 ? o.ncc.window_height : ww};
@@ -427,6 +423,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     const auto t_coarse = Clock::now();
     const std::optional<CoarseMotion> coarse = coarse_motion_of(fa, fb, o);
     const double coarse_ms = ms_since(t_coarse);
+    out.coarse_motion = coarse;
     if (coarse && coarse->found &&
         (std::abs(coarse->rotation_deg) > o.ncc_max_rotation_deg || coarse->scale > o.ncc_max_scale_change ||
          coarse->scale < 1.0 / o.ncc_max_scale_change)) {
@@ -437,7 +434,6 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
                     coarse->rotation_deg, coarse->scale, o.ncc_max_rotation_deg, o.ncc_max_scale_change);
       out.fallback_reason = why;
       out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);
-      out.result.coarse = coarse;
       out.result.detect_ms += coarse_ms;
       if (o.guided) guided_rematch(&out.result, fa, fb, o, o.estimate);
       return finish_outcome(std::move(out), a, b, o, start);
@@ -467,6 +463,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
     const std::optional<CoarseMotion> coarse =
         o.matcher == MatcherKind::Ncc ? coarse_motion_of(fa, fb, o) : std::optional<CoarseMotion>();
     const double coarse_ms = ms_since(t_coarse);
+    out.coarse_motion = coarse;
     out.result = run_attempt(o.matcher, fa, fb, o, o.estimate, coarse);
     out.result.detect_ms += coarse_ms;
   }

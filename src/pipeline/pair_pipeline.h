@@ -79,7 +79,6 @@ struct PairAttempt {
   std::vector<Keypoint> k1, k2;
   std::vector<PutativeMatch> putative;  // what the estimation saw
   int raw_putative = 0;                 // before the consensus filter
-  std::optional<CoarseMotion> coarse;   // NCC: the coarse level's motion, when it was estimated
   int guided_matches = -1;              // correlation matches added by guided re-matching (-1: not run)
   int inliers_before_guided = 0;        // the reported model's inliers before it
   TwoViewEstimate estimate;
