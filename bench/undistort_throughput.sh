@@ -66,8 +66,8 @@ cb2=$(echo "${cpu[baseline2]}" | median); cr2=$(echo "${cpu[radmatch2]}" | media
 echo
 echo "medians of $REPS runs ($COUNT images, $(nproc) cores):"
 printf "  wall  baseline 1 thread  %7.3f images/s   radmatch --jobs 1 %7.3f   radmatch/baseline %s (goal >= 0.90)\n" "$b1" "$r1" "$(ratio "$r1" "$b1")"
-printf "  wall  baseline 2 threads %7.3f images/s   radmatch --jobs 2 %7.3f   radmatch/baseline %s\n" "$b2" "$r2" "$(ratio "$r2" "$b2")"
-printf "  wall  scaling: radmatch --jobs 2 / --jobs 1 %s (goal >= 1.7); baseline 2 / 1 threads %s\n" "$(ratio "$r2" "$r1")" "$(ratio "$b2" "$b1")"
+printf "  wall  baseline 2 threads %7.3f images/s   radmatch --jobs 2 %7.3f   radmatch/baseline %s (goal >= 1.2)\n" "$b2" "$r2" "$(ratio "$r2" "$b2")"
+printf "  wall  scaling: radmatch --jobs 2 / --jobs 1 %s (goal >= 1.9); baseline 2 / 1 threads %s\n" "$(ratio "$r2" "$r1")" "$(ratio "$b2" "$b1")"
 printf "  CPU   baseline 1 thread  %7.4f s/image      radmatch --jobs 1 %7.4f   baseline/radmatch %s (>= 0.90: within 10 %%)\n" "$cb1" "$cr1" "$(ratio "$cb1" "$cr1")"
 printf "  CPU   baseline 2 threads %7.4f s/image      radmatch --jobs 2 %7.4f   baseline/radmatch %s\n" "$cb2" "$cr2" "$(ratio "$cb2" "$cr2")"
 # Where radmatch's time goes (last --jobs 1 run, summed over the stages).

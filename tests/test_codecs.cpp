@@ -71,6 +71,31 @@ TEST(Codecs, PngGreyAndColourAnyDepthMatchImdecode) {
   }
 }
 
+// A batch worker decodes image after image into one PixelStorage: each result is the pixels
+// imdecode gives, and an image no larger than the largest before it lands in the same memory.
+TEST(Codecs, DecodingIntoKeptStorageGivesTheSamePixelsWithoutNewMemory) {
+  PixelStorage storage;
+  const std::vector<uchar> big = encoded(".jpg", pattern(120, 160, CV_8UC3));
+  const std::vector<uchar> small = encoded(".png", pattern(50, 70, CV_8UC1));
+  const std::vector<uchar> wide16 = encoded(".png", pattern(40, 200, CV_16UC3));
+  const cv::Mat first = decode_bytes(big, cv::IMREAD_UNCHANGED, storage);
+  const uchar* memory = first.data;
+  EXPECT_EQ(cv::norm(first, cv::imdecode(big, cv::IMREAD_UNCHANGED), cv::NORM_INF), 0.0);
+  for (const auto* bytes : {&small, &wide16, &big}) {
+    const cv::Mat m = decode_bytes(*bytes, cv::IMREAD_UNCHANGED, storage);
+    const cv::Mat ref = cv::imdecode(*bytes, cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(m.type(), ref.type());
+    ASSERT_EQ(m.size(), ref.size());
+    EXPECT_EQ(cv::norm(m, ref, cv::NORM_INF), 0.0);
+    EXPECT_EQ(m.data, memory) << m.cols << "x" << m.rows << " took new memory";
+  }
+  // A larger image grows the storage, and the view still has the image's own size.
+  const std::vector<uchar> larger = encoded(".jpg", pattern(300, 400, CV_8UC3));
+  const cv::Mat grown = decode_bytes(larger, cv::IMREAD_UNCHANGED, storage);
+  EXPECT_EQ(grown.size(), cv::Size(400, 300));
+  EXPECT_EQ(cv::norm(grown, cv::imdecode(larger, cv::IMREAD_UNCHANGED), cv::NORM_INF), 0.0);
+}
+
 TEST(Codecs, OtherFormatsGoThroughTheModule) {
   // PNG with alpha: imdecode's channel rules (alpha dropped for ANYCOLOR, kept unchanged).
   const std::vector<uchar> rgba = encoded(".png", pattern(20, 30, CV_8UC4));

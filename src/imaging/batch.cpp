@@ -144,11 +144,18 @@ struct Runner {
     folders.insert(folder.string());
   }
 
-  Outcome process(const BatchItem& item, cv::Mat& dst, StageSeconds& s) {
+  // What a worker keeps from image to image (see PixelStorage: fresh buffers per image cost
+  // a sixth of the work in page faults, and more with two workers).
+  struct Buffers {
+    std::vector<unsigned char> bytes, encoded;
+    PixelStorage src, dst;
+  };
+
+  Outcome process(const BatchItem& item, Buffers& b, StageSeconds& s) {
     Clock::time_point t = Clock::now();
-    const std::vector<unsigned char> bytes = read_file_bytes(item.input);
+    read_file_bytes(item.input, b.bytes);
     s.read += seconds_since(t);
-    const cv::Mat src = decode_image(bytes, item.input);
+    const cv::Mat src = decode_image(b.bytes, item.input, b.src);
     s.decode += seconds_since(t);
     if (stopping()) return Outcome::Abandoned;
     std::shared_ptr<const RemapTable> table;
@@ -159,19 +166,20 @@ struct Runner {
       throw InputError(item.input + ": " + (options.describe_error ? options.describe_error(e) : e.what()));
     }
     s.table += seconds_since(t);
+    cv::Mat dst = b.dst.view(table->frame().height, table->frame().width, src.type());
     table->apply(src, dst, options.interp);
     s.remap += seconds_since(t);
     if (stopping()) return Outcome::Abandoned;
     const auto format = image_format_for(item.output);
     if (!format) throw InputError(item.output + ": not an image name");
-    const std::vector<unsigned char> encoded = encode_image(dst, *format, options.encode, item.output);
+    encode_image(dst, *format, options.encode, item.output, b.encoded);
     s.encode += seconds_since(t);
     ensure_folder(fs::path(item.output).parent_path(), item.output);
     WriteOptions w;
     w.overwrite = options.overwrite;
     w.sync = options.sync;
     w.temps = options.temps;
-    const WriteOutcome written = write_output_atomically(item.output, encoded, w);
+    const WriteOutcome written = write_output_atomically(item.output, b.encoded, w);
     s.write += seconds_since(t);
     return written == WriteOutcome::Written ? Outcome::Done : Outcome::Skipped;
   }
@@ -185,7 +193,7 @@ struct Runner {
   }
 
   void work() {
-    cv::Mat dst;
+    Buffers buffers;
     StageSeconds s;
     while (!stopping()) {
       const size_t i = next.fetch_add(1);
@@ -193,7 +201,7 @@ struct Runner {
       const BatchItem& item = items[i];
       Outcome outcome = Outcome::Failed;
       try {
-        outcome = process(item, dst, s);
+        outcome = process(item, buffers, s);
       } catch (const OutputUnavailableError& e) {
         fail(item, e.what(), true);
         std::lock_guard lock(mutex);

@@ -123,7 +123,11 @@ void check_pixel_limit(uint64_t width, uint64_t height) {
 
 // Returns false when this decoder does not handle the data (CMYK, YCCK, huge) or it is
 // corrupt; the caller then asks the module, which reports like imdecode does.
-bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) {
+cv::Mat new_image(PixelStorage* storage, int rows, int cols, int type) {
+  return storage ? storage->view(rows, cols, type) : cv::Mat(rows, cols, type);
+}
+
+bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out, PixelStorage* storage) {
   jpeg_decompress_struct cinfo;
   JpegError err;
   cinfo.err = jpeg_std_error(&err.mgr);
@@ -156,7 +160,7 @@ bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out) 
     return false;  // CMYK / YCCK: the module's decoder converts those
   }
   jpeg_start_decompress(&cinfo);
-  image.create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), CV_8UC(channels));
+  image = new_image(storage, static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width), CV_8UC(channels));
   while (cinfo.output_scanline < cinfo.output_height) {
     JSAMPROW row = image.ptr<unsigned char>(static_cast<int>(cinfo.output_scanline));
     jpeg_read_scanlines(&cinfo, &row, 1);
@@ -194,7 +198,7 @@ void png_keep_error(png_structp png, png_const_charp message) {
 }
 void png_quiet(png_structp, png_const_charp) {}
 
-bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
+bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out, PixelStorage* storage) {
   std::string error;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_keep_error, png_quiet);
   if (!png) return false;
@@ -232,7 +236,7 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out) {
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
   const int w = static_cast<int>(png_get_image_width(png, info)), h = static_cast<int>(png_get_image_height(png, info));
-  image.create(h, w, CV_MAKETYPE(depth == 16 ? CV_16U : CV_8U, channels));
+  image = new_image(storage, h, w, CV_MAKETYPE(depth == 16 ? CV_16U : CV_8U, channels));
   rows.resize(h);
   for (int y = 0; y < h; ++y) rows[y] = image.ptr<png_byte>(y);
   png_read_image(png, rows.data());
@@ -287,14 +291,26 @@ bool is_png_data(std::span<const unsigned char> b) {
   return b.size() >= 8 && std::memcmp(b.data(), sig, 8) == 0;
 }
 
-cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags) {
+cv::Mat PixelStorage::view(int rows, int cols, int type) {
+  const size_t need = static_cast<size_t>(rows) * cols * CV_ELEM_SIZE(type);
+  if (storage_.empty() || storage_.total() < need) {
+    constexpr size_t kRow = size_t{1} << 20;  // rows of 1 MiB: no int overflow at any image size
+    storage_.release();                       // the old pages go before the new ones come
+    storage_.create(static_cast<int>(std::max<size_t>((need + kRow - 1) / kRow, 1)), static_cast<int>(kRow), CV_8U);
+  }
+  return cv::Mat(rows, cols, type, storage_.data);
+}
+
+namespace {
+
+cv::Mat decode_with(std::span<const unsigned char> bytes, int flags, PixelStorage* storage) {
   cv::Mat out;
   const bool ours = flags == cv::IMREAD_UNCHANGED || flags == (cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (ours && is_jpeg_data(bytes) && decode_jpeg(bytes, flags, &out)) {
+  if (ours && is_jpeg_data(bytes) && decode_jpeg(bytes, flags, &out, storage)) {
     g_last_decoder = "jpeg";
     return out;
   }
-  if (ours && is_png_data(bytes) && decode_png(bytes, &out)) {
+  if (ours && is_png_data(bytes) && decode_png(bytes, &out, storage)) {
     g_last_decoder = "png";
     return out;
   }
@@ -307,6 +323,14 @@ cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags) {
   const int r = m.decode(bytes.data(), bytes.size(), flags, &out, err, sizeof err);
   if (r < 0) throw cv::Exception(cv::Error::StsError, err, "imdecode", __FILE__, __LINE__);
   return out;
+}
+
+}  // namespace
+
+cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags) { return decode_with(bytes, flags, nullptr); }
+
+cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags, PixelStorage& storage) {
+  return decode_with(bytes, flags, &storage);
 }
 
 bool encode_bytes(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>* out,

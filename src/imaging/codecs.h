@@ -43,6 +43,23 @@ bool is_png_data(std::span<const unsigned char> bytes);
 // not an image; throws IoError when the codec module is needed and cannot be loaded.
 cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags);
 
+// Pixel memory kept from image to image by a batch worker: a new 20 MB image per file would
+// be fresh pages for the kernel to fault in and zero (a sixth of the work of undistorting a
+// photo), and with two workers one's unmapping interrupts the other. view() is a Mat of the
+// asked size and type over the storage, which grows when it is too small; a view is valid
+// until the next view() call.
+class PixelStorage {
+ public:
+  cv::Mat view(int rows, int cols, int type);
+
+ private:
+  cv::Mat storage_;  // one row of bytes
+};
+
+// decode_bytes into `storage` where this file's own decoders handle the data (the module's
+// decoders allocate their own).
+cv::Mat decode_bytes(std::span<const unsigned char> bytes, int flags, PixelStorage& storage);
+
 // cv::imencode through the codec module. Throws IoError when the module cannot be loaded.
 bool encode_bytes(const std::string& ext, const cv::Mat& image, std::vector<unsigned char>* out,
                   const std::vector<int>& params = {});

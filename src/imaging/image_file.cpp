@@ -27,10 +27,15 @@ std::optional<ImageFormat> image_format_for(const std::filesystem::path& path) {
 }
 
 std::vector<unsigned char> read_file_bytes(const std::string& path) {
+  std::vector<unsigned char> bytes;
+  read_file_bytes(path, bytes);
+  return bytes;
+}
+
+void read_file_bytes(const std::string& path, std::vector<unsigned char>& bytes) {
   require_regular_file(path, max_image_file_bytes());
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw InputError(path + ": cannot read: " + std::strerror(errno));
-  std::vector<unsigned char> bytes;
   // The size first, then one read into place; keep reading in case the file grew meanwhile.
   long size = 0;
   if (std::fseek(f.get(), 0, SEEK_END) == 0) size = std::ftell(f.get());
@@ -44,7 +49,6 @@ std::vector<unsigned char> read_file_bytes(const std::string& path) {
   }
   if (std::ferror(f.get())) throw InputError(path + ": cannot read: " + std::strerror(errno));
   bytes.resize(have);
-  return bytes;
 }
 
 namespace {
@@ -104,7 +108,10 @@ bool image_data_complete(std::span<const unsigned char> bytes) {
   return true;
 }
 
-cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation) {
+namespace {
+
+cv::Mat decode_checked(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation,
+                       PixelStorage* storage) {
   if (bytes.empty()) throw InputError(path + ": empty file");
   if (!image_data_complete(bytes)) {
     const char* what = is_jpeg_data(bytes) ? "truncated JPEG (no end-of-image marker)"
@@ -115,7 +122,8 @@ cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& pa
   cv::Mat image;
   try {
     // Any flags but IMREAD_UNCHANGED make OpenCV apply the EXIF orientation.
-    image = decode_bytes(bytes, apply_exif_orientation ? cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR : cv::IMREAD_UNCHANGED);
+    const int flags = apply_exif_orientation ? cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR : cv::IMREAD_UNCHANGED;
+    image = storage ? decode_bytes(bytes, flags, *storage) : decode_bytes(bytes, flags);
   } catch (const cv::Exception& e) {
     throw InputError(path + ": cannot decode: " + e.err);
   } catch (const ImageLimitError& e) {
@@ -125,8 +133,25 @@ cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& pa
   return image;
 }
 
+}  // namespace
+
+cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation) {
+  return decode_checked(bytes, path, apply_exif_orientation, nullptr);
+}
+
+cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, PixelStorage& storage) {
+  return decode_checked(bytes, path, false, &storage);
+}
+
 std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format, const EncodeSettings& settings,
                                         const std::string& path) {
+  std::vector<unsigned char> out;
+  encode_image(image, format, settings, path, out);
+  return out;
+}
+
+void encode_image(const cv::Mat& image, ImageFormat format, const EncodeSettings& settings, const std::string& path,
+                  std::vector<unsigned char>& out) {
   std::string ext;
   std::vector<int> params;
   switch (format) {
@@ -148,7 +173,7 @@ std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format
       ext = ".bmp";
       break;
   }
-  std::vector<unsigned char> out;
+  out.clear();  // keeps the capacity: the encoder appends into it
   bool ok = false;
   try {
     ok = encode_bytes(ext, image, &out, params);
@@ -156,7 +181,6 @@ std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format
     throw IoError(path + ": cannot encode: " + e.err);
   }
   if (!ok || out.empty()) throw IoError(path + ": cannot encode the image");
-  return out;
 }
 
 }  // namespace radmatch::imaging

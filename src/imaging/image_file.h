@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "imaging/codecs.h"
+
 namespace radmatch::imaging {
 
 enum class ImageFormat { Jpeg, Png, Tiff, Bmp };
@@ -26,6 +28,10 @@ struct EncodeSettings {
 // The whole file. Throws InputError("PATH: cannot read: REASON").
 std::vector<unsigned char> read_file_bytes(const std::string& path);
 
+// The overloads below write into buffers a batch keeps from image to image, so that a worker
+// does not allocate (and fault in) a new source image, file and encoding for every image.
+void read_file_bytes(const std::string& path, std::vector<unsigned char>& bytes);
+
 // Whether JPEG data runs to its end-of-image marker and PNG data to its IEND chunk (decoders
 // fill a truncated JPEG with grey silently). Other formats: true.
 bool image_data_complete(std::span<const unsigned char> bytes);
@@ -36,10 +42,14 @@ bool image_data_complete(std::span<const unsigned char> bytes);
 // This is the one decoder of the project (pair's features/image_io.h loads through it too).
 cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path,
                      bool apply_exif_orientation = false);
+// As stored, into `storage` (codecs.h): the result is valid until storage's next use.
+cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, PixelStorage& storage);
 
 // Encodes `image` in `format`. Throws InputError for pixel types the format cannot hold
 // (e.g. 16-bit into JPEG) and IoError if the encoder fails.
 std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format, const EncodeSettings& settings,
                                         const std::string& path);
+void encode_image(const cv::Mat& image, ImageFormat format, const EncodeSettings& settings, const std::string& path,
+                  std::vector<unsigned char>& out);
 
 }  // namespace radmatch::imaging
