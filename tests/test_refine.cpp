@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <numeric>
+#include <random>
 
 #include "data-synth/synth.h"
 #include "refine/refine.h"
@@ -113,4 +114,44 @@ TEST(Refine, SharedTiesAndNoneHoldsLambda) {
   const TwoViewModel none = refine_model(start, c.data, c.all, opt);
   EXPECT_EQ(none.lambda1, 0.0);
   EXPECT_EQ(none.lambda2, 0.0);
+}
+
+// The reported σ of λ is the spread of λ over the noise: one scene, the pixel noise drawn
+// again 40 times, each refined from the truth. Counting four degrees of freedom per
+// correspondence (all four residuals) made σ half the spread for F and 1/√2 of it for H.
+TEST(Refine, LambdaSigmaIsTheSpreadOverNoiseDraws) {
+  struct Kind {
+    SceneType scene;
+    ModelKind model;
+  };
+  for (const Kind k : {Kind{SceneType::General, ModelKind::F}, Kind{SceneType::Plane, ModelKind::H}}) {
+    const Case c = make_case(k.scene, -0.3, -0.3, 0.0, 7);
+    RefineOptions o;
+    o.kind = k.model;
+    o.distortion = DistortionMode::Shared;
+    o.loss_scale_px = 0.0;
+    o.lambda_sigma = true;
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.5);  // pixels
+    std::vector<double> lambdas, sigmas;
+    for (int draw = 0; draw < 40; ++draw) {
+      Case n = c;
+      for (auto& x : n.data.x1) x += Eigen::Vector2d(noise(rng), noise(rng)) / n.data.s1;
+      for (auto& x : n.data.x2) x += Eigen::Vector2d(noise(rng), noise(rng)) / n.data.s2;
+      RefineSummary sum;
+      const TwoViewModel m = refine_model(c.truth, n.data, n.all, o, &sum);
+      ASSERT_TRUE(sum.usable);
+      lambdas.push_back(m.lambda1);
+      ASSERT_TRUE(sum.lambda_sigma.has_value());
+      sigmas.push_back((*sum.lambda_sigma)[0]);
+    }
+    const double mean = std::accumulate(lambdas.begin(), lambdas.end(), 0.0) / lambdas.size();
+    double ss = 0;
+    for (double l : lambdas) ss += (l - mean) * (l - mean);
+    const double spread = std::sqrt(ss / (lambdas.size() - 1));
+    const double sigma = std::accumulate(sigmas.begin(), sigmas.end(), 0.0) / sigmas.size();
+    // 40 draws estimate the spread to about ±11 % (one standard deviation).
+    EXPECT_GT(sigma, 0.75 * spread) << model_kind_name(k.model) << ": sigma " << sigma << ", spread " << spread;
+    EXPECT_LT(sigma, 1.3 * spread) << model_kind_name(k.model) << ": sigma " << sigma << ", spread " << spread;
+  }
 }

@@ -326,7 +326,14 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   if (opt.lambda_sigma && opt.distortion != DistortionMode::None) {
     // Parameters on their manifolds: F 3 + 3 + 1, E 3 + 2, H 8, plus the λ's.
     const int params = (essential ? 5 : opt.kind == ModelKind::F ? 7 : 8) + (separate ? 2 : 1);
-    const int residuals = 4 * static_cast<int>(indices.size());
+    // The residual variance per degree of freedom. A correspondence's four residuals carry
+    // one degree of freedom for F and E (the correction to the epipolar constraint lies along
+    // one direction: |r|² ~ σ²χ²₁ for pixel noise σ) and two for H (the forward and backward
+    // transfer errors are one 2D error seen twice, and JᵀJ counts it twice). Dividing the
+    // cost by the four residuals instead made σ_λ half the spread of λ over noise draws
+    // for F (measured on rendered scenes) and 1/√2 of it for H.
+    const int dof_per_match = opt.kind == ModelKind::H ? 2 : 1;
+    const int residuals = dof_per_match * static_cast<int>(indices.size());
     const double inf = std::numeric_limits<double>::infinity();
     Eigen::Vector2d sigma_l(inf, inf);
     if (residuals > params) {
