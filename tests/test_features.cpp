@@ -176,7 +176,9 @@ TEST(Ncc, FindsAShiftToSubPixelAccuracyInsideTheWindowOnly) {
     }
   }
   EXPECT_GT(good, 0.9 * m.size());
-  EXPECT_LT(err / good, 0.25);  // sub-pixel
+  // Sub-pixel: the Lucas–Kanade alignment gives 0.06 px here, a parabola through the
+  // scores at ±1 px (pulled towards whole pixels) 0.14 px.
+  EXPECT_LT(err / good, 0.1);
   // A window narrower than twice the shift cannot see the right partner.
   o.window_width = o.window_height = 10;
   int good_small = 0;

@@ -157,17 +157,25 @@ void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const st
   }, 8);
 }
 
-// The sub-pixel correlation peak in image 2 around each match (see NccOptions).
+// The sub-pixel position in image 2 whose neighbourhood best matches image 1's patch (see
+// NccOptions): inverse-compositional Lucas–Kanade for a translation (Baker & Matthews 2004)
+// on the zero-mean unit-norm patches, so brightness and contrast changes do not pull it.
+// The template's gradients come from image 1's patch itself (central differences, so the
+// (2r−1)² interior is compared). A parabola through the scores at ±1 px, the usual peak
+// fit, is biased towards whole pixels (0.1–0.2 px); it remains the start and the fallback
+// where the alignment does not converge within 1.5 px of the image-2 point.
 void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const PatchSet& p1, int r,
                     std::vector<PutativeMatch>* matches) {
+  const int side = 2 * r + 1;
   cv::parallel_for_(cv::Range(0, static_cast<int>(matches->size())), [&](const cv::Range& range) {
-    std::vector<float> buf(p1.dim);
+    std::vector<float> buf(p1.dim), gx(p1.dim), gy(p1.dim);
     cv::Mat patch;
     for (int k = range.start; k < range.end; ++k) {
       PutativeMatch& m = (*matches)[k];
       const double x = k2[m.i2].px.x(), y = k2[m.i2].px.y();
+      const float* t = p1.row(m.i1);
       auto score = [&](double dx, double dy) {
-        return sample_patch(f2, x + dx, y + dy, r, patch, buf.data()) ? dot(p1.row(m.i1), buf.data(), p1.dim) : -2.0f;
+        return sample_patch(f2, x + dx, y + dy, r, patch, buf.data()) ? dot(t, buf.data(), p1.dim) : -2.0f;
       };
       const float c = m.score, xm = score(-1, 0), xp = score(1, 0), ym = score(0, -1), yp = score(0, 1);
       auto peak = [](float lo, float mid, float hi) {  // vertex of the parabola, when it is a maximum
@@ -177,6 +185,45 @@ void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const Pa
       };
       m.dx2 = peak(xm, c, xp);
       m.dy2 = peak(ym, c, yp);
+
+      // Gauss–Newton matrix of the template's interior gradients.
+      double a = 0, b = 0, d = 0;
+      for (int v = 1; v + 1 < side; ++v)
+        for (int u = 1; u + 1 < side; ++u) {
+          const int q = v * side + u;
+          gx[q] = 0.5f * (t[q + 1] - t[q - 1]);
+          gy[q] = 0.5f * (t[q + side] - t[q - side]);
+          a += gx[q] * gx[q];
+          b += gx[q] * gy[q];
+          d += gy[q] * gy[q];
+        }
+      const double det = a * d - b * b;
+      if (!(det > 1e-6 * (a + d) * (a + d))) continue;  // an edge or flat: no 2D position
+      double ox = m.dx2, oy = m.dy2;
+      bool converged = false;
+      for (int it = 0; it < 10; ++it) {
+        if (!sample_patch(f2, x + ox, y + oy, r, patch, buf.data())) break;
+        double ex = 0, ey = 0;  // Gᵀ(I₂ − T) over the interior
+        for (int v = 1; v + 1 < side; ++v)
+          for (int u = 1; u + 1 < side; ++u) {
+            const int q = v * side + u;
+            const double e = buf[q] - t[q];
+            ex += gx[q] * e;
+            ey += gy[q] * e;
+          }
+        const double sx = (d * ex - b * ey) / det, sy = (a * ey - b * ex) / det;
+        ox -= sx;  // T(u + Δ) = I₂(u + o) means T(u) = I₂(u + o − Δ)
+        oy -= sy;
+        if (!(std::abs(ox) <= 1.5 && std::abs(oy) <= 1.5)) break;
+        if (sx * sx + sy * sy < 1e-6) {
+          converged = true;
+          break;
+        }
+      }
+      if (converged) {
+        m.dx2 = static_cast<float>(ox);
+        m.dy2 = static_cast<float>(oy);
+      }
     }
   });
 }

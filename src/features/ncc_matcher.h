@@ -49,9 +49,9 @@ struct NccOptions {
   bool mutual = true;
   int max_candidates = 3;
   float candidate_margin = 0.05f;
-  // Move each match's image-2 point to the sub-pixel peak of the correlation (a parabola
-  // through the scores at ±1 px on each axis): the two corners are located independently,
-  // the correlation aligns the neighbourhoods themselves.
+  // Move each match's image-2 point to where its neighbourhood aligns with image 1's patch
+  // (sub-pixel, by Lucas–Kanade on the normalised patches): the two corners are located
+  // independently, the correlation aligns the neighbourhoods themselves.
   bool refine_subpixel = true;
   // Where to centre the windows: where this motion takes each image-1 point (and its inverse
   // each image-2 point, for the mutual check); none: the same position.
