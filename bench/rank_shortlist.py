@@ -10,17 +10,18 @@ views (2, 4 and 8 rooms) are the three collections measured.
    smaller of the two views' shares, truth.json) is at least 30 % that the shortlist keeps, for
    K = 5, 10, 15, 20; and the recall of an oracle shortlist, each view's K largest true overlaps
    (the union): what any K-per-view shortlist can reach on this collection.
-2. Seeds: the exhaustive ranking (every pair) of a smaller collection (EXHAUSTIVE views: the
-   first EXHAUSTIVE/2 views of each of the first two rooms, so that half the pairs are of
-   unrelated rooms) against its K = 10 shortlisted ranking: is the exhaustive best seed among
-   the shortlisted top 3? (All pairs of 200 views, 19,900, are too many for this shared
-   2-core machine.)
+2. Seeds: the exhaustive ranking (every pair) of a smaller collection (EXHAUSTIVE views: up
+   to 100, the first EXHAUSTIVE/2 views of each of the first two rooms, so that half the
+   pairs are of unrelated rooms; beyond, the first EXHAUSTIVE views, whole rooms) against its
+   K = 10 shortlisted ranking: is the exhaustive best seed among the shortlisted top 3? All
+   pairs of 200 views (19,900) take about half an hour on 2 cores.
 3. Time: `radmatch rank --shortlist 10 --timing` on 100, 200 and 400 views with nothing cached
    (features detected in the run), the --timing split per image and per pair.
 
   --per-room 25: the same 400 views over 16 rooms (a sparser capture: fewer neighbours a view).
 
   usage: bench/rank_shortlist.py [--jobs 2] [--per-room 50] [--exhaustive 100] [--skip-timing] [--skip-seeds]
+                                 [--skip-recall]
   environment: BUILD (default build), DATA (default /tmp/radmatch-shortlist-bench)
 """
 import argparse
@@ -40,6 +41,7 @@ ap.add_argument("--jobs", type=int, default=2)
 ap.add_argument("--exhaustive", type=int, default=100)
 ap.add_argument("--skip-timing", action="store_true")
 ap.add_argument("--skip-seeds", action="store_true")
+ap.add_argument("--skip-recall", action="store_true")
 ap.add_argument("--per-room", type=int, default=50, help="views per room (400 / rooms)")
 args = ap.parse_args()
 jobs = str(args.jobs)
@@ -117,7 +119,7 @@ print(f"{'views':>5} {'K':>3} {'pairs':>6} {'of all':>7} {'>=30%':>6} {'kept':>5
 cache = os.path.join(data, "cache" + ("" if rooms == 8 else f"-{rooms}"))
 f = subprocess.run([radmatch, "features", coll, "--cache", cache, "-j", jobs], capture_output=True, text=True, check=True)
 print(f.stdout.strip())
-for n in (200, 400):
+for n in () if args.skip_recall else (200, 400):
     names = views[:n]
     for k in (5, 10, 15, 20):
         out = os.path.join(data, f"short-{rooms}-{n}-{k}.txt")
@@ -131,7 +133,8 @@ for n in (200, 400):
 # 2. The best seed of the exhaustive ranking among the shortlisted top 3.
 if not args.skip_seeds:
     m = args.exhaustive // 2
-    small = views[:m] + views[50:50 + m]
+    # Up to two rooms' worth: half from each of the first two rooms; beyond that whole rooms.
+    small = views[:m] + views[args.per_room:args.per_room + m] if m <= args.per_room else views[:args.exhaustive]
     ex_rows, ex_t = rank(small, "--cache", cache, "--json", os.path.join(data, "exhaustive.json"))
     sl_rows, sl_t = rank(small, "--cache", cache, "--shortlist", "10")
     key = lambda row: (os.path.basename(row[5]), os.path.basename(row[6]))
