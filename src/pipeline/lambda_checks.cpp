@@ -50,9 +50,10 @@ constexpr double kHalvesTolerance = 0.05;
 // and right of the distortion centre in image 1, then above and below — refines the model on
 // each half (each keeps the full range of radii) and compares the two λ's by the standard
 // deviation of their difference, and by more than kHalvesTolerance: each half's refit is less
-// well conditioned than the whole, and its covariance too optimistic (rendered general scenes
-// at λ = −0.3, whole-scene λ within 0.002: halves up to 0.037 apart at 3.6σ; the real fisheye
-// pairs with a wrong λ: halves 0.055 to 0.86 apart). A λ that cannot be cross-checked (fewer
+// well conditioned than the whole (rendered general scenes at λ = −0.3, whole-scene λ within
+// 0.002: halves up to 0.037 apart, 3.6σ by the σ of before it counted one degree of freedom
+// per correspondence (refine.cpp), about 1.8σ by today's; the real fisheye pairs with a wrong
+// λ: halves 0.055 to 0.86 apart). A λ that cannot be cross-checked (fewer
 // than min_half inliers on one side) is not determined either: its inliers cover too little of
 // the image.
 // Returns why the halves disagree or cannot be compared, if so.
