@@ -141,7 +141,8 @@ if not args.skip_seeds:
     best = key(ex_rows[0])
     sl_keys = [key(r) for r in sl_rows]
     pos = sl_keys.index(best) + 1 if best in sl_keys else None
-    print(f"seeds on {len(small)} views ({m} of each of 2 rooms): exhaustive {ex_t['pairs']} pairs in {ex_t['wall']:.1f} s, "
+    which = f"{m} of each of 2 rooms" if m <= args.per_room else f"the first {len(small)}, {len(small) // args.per_room} rooms"
+    print(f"seeds on {len(small)} views ({which}): exhaustive {ex_t['pairs']} pairs in {ex_t['wall']:.1f} s, "
           f"best {best} score {ex_rows[0][0]} F inliers {ex_rows[0][1]} overlap {overlap.get(best, 0):.2f}; "
           f"shortlisted {sl_t['pairs']} pairs in {sl_t['wall']:.1f} s; the exhaustive best is the shortlisted "
           f"ranking's #{pos}" + (" (in the top 3)" if pos and pos <= 3 else " (NOT in the top 3)"))

@@ -121,12 +121,13 @@ void check_pixel_limit(uint64_t width, uint64_t height) {
                           std::to_string(limit) + " pixels (RADMATCH_MAX_PIXELS raises it)");
 }
 
-// Returns false when this decoder does not handle the data (CMYK, YCCK, huge) or it is
-// corrupt; the caller then asks the module, which reports like imdecode does.
+// A decoder's output image: in the caller's storage when it gives one.
 cv::Mat new_image(PixelStorage* storage, int rows, int cols, int type) {
   return storage ? storage->view(rows, cols, type) : cv::Mat(rows, cols, type);
 }
 
+// Returns false when this decoder does not handle the data (CMYK, YCCK, huge) or it is
+// corrupt; the caller then asks the module, which reports like imdecode does.
 bool decode_jpeg(std::span<const unsigned char> bytes, int flags, cv::Mat* out, PixelStorage* storage) {
   jpeg_decompress_struct cinfo;
   JpegError err;

@@ -53,7 +53,7 @@ class PixelStorage {
   cv::Mat view(int rows, int cols, int type);
 
  private:
-  cv::Mat storage_;  // one row of bytes
+  cv::Mat storage_;  // bytes, in rows of 1 MiB
 };
 
 // decode_bytes into `storage` where this file's own decoders handle the data (the module's
