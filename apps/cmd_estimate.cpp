@@ -48,7 +48,7 @@ std::string solver_help() {
         if (s.kind == kind && s.distortion == mode)
           help += std::string(" ") + s.name + (&s == &by_default ? " (default)" : "");
     }
-  return help;
+  return help + "; E shared (--focal) e5_sampled_shared (default) " + kE6lSolver;
 }
 
 }  // namespace

@@ -571,3 +571,32 @@ TEST(EstimatePipeline, EssentialAgainstFundamental) {
   EXPECT_LT(tdir_max, 2.0);
   EXPECT_GE(recall_min[1], 0.95);
 }
+
+// `--solver e6l`: the E family's hypotheses from the 6-point minimal E + λ solver (6-point
+// samples) give the same pose and λ as the default generator; it needs the focal lengths
+// and one shared λ.
+TEST(EstimatePipeline, SixPointEssentialSolverOnRequest) {
+  const Data d = make(synth::SceneType::General, -0.3, -0.3, 0.5, 211);
+  EstimateOptions o;
+  o.model = ModelRequest::E;
+  o.focal1_px = d.scene.truth.focal1_px;
+  o.focal2_px = d.scene.truth.focal2_px;
+  o.solver = kE6lSolver;
+  o.ransac.seed = 3;
+  const auto r = estimate_two_view(d.input, o);
+  ASSERT_TRUE(r.found) << r.failure;
+  const ModelEstimate& m = r.models.at(ModelKind::F);
+  EXPECT_EQ(m.solver, "e6l");
+  EXPECT_LT(std::abs(m.lambda1 + 0.3), 0.01);
+  ASSERT_TRUE(m.essential.has_value());
+  EXPECT_LT(rotation_error_deg(m.essential->R, d.scene.truth.R), 0.5);
+  EXPECT_LT(angle_deg(m.essential->t, d.scene.truth.t), 2.0);
+  EXPECT_GE(quality(d, m.inlier_indices).recall, 0.95);
+
+  EstimateOptions no_focal;
+  no_focal.solver = kE6lSolver;
+  EXPECT_THROW(no_focal.check(), OptionError);
+  EstimateOptions separate = o;
+  separate.distortion = DistortionMode::Separate;
+  EXPECT_THROW(separate.check(), OptionError);
+}

@@ -126,6 +126,14 @@ DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b) {
 
 const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& o) {
   if (o.solver.empty()) return default_solver(kind, mode);
+  if (o.solver == kE6lSolver) {
+    if (!o.essential())
+      throw OptionError("solver", "e6l estimates E and λ of calibrated cameras: it needs the focal lengths");
+    if (mode != DistortionMode::Shared)
+      throw OptionError("solver", std::string("e6l estimates one shared λ, but the distortion asked for is ") +
+                                      distortion_mode_name(mode));
+    return default_solver(kind, mode);  // E's hypotheses come from e6l itself (EstimatorSettings::six_point)
+  }
   const SolverInfo* s = find_solver(o.solver);
   if (!s) throw OptionError("solver", "unknown solver '" + o.solver + "'");
   if (s->kind != kind) return default_solver(kind, mode);  // the forced solver is for the other model
@@ -138,7 +146,8 @@ const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const Estim
 void require_minimal_sample(const EstimateInput& in, const EstimateOptions& o, const std::string& source) {
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
   int need = 0;
-  if (o.model != ModelRequest::H) need = std::max(need, o.essential() ? 5 : choose_solver(ModelKind::F, mode, o).sample_size);
+  if (o.model != ModelRequest::H)
+    need = std::max(need, o.essential() ? (o.essential_six_point() ? 6 : 5) : choose_solver(ModelKind::F, mode, o).sample_size);
   if (o.model != ModelRequest::F) need = std::max(need, choose_solver(ModelKind::H, mode, o).sample_size);
   const int n = static_cast<int>(in.x1.size());
   if (n < need)
@@ -165,7 +174,9 @@ void EstimateOptions::check() const {
     throw OptionError(focal1_px ? "focal2" : "focal1", "the focal lengths of both images are needed");
   if (model == ModelRequest::E && !focal1_px)
     throw OptionError("model", "E needs the focal lengths of the cameras (--focal, or --focal1 and --focal2)");
-  if (!solver.empty()) {
+  if (solver == kE6lSolver) {
+    choose_solver(ModelKind::F, distortion.value_or(DistortionMode::Shared), *this);  // focal lengths, shared λ
+  } else if (!solver.empty()) {
     const SolverInfo* s = find_solver(solver);
     if (!s) throw OptionError("solver", "unknown solver '" + solver + "'");
     if (distortion) choose_solver(s->kind, *distortion, *this);
@@ -212,8 +223,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   const SolverInfo& solver = choose_solver(kind, mode, o);
   EstimatorSettings settings = settings_for(kind, mode, o);
   settings.focal = focal;
+  settings.six_point = focal && o.essential_six_point();
   const SolverInfo* sampler_solver = &solver;
-  r.solver = focal ? (mode == DistortionMode::None ? "e5" : "e5_sampled_shared") : solver.name;
+  r.solver = settings.six_point ? kE6lSolver
+             : focal            ? (mode == DistortionMode::None ? "e5" : "e5_sampled_shared")
+                                : solver.name;
   // A sampled-λ generator has λ = 0 on its grid already.
   if (mode != DistortionMode::None && !solver.sampled_lambda && !focal)
     settings.pinhole = &default_solver(kind, DistortionMode::None);
@@ -243,10 +257,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     r.solver = std::string(voter.name) + "+voting+" + (focal ? "e5" : sampler_solver->name);
   }
 
-  const int m = focal ? 5 : sampler_solver->sample_size;
+  const int m = focal ? (settings.six_point ? 6 : 5) : sampler_solver->sample_size;
   if (d->size() < m) {
     r.failure = "needs at least " + std::to_string(m) + " correspondences for " +
-                (focal ? std::string("e5") : std::string(sampler_solver->name)) + ", has " + std::to_string(d->size());
+                (focal ? std::string(r.solver) : std::string(sampler_solver->name)) + ", has " + std::to_string(d->size());
     return r;
   }
   set_degeneracy_check(settings, *sampler_solver, o);

@@ -42,10 +42,17 @@ struct RefinementOptions {
 };
 
 // Every option of the robust estimation, one tree; check() is called by estimate_two_view.
+// The name `--solver` takes for the E family's 6-point E + λ solver (solvers/e6l.h), which is
+// not in the registry: it needs the focal lengths.
+inline constexpr const char* kE6lSolver = "e6l";
+
 struct EstimateOptions {
   ModelRequest model = ModelRequest::Auto;
   std::optional<DistortionMode> distortion;  // default: shared for equal sizes, else separate
   std::string solver;                        // force a solver (for the family of its kind)
+  // The E family with a shared λ: hypotheses from the 6-point minimal solver (solver "e6l")
+  // instead of the sampled-λ 5-point generator.
+  bool essential_six_point() const { return essential() && solver == kE6lSolver; }
   Thresholds threshold;
   LambdaRange lambda_range;
   SearchOptions ransac;

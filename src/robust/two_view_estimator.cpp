@@ -9,6 +9,7 @@
 #include "robust/degeneracy.h"
 #include "robust/sampler.h"
 #include "solvers/e5.h"
+#include "solvers/e6l.h"
 
 namespace radmatch {
 
@@ -45,7 +46,9 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
   const SolverInfo* pin = settings_.pinhole;
   if (settings_.focal) {
     const double f1 = settings_.focal->x(), f2 = settings_.focal->y();
-    if (settings_.fixed_lambda || settings_.distortion == DistortionMode::None)
+    if (e6l_hypotheses())
+      e6l(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
+    else if (settings_.fixed_lambda || settings_.distortion == DistortionMode::None)
       e5(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
     else
       e5_sampled_shared(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);

@@ -63,6 +63,9 @@ struct EstimatorSettings {
   // 5-point samples, the solver's own generator unused; each E is scored as the F it implies,
   // K2⁻ᵀ E K1⁻¹, and LO refines on the essential manifold (RefineOptions::focal).
   std::optional<Eigen::Vector2d> focal;
+  // The E family with a free shared λ: hypotheses from the 6-point minimal solver e6l
+  // (solvers/e6l.h) on 6-point samples instead.
+  bool six_point = false;
 };
 
 class TwoViewEstimator {
@@ -72,7 +75,7 @@ class TwoViewEstimator {
   TwoViewEstimator(const TwoViewData& data, const SolverInfo& solver, const EstimatorSettings& settings)
       : data_(data), solver_(solver), settings_(settings) {}
 
-  int sample_size() const { return settings_.focal ? 5 : solver_.sample_size; }
+  int sample_size() const { return settings_.focal ? (e6l_hypotheses() ? 6 : 5) : solver_.sample_size; }
   int num_data() const { return data_.size(); }
   void generate(std::span<const int> sample, std::vector<Model>* models) const;
   double residual2(const Model& h, int i) const {  // inline: RANSAC's hot loop
@@ -91,6 +94,9 @@ class TwoViewEstimator {
   bool plausible(const TwoViewModel& m) const;
 
  private:
+  bool e6l_hypotheses() const {
+    return settings_.six_point && !settings_.fixed_lambda && settings_.distortion == DistortionMode::Shared;
+  }
   const TwoViewData& data_;
   const SolverInfo& solver_;
   EstimatorSettings settings_;
