@@ -600,3 +600,33 @@ TEST(EstimatePipeline, SixPointEssentialSolverOnRequest) {
   separate.distortion = DistortionMode::Separate;
   EXPECT_THROW(separate.check(), OptionError);
 }
+
+// At or above the seed-score cutoff an H explains F's (or E's) inliers: F is degenerate and
+// its λ is not a measurement, in auto and FH as in E alone (which estimates the H only to
+// check λ, and does not report it). A general scene stays determined.
+TEST(EstimatePipeline, DegenerateFOrELambdaIsNotDetermined) {
+  const Data plane = make(synth::SceneType::Plane, -0.3, -0.3, 0.5, 31);
+  for (const ModelRequest request : {ModelRequest::FH, ModelRequest::E}) {
+    EstimateOptions o;
+    o.model = request;
+    if (request == ModelRequest::E) {
+      o.focal1_px = plane.scene.truth.focal1_px;
+      o.focal2_px = plane.scene.truth.focal2_px;
+    }
+    o.ransac.seed = 5;
+    const auto r = estimate_two_view(plane.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate& f = r.models.at(ModelKind::F);
+    EXPECT_FALSE(f.lambda_certainty.determined);
+    EXPECT_NE(f.lambda_certainty.reason.find("degenerate"), std::string::npos) << f.lambda_certainty.reason;
+    EXPECT_EQ(r.models.count(ModelKind::H), request == ModelRequest::FH ? 1u : 0u);
+  }
+  const Data general = make(synth::SceneType::General, -0.3, -0.3, 0.5, 32);
+  EstimateOptions o;
+  o.model = ModelRequest::E;
+  o.focal1_px = general.scene.truth.focal1_px;
+  o.focal2_px = general.scene.truth.focal2_px;
+  const auto r = estimate_two_view(general.input, o);
+  ASSERT_TRUE(r.found) << r.failure;
+  EXPECT_TRUE(r.models.at(ModelKind::F).lambda_certainty.determined) << r.models.at(ModelKind::F).lambda_certainty.reason;
+}

@@ -475,6 +475,20 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     const FamilyResult r = run(kind, {});
     out.found = r.found;
     if (!r.found) out.failure = r.failure;
+    // E alone: its λ is cross-checked against an H among its inliers, as in auto (the H is
+    // not reported). On a real fisheye whose camera mostly turns, E alone reported λ −0.164 ±
+    // 0.006 and 0 ± 0.007 against a calibrated −0.394; the H check refuses both.
+    if (o.model == ModelRequest::E && r.found) {
+      const auto t = std::chrono::steady_clock::now();
+      const FamilyResult h = estimate_family(data, r.inliers, ModelKind::H, mode, o, order);
+      rep.timing_ms.emplace_back("estimate_H_check", elapsed_ms(t));
+      if (h.found) {
+        ModelEstimate hm = to_model_estimate(h, ModelKind::H, o, in.image1, in.image2);
+        const double seed = static_cast<double>(h.inliers.size()) / r.inliers.size();
+        check_lambda_agreement(rep.models.at(ModelKind::F), hm, seed, o.seed_score_cutoff, o.max_lambda_sigma);
+        doubt_degenerate_f(rep.models.at(ModelKind::F), seed, o.seed_score_cutoff, rep.kind_name(ModelKind::F));
+      }
+    }
   } else {
     // Both (Kukelova et al. 2015 §5.2.2): F on all correspondences, then H among F's inliers.
     const FamilyResult f = run(ModelKind::F, {});
@@ -483,6 +497,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
       rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
       check_lambda_agreement(rep.models.at(ModelKind::F), rep.models.at(ModelKind::H),
                              *rep.seed_score, o.seed_score_cutoff, o.max_lambda_sigma);
+      doubt_degenerate_f(rep.models.at(ModelKind::F), *rep.seed_score, o.seed_score_cutoff, rep.kind_name(ModelKind::F));
     }
     if (o.model == ModelRequest::FH) {
       out.found = f.found;

@@ -201,4 +201,20 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_scor
   }
 }
 
+// At or above the cutoff an H explains F's inliers (a plane, or a camera that mostly turns):
+// F is degenerate there (any epipole fits) and E nearly so when the baseline is small, and its
+// λ bends to whatever the degeneracy allows even when it agrees with the H's (rendered planes
+// at λ = −0.3: F −0.326 ± 0.004; a real fisheye pair at seed score 0.88: E 0 ± 0.007, H 0,
+// calibrated −0.394). The H's λ is the measurement there.
+void doubt_degenerate_f(ModelEstimate& f, double seed_score, double cutoff, const char* name) {
+  if (!f.lambda_certainty.determined || !(seed_score >= cutoff)) return;
+  char why[240];
+  std::snprintf(why, sizeof why,
+                "seed score %.3f >= %.2f: a homography explains the %s inliers, so %s is degenerate and its lambda is "
+                "not a measurement (the H's is)",
+                seed_score, cutoff, name, name);
+  f.lambda_certainty.determined = false;
+  f.lambda_certainty.reason = why;
+}
+
 }  // namespace radmatch

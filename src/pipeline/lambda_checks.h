@@ -33,4 +33,8 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
 void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
                             double max_difference);
 
+// At or above the seed-score cutoff F (or E) is degenerate: its λ is marked not determined,
+// with the reason naming the model `name` ("F" or "E").
+void doubt_degenerate_f(ModelEstimate& f, double seed_score, double cutoff, const char* name);
+
 }  // namespace radmatch
