@@ -118,6 +118,14 @@ EssentialEstimate essential_of(const FamilyResult& r, const TwoViewData& d, cons
   return e;
 }
 
+// The F family's λ (F or E) against the H found among its inliers (lambda_checks.h): the two
+// must agree, and at or above the seed-score cutoff F is degenerate.
+void cross_check_with_h(TwoViewEstimate& rep, ModelEstimate& h, double seed_score, const EstimateOptions& o) {
+  ModelEstimate& f = rep.models.at(ModelKind::F);
+  check_lambda_agreement(f, h, seed_score, o.seed_score_cutoff, o.max_lambda_sigma);
+  doubt_degenerate_f(f, seed_score, o.seed_score_cutoff, rep.kind_name(ModelKind::F));
+}
+
 }  // namespace
 
 DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b) {
@@ -484,9 +492,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
       rep.timing_ms.emplace_back("estimate_H_check", elapsed_ms(t));
       if (h.found) {
         ModelEstimate hm = to_model_estimate(h, ModelKind::H, o, in.image1, in.image2);
-        const double seed = static_cast<double>(h.inliers.size()) / r.inliers.size();
-        check_lambda_agreement(rep.models.at(ModelKind::F), hm, seed, o.seed_score_cutoff, o.max_lambda_sigma);
-        doubt_degenerate_f(rep.models.at(ModelKind::F), seed, o.seed_score_cutoff, rep.kind_name(ModelKind::F));
+        cross_check_with_h(rep, hm, static_cast<double>(h.inliers.size()) / r.inliers.size(), o);
       }
     }
   } else {
@@ -495,9 +501,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     const FamilyResult h = run(ModelKind::H, f.found ? f.inliers : std::vector<int>{});
     if (f.found && h.found) {
       rep.seed_score = static_cast<double>(h.inliers.size()) / f.inliers.size();
-      check_lambda_agreement(rep.models.at(ModelKind::F), rep.models.at(ModelKind::H),
-                             *rep.seed_score, o.seed_score_cutoff, o.max_lambda_sigma);
-      doubt_degenerate_f(rep.models.at(ModelKind::F), *rep.seed_score, o.seed_score_cutoff, rep.kind_name(ModelKind::F));
+      cross_check_with_h(rep, rep.models.at(ModelKind::H), *rep.seed_score, o);
     }
     if (o.model == ModelRequest::FH) {
       out.found = f.found;
