@@ -20,6 +20,7 @@
 #include "data-synth/synth.h"
 #include "geometry/matrix3.h"
 #include "pipeline/estimate_pipeline.h"
+#include "synth_input.h"
 #include "solvers/relative_pose.h"
 
 using namespace radmatch;
@@ -50,19 +51,7 @@ double cpu_ms() { return 1e3 * static_cast<double>(std::clock()) / CLOCKS_PER_SE
 
 Errors run(const Config& c, const synth::Scene& scene, uint64_t seed) {
   const synth::SceneTruth& t = scene.truth;
-  EstimateInput in;
-  for (const DivisionCamera* cam : {&t.cam1, &t.cam2}) {
-    ImageInfo im;
-    im.width = cam->width;
-    im.height = cam->height;
-    im.center = cam->center;
-    im.scale = cam->scale;
-    (cam == &t.cam1 ? in.image1 : in.image2) = im;
-  }
-  for (const auto& m : scene.matches) {
-    in.x1.push_back(m.x1);
-    in.x2.push_back(m.x2);
-  }
+  const EstimateInput in = estimate_input_of(scene);
   EstimateOptions o;
   o.distortion = DistortionMode::Shared;
   o.ransac.seed = seed;

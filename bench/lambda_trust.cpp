@@ -22,6 +22,7 @@
 #include "data-synth/render.h"
 #include "data-synth/synth.h"
 #include "pipeline/estimate_pipeline.h"
+#include "synth_input.h"
 #include "pipeline/pair_pipeline.h"
 
 using namespace radmatch;
@@ -202,19 +203,7 @@ void run_estimate(int seeds) {
       p.noise_px = 0.5;
       p.outlier_fraction = 0.3;
       const synth::Scene scene = synth::generate(p);
-      EstimateInput in;
-      for (const DivisionCamera* c : {&scene.truth.cam1, &scene.truth.cam2}) {
-        ImageInfo im;
-        im.width = c->width;
-        im.height = c->height;
-        im.center = c->center;
-        im.scale = c->scale;
-        (c == &scene.truth.cam1 ? in.image1 : in.image2) = im;
-      }
-      for (const auto& m : scene.matches) {
-        in.x1.push_back(m.x1);
-        in.x2.push_back(m.x2);
-      }
+      const EstimateInput in = estimate_input_of(scene);
       EstimateOptions o;
       o.model = ModelRequest::Auto;
       o.distortion = DistortionMode::Shared;

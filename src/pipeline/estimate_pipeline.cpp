@@ -278,7 +278,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   ro.confidence = o.ransac.confidence;
   ro.max_iterations = o.ransac.max_iterations;
   ro.seed = o.ransac.seed;
-  if (kind == ModelKind::F) ro.min_inliers_of_interest = o.ransac.f_min_inliers_of_interest;
+  ro.min_inliers_of_interest =
+      kind == ModelKind::F ? o.ransac.f_min_inliers_of_interest : o.ransac.h_min_inliers_of_interest;
   // One LO step per new best model during the search, three from the final one: refinement is
   // nearly all of an estimate's time, and LO on every new best with three steps spent most of
   // it on models soon replaced.
@@ -487,8 +488,14 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
     // not reported). On a real fisheye whose camera mostly turns, E alone reported λ −0.164 ±
     // 0.006 and 0 ± 0.007 against a calibrated −0.394; the H check refuses both.
     if (o.model == ModelRequest::E && r.found) {
+      // An H with fewer than kDominantPlane of E's inliers leaves E's λ as it is (lambda_checks.h),
+      // so its search stops once no such H is likely: on general scenes the full search cost
+      // 9× the E estimate itself.
+      EstimateOptions ho = o;
+      ho.ransac.h_min_inliers_of_interest =
+          std::max(o.ransac.h_min_inliers_of_interest, static_cast<int>(std::ceil(kDominantPlane * r.inliers.size())));
       const auto t = std::chrono::steady_clock::now();
-      const FamilyResult h = estimate_family(data, r.inliers, ModelKind::H, mode, o, order);
+      const FamilyResult h = estimate_family(data, r.inliers, ModelKind::H, mode, ho, order);
       rep.timing_ms.emplace_back("estimate_H_check", elapsed_ms(t));
       if (h.found) {
         ModelEstimate hm = to_model_estimate(h, ModelKind::H, o, in.image1, in.image2);

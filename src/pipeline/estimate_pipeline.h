@@ -30,9 +30,10 @@ struct SearchOptions {
   double confidence = 0.999;
   int max_iterations = 10000;
   uint64_t seed = 0;
-  // F's RANSAC stops early when no F with this many inliers is likely to exist
+  // F's (H's) RANSAC stops early when no F (H) with this many inliers is likely to exist
   // (RansacOptions::min_inliers_of_interest); 0: off.
   int f_min_inliers_of_interest = 0;
+  int h_min_inliers_of_interest = 0;
 };
 
 // The final Levenberg–Marquardt refinement (refine/refine.h).

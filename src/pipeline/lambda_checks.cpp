@@ -176,7 +176,6 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
 //   λ = −0.3: F −0.326 ± 0.004, H −0.301 ± 0.002; fisheye pairs whose H spans two motions: F
 //   −0.489 ± 0.011, H 0 ± 0.018, calibrated −0.394).
 constexpr double kDegenerateFWander = 0.05;
-constexpr double kDominantPlane = 0.5;
 
 void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
                             double max_difference) {

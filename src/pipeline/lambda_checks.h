@@ -28,6 +28,10 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
                                         double threshold_px, int sample_size, int iterations,
                                         const EstimateOptions& options);
 
+// Below this seed score (H inliers / F inliers) the H is a near-planar part of a 3D scene and
+// only the H's λ can be in doubt; from it on, F's can be too (check_lambda_agreement).
+inline constexpr double kDominantPlane = 0.5;
+
 // F and H of one pair measure the same lens: when their λ's disagree, the λ's in doubt (by the
 // seed score: see the .cpp) are marked not determined.
 void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
