@@ -12,6 +12,7 @@
 #include "pipeline/estimate_pipeline.h"
 #include "pipeline/lambda_checks.h"
 #include "solvers/registry.h"
+#include "solvers/sampled_lambda.h"
 #include "io/errors.h"
 
 using namespace radmatch;
@@ -130,6 +131,32 @@ TEST(EstimatePipeline, EveryGeneratorRecoversAnOffGridLambda) {
       EXPECT_GE(q.precision, 0.95) << s.name << " seed " << seed;
     }
     EXPECT_GE(within, f && separate ? seeds - 1 : seeds) << s.name;
+  }
+}
+
+// A plausible range that excludes the whole sampled-λ grid (a known fisheye, --lambda-range
+// -0.45,-0.35): the grid's λ's are clamped into it, so every draw still gives hypotheses;
+// before, every hypothesis was implausible and no model was found. Also for E (e5_sampled_shared).
+TEST(EstimatePipeline, LambdaRangeOffTheSampledGridStillFindsTheModel) {
+  const LambdaGrid g = sampled_lambda_grid(-0.45, -0.35);
+  ASSERT_EQ(g.size, 1);
+  EXPECT_EQ(g.values[0], -0.35);
+  EXPECT_EQ(sampled_lambda_grid(-2.0, 1.0).size, 3);
+  for (const ModelRequest model : {ModelRequest::F, ModelRequest::H, ModelRequest::E}) {
+    const bool h = model == ModelRequest::H;
+    const Data d = make(h ? synth::SceneType::Plane : synth::SceneType::General, -0.4, -0.4, 0.3, 4);
+    EstimateOptions o;
+    o.model = model;
+    o.lambda_range = {-0.45, -0.35};
+    if (model == ModelRequest::E) {
+      o.focal1_px = d.scene.truth.focal1_px;
+      o.focal2_px = d.scene.truth.focal2_px;
+    }
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate& m = r.models.at(h ? ModelKind::H : ModelKind::F);
+    EXPECT_NEAR(m.lambda1, -0.4, 0.02);
+    EXPECT_GE(quality(d, m.inlier_indices).recall, 0.95);
   }
 }
 

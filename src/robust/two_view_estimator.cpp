@@ -51,9 +51,12 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
     else if (settings_.fixed_lambda || settings_.distortion == DistortionMode::None)
       e5(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
     else
-      e5_sampled_shared(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_);
+      e5_sampled_shared(std::span(a.data(), k), std::span(b.data(), k), f1, f2, &solutions_, grid_.span());
     for (TwoViewModel& m : solutions_) m.M = fundamental_from_essential(m.M, f1, f2);
     pin = nullptr;  // λ = 0 is on e5_sampled_shared's grid
+  } else if (solver_.sampled_lambda) {
+    sampled_on_grid(solver_.kind, solver_.distortion == DistortionMode::Separate, grid_.span(),
+                    std::span(a.data(), k), std::span(b.data(), k), &solutions_);
   } else {
     solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
   }

@@ -11,6 +11,7 @@
 
 #include "refine/refine.h"
 #include "solvers/registry.h"
+#include "solvers/sampled_lambda.h"
 #include "geometry/pixel_error.h"
 
 namespace radmatch {
@@ -73,7 +74,10 @@ class TwoViewEstimator {
   using Model = Hypothesis;
 
   TwoViewEstimator(const TwoViewData& data, const SolverInfo& solver, const EstimatorSettings& settings)
-      : data_(data), solver_(solver), settings_(settings) {}
+      : data_(data),
+        solver_(solver),
+        settings_(settings),
+        grid_(sampled_lambda_grid(settings.lambda_range.min, settings.lambda_range.max)) {}
 
   int sample_size() const { return settings_.focal ? (e6l_hypotheses() ? 6 : 5) : solver_.sample_size; }
   int num_data() const { return data_.size(); }
@@ -100,6 +104,7 @@ class TwoViewEstimator {
   const TwoViewData& data_;
   const SolverInfo& solver_;
   EstimatorSettings settings_;
+  LambdaGrid grid_;  // the sampled-λ generators' grid within the plausible range
   mutable std::vector<TwoViewModel> solutions_, pinhole_solutions_;
   mutable std::vector<int> lo_points_;
   mutable std::vector<Eigen::Vector2d> lo_x1_, lo_x2_;

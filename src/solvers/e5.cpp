@@ -290,13 +290,13 @@ int e5(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
 }
 
 int e5_sampled_shared(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
-                      double focal2, std::vector<TwoViewModel>* models) {
+                      double focal2, std::vector<TwoViewModel>* models, std::span<const double> grid) {
   models->clear();
   if (x1.size() < 5 || x2.size() < 5) return 0;
   if (!(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) || !std::isfinite(focal2)) return 0;
   thread_local std::vector<TwoViewModel> solutions;  // no allocation per draw
   std::array<Eigen::Vector2d, 5> p1, p2;
-  for (const double lambda : kSampledLambdas) {
+  for (const double lambda : grid) {
     if (!undistort_sample(x1, lambda, p1) || !undistort_sample(x2, lambda, p2)) continue;
     e5(std::span<const Eigen::Vector2d>(p1), std::span<const Eigen::Vector2d>(p2), focal1, focal2, &solutions);
     for (TwoViewModel s : solutions) {

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "geometry/two_view_model.h"
+#include "solvers/sampled_lambda.h"
 
 namespace radmatch {
 
@@ -52,8 +53,9 @@ int e5(std::span<const Eigen::Vector3d> rays1, std::span<const Eigen::Vector3d> 
 // undistorted at each λ of kSampledLambdas = {0, −0.15, −0.30} (normalised units, shared by the
 // two images), p = x_n / (1 + λ|x_n|²), and e5 on the rays (p/f, 1); every solution carries the
 // λ of its grid point (lambda1 = lambda2 = λ). Points where 1 + λ|x_n|² ≤ 0 make that λ give no
-// solution. Clears *models, returns the count (up to 30).
+// solution. Clears *models, returns the count (up to 30). `grid` replaces kSampledLambdas when
+// given (sampled_lambda_grid: the grid within a plausible range).
 int e5_sampled_shared(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
-                      double focal2, std::vector<TwoViewModel>* models);
+                      double focal2, std::vector<TwoViewModel>* models, std::span<const double> grid = kSampledLambdas);
 
 }  // namespace radmatch

@@ -17,11 +17,22 @@
 #include <span>
 #include <vector>
 
+#include "geometry/model_kind.h"
 #include "geometry/two_view_model.h"
 
 namespace radmatch {
 
 inline constexpr std::array<double, 3> kSampledLambdas = {0.0, -0.15, -0.30};
+
+// The grid within a plausible range [lo, hi] (lo <= hi): each value clamped into it, repeats
+// dropped, so that a range excluding some of the grid (a known lens, --lambda-range) still
+// gets a hypothesis per draw at its λ's nearest to the grid's, instead of none.
+struct LambdaGrid {
+  std::array<double, kSampledLambdas.size()> values{};
+  int size = 0;
+  std::span<const double> span() const { return {values.data(), static_cast<size_t>(size)}; }
+};
+LambdaGrid sampled_lambda_grid(double lo, double hi);
 
 // out[i] = x[i] / (1 + λ|x[i]|²) for the first out.size() points: the undistorted point
 // (x, 1 + λ|x|²) ~ (p, 1) a pinhole solver sees; false where the division model is undefined
@@ -39,5 +50,10 @@ int h4_sampled_shared(std::span<const Eigen::Vector2d> x1, std::span<const Eigen
                       std::vector<TwoViewModel>* models);
 int h4_sampled_separate(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
                         std::vector<TwoViewModel>* models);
+
+// The same generators at the λ's of `grid` instead of kSampledLambdas: F (f7) or H (h4), one λ
+// for both images or every pair of the grid's λ's.
+int sampled_on_grid(ModelKind kind, bool separate, std::span<const double> grid, std::span<const Eigen::Vector2d> x1,
+                    std::span<const Eigen::Vector2d> x2, std::vector<TwoViewModel>* models);
 
 }  // namespace radmatch
