@@ -31,7 +31,7 @@ struct EstimateCliOptions {
   std::string model = "auto", distortion, solver, lambda_selection = "ransac", lambda_range = "-2,1", json;
   std::optional<double> threshold;
   std::optional<double> focal, focal1, focal2;  // pixels
-  bool no_refine = false;
+  bool no_refine = false, no_second_motion = false;
   EstimateOptions est;
 };
 void add_estimate_options(CLI::App* cmd, EstimateCliOptions* options);

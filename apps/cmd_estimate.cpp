@@ -78,6 +78,8 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
       ->capture_default_str();
   cmd->add_option("--lambda-range", o->lambda_range, "Plausible λ range MIN,MAX (normalised units)")->capture_default_str();
   cmd->add_flag("--no-refine", o->no_refine, "Skip the final LM refinement");
+  cmd->add_flag("--no-second-motion", o->no_second_motion,
+                "Do not search an H among the other correspondences when the model does not determine lambda");
   cmd->add_option("--json", o->json, "Write the JSON report to FILE (- for stdout)");
 }
 
@@ -104,6 +106,7 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   if (c.threshold) o.threshold.f_px = o.threshold.h_px = *c.threshold;
   o.lambda_selection = c.lambda_selection == "voting" ? LambdaSelection::Voting : LambdaSelection::Ransac;
   o.refinement.enabled = !c.no_refine;
+  o.second_motion = !c.no_second_motion;
   double lo = 0, hi = 0;
   char rest = 0;
   if (std::sscanf(c.lambda_range.c_str(), "%lf,%lf%c", &lo, &hi, &rest) != 2 || !(lo < hi))
@@ -147,6 +150,19 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
     out << line;
   }
   if (rep.selection) out << "selected " << rep.kind_name(rep.selection->kind) << ": " << rep.selection->reason << "\n";
+  if (const auto& sm = rep.second_motion) {
+    if (const auto& h = sm->model) {
+      std::snprintf(line, sizeof line, "second motion: H with %d inliers of the %d unexplained matches, lambda %.5f", h->inliers,
+                    sm->remaining, h->lambda1);
+      out << line;
+      if (const auto& s = h->lambda_certainty.sigma; s && h->lambda_certainty.determined) {
+        std::snprintf(line, sizeof line, ", sigma %.2g: the lens's lambda\n", s->x());
+        out << line;
+      } else
+        out << ", not determined (" << h->lambda_certainty.reason << ")\n";
+    } else
+      out << "second motion: none among the " << sm->remaining << " unexplained matches (" << sm->failure << ")\n";
+  }
   if (!rep.found) out << "no model: " << rep.failure << "\n";
   std::snprintf(line, sizeof line, "time %.1f ms\n", total_ms);
   out << line;

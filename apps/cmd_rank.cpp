@@ -190,6 +190,8 @@ void add_rank_command(CLI::App& app, Action& run) {
     ec.lambda_selection = opt->lambda_selection;
     ec.lambda_range = opt->lambda_range;
     ec.no_refine = opt->no_refine;
+    // The seed score is F's and H's; a second motion's λ is no part of the ranking.
+    ec.est.second_motion = false;
     RankOptions ro;
     PairOptions& po = ro.pair;
     po = opt->pair;

@@ -3,7 +3,7 @@
 every pair of views) of each camera of ../shared/data/lens (shared distortion; --model H for
 the planar Udacity set, auto for the fisheye), against the chessboard-calibrated λ in its
 truth.json. Prints per pair the reported model, λ, its σ and whether it is determined (else
-why not), and per camera how many pairs were determined, how many of those are off the
+why not, or the λ of the second motion when that determines it: lens_lambda in the report), and per camera how many pairs were determined, how many of those are off the
 calibration by more than 0.05 (the cases a user must never see), and the reasons given.
 
   usage: bench/lens_pairs.py [--all] [RADMATCH=build/radmatch [LENS_DIR=../shared/data/lens]]
@@ -49,6 +49,16 @@ with tempfile.TemporaryDirectory() as tmp:
                 continue
             sigma = (m.get("lambda_sigma") or [None])[0]
             flag = ""
+            lens_lambda = j.get("lens_lambda")
+            if lens_lambda and lens_lambda["source"] == "second_motion":
+                # The reported model cannot tell; an H among its outliers (a moving object) can.
+                sm = j["second_motion"]["H"]
+                determined += 1
+                off += abs(lens_lambda["lambda"][0] - truth) > 0.05
+                print(f"{a} {b}: {kind} not determined; second motion H lambda {lens_lambda['lambda'][0]:+.4f} "
+                      f"sigma {lens_lambda['lambda_sigma'][0]:.4f} inliers {sm['inliers']}"
+                      + ("  OFF BY > 0.05" if abs(lens_lambda["lambda"][0] - truth) > 0.05 else ""))
+                continue
             if m["lambda_determined"]:
                 determined += 1
                 if abs(m["lambda"][0] - truth) > 0.05:

@@ -324,6 +324,56 @@ TEST(EstimatePipeline, NearStaticPairDoesNotDetermineLambda) {
   EXPECT_EQ(undetermined, 5);
 }
 
+// A static background (the camera barely moved: H ≈ I, λ not determined) with a planar object
+// that moved in front of it, both through λ −0.3: the object's H among the correspondences the
+// background leaves (TwoViewEstimate::second_motion) determines the lens's λ; the background's
+// own model still says it cannot tell.
+TEST(EstimatePipeline, SecondMotionDeterminesLambdaBehindAStaticBackground) {
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    Data d = make(synth::SceneType::Static, -0.3, -0.3, 0.2, seed, 300);
+    const Data object = make(synth::SceneType::Plane, -0.3, -0.3, 0.0, seed + 100, 120);
+    const int first_object = static_cast<int>(d.input.x1.size());
+    d.input.x1.insert(d.input.x1.end(), object.input.x1.begin(), object.input.x1.end());
+    d.input.x2.insert(d.input.x2.end(), object.input.x2.begin(), object.input.x2.end());
+    EstimateOptions o;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate* reported = r.reported_model();
+    ASSERT_NE(reported, nullptr);
+    EXPECT_FALSE(reported->lambda_certainty.determined) << "seed " << seed;
+    ASSERT_TRUE(r.second_motion.has_value()) << "seed " << seed;
+    ASSERT_TRUE(r.second_motion->model.has_value()) << "seed " << seed << ": " << r.second_motion->failure;
+    const ModelEstimate& h = *r.second_motion->model;
+    int on_object = 0;
+    for (const int i : h.inlier_indices) on_object += i >= first_object;
+    EXPECT_GE(on_object, 110) << "seed " << seed;
+    EXPECT_GE(on_object, 0.95 * h.inliers) << "seed " << seed;
+    EXPECT_TRUE(h.lambda_certainty.determined) << "seed " << seed << ": " << h.lambda_certainty.reason;
+    const auto lens = r.lens_lambda();
+    ASSERT_TRUE(lens.has_value()) << "seed " << seed;
+    EXPECT_EQ(lens->source, "second_motion");
+    EXPECT_NEAR(lens->lambda.x(), -0.3, 0.02) << "seed " << seed;
+    EXPECT_NEAR(lens->lambda.x(), -0.3, 3.0 * lens->sigma.x() + 0.002) << "seed " << seed;
+  }
+}
+
+// Without a second motion (the static background and random mismatches only), what the search
+// finds among the leftovers is a chance fit: the lens's λ stays "cannot tell".
+TEST(EstimatePipeline, NoSecondMotionAmongMismatchesLeavesLambdaUndetermined) {
+  int searched = 0;
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    const Data d = make(synth::SceneType::Static, -0.3, -0.3, 0.3, seed, 400);
+    EstimateOptions o;
+    o.ransac.seed = seed;
+    const auto r = estimate_two_view(d.input, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    searched += r.second_motion.has_value();
+    EXPECT_FALSE(r.lens_lambda().has_value()) << "seed " << seed << ": " << r.lens_lambda()->source;
+  }
+  EXPECT_GE(searched, 6);
+}
+
 // The distortion family contains the pinhole model, and its refinement also starts from the
 // refined pinhole optimum: its final cost is never above the pinhole model's.
 TEST(EstimatePipeline, DistortionRefinementNeverEndsAbovePinhole) {

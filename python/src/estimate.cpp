@@ -36,7 +36,7 @@ std::string estimate_keywords() {
          "focal1=None, focal2=None (pixels: E in place of F), confidence=" + text(d.ransac.confidence) +
          ", max_iterations=" + std::to_string(d.ransac.max_iterations) + ", seed=" + std::to_string(d.ransac.seed) +
          ", lambda_selection='ransac' ('ransac', 'voting'), lambda_range=(" + text(d.lambda_range.min) + ", " +
-         text(d.lambda_range.max) + "), refine=True";
+         text(d.lambda_range.max) + "), refine=True, second_motion=True";
 }
 
 std::string pair_keywords() {
@@ -89,6 +89,7 @@ EstimateOptions estimate_options(Kwargs& kw) {
                                     {{"ransac", LambdaSelection::Ransac}, {"voting", LambdaSelection::Voting}});
   if (const auto r = kw.take<std::pair<double, double>>("lambda_range")) o.lambda_range = {r->first, r->second};
   kw.take_into("refine", &o.refinement.enabled);
+  kw.take_into("second_motion", &o.second_motion);
   o.check();
   return o;
 }

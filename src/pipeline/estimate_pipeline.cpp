@@ -432,6 +432,41 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   return r;
 }
 
+namespace {
+
+// Fewer correspondences left than this, or an H with fewer inliers: no second motion (the
+// clean-sample and halves checks of lambda_doubt need some to work with).
+constexpr int kMinSecondMotion = 12;
+
+// TwoViewEstimate::second_motion: when the reported model's λ is not determined, an H among
+// the correspondences that it does not explain, with every check of its λ.
+void search_second_motion(const TwoViewData& data, DistortionMode mode, const EstimateOptions& o,
+                          const std::vector<int>& order, TwoViewEstimate& rep) {
+  const ModelEstimate* reported = rep.reported_model();
+  if (!reported || reported->lambda_certainty.determined) return;
+  // The reported model's inliers only: F of a static background (no baseline to speak of) also
+  // passes through many of the object's points by chance.
+  std::vector<char> explained(data.size(), 0);
+  for (const int i : reported->inlier_indices) explained[i] = 1;
+  std::vector<int> remaining;
+  for (int i = 0; i < static_cast<int>(data.size()); ++i)
+    if (!explained[i]) remaining.push_back(i);
+  if (static_cast<int>(remaining.size()) < kMinSecondMotion) return;
+  SecondMotion sm;
+  sm.remaining = static_cast<int>(remaining.size());
+  const FamilyResult h = estimate_family(data, remaining, ModelKind::H, mode, o, order);
+  if (!h.found)
+    sm.failure = h.failure;
+  else if (static_cast<int>(h.inliers.size()) < kMinSecondMotion)
+    sm.failure = "an H with " + std::to_string(h.inliers.size()) + " inliers, fewer than " +
+                 std::to_string(kMinSecondMotion);
+  else
+    sm.model = to_model_estimate(h, ModelKind::H, o, rep.images[0], rep.images[1]);
+  rep.second_motion = std::move(sm);
+}
+
+}  // namespace
+
 TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
   o.check();
   const auto start = std::chrono::steady_clock::now();
@@ -538,6 +573,11 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
       out.found = rep.selection.has_value();
       if (!out.found) out.failure = f.failure + "; " + h.failure;
     }
+  }
+  if (out.found && o.second_motion && mode != DistortionMode::None) {
+    const auto t = std::chrono::steady_clock::now();
+    search_second_motion(data, mode, o, order, rep);
+    if (rep.second_motion) rep.timing_ms.emplace_back("estimate_second_motion", elapsed_ms(t));
   }
   rep.timing_ms.emplace_back("total", elapsed_ms(start));
   return out;

@@ -73,6 +73,10 @@ struct EstimateOptions {
   // DEGENSAC for F from 7-point samples (the default generators, robust/degeneracy.h): samples
   // dominated by a plane are completed by plane and parallax. Off: the search as before it.
   bool degeneracy_check = true;
+  // When the reported model does not determine λ (a static background that barely moved), an
+  // H is searched among the correspondences outside its inliers (TwoViewEstimate::second_motion:
+  // a planar object that moved in front of it); its λ, when determined, is the lens's.
+  bool second_motion = true;
   // The focal lengths of the two cameras in pixels (both or neither). With them, every request
   // but F estimates the E family in place of F (essential(): E + λ, reported with R, t).
   std::optional<double> focal1_px, focal2_px;

@@ -17,11 +17,17 @@ PairLambdaEstimator shared_lambda_estimator(PairOptions options, PairFailureSink
       if (est.images.size() == 2 && !est.images[0].same_size(est.images[1])) return fail("the images differ in size");
       const ModelEstimate* m = est.reported_model();
       if (!m) return fail(est.failure.empty() ? "no model" : est.failure);
-      // A pair that cannot fix λ abstains: its pinhole model's λ = 0 is no vote for zero.
-      if (!m->lambda_certainty.determined) return fail("abstains, lambda not determined: " + m->lambda_certainty.reason);
-      const auto& sigma = m->lambda_certainty.sigma;
-      if (!sigma) return fail("abstains, lambda has no standard deviation (no refinement)");
-      return PairLambda{m->lambda1, sigma->x()};
+      // A pair that cannot fix λ abstains: its pinhole model's λ = 0 is no vote for zero. The
+      // second motion (a planar object moving in front of a static background) can fix it.
+      if (const auto l = est.lens_lambda()) return PairLambda{l->lambda.x(), l->sigma.x()};
+      if (!m->lambda_certainty.determined) {
+        std::string why = "abstains, lambda not determined: " + m->lambda_certainty.reason;
+        if (const auto& sm = est.second_motion)
+          why += sm->model ? "; second motion's H: " + sm->model->lambda_certainty.reason
+                           : "; no second motion: " + sm->failure;
+        return fail(why);
+      }
+      return fail("abstains, lambda has no standard deviation (no refinement)");
     } catch (const InputError& e) {
       return fail(e.what());
     } catch (const IoError& e) {

@@ -13,4 +13,15 @@ std::optional<ModelKind> TwoViewEstimate::reported_kind() const {
   return std::nullopt;
 }
 
+std::optional<LensLambda> TwoViewEstimate::lens_lambda() const {
+  auto of = [](const ModelEstimate* m, std::string source) -> std::optional<LensLambda> {
+    if (!m || !m->lambda_certainty.determined || !m->lambda_certainty.sigma) return std::nullopt;
+    return LensLambda{Eigen::Vector2d(m->lambda1, m->lambda2), *m->lambda_certainty.sigma, std::move(source)};
+  };
+  if (const auto k = reported_kind())
+    if (auto l = of(model(*k), kind_name(*k))) return l;
+  if (second_motion && second_motion->model) return of(&*second_motion->model, "second_motion");
+  return std::nullopt;
+}
+
 }  // namespace radmatch

@@ -105,6 +105,22 @@ const char* lambda_selection_name(LambdaSelection s);
 enum class Sampling { Uniform, Prosac };
 const char* sampling_name(Sampling s);  // "uniform", "prosac"
 
+// The next motion of a pair whose reported model does not determine λ: an H searched among
+// the correspondences outside its inliers (EstimateOptions::second_motion). A planar
+// object moving in front of a static background is seen through the same lens, so its λ, when
+// determined, measures the lens the background could not.
+struct SecondMotion {
+  int remaining = 0;                  // correspondences searched (not the reported model's inliers)
+  std::optional<ModelEstimate> model;  // kind H, inlier_indices into the estimate's matches
+  std::string failure;                // why no H, when !model
+};
+
+// λ of the lens as a pair measured it: (λ1, λ2), their standard deviations, and which model.
+struct LensLambda {
+  Eigen::Vector2d lambda = Eigen::Vector2d::Zero(), sigma = Eigen::Vector2d::Zero();
+  std::string source;  // "F", "E" or "H" (the reported model), or "second_motion"
+};
+
 struct TwoViewEstimate {
   std::vector<ImageInfo> images;  // the two images
   DistortionMode distortion = DistortionMode::Shared;
@@ -121,6 +137,7 @@ struct TwoViewEstimate {
   std::map<ModelKind, std::string> failures;  // why a family found no model
   std::optional<double> seed_score;           // H inliers / F inliers
   std::optional<ModelSelection> selection;
+  std::optional<SecondMotion> second_motion;  // searched when the reported λ is not determined
   std::vector<MatchRecord> matches;  // every correspondence the estimate saw
   StageTimes timing_ms;
   bool found = false;    // the requested model (for auto: the selected one) was found
@@ -136,6 +153,9 @@ struct TwoViewEstimate {
     const auto k = reported_kind();
     return k ? model(*k) : nullptr;
   }
+  // The determined λ of the reported model, else of the second motion; none when neither
+  // determines it (or has no standard deviation: no refinement).
+  std::optional<LensLambda> lens_lambda() const;
 };
 
 }  // namespace radmatch

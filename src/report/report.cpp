@@ -96,6 +96,17 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
     j["selected_model"] = e.kind_name(e.selection->kind);
     j["selection_reason"] = e.selection->reason;
   }
+  if (const auto& sm = e.second_motion) {
+    j["second_motion"] = {{"remaining_matches", sm->remaining},
+                          {"H", sm->model ? model_json(*sm->model) : nlohmann::json(nullptr)}};
+    if (!sm->model) j["second_motion"]["failure"] = sm->failure;
+  }
+  if (const auto l = e.lens_lambda())
+    j["lens_lambda"] = {{"lambda", {l->lambda.x(), l->lambda.y()}},
+                        {"lambda_sigma", {l->sigma.x(), l->sigma.y()}},
+                        {"source", l->source}};
+  else
+    j["lens_lambda"] = nullptr;
   nlohmann::json mj = nlohmann::json::array();
   for (const auto& m : e.matches) mj.push_back({m.x1.x(), m.x1.y(), m.x2.x(), m.x2.y()});
   j["matches"] = std::move(mj);
