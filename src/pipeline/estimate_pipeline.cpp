@@ -434,9 +434,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
 
 namespace {
 
-// Fewer correspondences left than this, or an H with fewer inliers: no second motion (the
-// clean-sample and halves checks of lambda_doubt need some to work with).
-constexpr int kMinSecondMotion = 12;
+// Fewer correspondences left than this, or an H with fewer inliers: no second motion. An H's
+// λ is determined only with at least 15 inliers on each side of the centre (lambda_doubt's
+// halves), so the search also stops once no H with this many is likely
+// (h_min_inliers_of_interest): on the real pairs of bench_estimate_real a full search among
+// the leftovers made the estimate 1.5× slower.
+constexpr int kMinSecondMotion = 30;
 
 // TwoViewEstimate::second_motion: when the reported model's λ is not determined, an H among
 // the correspondences that it does not explain, with every check of its λ.
@@ -454,7 +457,9 @@ void search_second_motion(const TwoViewData& data, DistortionMode mode, const Es
   if (static_cast<int>(remaining.size()) < kMinSecondMotion) return;
   SecondMotion sm;
   sm.remaining = static_cast<int>(remaining.size());
-  const FamilyResult h = estimate_family(data, remaining, ModelKind::H, mode, o, order);
+  EstimateOptions ho = o;
+  ho.ransac.h_min_inliers_of_interest = std::max(o.ransac.h_min_inliers_of_interest, kMinSecondMotion);
+  const FamilyResult h = estimate_family(data, remaining, ModelKind::H, mode, ho, order);
   if (!h.found)
     sm.failure = h.failure;
   else if (static_cast<int>(h.inliers.size()) < kMinSecondMotion)
