@@ -33,7 +33,11 @@
 //    are merged. Measured on data-synth general scenes (tests/test_solver_e6l.cpp, 500
 //    instances): failures (no root within 1e-6) 9.8 % with one solve, 3.4 % with two, 2.6 % with
 //    three; median log10 λ error −11.8. A chart that does not vanish (an off-diagonal entry of E,
-//    which needs its own template) is the open work.
+//    which needs its own template) is the open work. What does not help (measured on 1000 of
+//    these scenes): the lost roots are eigenvalues 1e-2–1e-1 off, not polish failures; scaling
+//    a, b, c by their true magnitude instead of kSigma loses more (11.3 % against 9.8 % with one
+//    solve); and no change of frame that keeps the form (x_n/f, 1 + λρ) of the rays — rotations
+//    about the centre, or adding αu + βv to the third coordinate — changes e33 itself.
 #include "solvers/e6l.h"
 
 #include <Eigen/Dense>
@@ -168,10 +172,16 @@ double system_residual(const std::array<Poly, 11>& P, const double scale[11], co
   return worst;
 }
 
+// Up to 15 steps, but a seed still 1e-3 off after 10 is a spurious eigenvalue, and a step below
+// 1e-14 is converged: on 2000 noise-free scenes the same 3.45 % failures, BM_e6l 1.65 → 1.43 ms
+// (most candidates are spurious and ran all 15 steps).
 algebra::NewtonOptions polish_options() {
   algebra::NewtonOptions o;
   o.max_steps = 15;
   o.residual_tol = 1e-15;
+  o.step_tol = 1e-14;
+  o.hopeless_after = 10;
+  o.hopeless_residual = 1e-3;
   o.fail_on_bad_step = false;
   return o;
 }
