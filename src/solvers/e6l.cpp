@@ -28,22 +28,29 @@
 // 5. The chart e33 = 1 is poor for realistic motion: with a small rotation E ≈ [t]× and
 //    |e33| ≪ ‖E‖ (0.01–0.1 on data-synth's general scenes), the solution is far out in the chart
 //    and the template loses digits; a pure translation (e33 = 0) is out of reach. The loss depends
-//    on the frame, so the problem is solved twice, as given and with both images rotated by
-//    0.7 rad about the distortion centre (ρ is unchanged, E ↦ Rz E Rzᵀ), and the roots of the two
-//    are merged. Measured on data-synth general scenes (tests/test_solver_e6l.cpp, 500
-//    instances): failures (no root within 1e-6) 9.8 % with one solve, 3.4 % with two, 2.6 % with
-//    three; median log10 λ error −11.8. A chart that does not vanish (an off-diagonal entry of E,
-//    which needs its own template) is the open work. What does not help (measured on 1000 of
-//    these scenes): the lost roots are eigenvalues 1e-2–1e-1 off, not polish failures; scaling
-//    a, b, c by their true magnitude instead of kSigma loses more (11.3 % against 9.8 % with one
-//    solve); and no change of frame that keeps the form (x_n/f, 1 + λρ) of the rays — rotations
-//    about the centre, or adding αu + βv to the third coordinate — changes e33 itself.
+//    on the frame, so the problem is solved twice and the roots of the two are merged: as given,
+//    and with the images swapped (E ↦ Eᵀ: step 1 then eliminates e31 in place of e13 and keeps
+//    e13 among the unknowns) and both rotated by π/2 about the distortion centre (ρ is
+//    unchanged, E ↦ Rz E Rzᵀ). Measured on data-synth general scenes (tests/test_solver_e6l.cpp,
+//    10,000 instances): failures (no root within 1e-6) 3.32 % with the second solve only
+//    rotated (by 0.7 rad), 2.28 % with it swapped and rotated by π/2 (2.18–2.49 % at other
+//    angles); on 2000, 9.8 % with one solve, 2.0 % with three and 1.5 % with four (each solve
+//    costs as much as the first). Median log10 λ error −11.8. A chart that does not vanish
+//    (an off-diagonal entry of E) is the open work: it needs its own template, and its supports
+//    reach degree 9 (g gains the cubic e33λ²). What does not help (measured on 1000 of these
+//    scenes): the lost roots are eigenvalues 1e-2–1e-1 off, not polish failures (polishing the
+//    real parts of complex pairs with |Im| up to 0.5 (1 + |Re|) as well recovers a fifth of
+//    them at twice the time); scaling a, b, c by their true magnitude instead of kSigma loses
+//    more (11.3 % against 9.8 % with one solve); and no change of frame that keeps the form
+//    (x_n/f, 1 + λρ) of the rays — rotations about the centre, swapping the images, or adding
+//    αu + βv to the third coordinate — changes e33 itself.
 #include "solvers/e6l.h"
 
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "solvers/algebra/action_matrix.h"
 #include "solvers/algebra/dense_polynomial.h"
@@ -141,8 +148,12 @@ constexpr double kLambda0 = 2.0;
 constexpr double kSigma = 5.0;
 // Roots: relative residual of P0..P10 after the polish.
 constexpr double kRootResidual = 1e-10;
-// The solves of step 5: the frame as given and rotated by 0.7 rad.
-constexpr double kRotations[2] = {0.0, 0.7};
+// The solves of step 5: the frame as given, then the images swapped and rotated by π/2.
+struct Frame {
+  double angle;     // both images rotated by this about the distortion centre
+  bool swapped;     // image 1 and image 2 exchanged (E ↦ Eᵀ)
+};
+constexpr Frame kFrames[2] = {{0.0, false}, {1.5707963267948966, true}};
 using ActionMatrix = Eigen::Matrix<double, tpl::kB, tpl::kB>;
 using TemplateMatrix = Eigen::Matrix<double, tpl::kRows, tpl::kCols>;
 
@@ -173,8 +184,9 @@ double system_residual(const std::array<Poly, 11>& P, const double scale[11], co
 }
 
 // Up to 15 steps, but a seed still 1e-3 off after 10 is a spurious eigenvalue, and a step below
-// 1e-14 is converged: on 2000 noise-free scenes the same 3.45 % failures, BM_e6l 1.65 → 1.43 ms
-// (most candidates are spurious and ran all 15 steps).
+// 1e-14 is converged: on 2000 noise-free scenes the same 3.45 % failures (with the earlier,
+// rotated second solve), BM_e6l 1.65 → 1.43 ms (most candidates are spurious and ran all 15
+// steps).
 algebra::NewtonOptions polish_options() {
   algebra::NewtonOptions o;
   o.max_steps = 15;
@@ -186,11 +198,14 @@ algebra::NewtonOptions polish_options() {
   return o;
 }
 
-// One solve with both images rotated by `angle` about the distortion centre (ρ does not change):
-// appends the solutions not yet in *models, in the original frame.
-void solve_rotated(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
-                   double focal2, double angle, std::vector<TwoViewModel>* models) {
-  const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(angle).toRotationMatrix();
+// One solve in `frame` (step 5): appends the solutions not yet in *models, in the original frame.
+void solve_in_frame(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
+                    double focal2, const Frame& frame, std::vector<TwoViewModel>* models) {
+  if (frame.swapped) {
+    std::swap(x1, x2);
+    std::swap(focal1, focal2);
+  }
+  const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(frame.angle).toRotationMatrix();
   Eigen::Matrix3d R3 = Eigen::Matrix3d::Identity();
   R3.topLeftCorner<2, 2>() = Rz;
 
@@ -272,7 +287,8 @@ void solve_rotated(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::V
     E << -gv(0), -gv(1), -gv(5), -gv(2), -gv(3), x[0], x[1], x[2], 1.0;
     const double n = E.norm();
     if (!std::isfinite(n) || !std::isfinite(L) || !(n > 0.0)) continue;
-    models->push_back({R3.transpose() * E * R3 / n, L, L});
+    const Eigen::Matrix3d E0 = R3.transpose() * E * R3 / n;
+    models->push_back({frame.swapped ? Eigen::Matrix3d(E0.transpose()) : E0, L, L});
   }
 }
 
@@ -284,7 +300,7 @@ int e6l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
   if (x1.size() < 6 || x2.size() < 6 || !(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) ||
       !std::isfinite(focal2))
     return 0;
-  for (const double angle : kRotations) solve_rotated(x1, x2, focal1, focal2, angle, models);
+  for (const Frame& frame : kFrames) solve_in_frame(x1, x2, focal1, focal2, frame, models);
   return static_cast<int>(models->size());
 }
 
