@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -237,6 +238,43 @@ class ECost final : public ceres::SizedCostFunction<4, 9, K> {
 
 }  // namespace
 
+namespace {
+
+// The covariance of λ (its k × k block) at the solution of `problem`: (JᵀJ)⁻¹ with J the
+// robustified Jacobian in the manifolds' tangent coordinates, what ceres::Covariance computes
+// with DENSE_SVD, but from JᵀJ (at most 10 × 10) instead of an SVD of the whole Jacobian (four
+// rows per correspondence; it was a tenth of an H estimate's time). JᵀJ too badly conditioned
+// to invert — an eigenvalue below 1e-14 of the largest, the singular values of J below 1e-7 of
+// the largest that DENSE_SVD refuses at a min_reciprocal_condition_number of 1e-14 — has no
+// answer: λ is not determined. (Both agreed to 1e-6 relative on every σ of the test suite,
+// bench_estimate_synthetic, bench_estimate_real and the real lens pairs.)
+std::optional<Eigen::Matrix2d> lambda_covariance(ceres::Problem& problem, double* model_block, double* lambda, int k) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.parameter_blocks = {model_block, lambda};
+  eo.apply_loss_function = true;
+  eo.num_threads = 1;
+  ceres::CRSMatrix J;
+  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
+  const int p = J.num_cols;
+  if (p < k) return std::nullopt;
+  Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(p, p);
+  for (int r = 0; r < J.num_rows; ++r)
+    for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
+      for (int b = a; b < J.rows[r + 1]; ++b) JtJ(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
+  JtJ = JtJ.selfadjointView<Eigen::Upper>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);
+  if (es.info() != Eigen::Success) return std::nullopt;
+  const Eigen::VectorXd& ev = es.eigenvalues();  // ascending
+  if (!(ev(p - 1) > 0.0) || !(ev(0) >= 1e-14 * ev(p - 1))) return std::nullopt;
+  const Eigen::MatrixXd V = es.eigenvectors().bottomRows(k);
+  Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+  c.topLeftCorner(k, k) = V * ev.cwiseInverse().asDiagonal() * V.transpose();
+  if (!c.allFinite()) return std::nullopt;
+  return c;
+}
+
+}  // namespace
+
 TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, std::span<const int> indices,
                           const RefineOptions& opt, RefineSummary* summary) {
   RefineSummary local;
@@ -338,24 +376,17 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     Eigen::Vector2d sigma_l(inf, inf);
     if (residuals > params) {
       const double variance = 2.0 * s.final_cost / (residuals - params);
-      // Ceres logs a covariance it cannot compute as an ERROR line on stderr (through glog);
-      // here that is an answer, not an error of the user's run. Set once, before the first.
+      // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain)
+      // as an ERROR line on stderr (through glog); here that is an answer, not an error of the
+      // user's run. Set once, before the first.
       static const bool quiet = [] {
         FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
         return true;
       }();
       (void)quiet;
-      ceres::Covariance::Options copt;
-      // A JᵀJ too badly conditioned to invert (Compute fails) is an answer here: λ is not
-      // determined, σ stays infinite.
-      copt.algorithm_type = ceres::DENSE_SVD;
-      copt.min_reciprocal_condition_number = 1e-14;
-      ceres::Covariance covariance(copt);
-      double c[4] = {inf, 0.0, 0.0, inf};
-      const std::vector<std::pair<const double*, const double*>> blocks = {{lambda, lambda}};
-      if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(lambda, lambda, c)) {
+      if (const auto c = lambda_covariance(problem, h, lambda, separate ? 2 : 1)) {
         const int k = separate ? 2 : 1;
-        for (int j = 0; j < k; ++j) sigma_l[j] = std::sqrt(std::max(0.0, c[j * k + j] * variance));
+        for (int j = 0; j < k; ++j) sigma_l[j] = std::sqrt(std::max(0.0, (*c)(j, j) * variance));
         if (!separate) sigma_l[1] = sigma_l[0];
         for (int j = 0; j < 2; ++j)
           if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
