@@ -100,6 +100,45 @@ TEST(Refine, HomographyWithSeparateDistortionConvergesUnderNoise) {
   EXPECT_LT(worst, 0.01);  // 300 points at σ = 0.5 px pin λ down to a few thousandths
 }
 
+// The Huber loss on each correspondence's four residuals (inside the refinement's single
+// residual block): the final cost is ½ Σ ρ(|r|²) with ρ(s) = s up to δ², 2δ√s − δ² beyond, and
+// a fifth of the points moved 30 px off the plane do not pull λ away.
+TEST(Refine, HuberObjectiveResistsGrossOutliers) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    Case c = make_case(SceneType::Plane, -0.2, -0.4, 0.5, seed);
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> angle(0.0, 2.0 * M_PI);
+    for (size_t i = 0; i < c.data.x2.size(); i += 5) {
+      const double a = angle(rng);
+      c.data.x2[i] += 30.0 / c.data.s2 * Eigen::Vector2d(std::cos(a), std::sin(a));
+    }
+    TwoViewModel start = c.truth;
+    start.M = perturb(c.truth.M, 1e-3, seed);
+    start.lambda1 = start.lambda2 = -0.3;
+    RefineOptions opt;
+    opt.kind = ModelKind::H;
+    opt.distortion = DistortionMode::Separate;
+    opt.loss_scale_px = 3.0;
+    RefineSummary sum;
+    const TwoViewModel r = refine_model(start, c.data, c.all, opt, &sum);
+    ASSERT_TRUE(sum.usable);
+    EXPECT_LT(std::max(std::abs(r.lambda1 + 0.2), std::abs(r.lambda2 + 0.4)), 0.01);
+    const Eigen::Matrix3d Hinv = r.M.inverse();
+    const double d = opt.loss_scale_px;
+    double expected = 0.0;
+    int beyond = 0;
+    for (int i : c.all) {
+      double res[4];
+      ASSERT_TRUE(h_residuals(r.M, Hinv, r.lambda1, r.lambda2, c.data.x1[i], c.data.x2[i], c.data.s1, c.data.s2, res));
+      const double sq = res[0] * res[0] + res[1] * res[1] + res[2] * res[2] + res[3] * res[3];
+      beyond += sq > d * d;
+      expected += 0.5 * (sq <= d * d ? sq : 2.0 * d * std::sqrt(sq) - d * d);
+    }
+    EXPECT_GT(beyond, 40);  // the moved points are beyond the loss scale
+    EXPECT_NEAR(sum.final_cost, expected, 1e-9 * expected);
+  }
+}
+
 TEST(Refine, SharedTiesAndNoneHoldsLambda) {
   Case c = make_case(SceneType::General, -0.3, -0.3, 0.3, 9);
   TwoViewModel start = c.truth;

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -180,12 +179,12 @@ void lambda_jacobian(const double* J_l1, const double* J_l2, double* out) {
 using ResidualsWithJacobian = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&,
                                        const Eigen::Vector2d&, double, double, double*, double*, double*, double*);
 template <int K, ResidualsWithJacobian Residuals>
-class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
+class ClosedFormCost {
  public:
   ClosedFormCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2)
       : x1_(x1), x2_(x2), s1_(s1), s2_(s2) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
     const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
     const double* lambda = parameters[1];
     double JM[36], Jl1[4], Jl2[4];
@@ -213,12 +212,12 @@ using HCost = ClosedFormCost<K, &h_residuals_jacobian>;
 // The E family: the F residuals of F = K2⁻ᵀ E K1⁻¹, F_ij = E_ij k2_i k1_j with k = (1/f, 1/f, 1),
 // so ∂r/∂E_ij = ∂r/∂F_ij k2_i k1_j.
 template <int K>
-class ECost final : public ceres::SizedCostFunction<4, 9, K> {
+class ECost {
  public:
   ECost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2, const Eigen::Vector2d& focal)
       : f_(x1, x2, s1, s2), k1_(1.0 / focal.x(), 1.0 / focal.x(), 1.0), k2_(1.0 / focal.y(), 1.0 / focal.y(), 1.0) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
     double F[9];
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) F[3 * i + j] = parameters[0][3 * i + j] * k2_[i] * k1_[j];
@@ -236,9 +235,67 @@ class ECost final : public ceres::SizedCostFunction<4, 9, K> {
   Eigen::Vector3d k1_, k2_;
 };
 
-}  // namespace
+// All the correspondences in one residual block. Per block, Ceres's evaluation scaffolding
+// (preparers, Jacobian writers, the loss's correction) cost three times the residuals
+// themselves (callgrind on an H estimate: 41 % of the time in its program evaluator, 13 % in
+// the residuals). The Huber loss ρ becomes part of the residuals: with s = |f|² of one
+// correspondence, f̃ = g f with g = √(ρ(s)/s), so ½|f̃|² = ½ρ(s) — the objective of a Huber
+// loss on each block — and J̃ = g J + 2 g'(s) f (fᵀJ) is its exact Jacobian (J̃ᵀf̃ = ρ'(s) Jᵀf).
+// Inside the loss scale (s ≤ δ², every inlier at the start) g = 1: the same residuals.
+template <int K, class PointCost>
+class BatchedCost final : public ceres::CostFunction {
+ public:
+  BatchedCost(std::vector<PointCost> points, double huber_scale) : points_(std::move(points)), delta_(huber_scale) {
+    set_num_residuals(4 * static_cast<int>(points_.size()));
+    mutable_parameter_block_sizes()->push_back(9);
+    mutable_parameter_block_sizes()->push_back(K);
+  }
 
-namespace {
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    double JM[36], Jl[4 * K];
+    double* local[2] = {JM, Jl};
+    for (size_t i = 0; i < points_.size(); ++i) {
+      double* r = residuals + 4 * i;
+      if (!points_[i].Evaluate(parameters, r, jacobians ? local : nullptr)) return false;
+      const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+      if (delta_ > 0.0 && s > delta_ * delta_) {
+        // ρ(s) = 2δ√s − δ²: g² = 2δ/√s − δ²/s, d(g²)/ds = δ²/s² − δ/s^{3/2}, g' = d(g²)/ds / 2g.
+        const double rs = std::sqrt(s);
+        const double g = std::sqrt(2.0 * delta_ / rs - delta_ * delta_ / s);
+        const double gp = (delta_ * delta_ / (s * s) - delta_ / (s * rs)) / (2.0 * g);
+        if (jacobians) {
+          auto correct = [&](double* J, int cols) {
+            for (int c = 0; c < cols; ++c) {
+              const double fJ = r[0] * J[c] + r[1] * J[cols + c] + r[2] * J[2 * cols + c] + r[3] * J[3 * cols + c];
+              for (int k = 0; k < 4; ++k) J[k * cols + c] = g * J[k * cols + c] + 2.0 * gp * r[k] * fJ;
+            }
+          };
+          correct(JM, 9);
+          correct(Jl, K);
+        }
+        for (int k = 0; k < 4; ++k) r[k] *= g;
+      }
+      if (!jacobians) continue;
+      if (jacobians[0]) std::copy(JM, JM + 36, jacobians[0] + 36 * i);
+      if (jacobians[1]) std::copy(Jl, Jl + 4 * K, jacobians[1] + 4 * K * i);
+    }
+    return true;
+  }
+
+ private:
+  std::vector<PointCost> points_;
+  double delta_;  // Huber scale; ≤ 0: plain least squares
+};
+
+// One BatchedCost on `indices`, a PointCost per correspondence from make(i).
+template <int K, class PointCost, class Make>
+void add_correspondences(ceres::Problem& problem, std::span<const int> indices, double huber_scale, double* model,
+                         double* lambda, Make make) {
+  std::vector<PointCost> points;
+  points.reserve(indices.size());
+  for (int i : indices) points.push_back(make(i));
+  problem.AddResidualBlock(new BatchedCost<K, PointCost>(std::move(points), huber_scale), nullptr, model, lambda);
+}
 
 // The covariance of λ (its k × k block) at the solution of `problem`: (JᵀJ)⁻¹ with J the
 // robustified Jacobian in the manifolds' tangent coordinates, what ceres::Covariance computes
@@ -282,11 +339,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   sum = RefineSummary{};
   if (indices.empty() || !model.M.allFinite()) return model;
 
-  ceres::Problem::Options popt;
-  popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(popt);
-  std::unique_ptr<ceres::LossFunction> loss;
-  if (opt.loss_scale_px > 0) loss = std::make_unique<ceres::HuberLoss>(opt.loss_scale_px);
+  ceres::Problem problem;
+  const double huber = opt.loss_scale_px;  // the Huber loss, inside BatchedCost
 
   const bool separate = opt.distortion == DistortionMode::Separate;
   double lambda[2] = {model.lambda1, model.lambda2};
@@ -304,34 +358,37 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix3d E = k2.asDiagonal() * model.M * k1.asDiagonal();
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Er = nearest_essential(E / E.norm());
     std::copy(Er.data(), Er.data() + 9, h);
-    for (int i : indices) {
-      ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(new ECost<2>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal))
-                   : new ECost<1>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal);
-      problem.AddResidualBlock(cost, loss.get(), h, lambda);
-    }
+    const Eigen::Vector2d focal = *opt.focal;
+    if (separate)
+      add_correspondences<2, ECost<2>>(problem, indices, huber, h, lambda, [&](int i) {
+        return ECost<2>(data.x1[i], data.x2[i], data.s1, data.s2, focal);
+      });
+    else
+      add_correspondences<1, ECost<1>>(problem, indices, huber, h, lambda, [&](int i) {
+        return ECost<1>(data.x1[i], data.x2[i], data.s1, data.s2, focal);
+      });
     problem.SetManifold(h, new EssentialManifold);
   } else if (opt.kind == ModelKind::F) {
     const auto unit = unit_rank_two(model.M);  // exactly rank 2, as the manifold needs
     if (!unit) return model;
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = *unit;
     std::copy(Fr.data(), Fr.data() + 9, h);
-    for (int i : indices) {
-      ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(new FCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
-                   : new FCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
-      problem.AddResidualBlock(cost, loss.get(), h, lambda);
-    }
+    if (separate)
+      add_correspondences<2, FCost<2>>(problem, indices, huber, h, lambda,
+                                         [&](int i) { return FCost<2>(data.x1[i], data.x2[i], data.s1, data.s2); });
+    else
+      add_correspondences<1, FCost<1>>(problem, indices, huber, h, lambda,
+                                         [&](int i) { return FCost<1>(data.x1[i], data.x2[i], data.s1, data.s2); });
     problem.SetManifold(h, new RankTwoManifold);
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
-    for (int i : indices) {
-      ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(new HCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
-                   : new HCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
-      problem.AddResidualBlock(cost, loss.get(), h, lambda);
-    }
+    if (separate)
+      add_correspondences<2, HCost<2>>(problem, indices, huber, h, lambda,
+                                         [&](int i) { return HCost<2>(data.x1[i], data.x2[i], data.s1, data.s2); });
+    else
+      add_correspondences<1, HCost<1>>(problem, indices, huber, h, lambda,
+                                         [&](int i) { return HCost<1>(data.x1[i], data.x2[i], data.s1, data.s2); });
     problem.SetManifold(h, new ceres::SphereManifold<9>);
   }
   // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
