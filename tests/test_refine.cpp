@@ -52,6 +52,19 @@ Eigen::Matrix3d perturb(const Eigen::Matrix3d& M, double amount, uint64_t seed) 
   return M + amount * M.norm() * Eigen::Matrix3d::Random();
 }
 
+// H with separate λ's refined from the truth perturbed and both λ's at −0.3, Huber loss at 3 px.
+constexpr double kHuberPx = 3.0;
+TwoViewModel refine_h_separate(const Case& c, uint64_t seed, RefineSummary* sum) {
+  TwoViewModel start = c.truth;
+  start.M = perturb(c.truth.M, 1e-3, seed);
+  start.lambda1 = start.lambda2 = -0.3;
+  RefineOptions opt;
+  opt.kind = ModelKind::H;
+  opt.distortion = DistortionMode::Separate;
+  opt.loss_scale_px = kHuberPx;
+  return refine_model(start, c.data, c.all, opt, sum);
+}
+
 }  // namespace
 
 TEST(Refine, FundamentalWithSeparateDistortionConverges) {
@@ -85,15 +98,8 @@ TEST(Refine, HomographyWithSeparateDistortionConvergesUnderNoise) {
   double worst = 0.0;
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     Case c = make_case(SceneType::Plane, -0.2, -0.4, 0.5, seed);
-    TwoViewModel start = c.truth;
-    start.M = perturb(c.truth.M, 1e-3, seed);
-    start.lambda1 = start.lambda2 = -0.3;
-    RefineOptions opt;
-    opt.kind = ModelKind::H;
-    opt.distortion = DistortionMode::Separate;
-    opt.loss_scale_px = 3.0;
     RefineSummary sum;
-    const TwoViewModel r = refine_model(start, c.data, c.all, opt, &sum);
+    const TwoViewModel r = refine_h_separate(c, seed, &sum);
     ASSERT_TRUE(sum.usable);
     worst = std::max({worst, std::abs(r.lambda1 + 0.2), std::abs(r.lambda2 + 0.4)});
   }
@@ -112,19 +118,12 @@ TEST(Refine, HuberObjectiveResistsGrossOutliers) {
       const double a = angle(rng);
       c.data.x2[i] += 30.0 / c.data.s2 * Eigen::Vector2d(std::cos(a), std::sin(a));
     }
-    TwoViewModel start = c.truth;
-    start.M = perturb(c.truth.M, 1e-3, seed);
-    start.lambda1 = start.lambda2 = -0.3;
-    RefineOptions opt;
-    opt.kind = ModelKind::H;
-    opt.distortion = DistortionMode::Separate;
-    opt.loss_scale_px = 3.0;
     RefineSummary sum;
-    const TwoViewModel r = refine_model(start, c.data, c.all, opt, &sum);
+    const TwoViewModel r = refine_h_separate(c, seed, &sum);
     ASSERT_TRUE(sum.usable);
     EXPECT_LT(std::max(std::abs(r.lambda1 + 0.2), std::abs(r.lambda2 + 0.4)), 0.01);
     const Eigen::Matrix3d Hinv = r.M.inverse();
-    const double d = opt.loss_scale_px;
+    const double d = kHuberPx;
     double expected = 0.0;
     int beyond = 0;
     for (int i : c.all) {
