@@ -440,6 +440,12 @@ namespace {
 // (h_min_inliers_of_interest): on the real pairs of bench_estimate_real a full search among
 // the leftovers made the estimate 1.5× slower.
 constexpr int kMinSecondMotion = 30;
+// ... and the H must hold this share of the leftovers: the next motion of a scene (a planar
+// object in front of a static background) is most of what the reported model leaves, the rest
+// are mismatches. Proving that no H with 30 of some 170 leftovers exists ran the search to its
+// iteration cap (7,000 samples at 0.999 confidence): 233 of the 1435 ms of radmatch pair on a
+// real whiteboard pair, whose H holds all but one of its inliers on one side of the centre.
+constexpr double kSecondMotionShare = 0.25;
 
 // TwoViewEstimate::second_motion: when the reported model's λ is not determined, an H among
 // the correspondences that it does not explain, with every check of its λ.
@@ -458,7 +464,9 @@ void search_second_motion(const TwoViewData& data, DistortionMode mode, const Es
   SecondMotion sm;
   sm.remaining = static_cast<int>(remaining.size());
   EstimateOptions ho = o;
-  ho.ransac.h_min_inliers_of_interest = std::max(o.ransac.h_min_inliers_of_interest, kMinSecondMotion);
+  ho.ransac.h_min_inliers_of_interest =
+      std::max({o.ransac.h_min_inliers_of_interest, kMinSecondMotion,
+                static_cast<int>(std::ceil(kSecondMotionShare * static_cast<double>(remaining.size())))});
   const FamilyResult h = estimate_family(data, remaining, ModelKind::H, mode, ho, order);
   if (!h.found)
     sm.failure = h.failure;
