@@ -287,18 +287,26 @@ class BatchedCost final : public ceres::CostFunction {
   double delta_;  // Huber scale; ≤ 0: plain least squares
 };
 
-// One BatchedCost on `indices`, a PointCost per correspondence from make(i).
-template <int K, class PointCost, class Make>
-void add_correspondences(ceres::Problem& problem, std::span<const int> indices, double huber_scale, double* model,
-                         double* lambda, Make make) {
-  std::vector<PointCost> points;
-  points.reserve(indices.size());
-  for (int i : indices) points.push_back(make(i));
-  problem.AddResidualBlock(new BatchedCost<K, PointCost>(std::move(points), huber_scale), nullptr, model, lambda);
+// One BatchedCost of Cost<K> on `indices`: K = 2 for separate λ's, else 1. Each correspondence's
+// cost is Cost<K>(x1, x2, s1, s2, extra...).
+template <template <int> class Cost, class... Extra>
+void add_correspondences(ceres::Problem& problem, const TwoViewData& data, std::span<const int> indices,
+                         bool separate, double huber_scale, double* model, double* lambda, const Extra&... extra) {
+  auto add = [&]<int K>() {
+    std::vector<Cost<K>> points;
+    points.reserve(indices.size());
+    for (int i : indices) points.emplace_back(data.x1[i], data.x2[i], data.s1, data.s2, extra...);
+    problem.AddResidualBlock(new BatchedCost<K, Cost<K>>(std::move(points), huber_scale), nullptr, model, lambda);
+  };
+  if (separate)
+    add.template operator()<2>();
+  else
+    add.template operator()<1>();
 }
 
 // The covariance of λ (its k × k block) at the solution of `problem`: (JᵀJ)⁻¹ with J the
-// robustified Jacobian in the manifolds' tangent coordinates, what ceres::Covariance computes
+// Jacobian in the manifolds' tangent coordinates (robustified: the Huber loss is inside
+// BatchedCost), what ceres::Covariance computes
 // with DENSE_SVD, but from JᵀJ (at most 10 × 10) instead of an SVD of the whole Jacobian (four
 // rows per correspondence; it was a tenth of an H estimate's time). JᵀJ too badly conditioned
 // to invert — an eigenvalue below 1e-14 of the largest, the singular values of J below 1e-7 of
@@ -308,7 +316,6 @@ void add_correspondences(ceres::Problem& problem, std::span<const int> indices, 
 std::optional<Eigen::Matrix2d> lambda_covariance(ceres::Problem& problem, double* model_block, double* lambda, int k) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = {model_block, lambda};
-  eo.apply_loss_function = true;
   eo.num_threads = 1;
   ceres::CRSMatrix J;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
@@ -358,37 +365,19 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix3d E = k2.asDiagonal() * model.M * k1.asDiagonal();
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Er = nearest_essential(E / E.norm());
     std::copy(Er.data(), Er.data() + 9, h);
-    const Eigen::Vector2d focal = *opt.focal;
-    if (separate)
-      add_correspondences<2, ECost<2>>(problem, indices, huber, h, lambda, [&](int i) {
-        return ECost<2>(data.x1[i], data.x2[i], data.s1, data.s2, focal);
-      });
-    else
-      add_correspondences<1, ECost<1>>(problem, indices, huber, h, lambda, [&](int i) {
-        return ECost<1>(data.x1[i], data.x2[i], data.s1, data.s2, focal);
-      });
+    add_correspondences<ECost>(problem, data, indices, separate, huber, h, lambda, *opt.focal);
     problem.SetManifold(h, new EssentialManifold);
   } else if (opt.kind == ModelKind::F) {
     const auto unit = unit_rank_two(model.M);  // exactly rank 2, as the manifold needs
     if (!unit) return model;
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = *unit;
     std::copy(Fr.data(), Fr.data() + 9, h);
-    if (separate)
-      add_correspondences<2, FCost<2>>(problem, indices, huber, h, lambda,
-                                         [&](int i) { return FCost<2>(data.x1[i], data.x2[i], data.s1, data.s2); });
-    else
-      add_correspondences<1, FCost<1>>(problem, indices, huber, h, lambda,
-                                         [&](int i) { return FCost<1>(data.x1[i], data.x2[i], data.s1, data.s2); });
+    add_correspondences<FCost>(problem, data, indices, separate, huber, h, lambda);
     problem.SetManifold(h, new RankTwoManifold);
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
-    if (separate)
-      add_correspondences<2, HCost<2>>(problem, indices, huber, h, lambda,
-                                         [&](int i) { return HCost<2>(data.x1[i], data.x2[i], data.s1, data.s2); });
-    else
-      add_correspondences<1, HCost<1>>(problem, indices, huber, h, lambda,
-                                         [&](int i) { return HCost<1>(data.x1[i], data.x2[i], data.s1, data.s2); });
+    add_correspondences<HCost>(problem, data, indices, separate, huber, h, lambda);
     problem.SetManifold(h, new ceres::SphereManifold<9>);
   }
   // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
@@ -433,9 +422,9 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     Eigen::Vector2d sigma_l(inf, inf);
     if (residuals > params) {
       const double variance = 2.0 * s.final_cost / (residuals - params);
-      // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain)
-      // as an ERROR line on stderr (through glog); here that is an answer, not an error of the
-      // user's run. Set once, before the first.
+      // Ceres logs an evaluation it cannot use (a non-finite residual or Jacobian) as an ERROR
+      // line on stderr (through glog); here that is an answer (σ stays infinite), not an error
+      // of the user's run. Set once, before the first.
       static const bool quiet = [] {
         FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
         return true;
