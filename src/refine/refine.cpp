@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -179,12 +180,12 @@ void lambda_jacobian(const double* J_l1, const double* J_l2, double* out) {
 using ResidualsWithJacobian = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&,
                                        const Eigen::Vector2d&, double, double, double*, double*, double*, double*);
 template <int K, ResidualsWithJacobian Residuals>
-class ClosedFormCost {
+class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
  public:
   ClosedFormCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2)
       : x1_(x1), x2_(x2), s1_(s1), s2_(s2) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
     const double* lambda = parameters[1];
     double JM[36], Jl1[4], Jl2[4];
@@ -212,12 +213,12 @@ using HCost = ClosedFormCost<K, &h_residuals_jacobian>;
 // The E family: the F residuals of F = K2⁻ᵀ E K1⁻¹, F_ij = E_ij k2_i k1_j with k = (1/f, 1/f, 1),
 // so ∂r/∂E_ij = ∂r/∂F_ij k2_i k1_j.
 template <int K>
-class ECost {
+class ECost final : public ceres::SizedCostFunction<4, 9, K> {
  public:
   ECost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2, const Eigen::Vector2d& focal)
       : f_(x1, x2, s1, s2), k1_(1.0 / focal.x(), 1.0 / focal.x(), 1.0), k2_(1.0 / focal.y(), 1.0 / focal.y(), 1.0) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     double F[9];
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) F[3 * i + j] = parameters[0][3 * i + j] * k2_[i] * k1_[j];
@@ -235,78 +236,12 @@ class ECost {
   Eigen::Vector3d k1_, k2_;
 };
 
-// All the correspondences in one residual block. Per block, Ceres's evaluation scaffolding
-// (preparers, Jacobian writers, the loss's correction) cost three times the residuals
-// themselves (callgrind on an H estimate: 41 % of the time in its program evaluator, 13 % in
-// the residuals). The Huber loss ρ becomes part of the residuals: with s = |f|² of one
-// correspondence, f̃ = g f with g = √(ρ(s)/s), so ½|f̃|² = ½ρ(s) — the objective of a Huber
-// loss on each block — and J̃ = g J + 2 g'(s) f (fᵀJ) is its exact Jacobian (J̃ᵀf̃ = ρ'(s) Jᵀf).
-// Inside the loss scale (s ≤ δ², every inlier at the start) g = 1: the same residuals.
-template <int K, class PointCost>
-class BatchedCost final : public ceres::CostFunction {
- public:
-  BatchedCost(std::vector<PointCost> points, double huber_scale) : points_(std::move(points)), delta_(huber_scale) {
-    set_num_residuals(4 * static_cast<int>(points_.size()));
-    mutable_parameter_block_sizes()->push_back(9);
-    mutable_parameter_block_sizes()->push_back(K);
-  }
+}  // namespace
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
-    double JM[36], Jl[4 * K];
-    double* local[2] = {JM, Jl};
-    for (size_t i = 0; i < points_.size(); ++i) {
-      double* r = residuals + 4 * i;
-      if (!points_[i].Evaluate(parameters, r, jacobians ? local : nullptr)) return false;
-      const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
-      if (delta_ > 0.0 && s > delta_ * delta_) {
-        // ρ(s) = 2δ√s − δ²: g² = 2δ/√s − δ²/s, d(g²)/ds = δ²/s² − δ/s^{3/2}, g' = d(g²)/ds / 2g.
-        const double rs = std::sqrt(s);
-        const double g = std::sqrt(2.0 * delta_ / rs - delta_ * delta_ / s);
-        const double gp = (delta_ * delta_ / (s * s) - delta_ / (s * rs)) / (2.0 * g);
-        if (jacobians) {
-          auto correct = [&](double* J, int cols) {
-            for (int c = 0; c < cols; ++c) {
-              const double fJ = r[0] * J[c] + r[1] * J[cols + c] + r[2] * J[2 * cols + c] + r[3] * J[3 * cols + c];
-              for (int k = 0; k < 4; ++k) J[k * cols + c] = g * J[k * cols + c] + 2.0 * gp * r[k] * fJ;
-            }
-          };
-          correct(JM, 9);
-          correct(Jl, K);
-        }
-        for (int k = 0; k < 4; ++k) r[k] *= g;
-      }
-      if (!jacobians) continue;
-      if (jacobians[0]) std::copy(JM, JM + 36, jacobians[0] + 36 * i);
-      if (jacobians[1]) std::copy(Jl, Jl + 4 * K, jacobians[1] + 4 * K * i);
-    }
-    return true;
-  }
-
- private:
-  std::vector<PointCost> points_;
-  double delta_;  // Huber scale; ≤ 0: plain least squares
-};
-
-// One BatchedCost of Cost<K> on `indices`: K = 2 for separate λ's, else 1. Each correspondence's
-// cost is Cost<K>(x1, x2, s1, s2, extra...).
-template <template <int> class Cost, class... Extra>
-void add_correspondences(ceres::Problem& problem, const TwoViewData& data, std::span<const int> indices,
-                         bool separate, double huber_scale, double* model, double* lambda, const Extra&... extra) {
-  auto add = [&]<int K>() {
-    std::vector<Cost<K>> points;
-    points.reserve(indices.size());
-    for (int i : indices) points.emplace_back(data.x1[i], data.x2[i], data.s1, data.s2, extra...);
-    problem.AddResidualBlock(new BatchedCost<K, Cost<K>>(std::move(points), huber_scale), nullptr, model, lambda);
-  };
-  if (separate)
-    add.template operator()<2>();
-  else
-    add.template operator()<1>();
-}
+namespace {
 
 // The covariance of λ (its k × k block) at the solution of `problem`: (JᵀJ)⁻¹ with J the
-// Jacobian in the manifolds' tangent coordinates (robustified: the Huber loss is inside
-// BatchedCost), what ceres::Covariance computes
+// robustified Jacobian in the manifolds' tangent coordinates, what ceres::Covariance computes
 // with DENSE_SVD, but from JᵀJ (at most 10 × 10) instead of an SVD of the whole Jacobian (four
 // rows per correspondence; it was a tenth of an H estimate's time). JᵀJ too badly conditioned
 // to invert — an eigenvalue below 1e-14 of the largest, the singular values of J below 1e-7 of
@@ -316,6 +251,7 @@ void add_correspondences(ceres::Problem& problem, const TwoViewData& data, std::
 std::optional<Eigen::Matrix2d> lambda_covariance(ceres::Problem& problem, double* model_block, double* lambda, int k) {
   ceres::Problem::EvaluateOptions eo;
   eo.parameter_blocks = {model_block, lambda};
+  eo.apply_loss_function = true;
   eo.num_threads = 1;
   ceres::CRSMatrix J;
   if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
@@ -346,8 +282,11 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   sum = RefineSummary{};
   if (indices.empty() || !model.M.allFinite()) return model;
 
-  ceres::Problem problem;
-  const double huber = opt.loss_scale_px;  // the Huber loss, inside BatchedCost
+  ceres::Problem::Options popt;
+  popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(popt);
+  std::unique_ptr<ceres::LossFunction> loss;
+  if (opt.loss_scale_px > 0) loss = std::make_unique<ceres::HuberLoss>(opt.loss_scale_px);
 
   const bool separate = opt.distortion == DistortionMode::Separate;
   double lambda[2] = {model.lambda1, model.lambda2};
@@ -365,19 +304,34 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix3d E = k2.asDiagonal() * model.M * k1.asDiagonal();
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Er = nearest_essential(E / E.norm());
     std::copy(Er.data(), Er.data() + 9, h);
-    add_correspondences<ECost>(problem, data, indices, separate, huber, h, lambda, *opt.focal);
+    for (int i : indices) {
+      ceres::CostFunction* cost =
+          separate ? static_cast<ceres::CostFunction*>(new ECost<2>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal))
+                   : new ECost<1>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal);
+      problem.AddResidualBlock(cost, loss.get(), h, lambda);
+    }
     problem.SetManifold(h, new EssentialManifold);
   } else if (opt.kind == ModelKind::F) {
     const auto unit = unit_rank_two(model.M);  // exactly rank 2, as the manifold needs
     if (!unit) return model;
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = *unit;
     std::copy(Fr.data(), Fr.data() + 9, h);
-    add_correspondences<FCost>(problem, data, indices, separate, huber, h, lambda);
+    for (int i : indices) {
+      ceres::CostFunction* cost =
+          separate ? static_cast<ceres::CostFunction*>(new FCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
+                   : new FCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
+      problem.AddResidualBlock(cost, loss.get(), h, lambda);
+    }
     problem.SetManifold(h, new RankTwoManifold);
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
-    add_correspondences<HCost>(problem, data, indices, separate, huber, h, lambda);
+    for (int i : indices) {
+      ceres::CostFunction* cost =
+          separate ? static_cast<ceres::CostFunction*>(new HCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
+                   : new HCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
+      problem.AddResidualBlock(cost, loss.get(), h, lambda);
+    }
     problem.SetManifold(h, new ceres::SphereManifold<9>);
   }
   // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
@@ -422,9 +376,9 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     Eigen::Vector2d sigma_l(inf, inf);
     if (residuals > params) {
       const double variance = 2.0 * s.final_cost / (residuals - params);
-      // Ceres logs an evaluation it cannot use (a non-finite residual or Jacobian) as an ERROR
-      // line on stderr (through glog); here that is an answer (σ stays infinite), not an error
-      // of the user's run. Set once, before the first.
+      // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain)
+      // as an ERROR line on stderr (through glog); here that is an answer, not an error of the
+      // user's run. Set once, before the first.
       static const bool quiet = [] {
         FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
         return true;
