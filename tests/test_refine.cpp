@@ -106,8 +106,9 @@ TEST(Refine, HomographyWithSeparateDistortionConvergesUnderNoise) {
   EXPECT_LT(worst, 0.01);  // 300 points at σ = 0.5 px pin λ down to a few thousandths
 }
 
-// The Huber loss on each correspondence's four residuals: the final cost is ½ Σ ρ(|r|²) with ρ(s) = s up to δ², 2δ√s − δ² beyond, and
-// a fifth of the points moved 30 px off the plane do not pull λ away.
+// The Huber loss on each correspondence's four residuals: the final cost is ½ Σ ρ(|r|²) with
+// ρ(s) = s up to δ², 2δ√s − δ² beyond, and a fifth of the points moved 30 px off the plane do
+// not pull λ away.
 TEST(Refine, HuberObjectiveResistsGrossOutliers) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     Case c = make_case(SceneType::Plane, -0.2, -0.4, 0.5, seed);
