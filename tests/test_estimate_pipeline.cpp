@@ -427,6 +427,31 @@ TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
   EXPECT_EQ(separate_kept, 4);
 }
 
+// One λ asked for two different lenses (images of one size get a shared λ by default): the
+// compromise it finds is no measurement of either, and the report says so and why; one lens
+// seen twice keeps its determined λ. (Planes: a shared F over two lenses can also settle in a
+// basin where both refit alike — a general scene at −0.16 / −0.24 gave −1.18 — which no refit
+// from it reveals.)
+TEST(EstimatePipeline, SharedLambdaOverTwoLensesIsNotDetermined) {
+  int named = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.distortion = DistortionMode::Shared;
+    o.ransac.seed = seed;
+    const auto two = estimate_two_view(make(synth::SceneType::Plane, -0.16, -0.24, 0.3, seed).input, o);
+    ASSERT_TRUE(two.found) << two.failure;
+    const LambdaCertainty& c2 = two.models.at(ModelKind::H).lambda_certainty;
+    EXPECT_FALSE(c2.determined) << "seed " << seed;
+    named += c2.reason.find("distortions differ") != std::string::npos;
+    const auto one = estimate_two_view(make(synth::SceneType::Plane, -0.2, -0.2, 0.3, seed).input, o);
+    ASSERT_TRUE(one.found) << one.failure;
+    const LambdaCertainty& c1 = one.models.at(ModelKind::H).lambda_certainty;
+    EXPECT_TRUE(c1.determined) << "seed " << seed << ": " << c1.reason;
+  }
+  EXPECT_GE(named, 3);
+}
+
 // A model that RANSAC was unlikely ever to sample from clean data (20 of 200 correspondences
 // right: 10,000 samples of 5 held an outlier-free one with probability 0.1) may be a chance
 // fit: whatever its covariance says, its λ is not determined. With 60 % inliers it is.

@@ -101,6 +101,38 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
   return std::nullopt;
 }
 
+// Does one λ for both images stand for two different lenses (two cameras, or one zoom lens at
+// two settings)? The shared model is refitted with λ1 and λ2 free on the same inliers; when
+// they differ by more than three standard deviations of λ1 − λ2 and by more than
+// kHalvesTolerance, the shared λ is a compromise between them, not a measurement of either.
+// Measured on the annotated real pairs (bench_estimate_real's and radmatch pair's models):
+// copies distorted by −0.1 and −0.3 refit 0.08 to 0.25 apart at 3 to 24 standard deviations
+// (a zoom pair's shared λ was +0.088 ± 0.002, its refit −0.05 and −0.22); pairs of one camera
+// refit at most 0.038 apart (the same zoom pair undistorted), 0.035 otherwise, though at up to
+// 21 standard deviations: a real lens is not exactly a division model.
+constexpr int kSeparateRefitIterations = 10;
+
+std::optional<std::string> distortions_differ(const TwoViewModel& model, const TwoViewData& d,
+                                              const std::vector<int>& inliers, ModelKind kind, double threshold_px,
+                                              const EstimateOptions& o) {
+  // Started at the shared optimum, a few LM steps reach the separate one (kSeparateRefitIterations).
+  RefineOptions ro = RefineOptions::for_family(kind, DistortionMode::Separate, threshold_px, o.lambda_range,
+                                               std::min(o.refinement.max_iterations, kSeparateRefitIterations));
+  ro.lambda_sigma = true;
+  ro.focal = essential_focal(o, d, kind);
+  RefineSummary rs;
+  const TwoViewModel m = refine_model(model, d, inliers, ro, &rs);
+  if (!rs.usable || !rs.lambda_sigma || !rs.lambda_difference_sigma) return std::nullopt;
+  const double diff = std::abs(m.lambda1 - m.lambda2), s = *rs.lambda_difference_sigma;
+  if (!(diff > 3.0 * s && diff > kHalvesTolerance)) return std::nullopt;
+  char why[300];
+  std::snprintf(why, sizeof why,
+                "the two images' distortions differ: with one lambda each, %.3f +- %.3f and %.3f +- %.3f (%.1f standard "
+                "deviations apart), so a shared lambda measures neither lens (use --distortion separate)",
+                m.lambda1, (*rs.lambda_sigma)[0], m.lambda2, (*rs.lambda_sigma)[1], diff / s);
+  return std::string(why);
+}
+
 }  // namespace
 
 // The standard deviations of λ at a refined model (no step: the covariance at the model
@@ -158,7 +190,9 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
   }
   // Twice the points that determine a model of the family (not the generator's sample).
   const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(minimal_solver(kind, mode).sample_size));
-  return halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half);
+  if (auto halves = halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half)) return halves;
+  if (mode == DistortionMode::Shared) return distortions_differ(model, d, inliers, kind, threshold_px, o);
+  return std::nullopt;
 }
 
 // F and H measure the same lens. When their distortion models' λ's differ by more than three

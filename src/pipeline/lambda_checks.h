@@ -1,7 +1,7 @@
 // How sure a model's λ is (pipeline/two_view_estimate.h: LambdaCertainty): its standard
 // deviation from the refinement, and the reasons a small σ is still no measurement of the
-// lens — a chance fit, a fan of matches, halves of the inliers that disagree, F and H that
-// disagree. They set LambdaCertainty::determined and its reason, never the model.
+// lens — a chance fit, a fan of matches, halves of the inliers that disagree, a shared λ over
+// two different lenses, F and H that disagree. They set LambdaCertainty::determined and its reason, never the model.
 #pragma once
 
 #include <optional>
@@ -22,7 +22,7 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
 // Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`
 // samples of `sample_size` were unlikely to hold a clean one; (F) a fan of matches holds more
 // than a fifth of the inliers; the two halves of the inliers disagree, or one is too small to
-// compare.
+// compare; (shared λ) refitted with one λ per image, the two differ.
 std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& data,
                                         const std::vector<int>& inliers, ModelKind kind, DistortionMode mode,
                                         double threshold_px, int sample_size, int iterations,

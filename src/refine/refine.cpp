@@ -388,6 +388,10 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
         const int k = separate ? 2 : 1;
         for (int j = 0; j < k; ++j) sigma_l[j] = std::sqrt(std::max(0.0, (*c)(j, j) * variance));
         if (!separate) sigma_l[1] = sigma_l[0];
+        else {
+          const double d = std::sqrt(std::max(0.0, ((*c)(0, 0) + (*c)(1, 1) - 2.0 * (*c)(0, 1)) * variance));
+          sum.lambda_difference_sigma = std::isfinite(d) ? d : inf;
+        }
         for (int j = 0; j < 2; ++j)
           if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
       }

@@ -55,6 +55,9 @@ struct RefineSummary {
   // manifolds) scaled by the residual variance σ̂² = Σr² / (residuals − parameters). Infinite
   // when JᵀJ is singular in λ's direction: the data do not determine λ.
   std::optional<Eigen::Vector2d> lambda_sigma;
+  // With RefineOptions::lambda_sigma and separate λ's: the standard deviation of λ1 − λ2, by
+  // the same covariance (with its off-diagonal term).
+  std::optional<double> lambda_difference_sigma;
 };
 
 // Refines `model` on the correspondences `indices` of `data`. Returns the refined model
