@@ -190,7 +190,9 @@ void add_estimate_command(CLI::App& app, Action& run) {
   auto* i2 = cmd->add_option("--image2", opt->image2, "Image 2 (its size is read)");
   s1->excludes(i1);
   s2->excludes(i2);
-  cmd->add_option("--center1", opt->center1, "Distortion centre of image 1 X,Y in pixels (default: image centre)");
+  cmd->add_option("--center1", opt->center1,
+                  "Distortion centre of image 1 X,Y in pixels (default: image centre; given for both images, taken "
+                  "as exact in lambda's sigma)");
   cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)");
   cmd->add_flag("--strict", opt->strict,
                 "Refuse a correspondence with a point outside its image (default: keep those within 2 px of the "
@@ -206,7 +208,9 @@ void add_estimate_command(CLI::App& app, Action& run) {
     int w1 = 0, h1 = 0, w2 = 0, h2 = 0;
     if (!opt->image1.empty()) read_image_size(opt->image1, &w1, &h1); else parse_size(opt->size1, w1, h1);
     if (!opt->image2.empty()) read_image_size(opt->image2, &w2, &h2); else parse_size(opt->size2, w2, h2);
-    const EstimateOptions eo = to_estimate_options(opt->est);
+    EstimateOptions eo = to_estimate_options(opt->est);
+    // Both distortion centres given: taken as known exactly (no centre part in λ's σ).
+    if (!opt->center1.empty() && !opt->center2.empty()) eo.center_sigma = 0.0;
     if (opt->est.json != "-")
       refuse_overwriting_input(opt->est.json, {opt->matches, opt->image1, opt->image2}, "--json " + opt->est.json);
     MatchesFile m = read_matches_file(opt->matches, opt->score_column);

@@ -24,12 +24,13 @@ struct Data {
   EstimateInput input;
 };
 
-Data make(synth::SceneType type, double l1, double l2, double outliers, uint64_t seed, int n = 400) {
+Data make(synth::SceneType type, double l1, double l2, double outliers, uint64_t seed, int n = 400,
+          double noise_px = 0.5) {
   synth::SceneParams p;
   p.scene = type;
   p.lambda1 = l1;
   p.lambda2 = l2;
-  p.noise_px = 0.5;
+  p.noise_px = noise_px;
   p.outlier_fraction = outliers;
   p.n = n;
   p.seed = seed;
@@ -731,4 +732,53 @@ TEST(EstimatePipeline, DegenerateFOrELambdaIsNotDetermined) {
   const auto r = estimate_two_view(general.input, o);
   ASSERT_TRUE(r.found) << r.failure;
   EXPECT_TRUE(r.models.at(ModelKind::F).lambda_certainty.determined) << r.models.at(ModelKind::F).lambda_certainty.reason;
+}
+
+// A shared λ's σ includes its dependence on the distortion centre (EstimateOptions::
+// center_sigma): moving both images' centre by center_sigma along x and along y changes the
+// estimated λ by what sigma_center says (noise-free correspondences on a patch right of the
+// centre, as a chessboard held there, so that the change is the centre's alone).
+TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
+  int compared = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const Data d = make(synth::SceneType::Plane, -0.4, -0.4, 0.0, seed, 2000, 0.0);
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.distortion = DistortionMode::Shared;
+    o.ransac.seed = seed;
+    EstimateInput patch = d.input;
+    patch.x1.clear();
+    patch.x2.clear();
+    for (size_t i = 0; i < d.input.x1.size(); ++i)
+      if (const Eigen::Vector2d x = (d.input.x1[i] - d.input.image1.center) / d.input.image1.scale;
+          x.x() > 0.3 && x.x() < 0.8 && std::abs(x.y()) < 0.3) {
+        patch.x1.push_back(d.input.x1[i]);
+        patch.x2.push_back(d.input.x2[i]);
+      }
+    ASSERT_GE(patch.x1.size(), 60u);
+    const auto base = estimate_two_view(patch, o);
+    ASSERT_TRUE(base.found) << base.failure;
+    const ModelEstimate& h = base.models.at(ModelKind::H);
+    const LambdaCertainty& c = h.lambda_certainty;
+    ASSERT_TRUE(c.sigma && c.sigma_center && c.fit_sigma());
+    EXPECT_NEAR(c.sigma->x(), std::hypot(c.fit_sigma()->x(), c.sigma_center->x()), 1e-12);
+    double moved2 = 0.0;
+    for (int axis = 0; axis < 2; ++axis) {
+      EstimateInput shifted = patch;  // the centre moved by +shift: every pixel by −shift
+      for (auto* xs : {&shifted.x1, &shifted.x2})
+        for (Eigen::Vector2d& x : *xs) x[axis] -= o.center_sigma * patch.image1.scale;
+      const auto r = estimate_two_view(shifted, o);
+      ASSERT_TRUE(r.found) << r.failure;
+      moved2 += std::pow(r.models.at(ModelKind::H).lambda1 - h.lambda1, 2);
+    }
+    EXPECT_NEAR(std::sqrt(moved2), c.sigma_center->x(), 0.15 * c.sigma_center->x()) << "seed " << seed;
+    ++compared;
+    // A centre known exactly: no centre part.
+    EstimateOptions known = o;
+    known.center_sigma = 0.0;
+    const auto k = estimate_two_view(patch, known);
+    ASSERT_TRUE(k.found) << k.failure;
+    EXPECT_FALSE(k.models.at(ModelKind::H).lambda_certainty.sigma_center.has_value());
+  }
+  EXPECT_EQ(compared, 4);
 }

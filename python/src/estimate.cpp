@@ -109,11 +109,14 @@ py::object estimate(const py::handle& x1, const py::handle& x2, const py::handle
                     const py::kwargs& kwargs) {
   Kwargs kw(kwargs, "estimate");
   EstimateInput in;
-  in.image1 = image_info(size1, kw.take_object("center1"), "size1", "center1");
-  in.image2 = image_info(size2, kw.take_object("center2"), "size2", "center2");
+  const py::object center1 = kw.take_object("center1"), center2 = kw.take_object("center2");
+  in.image1 = image_info(size1, center1, "size1", "center1");
+  in.image2 = image_info(size2, center2, "size2", "center2");
   const py::object scores = kw.take_object("scores");
   const bool strict = kw.take<bool>("strict").value_or(false);
-  const EstimateOptions o = estimate_options(kw);
+  EstimateOptions o = estimate_options(kw);
+  // Both distortion centres given: taken as known exactly (no centre part in λ's σ), as the CLI.
+  if (!center1.is_none() && !center2.is_none()) o.center_sigma = 0.0;
   kw.finish();
 
   MatchesFile m;

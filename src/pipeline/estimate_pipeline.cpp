@@ -176,6 +176,8 @@ void EstimateOptions::check() const {
     throw OptionError("seed_score_cutoff", "must be in [0, 1]");
   if (refinement.max_iterations < 1) throw OptionError("refinement_iterations", "must be at least 1");
   if (!(max_lambda_sigma > 0.0)) throw OptionError("max_lambda_sigma", "must be positive");
+  if (!(center_sigma >= 0.0 && std::isfinite(center_sigma)))
+    throw OptionError("center_sigma", "must be finite and not negative");
   if (focal1_px && !positive(*focal1_px)) throw OptionError("focal1", "must be a positive number of pixels");
   if (focal2_px && !positive(*focal2_px)) throw OptionError("focal2", "must be a positive number of pixels");
   if (focal1_px.has_value() != focal2_px.has_value())

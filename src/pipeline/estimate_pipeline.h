@@ -70,6 +70,10 @@ struct EstimateOptions {
   // λ is "determined" when its standard deviation from the refinement (both λ's for separate
   // distortion) is at most this, in normalised units (LambdaCertainty in two_view_estimate.h).
   double max_lambda_sigma = 0.02;
+  // How far (one standard deviation, normalised units: a fraction of s) a lens's distortion
+  // centre may lie from the assumed one: its effect on λ is part of λ's σ
+  // (LambdaCertainty::sigma_center). 0: the centre is known exactly.
+  double center_sigma = 0.02;
   // DEGENSAC for F from 7-point samples (the default generators, robust/degeneracy.h): samples
   // dominated by a plane are completed by plane and parallax. Off: the search as before it.
   bool degeneracy_check = true;

@@ -15,7 +15,8 @@
 namespace radmatch {
 
 // The standard deviations of λ at a refined model (the covariance at the model itself, no
-// step) and whether they are below EstimateOptions::max_lambda_sigma.
+// step, and the part of the distortion centre's uncertainty, EstimateOptions::center_sigma)
+// and whether they are below EstimateOptions::max_lambda_sigma.
 LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& data, const std::vector<int>& inliers,
                                  ModelKind kind, DistortionMode mode, double threshold_px, const EstimateOptions& options);
 

@@ -32,6 +32,9 @@ nlohmann::json model_json(const ModelEstimate& m) {
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   mj["lambda_sigma"] = c.sigma ? nlohmann::json::array({finite_or_null(c.sigma->x()), finite_or_null(c.sigma->y())})
                                : nlohmann::json(nullptr);
+  if (c.sigma_center)
+    mj["lambda_sigma_center"] =
+        nlohmann::json::array({finite_or_null(c.sigma_center->x()), finite_or_null(c.sigma_center->y())});
   mj["lambda_determined"] = c.determined;
   if (!c.determined) mj["lambda_not_determined_because"] = c.reason;
   if (m.distortion_test)
