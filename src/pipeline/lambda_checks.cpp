@@ -102,6 +102,10 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
   return std::nullopt;
 }
 
+// The refit below starts at the shared optimum and needs few LM steps: capped at 10, the
+// bench_estimate_synthetic H runs took the same instructions as uncapped (50).
+constexpr int kSeparateRefitIterations = 10;
+
 // Does one λ for both images stand for two different lenses (two cameras, or one zoom lens at
 // two settings)? The shared model is refitted with λ1 and λ2 free on the same inliers; when
 // they differ by more than three standard deviations of λ1 − λ2 and by more than
@@ -111,12 +115,9 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
 // (a zoom pair's shared λ was +0.088 ± 0.002, its refit −0.05 and −0.22); pairs of one camera
 // refit at most 0.038 apart (the same zoom pair undistorted), 0.035 otherwise, though at up to
 // 21 standard deviations: a real lens is not exactly a division model.
-constexpr int kSeparateRefitIterations = 10;
-
 std::optional<std::string> distortions_differ(const TwoViewModel& model, const TwoViewData& d,
                                               const std::vector<int>& inliers, ModelKind kind, double threshold_px,
                                               const EstimateOptions& o) {
-  // Started at the shared optimum, a few LM steps reach the separate one (kSeparateRefitIterations).
   RefineOptions ro = RefineOptions::for_family(kind, DistortionMode::Separate, threshold_px, o.lambda_range,
                                                std::min(o.refinement.max_iterations, kSeparateRefitIterations));
   ro.lambda_sigma = true;
