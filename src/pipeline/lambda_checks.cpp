@@ -135,47 +135,6 @@ std::optional<std::string> distortions_differ(const TwoViewModel& model, const T
   return std::string(why);
 }
 
-// Two LM steps: λ's change within 5 % of a full re-estimation on noise-free rendered planes
-// (one step: up to 50 % short, the λ–centre direction being the weakly damped one; three:
-// exact, at a sixth more time for an H estimate instead of a seventh).
-constexpr int kCenterSteps = 2;
-
-// How λ depends on the distortion centre, which radmatch fixes at the image centre while a
-// real lens's lies near it (a real fisheye's calibrated centre is 12 px from the image centre
-// of 640 × 640, 3.7 % of s). Where the inliers spread around the centre λ hardly depends on
-// it; on one side of the image the centre trades against λ (that fisheye's board corners in
-// two views, a pair with the board right of the centre: λ −0.458 ± 0.013 by the fit with the
-// centre at the image centre, −0.343 at the calibrated centre, −0.394 calibrated). The
-// centre of both images (one lens, a shared λ) moves by `shift` along x and along y, and
-// kCenterSteps LM steps from the model give λ's change; the two changes add in quadrature.
-// Infinite when a refit fails.
-Eigen::Vector2d center_part(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
-                            ModelKind kind, double threshold_px, double shift, const EstimateOptions& o) {
-  TwoViewData sub;  // the inliers alone, moved below
-  sub.s1 = d.s1;
-  sub.s2 = d.s2;
-  for (int i : inliers) {
-    sub.x1.push_back(d.x1[i]);
-    sub.x2.push_back(d.x2[i]);
-  }
-  std::vector<int> all(inliers.size());
-  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  RefineOptions ro =
-      RefineOptions::for_family(kind, DistortionMode::Shared, threshold_px, o.lambda_range, kCenterSteps);
-  ro.focal = essential_focal(o, d, kind);
-  Eigen::Vector2d variance = Eigen::Vector2d::Zero();
-  for (int axis = 0; axis < 2; ++axis) {
-    TwoViewData moved = sub;  // a centre moved by +shift moves every normalised point by −shift
-    for (Eigen::Vector2d& x : moved.x1) x[axis] -= shift;
-    for (Eigen::Vector2d& x : moved.x2) x[axis] -= shift;
-    RefineSummary rs;
-    const TwoViewModel m = refine_model(model, moved, all, ro, &rs);
-    if (!rs.usable) return Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-    variance += Eigen::Vector2d(m.lambda1 - model.lambda1, m.lambda2 - model.lambda2).cwiseAbs2();
-  }
-  return variance.cwiseSqrt();
-}
-
 }  // namespace
 
 // The standard deviations of λ at a refined model (no step: the covariance at the model
@@ -187,20 +146,26 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   RefineOptions so = RefineOptions::for_family(kind, mode, threshold_px, o.lambda_range, 0);
   so.lambda_sigma = true;
   so.focal = essential_focal(o, d, kind);
+  // How λ depends on the distortion centre, which radmatch fixes at the image centre while a
+  // real lens's lies near it (a real fisheye's calibrated centre is 12 px from the image centre
+  // of 640 × 640, 3.7 % of s). Where the inliers spread around the centre λ hardly depends on
+  // it; on one side of the image the centre trades against λ (that fisheye's board corners in
+  // two views, a pair with the board right of the centre: λ −0.458 ± 0.013 by the fit with the
+  // centre at the image centre, −0.343 at the calibrated centre, −0.394 calibrated). λ's
+  // linearised change for the centre of both images (one lens) moved by center_sigma along x
+  // and along y (refine.h) adds in quadrature to the fit's σ. Shared λ only: with one λ per
+  // image, each image's centre trades almost freely with its λ and the H or F (a rendered
+  // plane at 400 × 300, λ −0.2 / −0.4, recovered within 0.005: image 1's centre moved by 4 px
+  // moves λ1 by 0.057), so no separate λ would be determined.
+  if (mode == DistortionMode::Shared) so.center_shift = o.center_sigma;
   RefineSummary ss;
   refine_model(model, d, inliers, so, &ss);
   if (!ss.lambda_sigma) return c;
   Eigen::Vector2d sl = *ss.lambda_sigma;
-  // Shared λ only: with one λ per image, each image's centre trades almost freely with its λ
-  // and the H or F (a rendered plane at 400 × 300, λ −0.2 / −0.4, recovered within 0.005:
-  // image 1's centre moved by 4 px moves λ1 by 0.057), so no separate λ would be determined.
-  // Only when the fit alone determines λ: beyond the bound, λ is not determined either way.
-  if (o.center_sigma > 0.0 && mode == DistortionMode::Shared && sl.maxCoeff() <= o.max_lambda_sigma) {
-    const Eigen::Vector2d centre =
-        center_part(model, d, inliers, kind, threshold_px, o.center_sigma, o);
-    c.sigma_center = centre;
+  if (ss.lambda_center_sigma) {
+    c.sigma_center = *ss.lambda_center_sigma;
     c.sigma_of_fit = sl;
-    sl = (sl.cwiseAbs2() + centre.cwiseAbs2()).cwiseSqrt();
+    sl = (sl.cwiseAbs2() + c.sigma_center->cwiseAbs2()).cwiseSqrt();
   }
   c.sigma = sl;
   c.fitted = Eigen::Vector2d(model.lambda1, model.lambda2);

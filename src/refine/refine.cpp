@@ -240,38 +240,68 @@ class ECost final : public ceres::SizedCostFunction<4, 9, K> {
 
 namespace {
 
-// The covariance of λ (its k × k block) at the solution of `problem`: (JᵀJ)⁻¹ with J the
-// robustified Jacobian in the manifolds' tangent coordinates, what ceres::Covariance computes
-// with DENSE_SVD, but from JᵀJ (at most 10 × 10) instead of an SVD of the whole Jacobian (four
-// rows per correspondence; it was a tenth of an H estimate's time). JᵀJ too badly conditioned
-// to invert — an eigenvalue below 1e-14 of the largest, the singular values of J below 1e-7 of
+// JᵀJ at the solution of `problem`, J the robustified Jacobian (rows in the order the
+// residual blocks were added) in the manifolds' tangent coordinates, λ's k columns last.
+// The covariance of λ is the k × k block of (JᵀJ)⁻¹: what ceres::Covariance computes with
+// DENSE_SVD, but from JᵀJ (at most 10 × 10) instead of an SVD of the whole Jacobian (four rows
+// per correspondence; it was a tenth of an H estimate's time). JᵀJ too badly conditioned to
+// invert — an eigenvalue below 1e-14 of the largest, the singular values of J below 1e-7 of
 // the largest that DENSE_SVD refuses at a min_reciprocal_condition_number of 1e-14 — has no
 // answer: λ is not determined. (Both agreed to 1e-6 relative on every σ of the test suite,
 // bench_estimate_synthetic, bench_estimate_real and the real lens pairs.)
-std::optional<Eigen::Matrix2d> lambda_covariance(ceres::Problem& problem, double* model_block, double* lambda, int k) {
-  ceres::Problem::EvaluateOptions eo;
-  eo.parameter_blocks = {model_block, lambda};
-  eo.apply_loss_function = true;
-  eo.num_threads = 1;
+struct NormalEquations {
   ceres::CRSMatrix J;
-  if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return std::nullopt;
-  const int p = J.num_cols;
-  if (p < k) return std::nullopt;
-  Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(p, p);
-  for (int r = 0; r < J.num_rows; ++r)
-    for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
-      for (int b = a; b < J.rows[r + 1]; ++b) JtJ(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
-  JtJ = JtJ.selfadjointView<Eigen::Upper>();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);
-  if (es.info() != Eigen::Success) return std::nullopt;
-  const Eigen::VectorXd& ev = es.eigenvalues();  // ascending
-  if (!(ev(p - 1) > 0.0) || !(ev(0) >= 1e-14 * ev(p - 1))) return std::nullopt;
-  const Eigen::MatrixXd V = es.eigenvectors().bottomRows(k);
-  Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
-  c.topLeftCorner(k, k) = V * ev.cwiseInverse().asDiagonal() * V.transpose();
-  if (!c.allFinite()) return std::nullopt;
-  return c;
-}
+  Eigen::VectorXd eigenvalues;   // of JᵀJ, ascending
+  Eigen::MatrixXd eigenvectors;  // columns
+  int k = 1;                     // λ parameters
+
+  static std::optional<NormalEquations> at(ceres::Problem& problem, double* model_block, double* lambda, int k) {
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = {model_block, lambda};
+    eo.apply_loss_function = true;
+    eo.num_threads = 1;
+    NormalEquations ne;
+    ne.k = k;
+    if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &ne.J)) return std::nullopt;
+    const int p = ne.J.num_cols;
+    if (p < k) return std::nullopt;
+    Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(p, p);
+    const ceres::CRSMatrix& J = ne.J;
+    for (int r = 0; r < J.num_rows; ++r)
+      for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
+        for (int b = a; b < J.rows[r + 1]; ++b) JtJ(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
+    JtJ = JtJ.selfadjointView<Eigen::Upper>();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);
+    if (es.info() != Eigen::Success) return std::nullopt;
+    ne.eigenvalues = es.eigenvalues();
+    ne.eigenvectors = es.eigenvectors();
+    if (!(ne.eigenvalues(p - 1) > 0.0) || !(ne.eigenvalues(0) >= 1e-14 * ne.eigenvalues(p - 1))) return std::nullopt;
+    return ne;
+  }
+
+  // The λ block of (JᵀJ)⁻¹ (top-left k × k of the result).
+  std::optional<Eigen::Matrix2d> lambda_covariance() const {
+    const Eigen::MatrixXd V = eigenvectors.bottomRows(k);
+    Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+    c.topLeftCorner(k, k) = V * eigenvalues.cwiseInverse().asDiagonal() * V.transpose();
+    if (!c.allFinite()) return std::nullopt;
+    return c;
+  }
+
+  // The Gauss–Newton change of λ when the residuals change by dr (robustified, J's row order):
+  // −[(JᵀJ)⁻¹ Jᵀ dr]_λ, the linearised move of the optimum.
+  Eigen::Vector2d lambda_change(const std::vector<double>& dr) const {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(J.num_cols);
+    for (int r = 0; r < J.num_rows; ++r)
+      for (int a = J.rows[r]; a < J.rows[r + 1]; ++a) g(J.cols[a]) += J.values[a] * dr[r];
+    const Eigen::VectorXd step =
+        -(eigenvectors * (eigenvalues.cwiseInverse().asDiagonal() * (eigenvectors.transpose() * g)));
+    Eigen::Vector2d out = Eigen::Vector2d::Zero();
+    out.head(k) = step.tail(k);
+    if (k == 1) out.y() = out.x();
+    return out;
+  }
+};
 
 }  // namespace
 
@@ -295,6 +325,17 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
 
   double h[9];
   const bool essential = opt.kind == ModelKind::F && opt.focal;
+  // One correspondence's residuals (normalised points), owned by the caller or the problem.
+  auto make_cost = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) -> ceres::CostFunction* {
+    if (essential)
+      return separate ? static_cast<ceres::CostFunction*>(new ECost<2>(x1, x2, data.s1, data.s2, *opt.focal))
+                      : new ECost<1>(x1, x2, data.s1, data.s2, *opt.focal);
+    if (opt.kind == ModelKind::F)
+      return separate ? static_cast<ceres::CostFunction*>(new FCost<2>(x1, x2, data.s1, data.s2))
+                      : new FCost<1>(x1, x2, data.s1, data.s2);
+    return separate ? static_cast<ceres::CostFunction*>(new HCost<2>(x1, x2, data.s1, data.s2))
+                    : new HCost<1>(x1, x2, data.s1, data.s2);
+  };
   Eigen::Vector3d k1(1.0, 1.0, 1.0), k2(1.0, 1.0, 1.0);  // K's diagonals (the E family)
   if (essential) {
     k1 = Eigen::Vector3d(opt.focal->x(), opt.focal->x(), 1.0);
@@ -304,34 +345,19 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix3d E = k2.asDiagonal() * model.M * k1.asDiagonal();
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Er = nearest_essential(E / E.norm());
     std::copy(Er.data(), Er.data() + 9, h);
-    for (int i : indices) {
-      ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(new ECost<2>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal))
-                   : new ECost<1>(data.x1[i], data.x2[i], data.s1, data.s2, *opt.focal);
-      problem.AddResidualBlock(cost, loss.get(), h, lambda);
-    }
+    for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
     problem.SetManifold(h, new EssentialManifold);
   } else if (opt.kind == ModelKind::F) {
     const auto unit = unit_rank_two(model.M);  // exactly rank 2, as the manifold needs
     if (!unit) return model;
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = *unit;
     std::copy(Fr.data(), Fr.data() + 9, h);
-    for (int i : indices) {
-      ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(new FCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
-                   : new FCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
-      problem.AddResidualBlock(cost, loss.get(), h, lambda);
-    }
+    for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
     problem.SetManifold(h, new RankTwoManifold);
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
-    for (int i : indices) {
-      ceres::CostFunction* cost =
-          separate ? static_cast<ceres::CostFunction*>(new HCost<2>(data.x1[i], data.x2[i], data.s1, data.s2))
-                   : new HCost<1>(data.x1[i], data.x2[i], data.s1, data.s2);
-      problem.AddResidualBlock(cost, loss.get(), h, lambda);
-    }
+    for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
     problem.SetManifold(h, new ceres::SphereManifold<9>);
   }
   // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
@@ -384,8 +410,9 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
         return true;
       }();
       (void)quiet;
-      if (const auto c = lambda_covariance(problem, h, lambda, separate ? 2 : 1)) {
-        const int k = separate ? 2 : 1;
+      const int k = separate ? 2 : 1;
+      const auto ne = NormalEquations::at(problem, h, lambda, k);
+      if (const auto c = ne ? ne->lambda_covariance() : std::nullopt) {
         for (int j = 0; j < k; ++j) sigma_l[j] = std::sqrt(std::max(0.0, (*c)(j, j) * variance));
         if (!separate) sigma_l[1] = sigma_l[0];
         else {
@@ -394,6 +421,38 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
         }
         for (int j = 0; j < 2; ++j)
           if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
+      }
+      if (ne && opt.center_shift > 0.0 && opt.distortion == DistortionMode::Shared) {
+        // The distortion centre of both images moved by center_shift along x, then along y,
+        // moves every normalised point by −center_shift: the residuals' change (robustified by
+        // the loss's weight at the solution, as Ceres's corrector weighs J) moves the optimum
+        // by −(JᵀJ)⁻¹ Jᵀ Δr.
+        const double* blocks[2] = {h, lambda};
+        const size_t n = indices.size();
+        std::vector<double> r0(4 * n), weight(n), dr(4 * n);
+        for (size_t q = 0; q < n; ++q) {
+          const std::unique_ptr<ceres::CostFunction> cost(make_cost(data.x1[indices[q]], data.x2[indices[q]]));
+          cost->Evaluate(blocks, &r0[4 * q], nullptr);
+          double rho[3] = {0.0, 1.0, 0.0};
+          const double sq = r0[4 * q] * r0[4 * q] + r0[4 * q + 1] * r0[4 * q + 1] + r0[4 * q + 2] * r0[4 * q + 2] +
+                            r0[4 * q + 3] * r0[4 * q + 3];
+          if (loss) loss->Evaluate(sq, rho);
+          weight[q] = std::sqrt(std::max(0.0, rho[1]));
+        }
+        Eigen::Vector2d moved2 = Eigen::Vector2d::Zero();
+        for (int axis = 0; axis < 2; ++axis) {
+          const Eigen::Vector2d step = opt.center_shift * Eigen::Vector2d::Unit(axis);
+          for (size_t q = 0; q < n; ++q) {
+            const std::unique_ptr<ceres::CostFunction> cost(
+                make_cost(data.x1[indices[q]] - step, data.x2[indices[q]] - step));
+            double r[4];
+            cost->Evaluate(blocks, r, nullptr);
+            for (int j = 0; j < 4; ++j) dr[4 * q + j] = weight[q] * (r[j] - r0[4 * q + j]);
+          }
+          moved2 += ne->lambda_change(dr).cwiseAbs2();
+        }
+        const Eigen::Vector2d centre = moved2.cwiseSqrt();
+        sum.lambda_center_sigma = centre.allFinite() ? centre : Eigen::Vector2d::Constant(inf);
       }
     }
     sum.lambda_sigma = sigma_l;

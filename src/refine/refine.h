@@ -27,6 +27,10 @@ struct RefineOptions {
   LambdaRange lambda_range;
   // Also the standard deviation of λ at the result (RefineSummary::lambda_sigma).
   bool lambda_sigma = false;
+  // With lambda_sigma and a shared λ: also λ's linearised change when the distortion centre of
+  // both images moves by this much (normalised units) along x and along y
+  // (RefineSummary::lambda_center_sigma). 0: not computed.
+  double center_shift = 0.0;
   // The E family (kind F): the focal lengths (f1, f2) in normalised units. The model's M is
   // still the F of the lifted points, but it is refined as F = K2⁻ᵀ E K1⁻¹ (K = diag(f, f, 1))
   // with E on the manifold of essential matrices (five parameters) and the result is an F
@@ -58,6 +62,9 @@ struct RefineSummary {
   // With RefineOptions::lambda_sigma and separate λ's: the standard deviation of λ1 − λ2, by
   // the same covariance (with its off-diagonal term).
   std::optional<double> lambda_difference_sigma;
+  // With RefineOptions::center_shift: the two changes of λ (along x, along y) combined in
+  // quadrature, (JᵀJ)⁻¹ Jᵀ Δr for the residuals' change Δr; infinite when not finite.
+  std::optional<Eigen::Vector2d> lambda_center_sigma;
 };
 
 // Refines `model` on the correspondences `indices` of `data`. Returns the refined model
