@@ -50,6 +50,15 @@ Data make(synth::SceneType type, double l1, double l2, double outliers, uint64_t
   return d;
 }
 
+// Options for one model kind and distortion mode, RANSAC seeded.
+EstimateOptions options_for(ModelRequest model, DistortionMode mode, uint64_t seed) {
+  EstimateOptions o;
+  o.model = model;
+  o.distortion = mode;
+  o.ransac.seed = seed;
+  return o;
+}
+
 struct Quality {
   double recall, precision;
 };
@@ -401,10 +410,7 @@ TEST(EstimatePipeline, DistortionRefinementNeverEndsAbovePinhole) {
 TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
   int shared_kept = 0, separate_kept = 0;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
-    EstimateOptions o;
-    o.model = ModelRequest::H;
-    o.distortion = DistortionMode::Separate;
-    o.ransac.seed = seed;
+    const EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Separate, seed);
     const auto one = estimate_two_view(make(synth::SceneType::Plane, -0.2, -0.2, 0.3, seed).input, o);
     ASSERT_TRUE(one.found) << one.failure;
     const ModelEstimate& a = one.models.at(ModelKind::H);
@@ -436,10 +442,7 @@ TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
 TEST(EstimatePipeline, SharedLambdaOverTwoLensesIsNotDetermined) {
   int named = 0;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
-    EstimateOptions o;
-    o.model = ModelRequest::H;
-    o.distortion = DistortionMode::Shared;
-    o.ransac.seed = seed;
+    const EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
     const auto two = estimate_two_view(make(synth::SceneType::Plane, -0.16, -0.24, 0.3, seed).input, o);
     ASSERT_TRUE(two.found) << two.failure;
     const LambdaCertainty& c2 = two.models.at(ModelKind::H).lambda_certainty;
@@ -742,10 +745,7 @@ TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
   int compared = 0;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const Data d = make(synth::SceneType::Plane, -0.4, -0.4, 0.0, seed, 2000, 0.0);
-    EstimateOptions o;
-    o.model = ModelRequest::H;
-    o.distortion = DistortionMode::Shared;
-    o.ransac.seed = seed;
+    const EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
     EstimateInput patch = d.input;
     patch.x1.clear();
     patch.x2.clear();
