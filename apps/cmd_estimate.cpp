@@ -132,8 +132,13 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
     }
     out << ", solver " << m.solver << ", " << m.iterations << " iterations\n";
     if (const auto& s = m.lambda_certainty.sigma; s && m.lambda_certainty.determined) {
-      std::snprintf(line, sizeof line, "%s: lambda sigma %.2g %.2g\n", name, s->x(), s->y());
+      std::snprintf(line, sizeof line, "%s: lambda sigma %.2g %.2g", name, s->x(), s->y());
       out << line;
+      if (const auto& c = m.lambda_certainty.sigma_center) {
+        std::snprintf(line, sizeof line, " (of which the distortion centre %.2g)", c->x());
+        out << line;
+      }
+      out << "\n";
     }
     if (!m.lambda_certainty.determined)
       out << name << ": lambda not determined (" << m.lambda_certainty.reason << ")\n";
