@@ -513,7 +513,7 @@ TEST(EstimatePipeline, LambdaAgreementDoubtsWhomTheSeedScoreSays) {
   auto model = [](double lambda, double sigma) {
     ModelEstimate m;
     m.lambda1 = m.lambda2 = lambda;
-    m.lambda_certainty.sigma = Eigen::Vector2d(sigma, sigma);
+    m.lambda_certainty.sigma = m.lambda_certainty.sigma_fit = Eigen::Vector2d(sigma, sigma);
     m.lambda_certainty.fitted = Eigen::Vector2d(lambda, lambda);
     return m;
   };
@@ -760,8 +760,8 @@ TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
     ASSERT_TRUE(base.found) << base.failure;
     const ModelEstimate& h = base.models.at(ModelKind::H);
     const LambdaCertainty& c = h.lambda_certainty;
-    ASSERT_TRUE(c.sigma && c.sigma_center && c.fit_sigma());
-    EXPECT_NEAR(c.sigma->x(), std::hypot(c.fit_sigma()->x(), c.sigma_center->x()), 1e-12);
+    ASSERT_TRUE(c.sigma && c.sigma_center && c.sigma_fit);
+    EXPECT_NEAR(c.sigma->x(), std::hypot(c.sigma_fit->x(), c.sigma_center->x()), 1e-12);
     double moved2 = 0.0;
     for (int axis = 0; axis < 2; ++axis) {
       EstimateInput shifted = patch;  // the centre moved by +shift: every pixel by −shift

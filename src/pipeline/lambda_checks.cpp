@@ -162,9 +162,9 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   refine_model(model, d, inliers, so, &ss);
   if (!ss.lambda_sigma) return c;
   Eigen::Vector2d sl = *ss.lambda_sigma;
+  c.sigma_fit = sl;
   if (ss.lambda_center_sigma) {
     c.sigma_center = *ss.lambda_center_sigma;
-    c.sigma_of_fit = sl;
     sl = (sl.cwiseAbs2() + c.sigma_center->cwiseAbs2()).cwiseSqrt();
   }
   c.sigma = sl;
@@ -236,7 +236,7 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_scor
   const bool doubt_f = seed_score >= kDominantPlane;
   const LambdaCertainty &cf = f.lambda_certainty, &ch = h.lambda_certainty;
   // The fits' own σ's: the distortion centre, wherever it is, is one for both models.
-  const auto &sf = cf.fit_sigma(), &sh = ch.fit_sigma();
+  const auto &sf = cf.sigma_fit, &sh = ch.sigma_fit;
   if (!sf || !cf.fitted || !sh || !ch.fitted) return;
   for (int k = 0; k < 2; ++k) {
     const double diff = std::abs((*cf.fitted)[k] - (*ch.fitted)[k]);

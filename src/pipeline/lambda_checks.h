@@ -1,7 +1,8 @@
 // How sure a model's λ is (pipeline/two_view_estimate.h: LambdaCertainty): its standard
 // deviation from the refinement, and the reasons a small σ is still no measurement of the
 // lens — a chance fit, a fan of matches, halves of the inliers that disagree, a shared λ over
-// two different lenses, F and H that disagree. They set LambdaCertainty::determined and its reason, never the model.
+// two different lenses, F and H that disagree. They set LambdaCertainty::determined and its
+// reason, never the model.
 #pragma once
 
 #include <optional>

@@ -185,7 +185,7 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
       continue;
     }
     // The fit's own σ: both estimates assume the same distortion centre.
-    const Eigen::Vector2d s = before->lambda_certainty.fit_sigma().value_or(Eigen::Vector2d::Zero());
+    const Eigen::Vector2d s = before->lambda_certainty.sigma_fit.value_or(Eigen::Vector2d::Zero());
     const double moved = std::max(std::abs(model.lambda1 - before->lambda1) - std::max(3.0 * s.x(), 0.02),
                                   std::abs(model.lambda2 - before->lambda2) - std::max(3.0 * s.y(), 0.02));
     if (moved > 0.0) {

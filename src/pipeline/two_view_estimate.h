@@ -37,8 +37,8 @@ struct DistortionTest {
 // pinhole family or without refinement.
 // sigma_center: shared λ only, the part of sigma that comes from the distortion centre, which
 // radmatch fixes at the image centre while a real lens's lies near it
-// (EstimateOptions::center_sigma). fit_sigma() is the rest, the fit's own: what comparisons of
-// two λ's of one pair use, since one centre moves both alike.
+// (EstimateOptions::center_sigma). sigma_fit: sigma without it, the fit's own (set with
+// sigma): what comparisons of two λ's of one pair use, since one centre moves both alike.
 // fitted: the distortion model's (λ1, λ2) at which sigma was taken (the reported λ's are 0
 // when the distortion test kept the pinhole model).
 // determined: false when sigma exceeds EstimateOptions::max_lambda_sigma, when RANSAC's samples
@@ -47,10 +47,9 @@ struct DistortionTest {
 // and a pinhole model's λ = 0 means "cannot tell", not "no distortion"; reason says why.
 struct LambdaCertainty {
   std::optional<Eigen::Vector2d> sigma;
+  std::optional<Eigen::Vector2d> sigma_fit;
   std::optional<Eigen::Vector2d> sigma_center;
-  std::optional<Eigen::Vector2d> sigma_of_fit;  // with sigma_center: sigma without it
   std::optional<Eigen::Vector2d> fitted;
-  const std::optional<Eigen::Vector2d>& fit_sigma() const { return sigma_center ? sigma_of_fit : sigma; }
   bool determined = true;
   std::string reason;
 };

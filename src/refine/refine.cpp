@@ -337,6 +337,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
                     : new HCost<1>(x1, x2, data.s1, data.s2);
   };
   Eigen::Vector3d k1(1.0, 1.0, 1.0), k2(1.0, 1.0, 1.0);  // K's diagonals (the E family)
+  std::unique_ptr<ceres::Manifold> manifold;              // the model block's
   if (essential) {
     k1 = Eigen::Vector3d(opt.focal->x(), opt.focal->x(), 1.0);
     k2 = Eigen::Vector3d(opt.focal->y(), opt.focal->y(), 1.0);
@@ -345,21 +346,20 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const Eigen::Matrix3d E = k2.asDiagonal() * model.M * k1.asDiagonal();
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Er = nearest_essential(E / E.norm());
     std::copy(Er.data(), Er.data() + 9, h);
-    for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
-    problem.SetManifold(h, new EssentialManifold);
+    manifold = std::make_unique<EssentialManifold>();
   } else if (opt.kind == ModelKind::F) {
     const auto unit = unit_rank_two(model.M);  // exactly rank 2, as the manifold needs
     if (!unit) return model;
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Fr = *unit;
     std::copy(Fr.data(), Fr.data() + 9, h);
-    for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
-    problem.SetManifold(h, new RankTwoManifold);
+    manifold = std::make_unique<RankTwoManifold>();
   } else {
     const Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Hr = model.M / model.M.norm();
     std::copy(Hr.data(), Hr.data() + 9, h);
-    for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
-    problem.SetManifold(h, new ceres::SphereManifold<9>);
+    manifold = std::make_unique<ceres::SphereManifold<9>>();
   }
+  for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
+  problem.SetManifold(h, manifold.release());  // the problem owns it
   // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
   // step with a line search, a third of the time here. A result outside the plausible λ range
   // is refused below instead.
