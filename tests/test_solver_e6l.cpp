@@ -63,9 +63,9 @@ int instances_from_env(int fallback) {
 }
 
 // Noise-free stability (issue 16): failures (no solution within 1e-6 relative error of λ and E)
-// and the median log10 relative λ error (≤ −10). Issue 16 asks for ≤ 1 % failures; the chart
-// e33 = 1 of e6l.cpp does not reach it (2.3 % on 10,000, almost all where |e33| ≪ ‖E‖), so the bound
-// asserted is the measured rate with a margin. 500 instances keep the test short;
+// and the median log10 relative λ error (≤ −10). Issue 16 asks for ≤ 1 % failures: 0.72 % on
+// 10,000 (e6l.cpp); 500 instances keep the test short, so the bound asserted is 2.5 % (6 of the
+// 500 fail; the earlier, chart-polished solver lost 2.28 % of the 10,000).
 // RADMATCH_E6L_INSTANCES=10000 runs the full set (the histogram and the failures by |e33|/‖E‖
 // are printed).
 void expect_stable(const char* name, double lambda_lo, double lambda_hi, int fallback, uint64_t seed,
@@ -104,7 +104,7 @@ void expect_stable(const char* name, double lambda_lo, double lambda_hi, int fal
 
 }  // namespace
 
-TEST(E6l, StabilityGeneralScenes) { expect_stable("e6l", -0.7, 0.0, 500, 8, 0.045); }
+TEST(E6l, StabilityGeneralScenes) { expect_stable("e6l", -0.7, 0.0, 500, 8, 0.025); }
 
 // λ = 0 is a root of the R block of the template without the shift λ0 (e6l.cpp, step 3):
 // undistorted and pincushion (λ > 0) scenes are solved as well.

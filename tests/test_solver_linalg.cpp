@@ -1,5 +1,5 @@
-// The small fixed-size linear-algebra kernels the solvers share: eigenvalues (Hessenberg + hqr)
-// against Eigen::EigenSolver, the Gauss–Jordan null spaces, and Givens least squares.
+// The small fixed-size linear-algebra kernels the solvers share: eigenvalues (Hessenberg + hqr,
+// and hqr alone on a Hessenberg matrix) against Eigen::EigenSolver, the Gauss–Jordan null spaces, and Givens least squares.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -11,6 +11,24 @@
 #include "solvers/algebra/null_space.h"
 
 using namespace radmatch::linalg;
+
+namespace {
+
+// The largest distance from one of (wr, wi) to the nearest of Eigen::EigenSolver's eigenvalues
+// of M, relative to ‖M‖.
+template <int N>
+double eigenvalue_error(const Eigen::Matrix<double, N, N>& M, const double* wr, const double* wi) {
+  const Eigen::EigenSolver<Eigen::Matrix<double, N, N>> es(M, false);
+  double worst = 0.0;
+  for (int i = 0; i < N; ++i) {
+    double best = INFINITY;
+    for (int j = 0; j < N; ++j) best = std::min(best, std::abs(std::complex<double>(wr[i], wi[i]) - es.eigenvalues()(j)));
+    worst = std::max(worst, best / M.norm());
+  }
+  return worst;
+}
+
+}  // namespace
 
 TEST(Linalg, EigenvaluesMatchEigen) {
   using M9 = Eigen::Matrix<double, 9, 9>;
@@ -26,18 +44,33 @@ TEST(Linalg, EigenvaluesMatchEigen) {
     if (t % 4 == 3) M = M.triangularView<Eigen::Upper>();  // already deflated
     double wr[9], wi[9];
     ASSERT_TRUE(eigenvalues<9>(M, wr, wi)) << t;
-    const Eigen::EigenSolver<M9> es(M, false);
-    for (int i = 0; i < 9; ++i) {
-      double best = INFINITY;
-      for (int j = 0; j < 9; ++j) best = std::min(best, std::abs(std::complex<double>(wr[i], wi[i]) - es.eigenvalues()(j)));
-      worst = std::max(worst, best / M.norm());
-    }
+    worst = std::max(worst, eigenvalue_error<9>(M, wr, wi));
   }
   EXPECT_LT(worst, 1e-10);
   Eigen::Matrix<double, 9, 9> bad = Eigen::Matrix<double, 9, 9>::Identity();
   bad(2, 3) = NAN;
   double wr[9], wi[9];
   EXPECT_FALSE(eigenvalues<9>(bad, wr, wi));
+}
+
+// The hqr entry point for a matrix already in Hessenberg form (e6l's 56 × 56 action matrices go
+// through Eigen's Hessenberg reduction): the same eigenvalues as Eigen::EigenSolver, and entries
+// below the subdiagonal (Eigen's Householder vectors, if given the packed matrix) are ignored.
+TEST(Linalg, HessenbergEigenvaluesMatchEigen) {
+  using M56 = Eigen::Matrix<double, 56, 56>;
+  std::srand(13);
+  double worst = 0.0;
+  for (int t = 0; t < 40; ++t) {
+    M56 M = M56::Random();
+    if (t % 2 == 1) M = M * (Eigen::Matrix<double, 56, 1>::Random() * 1e2).asDiagonal();
+    M56 H = Eigen::HessenbergDecomposition<M56>(M).matrixH();
+    for (int j = 0; j < 56; ++j)
+      for (int i = j + 2; i < 56; ++i) H(i, j) = 7.0;  // garbage below the subdiagonal
+    double wr[56], wi[56];
+    ASSERT_TRUE(hessenberg_eigenvalues<56>(H, wr, wi)) << t;
+    worst = std::max(worst, eigenvalue_error<56>(M, wr, wi));
+  }
+  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(Linalg, NullSpaces) {

@@ -21,41 +21,41 @@
 //    multiplication by 1/L maps B into B ∪ R: a 56×56 action matrix (52 roots, 4 spurious).
 //    A root with L = 0 makes the R block singular; λ = 0 (no distortion) is common, so
 //    L = λ − λ0 with λ0 outside the physical range (the supports do not change under the shift).
-// 4. Real eigenvalues 1/L by Francis QR without Schur vectors, each eigenvector by one step of
-//    inverse iteration (algebra/real_eigenpairs.h); (a, b, c, L) are read from the basis
-//    monomials aL, bL, cL, L², L; Gauss-Newton on P0..P10 (up to 15 steps) polishes them and
-//    rejects the spurious eigenvalues. E follows from step 1.
-// 5. The chart e33 = 1 is poor for realistic motion: with a small rotation E ≈ [t]× and
-//    |e33| ≪ ‖E‖ (0.01–0.1 on data-synth's general scenes), the solution is far out in the chart
-//    and the template loses digits; a pure translation (e33 = 0) is out of reach. The loss depends
-//    on the frame, so the problem is solved twice and the roots of the two are merged: as given,
-//    and with the images swapped (E ↦ Eᵀ: step 1 then eliminates e31 in place of e13 and keeps
-//    e13 among the unknowns) and both rotated by π/2 about the distortion centre (ρ is
-//    unchanged, E ↦ Rz E Rzᵀ). Measured on data-synth general scenes (tests/test_solver_e6l.cpp,
-//    10,000 instances): failures (no root within 1e-6) 3.32 % with the second solve only
-//    rotated (by 0.7 rad), 2.28 % with it swapped and rotated by π/2 (2.18–2.49 % at other
-//    angles); on 2000, 9.8 % with one solve, 2.0 % with three and 1.5 % with four (each solve
-//    costs as much as the first). Median log10 λ error −11.8. A chart that does not vanish
-//    (an off-diagonal entry of E) is the open work: it needs its own template, and its supports
-//    reach degree 9 (g gains the cubic e33λ²). What does not help (measured on 1000 of these
-//    scenes): the lost roots are eigenvalues 1e-2–1e-1 off, not polish failures (polishing the
-//    real parts of complex pairs with |Im| up to 0.5 (1 + |Re|) as well recovers a fifth of
-//    them at twice the time); scaling a, b, c by their true magnitude instead of kSigma loses
-//    more (11.3 % against 9.8 % with one solve); and no change of frame that keeps the form
-//    (x_n/f, 1 + λρ) of the rays — rotations about the centre, swapping the images, or adding
-//    αu + βv to the third coordinate — changes e33 itself.
+// 4. Only the eigenvalues 1/L are taken (algebra/eigenvalues.h, no vectors), real or
+//    nearly so (|Im| ≤ 0.3 (1 + |Re|): a root the template resolves poorly often comes out as a
+//    complex pair), each giving a candidate λ. The chart e33 = 1 is poor for realistic motion:
+//    with a small rotation E ≈ [t]× and |e33| ≪ ‖E‖ (0.01–0.1 on data-synth's general scenes)
+//    and the template loses digits, differently in each frame. So steps 1–4 run in three frames
+//    and the candidates are pooled: as given; with the images swapped (E ↦ Eᵀ: step 1 then
+//    eliminates e31 in place of e13) and both rotated by π/2 about the distortion centre (ρ is
+//    unchanged, E ↦ Rz E Rzᵀ); swapped and rotated by π/4. λ is the same in every frame.
+// 5. E at each candidate λ without a chart: the linear six-point method (Philip 1996): the six
+//    epipolar rows leave a 3-dimensional null space x N1 + y N2 + z N3, on which det E and
+//    2EEᵀE − tr(EEᵀ)E are ten homogeneous cubics in (x, y, z) with the solution's monomial vector
+//    as their common null vector.
+// 6. Gauss-Newton on (E, λ) with ‖E‖ = 1 (17 equations in 10 unknowns, no chart either) polishes
+//    it and rejects spurious candidates; the other frames' copies of a root are skipped.
+// Measured on data-synth general scenes (tests/test_solver_e6l.cpp, 10,000 instances, λ in
+// [−0.7, 0]): failures (no root within 1e-6) 0.76 %, median log10 λ error −14.1. With the same
+// template, reading (a, b, c, L) from the eigenvectors and polishing P0..P10 in the chart (the
+// earlier solver) lost 2.28 % with two frames at median −11.8: the eigenvalue was often right
+// while the chart's readout was not. Two frames with steps 5–6: 1.2 % (3000 instances), one:
+// 5.3 %. What is left is roots that no frame's template resolves to within 1e-2, or that sit in
+// a cluster of real roots a few 1e-4 apart (the polish then finds a neighbour). Scaling E to
+// diag(κ, κ, 1) E diag(κ, κ, 1) inside the constraints (which raises |e33| relative to the rest)
+// changed nothing (2.05 → 1.95 % at κ = 0.3 with the earlier solver).
 #include "solvers/e6l.h"
 
 #include <Eigen/Dense>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <utility>
+#include <vector>
 
 #include "solvers/algebra/action_matrix.h"
 #include "solvers/algebra/dense_polynomial.h"
+#include "solvers/algebra/eigenvalues.h"
 #include "solvers/algebra/newton_polish.h"
-#include "solvers/algebra/real_eigenpairs.h"
 #include "solvers/e6l_template.h"
 
 namespace radmatch {
@@ -65,7 +65,6 @@ namespace tpl = e6l_template;
 
 // Polynomials in (a, b, c, L) up to degree 6 (the degree of P2..P10).
 using Poly = poly::DensePoly4<6>;
-constexpr const auto& kTable = poly::kMonomialTable4<6>;
 
 int mono(int a, int b, int c, int d) { return Poly::monomial(a, b, c, d); }
 
@@ -128,86 +127,32 @@ std::array<Poly, 11> system_polys(const Mat6x9& g, double l0) {
   return P;
 }
 
-constexpr int basis_index(int a, int b, int c, int d) {
-  for (int i = 0; i < tpl::kB; ++i)
-    if (tpl::kBasis[i][0] == a && tpl::kBasis[i][1] == b && tpl::kBasis[i][2] == c && tpl::kBasis[i][3] == d)
-      return i;
-  return -1;
-}
-// The readout of step 4: aL, bL, cL, L², L.
-constexpr int kReadout[5] = {basis_index(1, 0, 0, 1), basis_index(0, 1, 0, 1), basis_index(0, 0, 1, 1),
-                             basis_index(0, 0, 0, 2), basis_index(0, 0, 0, 1)};
-static_assert(kReadout[0] >= 0 && kReadout[1] >= 0 && kReadout[2] >= 0 && kReadout[3] >= 0 && kReadout[4] >= 0,
-              "the basis must contain aL, bL, cL, L², L");
-
 // The shift of step 3, in the units of λ (normalised units over the calibrated rays): physical
 // division-model λ lie well inside (−2, 1).
 constexpr double kLambda0 = 2.0;
 // The template is solved for a' = a/σ, b' = b/σ, c' = c/σ (with e33 = 1 the other entries of a
 // realistic E are several times larger than 1; σ balances the monomial columns).
 constexpr double kSigma = 5.0;
-// Roots: relative residual of P0..P10 after the polish.
-constexpr double kRootResidual = 1e-10;
-// The solves of step 5: the frame as given, then the images swapped and rotated by π/2.
+// Candidates of step 4: eigenvalues with |Im| ≤ kImagTol (1 + |Re|); a root that the template
+// resolves poorly often comes out as a complex pair.
+constexpr double kImagTol = 0.3;
+// The three frames of step 4.
 struct Frame {
-  double angle;     // both images rotated by this about the distortion centre
-  bool swapped;     // image 1 and image 2 exchanged (E ↦ Eᵀ)
+  double angle;  // both images rotated by this about the distortion centre
+  bool swapped;  // image 1 and image 2 exchanged (E ↦ Eᵀ)
 };
-constexpr Frame kFrames[2] = {{0.0, false}, {1.5707963267948966, true}};
+constexpr Frame kFrames[3] = {{0.0, false}, {1.5707963267948966, true}, {0.7853981633974483, true}};
 using ActionMatrix = Eigen::Matrix<double, tpl::kB, tpl::kB>;
 using TemplateMatrix = Eigen::Matrix<double, tpl::kRows, tpl::kCols>;
 
-// P0..P10 at x = (a, b, c, L), each scaled to unit max-norm, for Gauss-Newton; returns the
-// residual relative to the sum of the absolute values of the terms (0 = exact), the worst of the
-// eleven.
-double system_residual(const std::array<Poly, 11>& P, const double scale[11], const Eigen::Vector4d& x,
-                       Eigen::Matrix<double, 11, 1>* r, Eigen::Matrix<double, 11, 4>* J) {
-  poly::MonomialValues4<6> mv;
-  poly::monomial_values(x.data(), mv);
-  double worst = 0.0;
-  for (int k = 0; k < 11; ++k) {
-    double v = 0.0, mag = 0.0;
-    double g[4] = {0, 0, 0, 0};
-    for (int i = 0; i < kTable.upto[P[k].deg]; ++i) {
-      const double c = P[k].c[i];
-      if (c == 0.0) continue;
-      v += c * mv.v[i];
-      mag += std::abs(c * mv.v[i]);
-      for (int q = 0; q < 4; ++q) g[q] += c * mv.d[q][i];
-    }
-    (*r)(k) = v / scale[k];
-    if (J)
-      for (int q = 0; q < 4; ++q) (*J)(k, q) = g[q] / scale[k];
-    worst = std::max(worst, mag > 0.0 ? std::abs(v) / mag : 0.0);
-  }
-  return worst;
-}
-
-// Up to 15 steps, but a seed still 1e-3 off after 10 is a spurious eigenvalue, and a step below
-// 1e-14 is converged: on 2000 noise-free scenes the same 3.45 % failures (with the earlier,
-// rotated second solve), BM_e6l 1.65 → 1.43 ms (most candidates are spurious and ran all 15
-// steps).
-algebra::NewtonOptions polish_options() {
-  algebra::NewtonOptions o;
-  o.max_steps = 15;
-  o.residual_tol = 1e-15;
-  o.step_tol = 1e-14;
-  o.hopeless_after = 10;
-  o.hopeless_residual = 1e-3;
-  o.fail_on_bad_step = false;
-  return o;
-}
-
-// One solve in `frame` (step 5): appends the solutions not yet in *models, in the original frame.
-void solve_in_frame(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
-                    double focal2, const Frame& frame, std::vector<TwoViewModel>* models) {
+// Steps 1–4 in one frame: appends the candidate λ's (the template's eigenvalues 1/L).
+void lambda_candidates(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
+                       double focal2, const Frame& frame, std::vector<double>* lambdas) {
   if (frame.swapped) {
     std::swap(x1, x2);
     std::swap(focal1, focal2);
   }
   const Eigen::Matrix2d Rz = Eigen::Rotation2Dd(frame.angle).toRotationMatrix();
-  Eigen::Matrix3d R3 = Eigen::Matrix3d::Identity();
-  R3.topLeftCorner<2, 2>() = Rz;
 
   // Step 1: the 6×15 epipolar system on X, then G-J of its first six columns.
   Eigen::Matrix<double, 6, 15> M;
@@ -224,21 +169,16 @@ void solve_in_frame(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::
   if (lu6.rcond() < 1e-12) return;  // degenerate sample (e.g. repeated or collinear points)
   const Mat6x9 g = lu6.solve(M.rightCols<9>());
 
-  // Step 2: P0..P10 in the shifted L, each scaled to unit max-norm; the template's copy also in
-  // the scaled a', b', c'.
+  // Step 2: P0..P10 in the shifted L and the scaled a', b', c', each scaled to unit max-norm.
   const std::array<Poly, 11> P = system_polys(shift_lambda(g, kLambda0), kLambda0);
   double coef[tpl::kEquations][95];
-  double pscale[tpl::kEquations];
   static_assert(sizeof(tpl::kMonomials[0]) / sizeof(tpl::kMonomials[0][0]) <= 95);
   for (int k = 0; k < tpl::kEquations; ++k) {
     double scale = 0.0;
-    pscale[k] = 0.0;
     for (int j = 0; j < tpl::kSupport[k]; ++j) {
       const auto& e = tpl::kMonomials[k][j];
-      const double c = P[k].c[mono(e[0], e[1], e[2], e[3])];
-      coef[k][j] = c * std::pow(kSigma, e[0] + e[1] + e[2]);
+      coef[k][j] = P[k].c[mono(e[0], e[1], e[2], e[3])] * std::pow(kSigma, e[0] + e[1] + e[2]);
       scale = std::max(scale, std::abs(coef[k][j]));
-      pscale[k] = std::max(pscale[k], std::abs(c));
     }
     if (!(scale > 0.0) || !std::isfinite(scale)) return;
     for (int j = 0; j < tpl::kSupport[k]; ++j) coef[k][j] /= scale;
@@ -257,40 +197,161 @@ void solve_in_frame(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::
   if (!XR.allFinite()) return;
   const ActionMatrix A = algebra::fixed_basis_action_matrix<tpl::kB>(tpl::kAction, XR);
 
-  // Step 4: real eigenvalues 1/L, eigenvectors → (a, b, c, L) → polish → E.
-  algebra::RealEigenpairs<tpl::kB> eig;
-  if (!eig.compute(A)) return;
-  std::array<double, tpl::kB> candidates;
-  const int n_candidates = eig.near_real_eigenvalues(std::numeric_limits<double>::infinity(), 1e-2, &candidates);
-  Eigen::Matrix<double, 5, tpl::kB> W = Eigen::Matrix<double, 5, tpl::kB>::Zero();
-  for (int i = 0; i < 5; ++i) W(i, kReadout[i]) = 1.0;
-  eig.to_hessenberg_basis(&W);
-  const algebra::NewtonOptions polish = polish_options();
-  for (int k = 0; k < n_candidates; ++k) {
-    const Eigen::Matrix<double, 5, 1> v = W * eig.hessenberg_eigenvector(candidates[k]);
-    if (!(std::abs(v(4)) > 1e-300)) continue;
-    Eigen::Vector4d x(kSigma * v(0) / v(4), kSigma * v(1) / v(4), kSigma * v(2) / v(4), v(3) / v(4));
-    const double rel = algebra::newton_polish<11, 4>(
-        [&](const Eigen::Vector4d& y, Eigen::Matrix<double, 11, 1>* r, Eigen::Matrix<double, 11, 4>* J) {
-          return system_residual(P, pscale, y, r, J);
-        },
-        &x, polish);
-    if (!(rel < kRootResidual)) continue;
-    const double L = x[3] + kLambda0;
-    bool dup = false;
-    for (const auto& q : *models) dup = dup || std::abs(q.lambda1 - L) < 1e-9 * (1.0 + std::abs(L));
-    if (dup) continue;
-    const Eigen::Matrix<double, 9, 1> m =
-        (Eigen::Matrix<double, 9, 1>() << x[0] * L, x[1] * L, x[2] * L, L * L, x[0], x[1], x[2], L, 1.0).finished();
-    const Eigen::Matrix<double, 6, 1> gv = g * m;
-    Eigen::Matrix3d E;
-    E << -gv(0), -gv(1), -gv(5), -gv(2), -gv(3), x[0], x[1], x[2], 1.0;
-    const double n = E.norm();
-    if (!std::isfinite(n) || !std::isfinite(L) || !(n > 0.0)) continue;
-    const Eigen::Matrix3d E0 = R3.transpose() * E * R3 / n;
-    models->push_back({frame.swapped ? Eigen::Matrix3d(E0.transpose()) : E0, L, L});
+  // Step 4: the eigenvalues 1/L (no vectors), real or nearly so.
+  double wr[tpl::kB], wi[tpl::kB];
+  if (!linalg::hessenberg_eigenvalues<tpl::kB>(Eigen::HessenbergDecomposition<ActionMatrix>(A).matrixH(), wr, wi))
+    return;
+  for (int i = 0; i < tpl::kB; ++i) {
+    const double re = wr[i], im = wi[i];
+    if (im < 0.0 || !(im <= kImagTol * (1.0 + std::abs(re))) || re == 0.0) continue;
+    const double lambda = 1.0 / re + kLambda0;
+    if (std::isfinite(lambda)) lambdas->push_back(lambda);
   }
 }
+
+// The calibrated ray (x_n/f, 1 + λ|x_n|²) of a distorted point.
+Eigen::Vector3d ray(const Eigen::Vector2d& x, double focal, double lam) {
+  return {x.x() / focal, x.y() / focal, 1.0 + lam * x.squaredNorm()};
+}
+
+// The essential constraints det E and 2EEᵀE − tr(EEᵀ)E, 10 values.
+Eigen::Matrix<double, 10, 1> essential_constraints(const Eigen::Matrix3d& E) {
+  const Eigen::Matrix3d EEt = E * E.transpose();
+  const Eigen::Matrix3d T = 2.0 * EEt * E - EEt.trace() * E;
+  Eigen::Matrix<double, 10, 1> c;
+  c(0) = E.determinant();
+  for (int j = 0; j < 9; ++j) c(1 + j) = T(j / 3, j % 3);
+  return c;
+}
+
+// Homogeneous cubics in (x, y, z): monomial k is x^kCubic[k][0] y^… z^…, and the ten points
+// (i, j, k)/3, i + j + k = 3, are unisolvent for them: a cubic's coefficients are
+// cubic_interpolation_inverse() times its values there.
+constexpr int kCubic[10][3] = {{3, 0, 0}, {2, 1, 0}, {2, 0, 1}, {1, 2, 0}, {1, 1, 1},
+                               {1, 0, 2}, {0, 3, 0}, {0, 2, 1}, {0, 1, 2}, {0, 0, 3}};
+const Eigen::Matrix<double, 10, 10>& cubic_interpolation_inverse() {
+  static const Eigen::Matrix<double, 10, 10> inv = [] {
+    Eigen::Matrix<double, 10, 10> V;
+    for (int p = 0; p < 10; ++p)
+      for (int m = 0; m < 10; ++m)
+        V(p, m) = std::pow(kCubic[p][0] / 3.0, kCubic[m][0]) * std::pow(kCubic[p][1] / 3.0, kCubic[m][1]) *
+                  std::pow(kCubic[p][2] / 3.0, kCubic[m][2]);
+    return Eigen::Matrix<double, 10, 10>(V.inverse());
+  }();
+  return inv;
+}
+
+// Step 5, E at a known λ, chart-free: the linear six-point method (Philip 1996; Pizarro et al. 2003).
+// The 6 epipolar rows leave a 3-dimensional null space E = x N1 + y N2 + z N3, on which the 10
+// essential constraints are homogeneous cubics in (x, y, z): their 10 × 10 coefficient matrix
+// has the monomial vector of the solution as its (least-squares) null vector.
+bool essential_at_lambda(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
+                         double focal2, double lam, Eigen::Matrix3d* E) {
+  Eigen::Matrix<double, 6, 9> A;  // r2ᵀ E r1 in the entries of E (row-major)
+  for (int i = 0; i < 6; ++i) {
+    const Eigen::Vector3d a = ray(x1[i], focal1, lam), b = ray(x2[i], focal2, lam);
+    for (int j = 0; j < 9; ++j) A(i, j) = b(j / 3) * a(j % 3);
+  }
+  const Eigen::HouseholderQR<Eigen::Matrix<double, 9, 6>> qr(A.transpose());
+  const Eigen::Matrix<double, 9, 9> Q = qr.householderQ();
+  Eigen::Matrix3d N[3];
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 9; ++j) N[k](j / 3, j % 3) = Q(j, 6 + k);
+  Eigen::Matrix<double, 10, 10> values;  // column p: the constraints at point p
+  for (int p = 0; p < 10; ++p)
+    values.col(p) = essential_constraints((kCubic[p][0] * N[0] + kCubic[p][1] * N[1] + kCubic[p][2] * N[2]) / 3.0);
+  const Eigen::Matrix<double, 10, 10> C = values.lazyProduct(cubic_interpolation_inverse().transpose());
+  // The null vector: full-pivot LU P C Q = L U, then U's leading 9 × 9 block solved against its
+  // last column (the smallest pivot's unknown set to 1).
+  const Eigen::FullPivLU<Eigen::Matrix<double, 10, 10>> lu(C);
+  const auto& U = lu.matrixLU();
+  Eigen::Matrix<double, 10, 1> y;
+  y(9) = 1.0;
+  y.head<9>() = -U.topLeftCorner<9, 9>().triangularView<Eigen::Upper>().solve(U.block<9, 1>(0, 9));
+  const Eigen::Matrix<double, 10, 1> m = lu.permutationQ() * y;
+  if (!m.allFinite()) return false;
+  // The ratios from the largest cube: x³ (0), y³ (6) or z³ (9).
+  Eigen::Vector3d w;
+  const double ax = std::abs(m(0)), ay = std::abs(m(6)), az = std::abs(m(9));
+  if (ax >= ay && ax >= az)
+    w << 1.0, m(1) / m(0), m(2) / m(0);
+  else if (ay >= az)
+    w << m(3) / m(6), 1.0, m(7) / m(6);
+  else
+    w << m(5) / m(9), m(8) / m(9), 1.0;
+  *E = w(0) * N[0] + w(1) * N[1] + w(2) * N[2];
+  const double n = E->norm();
+  if (!std::isfinite(n) || !(n > 0.0)) return false;
+  *E /= n;
+  return true;
+}
+
+// Step 6, the polish: Gauss-Newton on x = (e11, e12, …, e33, λ) in the original frame, with no
+// chart: the 6 epipolar constraints r2ᵀ E r1 (each row scaled to a unit coefficient vector), det E,
+// the 9 entries of 2EEᵀE − tr(EEᵀ)E and ‖E‖² − 1: 17 equations, consistent at a root, whose
+// Jacobian has full rank 10 there. Returns the largest |residual| (all are O(1) at ‖E‖ = 1).
+struct Polish {
+  using Vector = Eigen::Matrix<double, 10, 1>;
+  using Residuals = Eigen::Matrix<double, 17, 1>;
+  using Jacobian = Eigen::Matrix<double, 17, 10>;
+};
+double essential_lambda_residual(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2,
+                                 double focal1, double focal2, const Polish::Vector& x, Polish::Residuals* r,
+                                 Polish::Jacobian* J) {
+  Eigen::Matrix3d E;
+  E << x(0), x(1), x(2), x(3), x(4), x(5), x(6), x(7), x(8);
+  const double lam = x(9);
+  for (int i = 0; i < 6; ++i) {
+    const double rho1 = x1[i].squaredNorm(), rho2 = x2[i].squaredNorm();
+    const Eigen::Vector3d a = ray(x1[i], focal1, lam), b = ray(x2[i], focal2, lam);
+    const double w = 1.0 / (a.norm() * b.norm());  // ‖b aᵀ‖
+    (*r)(i) = w * b.dot(E * a);
+    if (J) {
+      for (int j = 0; j < 9; ++j) (*J)(i, j) = w * b(j / 3) * a(j % 3);
+      (*J)(i, 9) = w * (rho1 * b.dot(E.col(2)) + rho2 * E.row(2).dot(a));  // w's own change: 0 at a root
+    }
+  }
+  r->segment<10>(6) = essential_constraints(E);
+  (*r)(16) = E.squaredNorm() - 1.0;
+  if (J) {
+    J->block<11, 1>(6, 9).setZero();
+    // d det E = tr(adj(E) dE): the cofactors; d(2EEᵀE − tr(EEᵀ)E) along each unit dE.
+    Eigen::Matrix3d cof;
+    cof << E.row(1).cross(E.row(2)), E.row(2).cross(E.row(0)), E.row(0).cross(E.row(1));
+    const Eigen::Matrix3d EtE = E.transpose() * E, EEt = E * E.transpose();
+    const double tr = EEt.trace();
+    for (int j = 0; j < 9; ++j) {
+      const int p = j / 3, q = j % 3;
+      Eigen::Matrix3d dT = -2.0 * E(p, q) * E;  // −d tr(EEᵀ) E
+      dT.row(p) += 2.0 * EtE.row(q);             // 2 dE EᵀE
+      dT += 2.0 * E.col(q) * E.row(p);           // 2 E dEᵀ E
+      dT.col(q) += 2.0 * EEt.col(p);             // 2 EEᵀ dE
+      dT(p, q) -= tr;                            // −tr(EEᵀ) dE
+      (*J)(6, j) = cof(p, q);
+      for (int k = 0; k < 9; ++k) (*J)(7 + k, j) = dT(k / 3, k % 3);
+      (*J)(16, j) = 2.0 * x(j);
+    }
+  }
+  return r->cwiseAbs().maxCoeff();
+}
+
+// A candidate still above 1e-3 after 5 steps is taken as spurious (after 3 steps instead: 1.6 %
+// failures against 1.2 %, 3000 instances with two frames).
+algebra::NewtonOptions polish_options() {
+  algebra::NewtonOptions o;
+  o.max_steps = 12;
+  o.residual_tol = 1e-15;
+  o.step_tol = 1e-13;
+  o.hopeless_after = 5;
+  o.hopeless_residual = 1e-3;
+  o.fail_on_bad_step = false;
+  o.normal_equations = true;
+  return o;
+}
+// A root: every residual of the polish below this.
+constexpr double kRootResidual = 1e-10;
+// Candidates closer than this (relative) to a root found are its copy from the other frame.
+constexpr double kSameRoot = 1e-7;
 
 }  // namespace
 
@@ -300,7 +361,32 @@ int e6l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
   if (x1.size() < 6 || x2.size() < 6 || !(focal1 > 0.0) || !(focal2 > 0.0) || !std::isfinite(focal1) ||
       !std::isfinite(focal2))
     return 0;
-  for (const Frame& frame : kFrames) solve_in_frame(x1, x2, focal1, focal2, frame, models);
+  std::vector<double> lambdas;
+  lambdas.reserve(2 * tpl::kB);
+  for (const Frame& frame : kFrames) lambda_candidates(x1, x2, focal1, focal2, frame, &lambdas);
+  const algebra::NewtonOptions polish = polish_options();
+  auto system = [&](const Polish::Vector& y, Polish::Residuals* r, Polish::Jacobian* J) {
+    return essential_lambda_residual(x1, x2, focal1, focal2, y, r, J);
+  };
+  for (const double lambda : lambdas) {
+    bool known = false;  // the other frame's copy of a root already found
+    for (const auto& q : *models) known = known || std::abs(q.lambda1 - lambda) < kSameRoot * (1.0 + std::abs(lambda));
+    if (known) continue;
+    Eigen::Matrix3d E;
+    if (!essential_at_lambda(x1, x2, focal1, focal2, lambda, &E)) continue;
+    Polish::Vector x;
+    for (int j = 0; j < 9; ++j) x(j) = E(j / 3, j % 3);
+    x(9) = lambda;
+    if (!(algebra::newton_polish<17, 10>(system, &x, polish) < kRootResidual)) continue;
+    for (int j = 0; j < 9; ++j) E(j / 3, j % 3) = x(j);
+    E /= E.norm();
+    const double L = x(9);
+    bool dup = false;
+    for (const auto& q : *models)
+      dup = dup || (std::abs(q.lambda1 - L) < 1e-8 * (1.0 + std::abs(L)) &&
+                    std::min((q.M - E).norm(), (q.M + E).norm()) < 1e-6);
+    if (!dup && std::isfinite(L) && E.allFinite()) models->push_back({E, L, L});
+  }
   return static_cast<int>(models->size());
 }
 

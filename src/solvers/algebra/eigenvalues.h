@@ -11,8 +11,13 @@
 
 namespace radmatch::linalg {
 
-// Writes the N eigenvalues wr[i] + i·wi[i] (complex pairs adjacent, in no particular order) and
-// returns true, or false if the iteration did not converge (or the input is not finite).
+// hqr on an upper Hessenberg a (overwritten): writes the N eigenvalues wr[i] + i·wi[i] (complex
+// pairs adjacent, in no particular order) and returns true, or false if the iteration did not
+// converge (or the input is not finite).
+template <int N>
+bool hqr(double (&a)[N][N], double wr[N], double wi[N]);
+
+// The eigenvalues of M, as hqr.
 template <int N>
 bool eigenvalues(const Eigen::Matrix<double, N, N>& M, double wr[N], double wi[N]) {
   double a[N][N];
@@ -48,6 +53,22 @@ bool eigenvalues(const Eigen::Matrix<double, N, N>& M, double wr[N], double wi[N
     for (int i = k + 2; i < N; ++i) a[i][k] = 0.0;
   }
 
+  return hqr<N>(a, wr, wi);
+}
+
+// The eigenvalues of a matrix already in upper Hessenberg form (entries below the subdiagonal
+// are ignored), e.g. from Eigen::HessenbergDecomposition, whose blocked reduction is faster for
+// large N; as hqr.
+template <int N>
+bool hessenberg_eigenvalues(const Eigen::Matrix<double, N, N>& H, double wr[N], double wi[N]) {
+  double a[N][N];
+  for (int i = 0; i < N; ++i)
+    for (int j = 0; j < N; ++j) a[i][j] = j + 1 >= i ? H(i, j) : 0.0;
+  return hqr<N>(a, wr, wi);
+}
+
+template <int N>
+bool hqr(double (&a)[N][N], double wr[N], double wi[N]) {
   double anorm = 0.0;
   for (int i = 0; i < N; ++i)
     for (int j = std::max(i - 1, 0); j < N; ++j) anorm += std::abs(a[i][j]);

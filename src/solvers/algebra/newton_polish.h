@@ -24,6 +24,10 @@ struct NewtonOptions {
   double max_abs = std::numeric_limits<double>::infinity();
   // A non-finite step fails (+inf); otherwise it ends the iteration at the current x.
   bool fail_on_bad_step = true;
+  // Gauss–Newton steps from the normal equations JᵀJ dx = Jᵀr (Cholesky) instead of a pivoted QR
+  // of J: a few times cheaper for a tall J, and the squared condition number only slows the last
+  // digits' convergence on a consistent system (the residual, not the step, sets the accuracy).
+  bool normal_equations = false;
 };
 
 // Newton's method (M = N) or Gauss–Newton (M > N, least squares by column-pivoted QR) on a system
@@ -44,6 +48,8 @@ double newton_polish(System&& system, Eigen::Matrix<double, N, 1>* x, const Newt
     Eigen::Matrix<double, N, 1> dx;
     if constexpr (M == N)
       dx = J.partialPivLu().solve(r);
+    else if (opt.normal_equations)
+      dx = (J.transpose().lazyProduct(J)).eval().llt().solve(J.transpose().lazyProduct(r).eval());
     else
       dx = J.colPivHouseholderQr().solve(r);
     if (!dx.allFinite()) return opt.fail_on_bad_step ? kInf : rel;
