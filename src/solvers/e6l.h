@@ -25,8 +25,9 @@
 namespace radmatch {
 
 // The first 6 correspondences are used; focal1, focal2 > 0 are the focal lengths in normalised
-// units. Clears *models, appends every real solution, returns their count; 0 on fewer than 6
-// points, a non-positive focal length or a degenerate sample.
+// units. Clears *models, appends every real solution with |λ| ≤ 1e3 (no lens's; the candidates
+// beyond are mostly the template's eigenvalues near 0, whose polish diverges), returns their
+// count; 0 on fewer than 6 points, a non-positive focal length or a degenerate sample.
 int e6l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2, double focal1,
         double focal2, std::vector<TwoViewModel>* models);
 
