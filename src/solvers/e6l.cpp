@@ -354,7 +354,7 @@ algebra::NewtonOptions polish_options() {
 }
 // A root: every residual of the polish below this.
 constexpr double kRootResidual = 1e-10;
-// Candidates closer than this (relative) to a root found are its copy from the other frame.
+// Candidates closer than this (relative) to a root found are its copy from another frame.
 constexpr double kSameRoot = 1e-7;
 
 }  // namespace
@@ -366,14 +366,14 @@ int e6l(std::span<const Eigen::Vector2d> x1, std::span<const Eigen::Vector2d> x2
       !std::isfinite(focal2))
     return 0;
   std::vector<double> lambdas;
-  lambdas.reserve(2 * tpl::kB);
+  lambdas.reserve(std::size(kFrames) * tpl::kB);
   for (const Frame& frame : kFrames) lambda_candidates(x1, x2, focal1, focal2, frame, &lambdas);
   const algebra::NewtonOptions polish = polish_options();
   auto system = [&](const Polish::Vector& y, Polish::Residuals* r, Polish::Jacobian* J) {
     return essential_lambda_residual(x1, x2, focal1, focal2, y, r, J);
   };
   for (const double lambda : lambdas) {
-    bool known = false;  // the other frame's copy of a root already found
+    bool known = false;  // another frame's copy of a root already found
     for (const auto& q : *models) known = known || std::abs(q.lambda1 - lambda) < kSameRoot * (1.0 + std::abs(lambda));
     if (known) continue;
     Eigen::Matrix3d E;

@@ -30,10 +30,10 @@ struct NewtonOptions {
   bool normal_equations = false;
 };
 
-// Newton's method (M = N) or Gauss–Newton (M > N, least squares by column-pivoted QR) on a system
-// of M equations in N unknowns from *x. system(x, &r, &J) writes the residuals r and, if J is
-// not null, their Jacobian, and returns the relative residual (0 = exact; the caller decides
-// what counts as a root). Returns the relative residual at the final x, or +inf if the iteration
+// Newton's method (M = N) or Gauss–Newton (M > N, least squares by column-pivoted QR, or the
+// normal equations) on a system of M equations in N unknowns from *x. system(x, &r, &J) writes
+// the residuals r and, if J is not null, their Jacobian, and returns the relative residual
+// (0 = exact; the caller decides what counts as a root). Returns the relative residual at the final x, or +inf if the iteration
 // broke down (diverged, non-finite x).
 template <int M, int N, class System>
 double newton_polish(System&& system, Eigen::Matrix<double, N, 1>* x, const NewtonOptions& opt) {
@@ -48,9 +48,13 @@ double newton_polish(System&& system, Eigen::Matrix<double, N, 1>* x, const Newt
     Eigen::Matrix<double, N, 1> dx;
     if constexpr (M == N)
       dx = J.partialPivLu().solve(r);
-    else if (opt.normal_equations)
-      dx = (J.transpose().lazyProduct(J)).eval().llt().solve(J.transpose().lazyProduct(r).eval());
-    else
+    else if (opt.normal_equations) {
+      const Eigen::LLT<Eigen::Matrix<double, N, N>> llt(J.transpose().lazyProduct(J));
+      if (llt.info() == Eigen::Success)
+        dx = llt.solve(J.transpose().lazyProduct(r).eval());
+      else
+        dx.setConstant(std::numeric_limits<double>::quiet_NaN());  // JᵀJ not positive definite
+    } else
       dx = J.colPivHouseholderQr().solve(r);
     if (!dx.allFinite()) return opt.fail_on_bad_step ? kInf : rel;
     *x -= dx;
