@@ -1,10 +1,16 @@
 // BM_e6l: E6λ on pre-generated minimal samples of calibrated general scenes (issue 8).
+// BM_e6l_eigenvalue_floor: the part of each of e6l's three frames that no template of this
+// problem avoids, the eigenvalues of one 56 × 56 matrix (52 solutions need at least 52 × 52):
+// Eigen's Hessenberg reduction and hqr, as e6l runs them, on random matrices.
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Dense>
 #include <cmath>
+#include <cstdlib>
 #include <vector>
 
 #include "data-synth/synth.h"
+#include "solvers/algebra/eigenvalues.h"
 #include "solvers/e6l.h"
 
 namespace {
@@ -42,5 +48,19 @@ void BM_e6l(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_e6l)->Unit(benchmark::kMicrosecond);
+
+void BM_e6l_eigenvalue_floor(benchmark::State& state) {
+  using M56 = Eigen::Matrix<double, 56, 56>;
+  std::srand(5);
+  std::vector<M56> matrices(20);
+  for (auto& m : matrices) m = M56::Random();
+  double wr[56], wi[56];
+  size_t i = 0;
+  for (auto _ : state) {
+    const M56 H = Eigen::HessenbergDecomposition<M56>(matrices[i++ % matrices.size()]).matrixH();
+    benchmark::DoNotOptimize(radmatch::linalg::hessenberg_eigenvalues<56>(H, wr, wi));
+  }
+}
+BENCHMARK(BM_e6l_eigenvalue_floor)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
