@@ -240,9 +240,64 @@ class ECost final : public ceres::SizedCostFunction<4, 9, K> {
 
 namespace {
 
-// JᵀJ at the solution of `problem`, J the robustified Jacobian (rows in the order the
-// residual blocks were added) in the manifolds' tangent coordinates, λ's k columns last.
-// The covariance of λ is the k × k block of (JᵀJ)⁻¹: what ceres::Covariance computes with
+// The residuals of all correspondences and their robustified Jacobian at the current
+// parameters, evaluated from the cost functions directly (not through ceres::Problem::Evaluate,
+// whose per-block bookkeeping cost as much as the cost functions themselves): rows four per
+// correspondence in the order of the indices, columns the model block's tangent coordinates
+// (Manifold::PlusJacobian), then λ's k. The loss weighs a correspondence as Ceres's corrector
+// does (Triggs et al., "Bundle adjustment — a modern synthesis", 2000, §4.3): with ρ'' ≤ 0, as
+// Huber's everywhere, residuals and Jacobian are scaled by √ρ'; otherwise the Jacobian's part
+// along the residual is shrunk by α, 1 − √(1 + 2sρ''/ρ'), the residual by √ρ'/(1 − α).
+struct Linearisation {
+  Eigen::MatrixXd J;            // robustified; empty when not asked for
+  std::vector<double> r;        // the residuals, not robustified (4 per correspondence)
+  std::vector<double> weight;   // √ρ' per correspondence
+  double cost = 0.0;            // ½ Σ ρ(|r|²), Ceres's cost
+
+  static std::optional<Linearisation> at(const std::vector<std::unique_ptr<ceres::CostFunction>>& costs,
+                                         const ceres::LossFunction* loss, const ceres::Manifold& manifold,
+                                         const double* model_block, const double* lambda, int k, bool jacobian) {
+    Linearisation L;
+    const size_t n = costs.size();
+    const int t = manifold.TangentSize(), p = t + k;
+    Eigen::Matrix<double, 9, Eigen::Dynamic, Eigen::RowMajor> plus(9, t);
+    if (jacobian) {
+      if (!manifold.PlusJacobian(model_block, plus.data())) return std::nullopt;
+      L.J.resize(4 * n, p);
+    }
+    L.r.resize(4 * n);
+    L.weight.resize(n);
+    const double* blocks[2] = {model_block, lambda};
+    Eigen::Matrix<double, 4, 9, Eigen::RowMajor> JM;
+    double Jl_values[8];  // 4 × k, row-major
+    double* jacobians[2] = {JM.data(), Jl_values};
+    for (size_t q = 0; q < n; ++q) {
+      double* r = &L.r[4 * q];
+      if (!costs[q]->Evaluate(blocks, r, jacobian ? jacobians : nullptr)) return std::nullopt;
+      const Eigen::Map<const Eigen::Vector4d> rv(r);
+      if (!rv.allFinite()) return std::nullopt;
+      const double sq = rv.squaredNorm();
+      double rho[3] = {sq, 1.0, 0.0};
+      if (loss) loss->Evaluate(sq, rho);
+      L.cost += 0.5 * rho[0];
+      L.weight[q] = std::sqrt(std::max(0.0, rho[1]));
+      if (!jacobian) continue;
+      Eigen::Matrix<double, 4, Eigen::Dynamic> Jq(4, p);
+      Jq.leftCols(t) = JM * plus;
+      Jq.rightCols(k) = Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>>(Jl_values, 4, k);
+      if (!Jq.allFinite()) return std::nullopt;
+      if (sq > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
+        const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * sq * rho[2] / rho[1]);
+        Jq -= (alpha / sq) * rv * (rv.transpose() * Jq);
+      }
+      L.J.middleRows(4 * q, 4) = L.weight[q] * Jq;
+    }
+    return L;
+  }
+};
+
+// JᵀJ at the solution, J the robustified Jacobian above, and its eigen-decomposition. The
+// covariance of λ is the k × k block of (JᵀJ)⁻¹: what ceres::Covariance computes with
 // DENSE_SVD, but from JᵀJ (at most 10 × 10) instead of an SVD of the whole Jacobian (four rows
 // per correspondence; it was a tenth of an H estimate's time). JᵀJ too badly conditioned to
 // invert — an eigenvalue below 1e-14 of the largest, the singular values of J below 1e-7 of
@@ -250,28 +305,20 @@ namespace {
 // answer: λ is not determined. (Both agreed to 1e-6 relative on every σ of the test suite,
 // bench_estimate_synthetic, bench_estimate_real and the real lens pairs.)
 struct NormalEquations {
-  ceres::CRSMatrix J;
+  const Eigen::MatrixXd* J = nullptr;
   Eigen::VectorXd eigenvalues;   // of JᵀJ, ascending
   Eigen::MatrixXd eigenvectors;  // columns
   int k = 1;                     // λ parameters
 
-  static std::optional<NormalEquations> at(ceres::Problem& problem, double* model_block, double* lambda, int k) {
-    ceres::Problem::EvaluateOptions eo;
-    eo.parameter_blocks = {model_block, lambda};
-    eo.apply_loss_function = true;
-    eo.num_threads = 1;
+  static std::optional<NormalEquations> of(const Linearisation& L, int k) {
     NormalEquations ne;
+    ne.J = &L.J;
     ne.k = k;
-    if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &ne.J)) return std::nullopt;
-    const int p = ne.J.num_cols;
-    if (p < k) return std::nullopt;
+    const int p = static_cast<int>(L.J.cols());
+    if (p < k || L.J.rows() == 0) return std::nullopt;
     Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(p, p);
-    const ceres::CRSMatrix& J = ne.J;
-    for (int r = 0; r < J.num_rows; ++r)
-      for (int a = J.rows[r]; a < J.rows[r + 1]; ++a)
-        for (int b = a; b < J.rows[r + 1]; ++b) JtJ(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
-    JtJ = JtJ.selfadjointView<Eigen::Upper>();
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);
+    JtJ.selfadjointView<Eigen::Lower>().rankUpdate(L.J.transpose());
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(JtJ);  // reads the lower triangle
     if (es.info() != Eigen::Success) return std::nullopt;
     ne.eigenvalues = es.eigenvalues();
     ne.eigenvectors = es.eigenvectors();
@@ -291,9 +338,7 @@ struct NormalEquations {
   // The Gauss–Newton change of λ when the residuals change by dr (robustified, J's row order):
   // −[(JᵀJ)⁻¹ Jᵀ dr]_λ, the linearised move of the optimum.
   Eigen::Vector2d lambda_change(const std::vector<double>& dr) const {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(J.num_cols);
-    for (int r = 0; r < J.num_rows; ++r)
-      for (int a = J.rows[r]; a < J.rows[r + 1]; ++a) g(J.cols[a]) += J.values[a] * dr[r];
+    const Eigen::VectorXd g = J->transpose() * Eigen::Map<const Eigen::VectorXd>(dr.data(), dr.size());
     const Eigen::VectorXd step =
         -(eigenvectors * (eigenvalues.cwiseInverse().asDiagonal() * (eigenvectors.transpose() * g)));
     Eigen::Vector2d out = Eigen::Vector2d::Zero();
@@ -312,9 +357,6 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   sum = RefineSummary{};
   if (indices.empty() || !model.M.allFinite()) return model;
 
-  ceres::Problem::Options popt;
-  popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(popt);
   std::unique_ptr<ceres::LossFunction> loss;
   if (opt.loss_scale_px > 0) loss = std::make_unique<ceres::HuberLoss>(opt.loss_scale_px);
 
@@ -325,7 +367,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
 
   double h[9];
   const bool essential = opt.kind == ModelKind::F && opt.focal;
-  // One correspondence's residuals (normalised points), owned by the caller or the problem.
+  // One correspondence's residuals (normalised points), owned by the caller.
   auto make_cost = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) -> ceres::CostFunction* {
     if (essential)
       return separate ? static_cast<ceres::CostFunction*>(new ECost<2>(x1, x2, data.s1, data.s2, *opt.focal))
@@ -358,24 +400,56 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     std::copy(Hr.data(), Hr.data() + 9, h);
     manifold = std::make_unique<ceres::SphereManifold<9>>();
   }
-  for (int i : indices) problem.AddResidualBlock(make_cost(data.x1[i], data.x2[i]), loss.get(), h, lambda);
-  problem.SetManifold(h, manifold.release());  // the problem owns it
-  // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project every
-  // step with a line search, a third of the time here. A result outside the plausible λ range
-  // is refused below instead.
-  if (opt.distortion == DistortionMode::None) problem.SetParameterBlockConstant(lambda);
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  costs.reserve(indices.size());
+  for (int i : indices) costs.emplace_back(make_cost(data.x1[i], data.x2[i]));
+  const int k = separate ? 2 : 1;
+  // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain) as an
+  // ERROR line on stderr (through glog); here that is an answer, not an error of the user's
+  // run. Set once, before the first solve.
+  static const bool quiet = [] {
+    FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
+    return true;
+  }();
+  (void)quiet;
 
-  ceres::Solver::Options sopt;
-  sopt.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 10 or fewer parameters: JᵀJ is tiny
-  sopt.max_num_iterations = opt.max_iterations;
-  sopt.num_threads = 1;
-  sopt.logging_type = ceres::SILENT;
-  sopt.minimizer_progress_to_stdout = false;
-  ceres::Solver::Summary s;
-  ceres::Solve(sopt, &problem, &s);
-  sum.initial_cost = s.initial_cost;
-  sum.final_cost = s.final_cost;
-  sum.iterations = static_cast<int>(s.iterations.size());
+  if (opt.max_iterations > 0) {
+    ceres::Problem::Options popt;
+    popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    popt.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(popt);
+    for (const auto& cost : costs) problem.AddResidualBlock(cost.get(), loss.get(), h, lambda);
+    problem.SetManifold(h, manifold.get());
+    // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project
+    // every step with a line search, a third of the time here. A result outside the plausible
+    // λ range is refused below instead.
+    if (opt.distortion == DistortionMode::None) problem.SetParameterBlockConstant(lambda);
+
+    ceres::Solver::Options sopt;
+    sopt.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 10 or fewer parameters: JᵀJ is tiny
+    sopt.max_num_iterations = opt.max_iterations;
+    sopt.num_threads = 1;
+    sopt.logging_type = ceres::SILENT;
+    sopt.minimizer_progress_to_stdout = false;
+    ceres::Solver::Summary s;
+    ceres::Solve(sopt, &problem, &s);
+    sum.initial_cost = s.initial_cost;
+    sum.final_cost = s.final_cost;
+    sum.iterations = static_cast<int>(s.iterations.size());
+    if (!s.IsSolutionUsable()) return model;
+  }
+  // The residuals (and with lambda_sigma their Jacobian) at the result; with no iterations
+  // asked for, at the start, without a solver: what a zero-iteration Solve would report.
+  const bool want_sigma = opt.lambda_sigma && opt.distortion != DistortionMode::None;
+  std::optional<Linearisation> at_result;
+  if (want_sigma || opt.max_iterations == 0)
+    at_result = Linearisation::at(costs, loss.get(), *manifold, h, lambda, k, want_sigma);
+  if (opt.max_iterations == 0) {
+    if (!at_result) return model;
+    sum.initial_cost = sum.final_cost = at_result->cost;
+    sum.iterations = 1;  // Ceres counts the evaluation at the start as iteration 0
+  }
 
   TwoViewModel out = model;
   out.M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(h);
@@ -383,13 +457,12 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   out.lambda1 = lambda[0];
   out.lambda2 = separate ? lambda[1] : lambda[0];
   const double norm = out.M.norm();
-  if (!s.IsSolutionUsable() || !out.M.allFinite() || !(norm > 0) || !opt.lambda_range.contains(out))
-    return model;
+  if (!out.M.allFinite() || !(norm > 0) || !opt.lambda_range.contains(out)) return model;
   out.M /= norm;
   sum.usable = true;
-  if (opt.lambda_sigma && opt.distortion != DistortionMode::None) {
+  if (want_sigma) {
     // Parameters on their manifolds: F 3 + 3 + 1, E 3 + 2, H 8, plus the λ's.
-    const int params = (essential ? 5 : opt.kind == ModelKind::F ? 7 : 8) + (separate ? 2 : 1);
+    const int params = manifold->TangentSize() + k;
     // The residual variance per degree of freedom. A correspondence's four residuals carry
     // one degree of freedom for F and E (the correction to the epipolar constraint lies along
     // one direction: |r|² ~ σ²χ²₁ for pixel noise σ) and two for H (the forward and backward
@@ -401,17 +474,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const double inf = std::numeric_limits<double>::infinity();
     Eigen::Vector2d sigma_l(inf, inf);
     if (residuals > params) {
-      const double variance = 2.0 * s.final_cost / (residuals - params);
-      // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain)
-      // as an ERROR line on stderr (through glog); here that is an answer, not an error of the
-      // user's run. Set once, before the first.
-      static const bool quiet = [] {
-        FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
-        return true;
-      }();
-      (void)quiet;
-      const int k = separate ? 2 : 1;
-      const auto ne = NormalEquations::at(problem, h, lambda, k);
+      const double variance = 2.0 * sum.final_cost / (residuals - params);
+      const auto ne = at_result ? NormalEquations::of(*at_result, k) : std::nullopt;
       if (const auto c = ne ? ne->lambda_covariance() : std::nullopt) {
         for (int j = 0; j < k; ++j) sigma_l[j] = std::sqrt(std::max(0.0, (*c)(j, j) * variance));
         if (!separate) sigma_l[1] = sigma_l[0];
@@ -429,16 +493,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
         // by −(JᵀJ)⁻¹ Jᵀ Δr.
         const double* blocks[2] = {h, lambda};
         const size_t n = indices.size();
-        std::vector<double> r0(4 * n), weight(n), dr(4 * n);
-        for (size_t q = 0; q < n; ++q) {
-          const std::unique_ptr<ceres::CostFunction> cost(make_cost(data.x1[indices[q]], data.x2[indices[q]]));
-          cost->Evaluate(blocks, &r0[4 * q], nullptr);
-          double rho[3] = {0.0, 1.0, 0.0};
-          const double sq = r0[4 * q] * r0[4 * q] + r0[4 * q + 1] * r0[4 * q + 1] + r0[4 * q + 2] * r0[4 * q + 2] +
-                            r0[4 * q + 3] * r0[4 * q + 3];
-          if (loss) loss->Evaluate(sq, rho);
-          weight[q] = std::sqrt(std::max(0.0, rho[1]));
-        }
+        const std::vector<double>& r0 = at_result->r;
+        std::vector<double> dr(4 * n);
         Eigen::Vector2d moved2 = Eigen::Vector2d::Zero();
         for (int axis = 0; axis < 2; ++axis) {
           const Eigen::Vector2d step = opt.center_shift * Eigen::Vector2d::Unit(axis);
@@ -447,7 +503,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
                 make_cost(data.x1[indices[q]] - step, data.x2[indices[q]] - step));
             double r[4];
             cost->Evaluate(blocks, r, nullptr);
-            for (int j = 0; j < 4; ++j) dr[4 * q + j] = weight[q] * (r[j] - r0[4 * q + j]);
+            for (int j = 0; j < 4; ++j) dr[4 * q + j] = at_result->weight[q] * (r[j] - r0[4 * q + j]);
           }
           moved2 += ne->lambda_change(dr).cwiseAbs2();
         }
