@@ -171,3 +171,46 @@ TEST(PixelError, ClosedFormHJacobianAgreesWithAutomaticDifferentiation) {
   }
   EXPECT_GT(compared, 400);
 }
+
+// The bounded H distance that RANSAC scores with: the exact h_distance2 below the bound, at or
+// above it wherever h_distance2 is (so a truncated score and an inlier test cannot tell them
+// apart), on a plane scene with outliers, wrong models (H perturbed) and bounds around the
+// errors that occur.
+TEST(PixelError, BoundedHDistanceIsExactBelowTheBound) {
+  radmatch::synth::SceneParams p;
+  p.scene = SceneType::Plane;
+  p.lambda1 = -0.2;
+  p.lambda2 = -0.4;
+  p.noise_px = 1.0;
+  p.outlier_fraction = 0.5;
+  p.n = 300;
+  p.seed = 9;
+  const auto s = radmatch::synth::generate(p);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int below = 0, above = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::Matrix3d H = *s.truth.H;
+    for (int k = 0; k < 9; ++k) H(k / 3, k % 3) += 0.0003 * trial * g(rng) * H.norm();
+    const Eigen::Matrix3d Hinv = H.inverse();
+    const double l1 = -0.2 + 0.002 * trial, l2 = -0.4 + 0.001 * trial;
+    for (const auto& m : s.matches) {
+      const Eigen::Vector2d a = s.truth.cam1.normalize(m.x1), b = s.truth.cam2.normalize(m.x2);
+      const double full = h_distance2(H, Hinv, l1, l2, a, b, s.truth.cam1.scale, s.truth.cam2.scale);
+      for (double bound : {0.25, 1.0, 4.0, 25.0}) {
+        const double capped =
+            radmatch::h_distance2_below(H, Hinv, l1, l2, a, b, s.truth.cam1.scale, s.truth.cam2.scale, bound);
+        if (full < bound) {
+          EXPECT_EQ(capped, full);
+          ++below;
+        } else {
+          EXPECT_GE(capped, bound);
+          EXPECT_LE(capped, full);
+          ++above;
+        }
+      }
+    }
+  }
+  EXPECT_GT(below, 1000);
+  EXPECT_GT(above, 1000);
+}

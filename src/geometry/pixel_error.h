@@ -295,4 +295,22 @@ inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv,
   return 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
 }
 
+// h_distance2 where it is below `bound`; where it is not, some value ≥ bound: the backward
+// transfer is skipped once the forward one alone reaches the bound (an inlier test and a
+// truncated score need no more, and most points of most hypotheses are outliers). Exact: the
+// sum of the forward terms never exceeds the sum of all four, rounding included.
+inline double h_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
+                                const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,
+                                double bound) {
+  namespace d = pixel_error_detail;
+  Eigen::Vector2d y2, y1;
+  if (!d::transfer(H, x1, lambda1, lambda2, &y2)) return std::numeric_limits<double>::infinity();
+  const double f0 = s2 * (y2.x() - x2.x()), f1 = s2 * (y2.y() - x2.y());
+  const double forward = f0 * f0 + f1 * f1;
+  if (0.5 * forward >= bound) return 0.5 * forward;
+  if (!d::transfer(Hinv, x2, lambda2, lambda1, &y1)) return std::numeric_limits<double>::infinity();
+  const double b0 = s1 * (y1.x() - x1.x()), b1 = s1 * (y1.y() - x1.y());
+  return 0.5 * (forward + b0 * b0 + b1 * b1);
+}
+
 }  // namespace radmatch

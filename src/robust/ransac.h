@@ -6,6 +6,9 @@
 //   int num_data() const;
 //   void generate(std::span<const int> sample, std::vector<Model>* models) const;
 //   double residual2(const Model& m, int i) const;   // squared residual, +inf if undefined
+//   // optional: residual2 where it is below t2, any value ≥ t2 where it is not (all that the
+//   // truncated score and the inlier test need; it may stop computing once it knows)
+//   double residual2_below(const Model& m, int i, double t2) const;
 //   void local_optimize(const Model& m, std::span<const int> inliers,
 //                       std::vector<Model>* models) const;   // candidates from the inliers
 //   // optional: more hypotheses when a sample's model is the new best (DEGENSAC's completion
@@ -108,11 +111,19 @@ inline double clean_sample_probability(int num_inliers, int num_data, int m, int
 namespace detail {
 
 template <class E>
+double residual2_below(const E& est, const typename E::Model& m, int i, double t2) {
+  if constexpr (requires { est.residual2_below(m, i, t2); })
+    return est.residual2_below(m, i, t2);
+  else
+    return est.residual2(m, i);
+}
+
+template <class E>
 double msac_cost(const E& est, const typename E::Model& m, double t2, double bound) {
   double cost = 0.0;
   const int n = est.num_data();
   for (int i = 0; i < n; ++i) {
-    const double r2 = est.residual2(m, i);
+    const double r2 = residual2_below(est, m, i, t2);
     cost += r2 < t2 ? r2 : t2;
     if (cost >= bound) return std::numeric_limits<double>::infinity();
   }
@@ -147,7 +158,7 @@ double msac_cost_sprt(const E& est, const typename E::Model& m, double t2, doubl
   double cost = 0.0, llr = 0.0;
   int consistent = 0, tested = 0;
   for (int i : order) {
-    const double r2 = est.residual2(m, i);
+    const double r2 = residual2_below(est, m, i, t2);
     ++tested;
     if (r2 < t2) {
       cost += r2;
@@ -170,7 +181,7 @@ template <class E>
 void collect_inliers(const E& est, const typename E::Model& m, double t2, std::vector<int>* inliers) {
   inliers->clear();
   for (int i = 0, n = est.num_data(); i < n; ++i)
-    if (est.residual2(m, i) < t2) inliers->push_back(i);
+    if (residual2_below(est, m, i, t2) < t2) inliers->push_back(i);
 }
 
 }  // namespace detail

@@ -88,6 +88,13 @@ class TwoViewEstimator {
       return f_distance2(m.M, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
     return h_distance2(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2);
   }
+  // residual2 below t2, or some value ≥ t2 (robust/ransac.h): H skips the backward transfer of a
+  // point whose forward one is already past the threshold.
+  double residual2_below(const Model& h, int i, double t2) const {
+    const TwoViewModel& m = h.model;
+    if (settings_.kind == ModelKind::F) return residual2(h, i);
+    return h_distance2_below(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2, t2);
+  }
   void local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const;
   // RANSAC's hook for a new best model h from `sample` (robust/ransac.h): with
   // degeneracy_check, h's F from an H-degenerate 7-point sample completed by plane and parallax
