@@ -415,6 +415,10 @@ TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
     ASSERT_TRUE(one.found) << one.failure;
     const ModelEstimate& a = one.models.at(ModelKind::H);
     ASSERT_TRUE(a.separate_test.has_value());
+    // One lens: λ1 − λ2 is within a few σ of 0, so the shared model is refitted and compared.
+    ASSERT_TRUE(a.separate_test->lambda_difference_sigmas.has_value());
+    EXPECT_LT(*a.separate_test->lambda_difference_sigmas, 20.0);
+    EXPECT_TRUE(std::isfinite(a.separate_test->pinhole_cost));
     EXPECT_EQ(a.separate_test->distortion_kept,
               a.separate_test->pinhole_cost - a.separate_test->distortion_cost > a.separate_test->penalty);
     if (!a.separate_test->distortion_kept) {
@@ -427,6 +431,10 @@ TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
     const ModelEstimate& b = two.models.at(ModelKind::H);
     ASSERT_TRUE(b.separate_test.has_value());
     separate_kept += b.separate_test->distortion_kept;
+    // Two lenses 0.3 apart: far beyond 20 σ of the difference, kept with no shared refit.
+    ASSERT_TRUE(b.separate_test->lambda_difference_sigmas.has_value());
+    EXPECT_GE(*b.separate_test->lambda_difference_sigmas, 20.0);
+    EXPECT_TRUE(std::isnan(b.separate_test->pinhole_cost));
     EXPECT_NEAR(b.lambda1, -0.1, 0.03);
     EXPECT_NEAR(b.lambda2, -0.4, 0.03);
   }

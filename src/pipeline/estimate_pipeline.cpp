@@ -52,6 +52,14 @@ double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vecto
   return std::sqrt(sum / idx.size());
 }
 
+// Two λ's this many standard deviations of their difference apart (lambda_separation) are
+// worth their parameter without refitting the shared model: in 77 separate tests
+// (bench_estimate_synthetic's H and F at λ −0.2 / −0.4, bench_estimate_real's separate copies)
+// every pair from 4.7σ on kept separate λ's, and from 20σ on the shared refit's cost was above
+// the separate one's by at least 36 BIC penalties. That refit, 10 LM iterations from far
+// off, was 18 % of an H estimate's time at −0.2 / −0.4.
+constexpr double kClearlySeparate = 20.0;
+
 // The share of the pinhole model's cost that a λ the data do not determine must buy to be kept.
 constexpr double kUndeterminedLambdaGain = 0.1;
 
@@ -377,20 +385,30 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     }
     // Separate λ1, λ2 must beat one shared λ by more than the extra parameter is worth (BIC, as
     // below): on repetitive texture or few inliers a second λ can buy mismatches. The shared
-    // model is refined from the mean of the two.
+    // model is refined from the mean of the two, unless they are kClearlySeparate standard
+    // deviations of their difference apart.
     DistortionMode kept_mode = mode;
     if (mode == DistortionMode::Separate && o.distortion_test && !settings.fixed_lambda) {
-      TwoViewModel mean = polished.h.model;
-      mean.lambda1 = mean.lambda2 = 0.5 * (mean.lambda1 + mean.lambda2);
-      // One short round on the separate model's inliers (a comparison of two fits to the same
-      // points; the mean is close to the shared optimum): 10 LM iterations.
-      const Polished shared = polish(make_hypothesis(mean, kind), polished.inliers, DistortionMode::Shared, 1, 10);
-      r.separate_test = bic_test(shared.cost, polished.cost, 1, rms_of(est, polished.h, polished.inliers),
-                                 polished.inliers.size());
-      if (!r.separate_test->distortion_kept) {
-        polished = shared;
-        kept_mode = DistortionMode::Shared;
+      const std::optional<double> z =
+          lambda_separation(polished.h.model, *d, polished.inliers, kind, settings.threshold_px, o);
+      const double rms = rms_of(est, polished.h, polished.inliers);
+      if (z && *z >= kClearlySeparate) {
+        r.separate_test = bic_test(std::numeric_limits<double>::quiet_NaN(), polished.cost, 1, rms,
+                                   polished.inliers.size());
+        r.separate_test->distortion_kept = true;
+      } else {
+        TwoViewModel mean = polished.h.model;
+        mean.lambda1 = mean.lambda2 = 0.5 * (mean.lambda1 + mean.lambda2);
+        // One short round on the separate model's inliers (a comparison of two fits to the same
+        // points; the mean is close to the shared optimum): 10 LM iterations.
+        const Polished shared = polish(make_hypothesis(mean, kind), polished.inliers, DistortionMode::Shared, 1, 10);
+        r.separate_test = bic_test(shared.cost, polished.cost, 1, rms, polished.inliers.size());
+        if (!r.separate_test->distortion_kept) {
+          polished = shared;
+          kept_mode = DistortionMode::Shared;
+        }
       }
+      r.separate_test->lambda_difference_sigmas = z;
     }
     // How sure is λ? Its standard deviation at the distortion model's optimum. A λ the
     // inliers cannot fix (near-identity motion, a small radial range) is flagged as not

@@ -144,7 +144,8 @@ struct FamilyResult {
   std::optional<Eigen::Vector2d> voted_lambda;
   std::optional<DistortionTest> distortion_test;
   // Separate distortion: the shared-λ model against the separate one (pinhole_cost holds
-  // the shared model's cost; distortion_kept: the separate λ's were kept).
+  // the shared model's cost, NaN when it was not refitted; distortion_kept: the separate λ's
+  // were kept; lambda_difference_sigmas).
   std::optional<DistortionTest> separate_test;
   LambdaCertainty lambda;
 };

@@ -182,6 +182,18 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   return c;
 }
 
+std::optional<double> lambda_separation(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
+                                        ModelKind kind, double threshold_px, const EstimateOptions& o) {
+  RefineOptions so = RefineOptions::for_family(kind, DistortionMode::Separate, threshold_px, o.lambda_range, 0);
+  so.lambda_sigma = true;
+  so.focal = essential_focal(o, d, kind);
+  RefineSummary ss;
+  refine_model(model, d, inliers, so, &ss);
+  if (!ss.lambda_difference_sigma || !(*ss.lambda_difference_sigma > 0.0) || !std::isfinite(*ss.lambda_difference_sigma))
+    return std::nullopt;
+  return std::abs(model.lambda1 - model.lambda2) / *ss.lambda_difference_sigma;
+}
+
 // Reasons to doubt a λ whose σ is small: the covariance assumes the model and its inliers are
 // right. Why λ is not a measurement, if it is not.
 std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,

@@ -26,9 +26,13 @@ struct ImageInfo : ImageFrame {
 // distortion is kept when the cost drops by more than the penalty (BIC: extra parameters ×
 // σ̂² × ln(inliers), σ̂ the distortion model's RMS inlier error; when λ is not determined, at
 // least a tenth of the pinhole cost).
+// The separate-λ test (ModelEstimate::separate_test) in the same fields: pinhole_cost is the
+// shared model's, NaN when the two λ's were so far apart (lambda_difference_sigmas) that the
+// shared model was not refitted.
 struct DistortionTest {
   double pinhole_cost = 0.0, distortion_cost = 0.0, penalty = 0.0;
   bool distortion_kept = true;
+  std::optional<double> lambda_difference_sigmas;  // the separate test: |λ1 − λ2| / σ(λ1 − λ2)
 };
 
 // How sure a model's λ is. sigma: standard deviations of (λ1, λ2) from the final refinement

@@ -23,13 +23,17 @@ nlohmann::json model_json(const ModelEstimate& m) {
                        {"inlier_indices", m.inlier_indices}};
   if (m.rms_px_initial) mj["rms_px_initial"] = *m.rms_px_initial;
   if (m.inliers_initial) mj["inliers_initial"] = *m.inliers_initial;
-  if (m.separate_test)
-    mj["separate_test"] = {{"shared_cost_px2", m.separate_test->pinhole_cost},
-                           {"separate_cost_px2", m.separate_test->distortion_cost},
-                           {"penalty_px2", m.separate_test->penalty},
-                           {"kept", m.separate_test->distortion_kept ? "separate" : "shared"}};
-  const LambdaCertainty& c = m.lambda_certainty;
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  if (m.separate_test) {
+    const DistortionTest& t = *m.separate_test;
+    mj["separate_test"] = {{"shared_cost_px2", finite_or_null(t.pinhole_cost)},
+                           {"separate_cost_px2", t.distortion_cost},
+                           {"penalty_px2", t.penalty},
+                           {"lambda_difference_sigmas",
+                            t.lambda_difference_sigmas ? finite_or_null(*t.lambda_difference_sigmas) : nlohmann::json(nullptr)},
+                           {"kept", t.distortion_kept ? "separate" : "shared"}};
+  }
+  const LambdaCertainty& c = m.lambda_certainty;
   mj["lambda_sigma"] = c.sigma ? nlohmann::json::array({finite_or_null(c.sigma->x()), finite_or_null(c.sigma->y())})
                                : nlohmann::json(nullptr);
   if (c.sigma_center)
