@@ -446,10 +446,11 @@ TEST(EstimatePipeline, SeparateLambdasOnlyWhenTheyPayForThemselves) {
 // compromise it finds is no measurement of either, and the report says so and why; one lens
 // seen twice keeps its determined λ. (Planes: a shared F over two lenses can also settle in a
 // basin where both refit alike — a general scene at −0.16 / −0.24 gave −1.18 — which no refit
-// from it reveals.)
+// from it reveals. Which check refuses first depends on the basin the search ends in: the
+// halves can disagree before the separate refit is tried, so most refusals, not all, name it.)
 TEST(EstimatePipeline, SharedLambdaOverTwoLensesIsNotDetermined) {
   int named = 0;
-  for (uint64_t seed = 1; seed <= 4; ++seed) {
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
     const EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
     const auto two = estimate_two_view(make(synth::SceneType::Plane, -0.16, -0.24, 0.3, seed).input, o);
     ASSERT_TRUE(two.found) << two.failure;
@@ -461,7 +462,7 @@ TEST(EstimatePipeline, SharedLambdaOverTwoLensesIsNotDetermined) {
     const LambdaCertainty& c1 = one.models.at(ModelKind::H).lambda_certainty;
     EXPECT_TRUE(c1.determined) << "seed " << seed << ": " << c1.reason;
   }
-  EXPECT_GE(named, 3);
+  EXPECT_GE(named, 8);
 }
 
 // A model that RANSAC was unlikely ever to sample from clean data (20 of 200 correspondences

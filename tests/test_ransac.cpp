@@ -149,3 +149,46 @@ TEST(Ransac, CleanSampleProbability) {
   EXPECT_DOUBLE_EQ(clean_sample_probability(0, 100, 5, 1000), 0.0);
   EXPECT_LT(clean_sample_probability(30, 100, 9, 1000), clean_sample_probability(30, 100, 9, 10000));
 }
+
+namespace {
+
+// Model m: the data below index m are its inliers (residual 0), the rest outliers; every sample
+// gives m = 100 and each local optimisation multiplies m by `growth`, so each of its steps
+// improves the score and grows the inlier set by that factor.
+struct LadderEstimator {
+  using Model = double;
+  double growth = 1.5;
+  mutable int lo_calls = 0;
+  int sample_size() const { return 1; }
+  int num_data() const { return 1000; }
+  void generate(std::span<const int>, std::vector<Model>* out) const { *out = {100.0}; }
+  double residual2(const Model& m, int i) const { return i < m ? 0.0 : 1e6; }
+  void local_optimize(const Model& m, std::span<const int>, std::vector<Model>* out) const {
+    ++lo_calls;
+    *out = {std::min(1000.0, std::floor(m * growth))};
+  }
+};
+
+int lo_steps(double growth, double growth_to_continue) {
+  LadderEstimator e;
+  e.growth = growth;
+  radmatch::RansacOptions opt;
+  opt.threshold = 1.0;
+  opt.max_iterations = 1;
+  opt.max_local_steps = 3;
+  opt.local_growth_to_continue = growth_to_continue;
+  opt.final_local_steps = 0;
+  const auto r = radmatch::ransac(e, opt);
+  EXPECT_TRUE(r.found);
+  return e.lo_calls;
+}
+
+}  // namespace
+
+// During the search LO goes on to its next step only while the inlier set grows by the share
+// asked for; with none asked for, while the score improves.
+TEST(Ransac, LocalOptimisationContinuesWhileTheInliersGrow) {
+  EXPECT_EQ(lo_steps(1.5, 0.1), 3);   // +50 % per step: all three steps
+  EXPECT_EQ(lo_steps(1.05, 0.1), 1);  // +5 %: one step, then stop
+  EXPECT_EQ(lo_steps(1.05, 0.0), 3);  // any improvement continues
+}

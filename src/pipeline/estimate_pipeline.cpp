@@ -290,10 +290,16 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   ro.seed = o.ransac.seed;
   ro.min_inliers_of_interest =
       kind == ModelKind::F ? o.ransac.f_min_inliers_of_interest : o.ransac.h_min_inliers_of_interest;
-  // One LO step per new best model during the search, three from the final one: refinement is
-  // nearly all of an estimate's time, and LO on every new best with three steps spent most of
-  // it on models soon replaced.
-  ro.max_local_steps = 1;
+  // During the search, LO on each new best model goes on to a second and third step only while
+  // each step grows the inliers by a tenth; three steps from the final model. Refinement is
+  // nearly all of an estimate's time, and three steps on every new best spent most of it on
+  // models soon replaced; one step left a sampled-λ model from a grid λ far from the lens's
+  // (λ2 −0.4 against the grid's −0.3) at a partial inlier set that a second step would have
+  // completed (a rendered scene: 120 inliers after one step from 84, 251 of 252 after two),
+  // and the search then ran on for thousands of samples until a lucky one got there.
+  // bench_estimate_synthetic, 30 seeds: F separate 65.7 → 35.5 ms, F shared, H unchanged.
+  ro.max_local_steps = 3;
+  ro.local_growth_to_continue = 0.1;
   ro.final_local_steps = 3;
   if (!order.empty()) {
     if (subset.empty()) {

@@ -56,6 +56,10 @@ struct RansacOptions {
   uint64_t seed = 0;
   bool local_optimization = true;
   int max_local_steps = 3;  // LO repeats while it improves the score
+  // ... during the search, and while its inlier set grows by at least this share per step: a
+  // step that gains little is on a model that later samples will likely replace, one that
+  // gains much is on its way to the model RANSAC is looking for (0: every improvement).
+  double local_growth_to_continue = 0.0;
   // Once more from the final best model, with up to this many steps (0: not again): with a
   // cheap LO during the search (max_local_steps = 1) a thorough one at the end.
   int final_local_steps = 0;
@@ -232,9 +236,10 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   sprt.log_A = std::log(opt.sprt_A);
 
   // Local optimisation around a new best model: keep any candidate that lowers the cost.
-  auto local_optimize = [&](int max_steps) {
+  auto local_optimize = [&](int max_steps, double growth_to_continue) {
     for (int step = 0; step < max_steps; ++step) {
-      if (static_cast<int>(best.inliers.size()) <= m) return;
+      const size_t before = best.inliers.size();
+      if (static_cast<int>(before) <= m) return;
       est.local_optimize(best.model, best.inliers, &lo_models);
       ++best.local_optimizations;
       bool improved = false;
@@ -248,6 +253,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
       }
       if (!improved) return;
       detail::collect_inliers(est, best.model, t2, &best.inliers);
+      if (static_cast<double>(best.inliers.size()) < (1.0 + growth_to_continue) * static_cast<double>(before)) return;
     }
   };
 
@@ -271,7 +277,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     }
     if (!new_best) continue;
     detail::collect_inliers(est, best.model, t2, &best.inliers);
-    if (opt.local_optimization) local_optimize(opt.max_local_steps);
+    if (opt.local_optimization) local_optimize(opt.max_local_steps, opt.local_growth_to_continue);
     // The completion sees the model after LO: a sampled-λ generator's model has its grid's λ,
     // under which a plane of the scene is no homography of the sample's points; LO frees λ.
     if constexpr (requires { est.complete_degenerate(std::span<const int>(sample), best.model, &completed); }) {
@@ -289,13 +295,13 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
       if (kept) {
         ++best.completions_kept;
         detail::collect_inliers(est, best.model, t2, &best.inliers);
-        if (opt.local_optimization) local_optimize(opt.max_local_steps);
+        if (opt.local_optimization) local_optimize(opt.max_local_steps, opt.local_growth_to_continue);
       }
     }
     if (opt.sprt) sprt.set(static_cast<double>(best.inliers.size()) / n);
     needed = iterations_needed(static_cast<int>(best.inliers.size()));
   }
-  if (best.found && opt.local_optimization && opt.final_local_steps > 0) local_optimize(opt.final_local_steps);
+  if (best.found && opt.local_optimization && opt.final_local_steps > 0) local_optimize(opt.final_local_steps, 0.0);
   if (best.found) detail::collect_inliers(est, best.model, t2, &best.inliers);
   return best;
 }
