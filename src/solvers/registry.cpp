@@ -24,6 +24,7 @@ constexpr std::array kSolvers = {
     SolverInfo{"f7l_sampled", ModelKind::F, DistortionMode::Shared, 7, &f7_sampled_shared, true},
     SolverInfo{"f7l1l2_sampled", ModelKind::F, DistortionMode::Separate, 7, &f7_sampled_separate, true},
     SolverInfo{"h4l_sampled", ModelKind::H, DistortionMode::Shared, 4, &h4_sampled_shared, true},
+    SolverInfo{"h4l1l2_sampled", ModelKind::H, DistortionMode::Separate, 4, &h4_sampled_separate, true},
     SolverInfo{"f7", ModelKind::F, DistortionMode::None, 7, &f7},
     SolverInfo{"f8", ModelKind::F, DistortionMode::None, 8, &f8},
     SolverInfo{"f9l", ModelKind::F, DistortionMode::Shared, 9, &f9l},
@@ -33,7 +34,6 @@ constexpr std::array kSolvers = {
     SolverInfo{"h5l", ModelKind::H, DistortionMode::Shared, 5, &h5l},
     SolverInfo{"h5l1l2", ModelKind::H, DistortionMode::Separate, 5, &h5l1l2},
     SolverInfo{"h6l1l2", ModelKind::H, DistortionMode::Separate, 6, &h6l1l2},
-    SolverInfo{"h4l1l2_sampled", ModelKind::H, DistortionMode::Separate, 4, &h4_sampled_separate, true},
 };
 }  // namespace
 
