@@ -16,12 +16,14 @@ using radmatch::h_distance2;
 using radmatch::synth::SceneType;
 
 namespace {
-radmatch::synth::Scene scene(SceneType type, double l1, double l2, double noise, int n, uint64_t seed) {
+radmatch::synth::Scene scene(SceneType type, double l1, double l2, double noise, int n, uint64_t seed,
+                             double outliers = 0.0) {
   radmatch::synth::SceneParams p;
   p.scene = type;
   p.lambda1 = l1;
   p.lambda2 = l2;
   p.noise_px = noise;
+  p.outlier_fraction = outliers;
   p.n = n;
   p.seed = seed;
   return radmatch::synth::generate(p);
@@ -177,15 +179,7 @@ TEST(PixelError, ClosedFormHJacobianAgreesWithAutomaticDifferentiation) {
 // apart), on a plane scene with outliers, wrong models (H perturbed) and bounds around the
 // errors that occur.
 TEST(PixelError, BoundedHDistanceIsExactBelowTheBound) {
-  radmatch::synth::SceneParams p;
-  p.scene = SceneType::Plane;
-  p.lambda1 = -0.2;
-  p.lambda2 = -0.4;
-  p.noise_px = 1.0;
-  p.outlier_fraction = 0.5;
-  p.n = 300;
-  p.seed = 9;
-  const auto s = radmatch::synth::generate(p);
+  const auto s = scene(SceneType::Plane, -0.2, -0.4, 1.0, 300, 9, 0.5);
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g(0.0, 1.0);
   int below = 0, above = 0;
