@@ -209,8 +209,18 @@ TEST_F(CliPair, GuidedRematchingAddsTrueCorrelationMatchesAfterSift) {
   const int before = j.at("guided").at("inliers_before").get<int>();
   EXPECT_GT(j.at("models").at("F").at("inliers").get<int>(), before);
   EXPECT_GE(true_share(j, "F", truth, 2.5), 0.9);  // the added matches are true ones
+  // The first estimate's time is a stage of its own; the stages add up to the total.
+  const auto& t = j.at("timing_ms");
+  ASSERT_TRUE(t.contains("estimate_before_guided"));
+  EXPECT_GT(t.at("estimate_before_guided").get<double>(), 0.0);
+  double stages = 0.0;
+  for (const auto& [stage, ms] : t.items())
+    if (stage != "total") stages += ms.get<double>();
+  EXPECT_LE(stages, t.at("total").get<double>());
+  EXPECT_GE(stages, 0.8 * t.at("total").get<double>());
   const auto off = nlohmann::json::parse(run_radmatch("pair " + images() + " --matcher sift --model F --json - --seed 1 --no-guided").out);
   EXPECT_FALSE(off.contains("guided"));
+  EXPECT_FALSE(off.at("timing_ms").contains("estimate_before_guided"));
   EXPECT_EQ(off.at("models").at("F").at("inliers").get<int>(), before);
   // Not after a correlation model.
   const auto ncc = nlohmann::json::parse(run_radmatch("pair " + images() + " --matcher ncc --model F --json - --seed 1").out);

@@ -146,6 +146,8 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
   PairAttempt first = *at;
   at->inliers_before_guided = first.inliers_before_guided = m->inliers;
   at->guided_matches = first.guided_matches = static_cast<int>(guided.size());
+  for (const auto& [stage, ms] : e.timing_ms)
+    if (stage == "total") at->estimate_before_guided_ms = first.estimate_before_guided_ms = ms;
   // The union: the attempt's matches and the guided ones, on one keypoint list per image
   // (the same corner matched twice, by both, is harmless: RANSAC counts it twice at most).
   if (at->matcher == MatcherKind::Ncc) {
@@ -350,6 +352,7 @@ PairOutcome finish_outcome(PairOutcome out, const LoadedImage& a, const LoadedIm
   }
   timing.emplace_back("detect", r.detect_ms);
   timing.emplace_back("match", r.match_ms);
+  if (r.guided_matches >= 0) timing.emplace_back("estimate_before_guided", r.estimate_before_guided_ms);
   for (const auto& st : r.estimate.timing_ms)
     if (st.first != "total") timing.push_back(st);
   timing.emplace_back("total", ms_since(start));
