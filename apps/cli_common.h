@@ -40,8 +40,6 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* options);
 void add_feature_caps(CLI::App* cmd, PairOptions* pair);
 EstimateOptions to_estimate_options(const EstimateCliOptions& options);
 void print_summary(std::ostream& out, const TwoViewEstimate& result, int n_matches, double total_ms);
-// The "total" stage of a stage list, 0 if none.
-double total_ms(const StageTimes& timing);
 
 // The largest image side the tool takes anywhere (a size option, a synthetic render).
 inline constexpr int kMaxImageSide = 1000000;

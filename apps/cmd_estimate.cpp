@@ -173,12 +173,6 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
   out << line;
 }
 
-double total_ms(const StageTimes& timing) {
-  for (const auto& [stage, ms] : timing)
-    if (stage == "total") return ms;
-  return 0.0;
-}
-
 void add_estimate_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("estimate", "Robust F (E with --focal) and/or H with radial distortion from a correspondence file");
   struct Options {

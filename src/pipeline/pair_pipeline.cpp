@@ -146,8 +146,7 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
   PairAttempt first = *at;
   at->inliers_before_guided = first.inliers_before_guided = m->inliers;
   at->guided_matches = first.guided_matches = static_cast<int>(guided.size());
-  for (const auto& [stage, ms] : e.timing_ms)
-    if (stage == "total") at->estimate_before_guided_ms = first.estimate_before_guided_ms = ms;
+  at->estimate_before_guided_ms = first.estimate_before_guided_ms = total_ms(e.timing_ms);
   // The union: the attempt's matches and the guided ones, on one keypoint list per image
   // (the same corner matched twice, by both, is harmless: RANSAC counts it twice at most).
   if (at->matcher == MatcherKind::Ncc) {
@@ -345,10 +344,7 @@ PairOutcome finish_outcome(PairOutcome out, const LoadedImage& a, const LoadedIm
     p.append("_attempt_");
     timing.emplace_back(p + "detect", at.detect_ms);
     timing.emplace_back(p + "match", at.match_ms);
-    double est = 0.0;
-    for (const auto& [stage, ms] : at.estimate.timing_ms)
-      if (stage == "total") est = ms;
-    timing.emplace_back(p + "estimate", est);
+    timing.emplace_back(p + "estimate", total_ms(at.estimate.timing_ms));
   }
   timing.emplace_back("detect", r.detect_ms);
   timing.emplace_back("match", r.match_ms);

@@ -109,6 +109,13 @@ struct ModelSelection {
 // Stage name and milliseconds, in order; "total" last.
 using StageTimes = std::vector<std::pair<std::string, double>>;
 
+// The "total" of stage times (0 without one).
+inline double total_ms(const StageTimes& timing) {
+  for (const auto& [stage, ms] : timing)
+    if (stage == "total") return ms;
+  return 0.0;
+}
+
 enum class LambdaSelection { Ransac, Voting };
 const char* lambda_selection_name(LambdaSelection s);
 
