@@ -34,6 +34,7 @@
 #include "solvers/algebra/eigenvalues.h"
 #include "solvers/algebra/gaussian_elimination.h"
 #include "solvers/algebra/null_space.h"
+#include "solvers/essential_constraints.h"
 #include "solvers/sampled_lambda.h"
 
 namespace radmatch {
@@ -155,18 +156,7 @@ Eigen::Matrix3d combine(const Basis& N, const Eigen::Vector4d& v) {
   return v(0) * N[0] + v(1) * N[1] + v(2) * N[2] + v(3) * N[3];
 }
 
-// The 10 constraints at E (det E, then 2EEᵀE − tr(EEᵀ)E row by row).
-Eigen::Matrix<double, 10, 1> constraints(const Eigen::Matrix3d& E) {
-  Eigen::Matrix<double, 10, 1> r;
-  r(0) = E.determinant();
-  const Eigen::Matrix3d EEt = E * E.transpose();
-  const Eigen::Matrix3d T = 2.0 * EEt * E - EEt.trace() * E;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) r(1 + 3 * i + j) = T(i, j);
-  return r;
-}
-
-// Their derivative along the direction D of E:
+// The derivative of essential_constraints along the direction D of E:
 //   d det = ⟨cof E, D⟩,   dT = 2(D EᵀE + E Dᵀ E + EEᵀ D) − 2 tr(E Dᵀ) E − tr(EEᵀ) D.
 Eigen::Matrix<double, 10, 1> directional_derivative(const Eigen::Matrix3d& E, const Eigen::Matrix3d& EtE,
                                                     const Eigen::Matrix3d& EEt, const Eigen::Matrix3d& cof,
@@ -187,7 +177,7 @@ double polish(const Basis& N, Eigen::Vector4d* v) {
   Eigen::Index fixed;
   v->cwiseAbs().maxCoeff(&fixed);
   const Eigen::Matrix3d E = combine(N, *v);
-  const Eigen::Matrix<double, 10, 1> r = constraints(E);
+  const Eigen::Matrix<double, 10, 1> r = essential_constraints(E);
   const double before = r.norm();
   if (!std::isfinite(before)) return before;
   const Eigen::Matrix3d EtE = E.transpose() * E, EEt = E * E.transpose();
@@ -204,7 +194,7 @@ double polish(const Basis& N, Eigen::Vector4d* v) {
   for (int k = 0, c = 0; k < 4; ++k)
     if (k != fixed) w(k) += d(c++);
   w /= w.norm();
-  const double after = constraints(combine(N, w)).norm();
+  const double after = essential_constraints(combine(N, w)).norm();
   if (!(after <= before)) return before;
   *v = w;
   return after;

@@ -57,6 +57,7 @@
 #include "solvers/algebra/eigenvalues.h"
 #include "solvers/algebra/newton_polish.h"
 #include "solvers/e6l_template.h"
+#include "solvers/essential_constraints.h"
 
 namespace radmatch {
 namespace {
@@ -216,16 +217,6 @@ void lambda_candidates(std::span<const Eigen::Vector2d> x1, std::span<const Eige
 // The calibrated ray (x_n/f, 1 + λ|x_n|²) of a distorted point.
 Eigen::Vector3d ray(const Eigen::Vector2d& x, double focal, double lam) {
   return {x.x() / focal, x.y() / focal, 1.0 + lam * x.squaredNorm()};
-}
-
-// The essential constraints det E and 2EEᵀE − tr(EEᵀ)E, 10 values.
-Eigen::Matrix<double, 10, 1> essential_constraints(const Eigen::Matrix3d& E) {
-  const Eigen::Matrix3d EEt = E * E.transpose();
-  const Eigen::Matrix3d T = 2.0 * EEt * E - EEt.trace() * E;
-  Eigen::Matrix<double, 10, 1> c;
-  c(0) = E.determinant();
-  for (int j = 0; j < 9; ++j) c(1 + j) = T(j / 3, j % 3);
-  return c;
 }
 
 // Homogeneous cubics in (x, y, z): monomial k is x^kCubic[k][0] y^… z^…, and the ten points
