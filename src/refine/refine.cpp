@@ -282,15 +282,16 @@ struct Linearisation {
       L.cost += 0.5 * rho[0];
       L.weight[q] = std::sqrt(std::max(0.0, rho[1]));
       if (!jacobian) continue;
-      Eigen::Matrix<double, 4, Eigen::Dynamic> Jq(4, p);
-      Jq.leftCols(t) = JM * plus;
+      auto Jq = L.J.middleRows(4 * q, 4);  // written in place: no temporary per correspondence
+      Jq.leftCols(t).noalias() = JM * plus;
       Jq.rightCols(k) = Eigen::Map<const Eigen::Matrix<double, 4, Eigen::Dynamic, Eigen::RowMajor>>(Jl_values, 4, k);
       if (!Jq.allFinite()) return std::nullopt;
       if (sq > 0.0 && rho[2] > 0.0 && rho[1] > 0.0) {
         const double alpha = 1.0 - std::sqrt(1.0 + 2.0 * sq * rho[2] / rho[1]);
-        Jq -= (alpha / sq) * rv * (rv.transpose() * Jq);
+        const Eigen::RowVectorXd along = rv.transpose() * Jq;
+        Jq -= (alpha / sq) * rv * along;
       }
-      L.J.middleRows(4 * q, 4) = L.weight[q] * Jq;
+      Jq *= L.weight[q];
     }
     return L;
   }
