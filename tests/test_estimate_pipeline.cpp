@@ -540,6 +540,35 @@ TEST(EstimatePipeline, LambdaAgreementDoubtsWhomTheSeedScoreSays) {
   }
 }
 
+// An F whose λ its own checks already refused is no evidence against the H's between seed
+// score 0.5 and the cutoff; below 0.5 (a near-planar part of a 3D scene) and at the cutoff
+// (F degenerate, but more than 0.05 away) it still is.
+TEST(EstimatePipeline, RefusedFLambdaDoesNotRefuteHBetweenDominantPlaneAndCutoff) {
+  auto model = [](double lambda, double sigma, bool determined) {
+    ModelEstimate m;
+    m.lambda1 = m.lambda2 = lambda;
+    m.lambda_certainty.sigma = m.lambda_certainty.sigma_fit = Eigen::Vector2d(sigma, sigma);
+    m.lambda_certainty.fitted = Eigen::Vector2d(lambda, lambda);
+    m.lambda_certainty.determined = determined;
+    if (!determined) m.lambda_certainty.reason = "the halves disagree";
+    return m;
+  };
+  struct Case {
+    double seed_score;
+    bool f_determined, h_doubted;
+  };
+  for (const Case c : {Case{0.6, false, false}, Case{0.75, false, false}, Case{0.6, true, true},
+                       Case{0.3, false, true}, Case{0.9, false, true}}) {
+    ModelEstimate f = model(-0.32, 0.033, c.f_determined), h = model(-0.13, 0.011, true);
+    check_lambda_agreement(f, h, c.seed_score, 0.8, 0.02);
+    EXPECT_EQ(!h.lambda_certainty.determined, c.h_doubted) << c.seed_score << " F determined " << c.f_determined;
+    EXPECT_FALSE(f.lambda_certainty.determined);
+    if (!c.f_determined) {
+      EXPECT_EQ(f.lambda_certainty.reason, "the halves disagree");
+    }
+  }
+}
+
 // A fan — many points of image 1 matched to one point of image 2, as a repetitive pattern
 // gives a ratio test — is explained by any F whose epipole is there: such a model's λ is not
 // determined, however small its σ.

@@ -241,6 +241,12 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
 //   only a difference beyond kDegenerateFWander is evidence against H's (rendered planes at
 //   λ = −0.3: F −0.326 ± 0.004, H −0.301 ± 0.002; fisheye pairs whose H spans two motions: F
 //   −0.489 ± 0.011, H 0 ± 0.018, calibrated −0.394).
+// Between kDominantPlane and the cutoff an F whose λ its own checks had already refused (its σ,
+// its halves) is no evidence against the H's: the disagreement is what its own checks found
+// wrong with it (radmatch rank's F at 10 px on real pairs distorted by −0.1 / −0.3: a shared λ
+// −0.319 ± 0.033 that the separate test could not split, against H's −0.129 / −0.313; an F
+// whose halves disagree by 5.7σ, against H's −0.088 / −0.293). Below kDominantPlane the H's λ
+// stays in doubt whatever F's state: a near-planar part of a 3D scene absorbs parallax.
 constexpr double kDegenerateFWander = 0.05;
 
 void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_score, double cutoff,
@@ -258,7 +264,8 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_scor
     std::snprintf(why, sizeof why,
                   "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,
                   (*cf.fitted)[k], (*sf)[k], (*ch.fitted)[k], (*sh)[k], diff / sd);
-    const bool doubt_h = seed_score < cutoff || diff > kDegenerateFWander;
+    const bool f_refused = !cf.determined && seed_score >= kDominantPlane && seed_score < cutoff;
+    const bool doubt_h = !f_refused && (seed_score < cutoff || diff > kDegenerateFWander);
     for (ModelEstimate* m : {&h, &f})
       if (m->lambda_certainty.determined && (m == &h ? doubt_h : doubt_f)) {
         m->lambda_certainty.determined = false;
