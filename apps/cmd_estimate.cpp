@@ -31,9 +31,9 @@ ImageInfo image_info(const std::string& path, int width, int height, const std::
 
 void read_image_size(const std::string& path, int* w, int* h) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
-  const cv::Mat im = imaging::decode_image(imaging::read_file_bytes(path), path, /*apply_exif_orientation=*/false);
-  *w = im.cols;
-  *h = im.rows;
+  const cv::Size size = imaging::stored_image_size(imaging::read_file_bytes(path), path);
+  *w = size.width;
+  *h = size.height;
 }
 
 // "Force a hypothesis generator: F none f7 (default) f8; F shared ...", from the registry.

@@ -14,6 +14,8 @@
 #include <Eigen/Core>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "data-synth/synth.h"
 #include "support/run.h"
@@ -133,6 +135,31 @@ TEST_F(CliEstimate, BadInputExitsTwoNamingTheFile) {
   }
   EXPECT_NE(run_radmatch("estimate '" + dir_ + "/word.txt' --size1 100x100 --size2 100x100").err.find("word.txt:21"),
             std::string::npos);
+}
+
+// --image1/--image2 read the sizes from the files' headers: the report is the one --size1/
+// --size2 give; a truncated image is refused naming it.
+TEST_F(CliEstimate, ImageSizesReadFromTheFilesAsGiven) {
+  std::string rows;
+  for (int i = 0; i < 20; ++i) rows += std::to_string(10 + 7 * i) + " 20 30 " + std::to_string(40 + 9 * i) + "\n";
+  const std::string m = write("m.txt", rows);
+  const std::string a = dir_ + "/a.jpg", b = dir_ + "/b.png";
+  ASSERT_TRUE(cv::imwrite(a, cv::Mat(241, 320, CV_8UC3, cv::Scalar(10, 200, 30))));
+  ASSERT_TRUE(cv::imwrite(b, cv::Mat(300, 277, CV_8UC1, cv::Scalar(90))));
+  const auto files = run_radmatch("estimate " + m + " --image1 " + a + " --image2 " + b + " --json " + dir_ + "/f.json");
+  const auto sizes = run_radmatch("estimate " + m + " --size1 320x241 --size2 277x300 --json " + dir_ + "/s.json");
+  ASSERT_EQ(files.exit_code, sizes.exit_code) << files.err;
+  const auto f = nlohmann::json::parse(read_text(dir_ + "/f.json")), s = nlohmann::json::parse(read_text(dir_ + "/s.json"));
+  for (int k = 0; k < 2; ++k)
+    for (const char* key : {"width", "height", "center", "scale"}) EXPECT_EQ(f["images"][k][key], s["images"][k][key]);
+  EXPECT_EQ(f["models"], s["models"]);
+  EXPECT_EQ(f["images"][0]["width"], 320);
+  EXPECT_EQ(f["images"][1]["height"], 300);
+  std::string bytes = read_text(a);
+  std::ofstream(dir_ + "/cut.jpg", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  const auto cut = run_radmatch("estimate " + m + " --image1 " + dir_ + "/cut.jpg --image2 " + b);
+  EXPECT_EQ(cut.exit_code, 2);
+  EXPECT_NE(cut.err.find("cut.jpg: truncated JPEG"), std::string::npos) << cut.err;
 }
 
 TEST_F(CliEstimate, NoModelExitsOneWithTheReasonInTheReport) {

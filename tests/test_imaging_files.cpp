@@ -83,6 +83,31 @@ TEST(ImageFile, TruncatedOrGarbagePngIsReported) {
   EXPECT_THROW(decode_image({}, "x.png"), InputError);
 }
 
+// The size from the headers alone is the decoded image's, for JPEG (also behind an APP1
+// segment, grey, progressive), PNG (8 and 16 bit) and, by decoding, TIFF; what decode_image
+// refuses (truncated, empty, garbage) stored_image_size refuses too.
+TEST(ImageFile, StoredSizeFromTheHeadersIsTheDecodedSize) {
+  struct Case {
+    int w, h, type;
+    std::string ext;
+    std::vector<int> params;
+  };
+  for (const Case& c : {Case{201, 150, CV_8UC3, ".jpg", {}}, Case{64, 333, CV_8UC1, ".jpg", {}},
+                        Case{120, 91, CV_8UC3, ".jpg", {cv::IMWRITE_JPEG_PROGRESSIVE, 1}},
+                        Case{77, 50, CV_8UC3, ".png", {}}, Case{50, 77, CV_16UC1, ".png", {}},
+                        Case{31, 17, CV_8UC3, ".tiff", {}}}) {
+    const std::vector<unsigned char> bytes = encoded(synth::render_texture(c.w, c.h, c.type, 5), c.ext, c.params);
+    EXPECT_EQ(stored_image_size(bytes, "x" + c.ext), decode_image(bytes, "x" + c.ext).size()) << c.ext;
+    EXPECT_EQ(stored_image_size(bytes, "x" + c.ext), cv::Size(c.w, c.h)) << c.ext;
+    const std::vector<unsigned char> part(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
+    if (c.ext != ".tiff") {
+      EXPECT_THROW(stored_image_size(part, "x" + c.ext), InputError) << c.ext;
+    }
+  }
+  EXPECT_THROW(stored_image_size({}, "x.png"), InputError);
+  EXPECT_THROW(stored_image_size(std::vector<unsigned char>(5000, 0x5A), "x.png"), InputError);
+}
+
 TEST(ImageFile, LosslessFormatsKeepDepthAndPixels) {
   for (int type : {CV_8UC1, CV_8UC3, CV_16UC1, CV_16UC3})
     for (ImageFormat f : {ImageFormat::Png, ImageFormat::Tiff}) {

@@ -285,6 +285,39 @@ uint64_t max_image_file_bytes() {
   return limit;
 }
 
+std::optional<cv::Size> declared_size(std::span<const unsigned char> bytes) {
+  if (is_png_data(bytes)) {
+    // The signature, then the IHDR chunk first: length, "IHDR", width, height (big-endian).
+    if (bytes.size() < 24 || std::memcmp(&bytes[12], "IHDR", 4) != 0) return std::nullopt;
+    auto be32 = [&](size_t at) {
+      return (uint32_t{bytes[at]} << 24) | (uint32_t{bytes[at + 1]} << 16) | (uint32_t{bytes[at + 2]} << 8) |
+             uint32_t{bytes[at + 3]};
+    };
+    const uint32_t w = be32(16), h = be32(20);
+    if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu) return std::nullopt;
+    check_pixel_limit(w, h);
+    return cv::Size(static_cast<int>(w), static_cast<int>(h));
+  }
+  if (!is_jpeg_data(bytes)) return std::nullopt;
+  jpeg_decompress_struct cinfo;
+  JpegError err;
+  cinfo.err = jpeg_std_error(&err.mgr);
+  err.mgr.error_exit = jpeg_fail;
+  err.mgr.emit_message = jpeg_note;
+  if (setjmp(err.jump)) {
+    jpeg_destroy_decompress(&cinfo);
+    return std::nullopt;
+  }
+  jpeg_create_decompress(&cinfo);
+  jpeg_mem_src(&cinfo, bytes.data(), static_cast<unsigned long>(bytes.size()));
+  std::optional<cv::Size> size;
+  if (jpeg_read_header(&cinfo, TRUE) == JPEG_HEADER_OK && cinfo.image_width > 0 && cinfo.image_height > 0)
+    size = cv::Size(static_cast<int>(cinfo.image_width), static_cast<int>(cinfo.image_height));
+  jpeg_destroy_decompress(&cinfo);
+  if (size) check_pixel_limit(static_cast<uint64_t>(size->width), static_cast<uint64_t>(size->height));
+  return size;
+}
+
 bool is_jpeg_data(std::span<const unsigned char> b) { return b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF; }
 
 bool is_png_data(std::span<const unsigned char> b) {

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>  // the IMREAD_* / IMWRITE_* constants (no imgcodecs code is linked)
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -37,6 +38,11 @@ struct ImageLimitError : InputError {
 // The files' signatures: JPEG (FF D8 FF) and PNG (89 'PNG' 0D 0A 1A 0A).
 bool is_jpeg_data(std::span<const unsigned char> bytes);
 bool is_png_data(std::span<const unsigned char> bytes);
+
+// The width and height a JPEG's frame header or a PNG's IHDR chunk declares, read without
+// decoding the pixels (as stored: no EXIF orientation); none for other formats or a header
+// that cannot be read. Throws ImageLimitError over the pixel limit.
+std::optional<cv::Size> declared_size(std::span<const unsigned char> bytes);
 
 // `flags` as for cv::imdecode; radmatch uses IMREAD_UNCHANGED and IMREAD_ANYDEPTH |
 // IMREAD_ANYCOLOR (the latter applies the EXIF orientation). An empty Mat when the data is

@@ -110,8 +110,7 @@ bool image_data_complete(std::span<const unsigned char> bytes) {
 
 namespace {
 
-cv::Mat decode_checked(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation,
-                       PixelStorage* storage) {
+void require_complete(std::span<const unsigned char> bytes, const std::string& path) {
   if (bytes.empty()) throw InputError(path + ": empty file");
   if (!image_data_complete(bytes)) {
     const char* what = is_jpeg_data(bytes) ? "truncated JPEG (no end-of-image marker)"
@@ -119,6 +118,11 @@ cv::Mat decode_checked(std::span<const unsigned char> bytes, const std::string& 
                                        : "truncated image data (the file ends early)";
     throw InputError(path + ": " + what);
   }
+}
+
+cv::Mat decode_checked(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation,
+                       PixelStorage* storage) {
+  require_complete(bytes, path);
   cv::Mat image;
   try {
     // Any flags but IMREAD_UNCHANGED make OpenCV apply the EXIF orientation.
@@ -134,6 +138,17 @@ cv::Mat decode_checked(std::span<const unsigned char> bytes, const std::string& 
 }
 
 }  // namespace
+
+cv::Size stored_image_size(std::span<const unsigned char> bytes, const std::string& path) {
+  require_complete(bytes, path);
+  std::optional<cv::Size> size;
+  try {
+    size = declared_size(bytes);
+  } catch (const ImageLimitError& e) {
+    throw InputError(path + ": " + e.what());
+  }
+  return size ? *size : decode_checked(bytes, path, false, nullptr).size();
+}
 
 cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, bool apply_exif_orientation) {
   return decode_checked(bytes, path, apply_exif_orientation, nullptr);

@@ -45,6 +45,11 @@ cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& pa
 // As stored, into `storage` (codecs.h): the result is valid until storage's next use.
 cv::Mat decode_image(std::span<const unsigned char> bytes, const std::string& path, PixelStorage& storage);
 
+// The image's size as stored (no EXIF orientation), refused as decode_image refuses an empty,
+// truncated or over-limit file; JPEG and PNG from their headers without decoding the pixels
+// (a tenth of a millisecond against tens for a photo), other formats by decoding.
+cv::Size stored_image_size(std::span<const unsigned char> bytes, const std::string& path);
+
 // Encodes `image` in `format`. Throws InputError for pixel types the format cannot hold
 // (e.g. 16-bit into JPEG) and IoError if the encoder fails.
 std::vector<unsigned char> encode_image(const cv::Mat& image, ImageFormat format, const EncodeSettings& settings,
