@@ -138,6 +138,37 @@ TEST(Refine, HuberObjectiveResistsGrossOutliers) {
   }
 }
 
+// The result is the minimum of that per-correspondence Huber objective, with a fifth of the
+// points beyond the loss scale: no change of λ1 or λ2 alone lowers it.
+TEST(Refine, HuberResultIsTheObjectivesMinimumInLambda) {
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    Case c = make_case(SceneType::Plane, -0.2, -0.4, 0.5, seed);
+    std::mt19937_64 rng(seed + 10);
+    std::uniform_real_distribution<double> offset(-6.0, 6.0);
+    for (size_t i = 0; i < c.data.x2.size(); i += 5) c.data.x2[i] += Eigen::Vector2d(offset(rng), offset(rng)) / c.data.s2;
+    RefineSummary sum;
+    const TwoViewModel r = refine_h_separate(c, seed, &sum);
+    ASSERT_TRUE(sum.usable);
+    auto huber_cost = [&](double l1, double l2) {
+      const Eigen::Matrix3d Hinv = r.M.inverse();
+      double cost = 0.0;
+      for (int i : c.all) {
+        double res[4];
+        if (!h_residuals(r.M, Hinv, l1, l2, c.data.x1[i], c.data.x2[i], c.data.s1, c.data.s2, res)) return HUGE_VAL;
+        const double sq = res[0] * res[0] + res[1] * res[1] + res[2] * res[2] + res[3] * res[3];
+        cost += 0.5 * (sq <= kHuberPx * kHuberPx ? sq : 2.0 * kHuberPx * std::sqrt(sq) - kHuberPx * kHuberPx);
+      }
+      return cost;
+    };
+    const double at = huber_cost(r.lambda1, r.lambda2);
+    EXPECT_NEAR(at, sum.final_cost, 1e-9 * at);
+    for (const double step : {-1e-3, -1e-4, 1e-4, 1e-3}) {
+      EXPECT_GE(huber_cost(r.lambda1 + step, r.lambda2), at * (1.0 - 1e-9)) << seed << " " << step;
+      EXPECT_GE(huber_cost(r.lambda1, r.lambda2 + step), at * (1.0 - 1e-9)) << seed << " " << step;
+    }
+  }
+}
+
 TEST(Refine, SharedTiesAndNoneHoldsLambda) {
   Case c = make_case(SceneType::General, -0.3, -0.3, 0.3, 9);
   TwoViewModel start = c.truth;

@@ -349,6 +349,60 @@ struct NormalEquations {
   }
 };
 
+// All correspondences as one Ceres residual block (four rows each), with the robust loss applied
+// per correspondence here instead of by Ceres: one residual block per correspondence cost
+// Ceres's per-block bookkeeping (evaluation preparation, the manifold's Jacobian product,
+// validity checks, the loss corrector) two to three times what the cost functions themselves
+// cost. A correspondence's rows are scaled so that the block's cost ½|r̃|² is Σ ½ρ(|r|²) and its
+// gradient J̃ᵀr̃ is Σ ρ' Jᵀr exactly, the objective and gradient of the per-correspondence
+// problem: r̃ = c r with c = √(ρ/|r|²), J̃ = (ρ'/c) J. Inside Huber's quadratic zone (every
+// inlier at the start of a refinement) c = ρ'/c = 1 and the rows are the plain ones; beyond it
+// the Gauss–Newton matrix (ρ'²|r|²/ρ) JᵀJ is between 1/2 and 1 of Ceres's ρ' JᵀJ (for Huber):
+// a different step, the same optimum.
+class AllCorrespondencesCost final : public ceres::CostFunction {
+ public:
+  AllCorrespondencesCost(const std::vector<std::unique_ptr<ceres::CostFunction>>& costs,
+                         const ceres::LossFunction* loss, int k)
+      : costs_(costs), loss_(loss), k_(k) {
+    set_num_residuals(4 * static_cast<int>(costs.size()));
+    mutable_parameter_block_sizes()->assign({9, k});
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    double JM[36], Jl[8];
+    double* one[2] = {JM, Jl};
+    const bool want = jacobians && (jacobians[0] || jacobians[1]);
+    for (size_t q = 0; q < costs_.size(); ++q) {
+      double* r = residuals + 4 * q;
+      if (!costs_[q]->Evaluate(parameters, r, want ? one : nullptr)) return false;
+      double c = 1.0, d = 1.0;
+      if (loss_) {
+        const double sq = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+        double rho[3];
+        loss_->Evaluate(sq, rho);
+        if (sq > 0.0 && rho[0] != sq) {
+          c = std::sqrt(std::max(0.0, rho[0]) / sq);
+          d = c > 0.0 ? rho[1] / c : 0.0;
+        } else {
+          d = rho[1];  // ρ(s) = s here: c = 1
+        }
+        for (int j = 0; j < 4; ++j) r[j] *= c;
+      }
+      if (!want) continue;
+      if (jacobians[0])
+        for (int j = 0; j < 36; ++j) jacobians[0][36 * q + j] = d * JM[j];
+      if (jacobians[1])
+        for (int j = 0; j < 4 * k_; ++j) jacobians[1][4 * k_ * q + j] = d * Jl[j];
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<std::unique_ptr<ceres::CostFunction>>& costs_;
+  const ceres::LossFunction* loss_;
+  int k_;
+};
+
 }  // namespace
 
 TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, std::span<const int> indices,
@@ -420,7 +474,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     popt.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     ceres::Problem problem(popt);
-    for (const auto& cost : costs) problem.AddResidualBlock(cost.get(), loss.get(), h, lambda);
+    AllCorrespondencesCost all(costs, loss.get(), k);
+    problem.AddResidualBlock(&all, nullptr, h, lambda);
     problem.SetManifold(h, manifold.get());
     // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project
     // every step with a line search, a third of the time here. A result outside the plausible
