@@ -394,9 +394,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     // model is refined from the mean of the two, unless they are kClearlySeparate standard
     // deviations of their difference apart.
     DistortionMode kept_mode = mode;
+    // The separate model's certainty, also the result's when that model is kept.
+    std::optional<LambdaCertainty> separate_certainty;
     if (mode == DistortionMode::Separate && o.distortion_test && !settings.fixed_lambda) {
-      const std::optional<double> z =
-          lambda_separation(polished.h.model, *d, polished.inliers, kind, settings.threshold_px, o);
+      separate_certainty =
+          lambda_certainty(polished.h.model, *d, polished.inliers, kind, mode, settings.threshold_px, o);
+      const std::optional<double> z = lambda_separation(*separate_certainty);
       const double rms = rms_of(est, polished.h, polished.inliers);
       if (z && *z >= kClearlySeparate) {
         r.separate_test = bic_test(std::numeric_limits<double>::quiet_NaN(), polished.cost, 1, rms,
@@ -412,6 +415,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         if (!r.separate_test->distortion_kept) {
           polished = shared;
           kept_mode = DistortionMode::Shared;
+          separate_certainty.reset();
         }
       }
       r.separate_test->lambda_difference_sigmas = z;
@@ -423,7 +427,9 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     // fit for the geometry, not a measurement of the lens. (Replacing such a model by the
     // pinhole one cost ground-truth accuracy on distorted real pairs: booksh 12.0 → 27.7 px,
     // adam 2.5 → 17.9 px.)
-    r.lambda = lambda_certainty(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, o);
+    r.lambda = separate_certainty ? *separate_certainty
+                                  : lambda_certainty(polished.h.model, *d, polished.inliers, kind, kept_mode,
+                                                     settings.threshold_px, o);
     if (r.lambda.determined)
       if (auto why = lambda_doubt(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, m,
                                   r.iterations, o)) {

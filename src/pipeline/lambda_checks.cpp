@@ -169,6 +169,7 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   }
   c.sigma = sl;
   c.fitted = Eigen::Vector2d(model.lambda1, model.lambda2);
+  c.sigma_difference = ss.lambda_difference_sigma;
   const double worst = std::max(sl.x(), sl.y());
   if (!(worst <= o.max_lambda_sigma)) {
     char why[200];  // %g prints an infinite σ as "inf"
@@ -182,16 +183,10 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   return c;
 }
 
-std::optional<double> lambda_separation(const TwoViewModel& model, const TwoViewData& d, const std::vector<int>& inliers,
-                                        ModelKind kind, double threshold_px, const EstimateOptions& o) {
-  RefineOptions so = RefineOptions::for_family(kind, DistortionMode::Separate, threshold_px, o.lambda_range, 0);
-  so.lambda_sigma = true;
-  so.focal = essential_focal(o, d, kind);
-  RefineSummary ss;
-  refine_model(model, d, inliers, so, &ss);
-  if (!ss.lambda_difference_sigma || !(*ss.lambda_difference_sigma > 0.0) || !std::isfinite(*ss.lambda_difference_sigma))
+std::optional<double> lambda_separation(const LambdaCertainty& c) {
+  if (!c.fitted || !c.sigma_difference || !(*c.sigma_difference > 0.0) || !std::isfinite(*c.sigma_difference))
     return std::nullopt;
-  return std::abs(model.lambda1 - model.lambda2) / *ss.lambda_difference_sigma;
+  return std::abs(c.fitted->x() - c.fitted->y()) / *c.sigma_difference;
 }
 
 // Reasons to doubt a λ whose σ is small: the covariance assumes the model and its inliers are

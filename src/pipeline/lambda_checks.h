@@ -21,11 +21,9 @@ namespace radmatch {
 LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& data, const std::vector<int>& inliers,
                                  ModelKind kind, DistortionMode mode, double threshold_px, const EstimateOptions& options);
 
-// |λ1 − λ2| of a separate-λ model in standard deviations of λ1 − λ2 (the covariance at the
-// model itself, no step); none when the inliers do not fix the difference.
-std::optional<double> lambda_separation(const TwoViewModel& model, const TwoViewData& data,
-                                        const std::vector<int>& inliers, ModelKind kind, double threshold_px,
-                                        const EstimateOptions& options);
+// |λ1 − λ2| of a separate-λ model in standard deviations of λ1 − λ2, from its lambda_certainty
+// in separate mode; none when the inliers do not fix the difference.
+std::optional<double> lambda_separation(const LambdaCertainty& separate);
 
 // Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`
 // samples of `sample_size` were unlikely to hold a clean one; (F) a fan of matches holds more

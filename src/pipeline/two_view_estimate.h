@@ -54,6 +54,7 @@ struct LambdaCertainty {
   std::optional<Eigen::Vector2d> sigma_fit;
   std::optional<Eigen::Vector2d> sigma_center;
   std::optional<Eigen::Vector2d> fitted;
+  std::optional<double> sigma_difference;  // separate λ's: σ(λ1 − λ2) by the fit, with its covariance
   bool determined = true;
   std::string reason;
 };
