@@ -247,15 +247,20 @@ bool decode_png(std::span<const unsigned char> bytes, cv::Mat* out, PixelStorage
   return true;
 }
 
+// A big-endian 32-bit number (PNG's lengths, sizes and CRCs).
+uint32_t be32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+}
+
 // Every chunk's CRC (over its type and data) against the one stored after it, up to IEND.
 void check_png_crcs(std::span<const unsigned char> b) {
   size_t pos = 8;
   while (pos + 12 <= b.size()) {
-    const uint32_t length = (uint32_t{b[pos]} << 24) | (uint32_t{b[pos + 1]} << 16) | (uint32_t{b[pos + 2]} << 8) | b[pos + 3];
+    const uint32_t length = be32(&b[pos]);
     if (length > b.size() - pos - 12) throw ImageLimitError("corrupt PNG data (a chunk runs past the end)");
     const unsigned char* type = &b[pos + 4];
     const unsigned char* stored = type + 4 + length;
-    const uint32_t want = (uint32_t{stored[0]} << 24) | (uint32_t{stored[1]} << 16) | (uint32_t{stored[2]} << 8) | stored[3];
+    const uint32_t want = be32(stored);
     if (static_cast<uint32_t>(crc32(0L, type, 4 + length)) != want)
       throw ImageLimitError("corrupt PNG data (CRC error in chunk " + std::string(reinterpret_cast<const char*>(type), 4) + ")");
     if (std::memcmp(type, "IEND", 4) == 0) return;
@@ -289,11 +294,7 @@ std::optional<cv::Size> declared_size(std::span<const unsigned char> bytes) {
   if (is_png_data(bytes)) {
     // The signature, then the IHDR chunk first: length, "IHDR", width, height (big-endian).
     if (bytes.size() < 24 || std::memcmp(&bytes[12], "IHDR", 4) != 0) return std::nullopt;
-    auto be32 = [&](size_t at) {
-      return (uint32_t{bytes[at]} << 24) | (uint32_t{bytes[at + 1]} << 16) | (uint32_t{bytes[at + 2]} << 8) |
-             uint32_t{bytes[at + 3]};
-    };
-    const uint32_t w = be32(16), h = be32(20);
+    const uint32_t w = be32(&bytes[16]), h = be32(&bytes[20]);
     if (w == 0 || h == 0 || w > 0x7fffffffu || h > 0x7fffffffu) return std::nullopt;
     check_pixel_limit(w, h);
     return cv::Size(static_cast<int>(w), static_cast<int>(h));
