@@ -60,8 +60,8 @@ struct RansacOptions {
   // step that gains little is on a model that later samples will likely replace, one that
   // gains much is on its way to the model RANSAC is looking for (0: every improvement).
   double local_growth_to_continue = 0.0;
-  // Once more from the final best model, with up to this many steps (0: not again): with a
-  // cheap LO during the search (max_local_steps = 1) a thorough one at the end.
+  // Once more from the final best model, with up to this many steps and no growth condition
+  // (0: not again): with a cheap LO during the search a thorough one at the end.
   int final_local_steps = 0;
   bool sprt = true;
   double sprt_A = 1000.0;
