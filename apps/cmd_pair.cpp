@@ -141,6 +141,7 @@ void add_pair_command(CLI::App& app, Action& run) {
                   out.result.k1.size(), out.result.k2.size(), out.result.putative.size());
     text << line;
     if (!out.fallback_reason.empty()) text << out.fallback_reason << "\n";
+    if (!out.result.guided_skipped.empty()) text << "guided re-matching skipped: " << out.result.guided_skipped << "\n";
     for (const LoadedImage* im : {&im1, &im2})
       if (im->exif_orientation != 1) text << im->path << ": EXIF orientation " << im->exif_orientation << " applied\n";
     if (rep.focal_px && rep.focal_source == "exif_35mm") {

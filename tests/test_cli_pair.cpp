@@ -225,6 +225,31 @@ TEST_F(CliPair, GuidedRematchingAddsTrueCorrelationMatchesAfterSift) {
   // Not after a correlation model.
   const auto ncc = nlohmann::json::parse(run_radmatch("pair " + images() + " --matcher ncc --model F --json - --seed 1").out);
   EXPECT_FALSE(ncc.contains("guided"));
+  EXPECT_FALSE(j.contains("guided_skipped"));
+}
+
+TEST_F(CliPair, GuidedRematchingDoesNotFollowAPossibleChanceFit) {
+  // Two unrelated scenes: whatever F the few SIFT matches give is a chance fit.
+  for (const char* scene : {"general --seed 3", "plane --seed 4"}) {
+    const auto s = run_radmatch(std::string("synth --render --size1 480x360 --size2 480x360 --lambda1 -0.3 --lambda2 -0.3 --scene ") +
+                                scene + " --out " + shell_quote(path(scene[0] == 'g' ? "a" : "b")));
+    ASSERT_EQ(s.exit_code, 0) << s.err;
+  }
+  const std::string unrelated = shell_quote(path("a/image1.png")) + " " + shell_quote(path("b/image2.png"));
+  // With 300 samples a clean one was unlikely at the model's inlier ratio: no guided re-matching.
+  const auto r = run_radmatch("pair " + unrelated + " --matcher sift --model F --json - --seed 1 --max-iterations 300");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("models").at("F").at("iterations").get<int>(), 300);
+  EXPECT_FALSE(j.contains("guided"));
+  ASSERT_TRUE(j.contains("guided_skipped"));
+  EXPECT_NE(j.at("guided_skipped").get<std::string>().find("chance fit"), std::string::npos);
+  EXPECT_FALSE(j.at("timing_ms").contains("estimate_before_guided"));
+  // Left to its adaptive termination the search draws enough samples for its model's ratio,
+  // and guided re-matching follows (the model is then as well founded as RANSAC can say).
+  const auto full = nlohmann::json::parse(run_radmatch("pair " + unrelated + " --matcher sift --model F --json - --seed 1").out);
+  EXPECT_TRUE(full.contains("guided"));
+  EXPECT_FALSE(full.contains("guided_skipped"));
 }
 
 TEST_F(CliPair, BadInputIsAClearErrorNeverACrash) {

@@ -200,7 +200,7 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
   // 0.013 against a calibrated −0.087).
   const int n = static_cast<int>(inliers.size());
   const double p_clean = clean_sample_probability(n, d.size(), sample_size, iterations);
-  if (p_clean < 0.5) {
+  if (p_clean < kChanceFitBelow) {
     std::snprintf(why, sizeof why,
                   "the model may be a chance fit: at %.1f%% inliers, %d samples of %d held an outlier-free one with "
                   "probability %.2f",

@@ -25,8 +25,12 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
 // in separate mode; none when the inliers do not fix the difference.
 std::optional<double> lambda_separation(const LambdaCertainty& separate);
 
+// A model is a possible chance fit when RANSAC's samples held a clean one with a probability
+// below this (clean_sample_probability, robust/ransac.h).
+inline constexpr double kChanceFitBelow = 0.5;
+
 // Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`
-// samples of `sample_size` were unlikely to hold a clean one; (F) a fan of matches holds more
+// samples of `sample_size` were unlikely to hold a clean one (kChanceFitBelow); (F) a fan of matches holds more
 // than a fifth of the inliers; the two halves of the inliers disagree, or one is too small to
 // compare; (shared λ) refitted with one λ per image, the two differ.
 std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& data,

@@ -10,6 +10,9 @@
 #include "geometry/pixel_error.h"
 #include "io/errors.h"
 #include "io/paths.h"
+#include "pipeline/lambda_checks.h"
+#include "robust/ransac.h"
+#include "solvers/registry.h"
 
 namespace radmatch {
 
@@ -110,6 +113,23 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
   // more of them carry more of the correlation's radial bias under strong distortion (on the
   // bundled example, λ −0.308 → −0.320 with the truth −0.300, the halves disagreeing).
   if (!m || m->inliers < 8 || e.images.size() != 2 || at->matcher != MatcherKind::Sift) return;
+  // Nor after a model RANSAC was unlikely to find by a clean sample (lambda_doubt's chance
+  // fit): the matches it would choose confirm it whether it is right or not, and the second
+  // search costs what the first did (H-BruggeTower_separate: 10 of 176 inliers, two
+  // 10,000-sample searches, the second 0.3 s and as wrong as the first).
+  const SolverInfo* generator = find_solver(m->solver);
+  const double p_clean = generator ? clean_sample_probability(m->inliers, static_cast<int>(e.matches.size()),
+                                                              generator->sample_size, m->iterations)
+                                   : 1.0;
+  if (p_clean < kChanceFitBelow) {
+    char why[200];
+    std::snprintf(why, sizeof why,
+                  "the first model may be a chance fit (%d of %zu inliers; %d samples of %d held an outlier-free one "
+                  "with probability %.2f)",
+                  m->inliers, e.matches.size(), m->iterations, generator->sample_size, p_clean);
+    at->guided_skipped = why;
+    return;
+  }
   const auto t0 = Clock::now();
   prepare_both(fa, fb, [](const ImageFeatures& f) { f.ncc(); });
   const ImageFrame f1 = e.images[0], f2 = e.images[1];

@@ -81,6 +81,7 @@ struct PairAttempt {
   int raw_putative = 0;                 // before the consensus filter
   int guided_matches = -1;              // correlation matches added by guided re-matching (-1: not run)
   int inliers_before_guided = 0;        // the reported model's inliers before it
+  std::string guided_skipped;           // why guided re-matching did not follow a SIFT model, when it was on
   double estimate_before_guided_ms = 0.0;  // the estimate that guided re-matching followed
   TwoViewEstimate estimate;
   double detect_ms = 0.0, match_ms = 0.0;

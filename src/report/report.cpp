@@ -143,6 +143,7 @@ nlohmann::json pair_report_json(const PairOutcome& p, const ReportContext& conte
   if (p.ncc_window) j["ncc_window"] = *p.ncc_window;
   if (r.guided_matches >= 0)
     j["guided"] = {{"matches", r.guided_matches}, {"inliers_before", r.inliers_before_guided}};
+  if (!r.guided_skipped.empty()) j["guided_skipped"] = r.guided_skipped;
   if (const auto& c = p.coarse_motion)
     j["ncc_coarse_motion"] = {{"found", c->found},
                               {"factor", c->factor},
