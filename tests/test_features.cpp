@@ -229,6 +229,54 @@ TEST(CoarseToFine, FindsMotionsBeyondTheWindow) {
   EXPECT_GT(correct(guided), 100);
 }
 
+// Image 2 is image 1 turned by 14° and scaled by 0.85 about its centre, then shifted: beyond
+// what unwarped 11×11 patches compare well. The coarse similarity's patch warp turns and scales
+// image 2's patches to match, and the sub-pixel alignment follows the warped grid.
+TEST(CoarseToFine, TurnedAndScaledPatchesFollowARotationAndScaleChange) {
+  const cv::Mat g1 = textured(480, 360, 7);
+  const double angle = 14.0, scale = 0.85;
+  cv::Mat A = cv::getRotationMatrix2D(cv::Point2f(239.5f, 179.5f), angle, scale);  // image 1 → image 2
+  A.at<double>(0, 2) += 12.0;
+  A.at<double>(1, 2) -= 7.0;
+  cv::Mat g2;
+  cv::warpAffine(g1, g2, A, g1.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  auto truth = [&](const Eigen::Vector2d& x) {
+    return Eigen::Vector2d(A.at<double>(0, 0) * x.x() + A.at<double>(0, 1) * x.y() + A.at<double>(0, 2),
+                           A.at<double>(1, 0) * x.x() + A.at<double>(1, 1) * x.y() + A.at<double>(1, 2));
+  };
+  const CoarseMotion m = estimate_coarse_motion(prepare_coarse(g1), prepare_coarse(g2));
+  ASSERT_TRUE(m.found) << m.matches << " coarse matches, " << m.anchors << " anchors";
+  EXPECT_NEAR(m.rotation_deg, -angle, 1.5);  // getRotationMatrix2D's positive angle is counter-clockwise on screen
+  EXPECT_NEAR(m.scale, scale, 0.03);
+  const Eigen::Matrix2d W = m.patch_warp();
+  ASSERT_FALSE(W.isIdentity(0.0));
+  const auto k1 = detect_harris(g1), k2 = detect_harris(g2);
+  NccOptions o;
+  o.motion = m.field;
+  const NccPatches p1 = prepare_ncc(g1, k1, o.patch_radius), p2 = prepare_ncc(g2, k2, o.patch_radius);
+  auto correct = [&](const NccPatches& q2, double* mean_err) {
+    int good = 0;
+    double err = 0.0;
+    for (const auto& q : match_ncc_prepared(p1, k1, q2, k2, o)) {
+      const double e = (k2[q.i2].px + Eigen::Vector2d(q.dx2, q.dy2) - truth(k1[q.i1].px)).norm();
+      if (e < 1.5) {
+        ++good;
+        err += e;
+      }
+    }
+    if (mean_err) *mean_err = good ? err / good : 0.0;
+    return good;
+  };
+  double err_plain = 0.0, err_warped = 0.0;
+  const int plain = correct(p2, &err_plain), warped = correct(warp_ncc_patches(p2, k2, W), &err_warped);
+  // More matches (389 against 318 here), and above all sub-pixel ones: the alignment of an
+  // unwarped patch against a turned and scaled neighbourhood has no exact solution (0.58 px
+  // mean error here), on the warped grid it has (0.05 px).
+  EXPECT_GT(warped, plain + plain / 10);
+  EXPECT_LT(err_warped, 0.1);
+  EXPECT_GT(err_plain, 3.0 * err_warped);
+}
+
 TEST(MotionConsensus, KeepsCoherentMotionDropsRandomMatches) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(0.0, 400.0);

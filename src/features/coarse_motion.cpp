@@ -117,4 +117,8 @@ CoarseMotion estimate_coarse_motion(const CoarseLevel& a, const CoarseLevel& b, 
   return m;
 }
 
+Eigen::Matrix2d CoarseMotion::patch_warp() const {
+  return found ? similarity_patch_warp(rotation_deg, scale) : Eigen::Matrix2d::Identity();
+}
+
 }  // namespace radmatch

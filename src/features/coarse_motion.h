@@ -12,8 +12,9 @@
 // The largest motion this finds is any that leaves CoarseOptions::min_anchors corners of the
 // coarse images in common, bounded by the overlap of the views rather than by a window, as long
 // as the correlation patches still compare: the in-plane rotation and scale change of a
-// similarity fitted to the anchors are reported so that a caller can say why correlation was
-// not tried.
+// similarity fitted to the anchors turn and scale image 2's full-resolution patches
+// (patch_warp), and are reported so that a caller can say why correlation was not tried
+// beyond what that compensates.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -56,6 +57,9 @@ struct CoarseMotion {
   // clockwise on screen) and the scale (image 2 / image 1); its inliers among the anchors.
   double shift_x = 0.0, shift_y = 0.0, rotation_deg = 0.0, scale = 1.0;
   int similarity_inliers = 0;
+  // The grid on which image 2's full-resolution patches compare with image 1's unwarped ones
+  // (NccPatches::warp): similarity_patch_warp of the similarity; the identity when not found.
+  Eigen::Matrix2d patch_warp() const;
 };
 CoarseMotion estimate_coarse_motion(const CoarseLevel& a, const CoarseLevel& b, const CoarseOptions& options = {});
 

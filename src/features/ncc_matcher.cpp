@@ -42,13 +42,40 @@ cv::Mat smoothed(const cv::Mat& grey) {
   return f;
 }
 
-// One zero-mean unit-norm patch at a sub-pixel position; false if flat or too near the border.
-bool sample_patch(const cv::Mat& f, double x, double y, int r, cv::Mat& patch, float* out) {
+bool is_identity(const Eigen::Matrix2d& warp) { return warp == Eigen::Matrix2d::Identity(); }
+
+// The image at (x, y) + warp·(u, v) for the patch's (u, v), row by row (bilinear); false when a
+// sample falls outside the image's interior.
+bool sample_warped(const cv::Mat& f, double x, double y, int r, const Eigen::Matrix2d& warp, float* out) {
+  // The footprint's half-extent along x and y.
+  const double ex = r * (std::abs(warp(0, 0)) + std::abs(warp(0, 1))), ey = r * (std::abs(warp(1, 0)) + std::abs(warp(1, 1)));
+  if (x - ex < 1 || y - ey < 1 || x + ex > f.cols - 2 || y + ey > f.rows - 2) return false;
+  int k = 0;
+  for (int v = -r; v <= r; ++v)
+    for (int u = -r; u <= r; ++u, ++k) {
+      const double px = x + warp(0, 0) * u + warp(0, 1) * v, py = y + warp(1, 0) * u + warp(1, 1) * v;
+      const int ix = static_cast<int>(std::floor(px)), iy = static_cast<int>(std::floor(py));
+      const float ax = static_cast<float>(px - ix), ay = static_cast<float>(py - iy);
+      const float* r0 = f.ptr<float>(iy) + ix;
+      const float* r1 = f.ptr<float>(iy + 1) + ix;
+      out[k] = (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
+    }
+  return true;
+}
+
+// One zero-mean unit-norm patch at a sub-pixel position on the grid `warp`; false if flat or
+// too near the border.
+bool sample_patch(const cv::Mat& f, double x, double y, int r, const Eigen::Matrix2d& warp, cv::Mat& patch, float* out) {
   const int side = 2 * r + 1, dim = side * side;
-  if (x < r + 1 || y < r + 1 || x > f.cols - r - 2 || y > f.rows - r - 2) return false;
-  cv::getRectSubPix(f, cv::Size(side, side), cv::Point2f(static_cast<float>(x), static_cast<float>(y)), patch, CV_32F);
+  if (is_identity(warp)) {
+    if (x < r + 1 || y < r + 1 || x > f.cols - r - 2 || y > f.rows - r - 2) return false;
+    cv::getRectSubPix(f, cv::Size(side, side), cv::Point2f(static_cast<float>(x), static_cast<float>(y)), patch, CV_32F);
+    std::copy_n(patch.ptr<float>(), dim, out);
+  } else if (!sample_warped(f, x, y, r, warp, out)) {
+    return false;
+  }
   double sum = 0.0;
-  for (int k = 0; k < dim; ++k) sum += out[k] = patch.ptr<float>()[k];
+  for (int k = 0; k < dim; ++k) sum += out[k];
   const float mean = static_cast<float>(sum / dim);
   double ss = 0.0;
   for (int k = 0; k < dim; ++k) {
@@ -76,7 +103,33 @@ NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, in
   ps.valid.assign(kps.size(), 0);
   cv::Mat patch;
   for (size_t i = 0; i < kps.size(); ++i)
-    ps.valid[i] = sample_patch(f, kps[i].px.x(), kps[i].px.y(), r, patch, ps.data.data() + i * ps.dim);
+    ps.valid[i] = sample_patch(f, kps[i].px.x(), kps[i].px.y(), r, ps.warp, patch, ps.data.data() + i * ps.dim);
+  return ps;
+}
+
+Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale) {
+  if (!(std::abs(rotation_deg) > 5.0 || scale > 1.1 || scale < 1.0 / 1.1) || !(scale > 0.0))
+    return Eigen::Matrix2d::Identity();
+  const double t = rotation_deg * M_PI / 180.0;
+  Eigen::Matrix2d W;
+  W << scale * std::cos(t), -scale * std::sin(t), scale * std::sin(t), scale * std::cos(t);
+  return W;
+}
+
+NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const Eigen::Matrix2d& warp) {
+  NccPatches ps;
+  ps.smoothed = base.smoothed;
+  ps.radius = base.radius;
+  ps.dim = base.dim;
+  ps.warp = warp;
+  ps.data.assign(kps.size() * ps.dim, 0.0f);
+  ps.valid.assign(kps.size(), 0);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(kps.size())), [&](const cv::Range& range) {
+    cv::Mat patch;
+    for (int i = range.start; i < range.end; ++i)
+      ps.valid[i] = sample_patch(ps.smoothed, kps[i].px.x(), kps[i].px.y(), ps.radius, warp, patch,
+                                 ps.data.data() + static_cast<size_t>(i) * ps.dim);
+  });
   return ps;
 }
 
@@ -164,8 +217,10 @@ void best_partners(const std::vector<Keypoint>& ka, const PatchSet& pa, const st
 // (2r−1)² interior is compared). A parabola through the scores at ±1 px, the usual peak
 // fit, is biased towards whole pixels (0.1–0.2 px); it remains the start and the fallback
 // where the alignment does not converge within 1.5 px of the image-2 point.
-void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const PatchSet& p1, int r,
+void refine_matches(const PatchSet& p2, const std::vector<Keypoint>& k2, const PatchSet& p1, int r,
                     std::vector<PutativeMatch>* matches) {
+  const cv::Mat& f2 = p2.smoothed;
+  const Eigen::Matrix2d& warp = p2.warp;
   const int side = 2 * r + 1;
   cv::parallel_for_(cv::Range(0, static_cast<int>(matches->size())), [&](const cv::Range& range) {
     std::vector<float> buf(p1.dim), gx(p1.dim), gy(p1.dim);
@@ -175,7 +230,7 @@ void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const Pa
       const double x = k2[m.i2].px.x(), y = k2[m.i2].px.y();
       const float* t = p1.row(m.i1);
       auto score = [&](double dx, double dy) {
-        return sample_patch(f2, x + dx, y + dy, r, patch, buf.data()) ? dot(t, buf.data(), p1.dim) : -2.0f;
+        return sample_patch(f2, x + dx, y + dy, r, warp, patch, buf.data()) ? dot(t, buf.data(), p1.dim) : -2.0f;
       };
       const float c = m.score, xm = score(-1, 0), xp = score(1, 0), ym = score(0, -1), yp = score(0, 1);
       auto peak = [](float lo, float mid, float hi) {  // vertex of the parabola, when it is a maximum
@@ -202,7 +257,7 @@ void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const Pa
       double ox = m.dx2, oy = m.dy2;
       bool converged = false;
       for (int it = 0; it < 10; ++it) {
-        if (!sample_patch(f2, x + ox, y + oy, r, patch, buf.data())) break;
+        if (!sample_patch(f2, x + ox, y + oy, r, warp, patch, buf.data())) break;
         double ex = 0, ey = 0;  // Gᵀ(I₂ − T) over the interior
         for (int v = 1; v + 1 < side; ++v)
           for (int u = 1; u + 1 < side; ++u) {
@@ -212,8 +267,10 @@ void refine_matches(const cv::Mat& f2, const std::vector<Keypoint>& k2, const Pa
             ey += gy[q] * e;
           }
         const double sx = (d * ex - b * ey) / det, sy = (a * ey - b * ex) / det;
-        ox -= sx;  // T(u + Δ) = I₂(u + o) means T(u) = I₂(u + o − Δ)
-        oy -= sy;
+        // T(u + Δ) = I₂(o + W u) means T(u) = I₂(o − W Δ + W u): Δ is in the template's
+        // (image 1's) pixels, the warp W takes it to image 2's.
+        ox -= warp(0, 0) * sx + warp(0, 1) * sy;
+        oy -= warp(1, 0) * sx + warp(1, 1) * sy;
         if (!(std::abs(ox) <= 1.5 && std::abs(oy) <= 1.5)) break;
         if (sx * sx + sy * sy < 1e-6) {
           converged = true;
@@ -278,7 +335,7 @@ std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::v
         result.push_back(m);
       }
   }
-  if (o.refine_subpixel) refine_matches(f2, k2, p1, o.patch_radius, &result);
+  if (o.refine_subpixel) refine_matches(p2, k2, p1, o.patch_radius, &result);
   return result;
 }
 
@@ -306,7 +363,7 @@ std::vector<PutativeMatch> match_ncc_guided(const NccPatches& p1, const std::vec
   }
   for (size_t i = 0; i < k1.size(); ++i)
     if (nfwd[i] && owner[fwd[i].i2] == static_cast<int>(i)) result.push_back(fwd[i]);
-  if (o.refine_subpixel) refine_matches(p2.smoothed, k2, p1, o.patch_radius, &result);
+  if (o.refine_subpixel) refine_matches(p2, k2, p1, o.patch_radius, &result);
   return result;
 }
 

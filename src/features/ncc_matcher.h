@@ -69,9 +69,23 @@ struct NccPatches {
   int radius = 0, dim = 0;
   std::vector<float> data;  // dim floats per keypoint
   std::vector<char> valid;
+  // The patches' sampling grid: patch element (u, v) of keypoint x is the image at x + warp·(u, v)
+  // (identity: the pixel grid). A pair's other image, turned by R and scaled by s, compares with
+  // the patches of this one sampled at warp = s·R (warp_ncc_patches).
+  Eigen::Matrix2d warp = Eigen::Matrix2d::Identity();
   const float* row(int i) const { return data.data() + static_cast<size_t>(i) * dim; }
 };
 NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, int patch_radius);
+
+// The patch grid for an image 2 that shows image 1 turned by rotation_deg (from x towards y)
+// and scaled by `scale`: scale·R, or the identity within 5° and 10 % (where unwarped 11×11
+// patches still compare and align).
+Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale);
+
+// The same image's patches resampled on the grid `warp` (bilinear, from base.smoothed): an
+// image 2 that shows image 1 turned and scaled by warp compares with image 1's unwarped
+// patches; matching and sub-pixel alignment then follow the warped grid.
+NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const Eigen::Matrix2d& warp);
 
 // Matching on prepared images (patch radii must agree); match_ncc prepares both and calls this.
 std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::vector<Keypoint>& k1,

@@ -83,7 +83,13 @@ PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFe
     at.k2 = fb.harris();
     NccOptions ncc = o.ncc;
     if (coarse && coarse->found) ncc.motion = coarse->field;
-    at.putative = match_ncc_prepared(fa.ncc(), at.k1, fb.ncc(), at.k2, ncc);
+    const Eigen::Matrix2d warp = coarse ? coarse->patch_warp() : Eigen::Matrix2d::Identity();
+    if (warp.isIdentity(0.0)) {
+      at.putative = match_ncc_prepared(fa.ncc(), at.k1, fb.ncc(), at.k2, ncc);
+    } else {
+      // Image 2 turned or scaled: its patches on the similarity's grid.
+      at.putative = match_ncc_prepared(fa.ncc(), at.k1, warp_ncc_patches(fb.ncc(), at.k2, warp), at.k2, ncc);
+    }
     at.match_ms = ms_since(t0);
   } else {
     at.detect_ms = prepare([](const ImageFeatures& f) { f.sift(); });
@@ -449,8 +455,8 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
          coarse->scale < 1.0 / o.ncc_max_scale_change)) {
       char why[300];
       std::snprintf(why, sizeof why,
-                    "ncc not tried: the coarse motion turns the image by %.0f deg and scales it by %.2f (correlation "
-                    "windows are compared unrotated and unscaled; limits %.0f deg, %.2f): sift",
+                    "ncc not tried: the coarse motion turns the image by %.0f deg and scales it by %.2f (beyond what "
+                    "turned and scaled correlation windows follow; limits %.0f deg, %.2f): sift",
                     coarse->rotation_deg, coarse->scale, o.ncc_max_rotation_deg, o.ncc_max_scale_change);
       out.fallback_reason = why;
       out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);
