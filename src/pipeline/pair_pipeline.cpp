@@ -455,8 +455,8 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
          coarse->scale < 1.0 / o.ncc_max_scale_change)) {
       char why[300];
       std::snprintf(why, sizeof why,
-                    "ncc not tried: the coarse motion turns the image by %.0f deg and scales it by %.2f (beyond what "
-                    "turned and scaled correlation windows follow; limits %.0f deg, %.2f): sift",
+                    "ncc not tried: the coarse motion turns the image by %.0f deg and scales it by %.2f (corners are "
+                    "detected at one scale; limits %.0f deg, %.2f): sift",
                     coarse->rotation_deg, coarse->scale, o.ncc_max_rotation_deg, o.ncc_max_scale_change);
       out.fallback_reason = why;
       out.result = run_attempt(MatcherKind::Sift, fa, fb, o, o.estimate);

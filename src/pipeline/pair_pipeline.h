@@ -37,11 +37,11 @@ struct PairOptions {
   CoarseOptions coarse;
   // auto: the correlation attempt is skipped when the coarse motion turns or scales the image
   // more than this. Image 2's patches are turned and scaled by the coarse similarity
-  // (CoarseMotion::patch_warp), but the corners are detected at one scale, and a global
-  // similarity leaves the rest of a strong perspective change to the windows; SIFT is not
-  // bothered.
-  double ncc_max_rotation_deg = 45.0;
-  double ncc_max_scale_change = 2.0;
+  // (CoarseMotion::patch_warp), but the corners are detected at one scale: at 1.46× (adam's
+  // separate-λ copy) correlation verified 118 matches and rank's seed score fell from SIFT's
+  // 0.91 to 0.76 with λ no longer determined. SIFT is not bothered.
+  double ncc_max_rotation_deg = 20.0;
+  double ncc_max_scale_change = 1.25;
   // Guided re-matching after a SIFT model: every Harris corner of image 1
   // correlated with the corners of image 2 near where the reported model's inliers move
   // (MotionField over them; for H, the model's transfer itself) that pass the model's inlier
