@@ -42,8 +42,6 @@ cv::Mat smoothed(const cv::Mat& grey) {
   return f;
 }
 
-bool is_identity(const Eigen::Matrix2d& warp) { return warp == Eigen::Matrix2d::Identity(); }
-
 // The image at (x, y) + warp·(u, v) for the patch's (u, v), row by row (bilinear); false when a
 // sample falls outside the image's interior.
 bool sample_warped(const cv::Mat& f, double x, double y, int r, const Eigen::Matrix2d& warp, float* out) {
@@ -67,7 +65,7 @@ bool sample_warped(const cv::Mat& f, double x, double y, int r, const Eigen::Mat
 // too near the border.
 bool sample_patch(const cv::Mat& f, double x, double y, int r, const Eigen::Matrix2d& warp, cv::Mat& patch, float* out) {
   const int side = 2 * r + 1, dim = side * side;
-  if (is_identity(warp)) {
+  if (warp.isIdentity(0.0)) {
     if (x < r + 1 || y < r + 1 || x > f.cols - r - 2 || y > f.rows - r - 2) return false;
     cv::getRectSubPix(f, cv::Size(side, side), cv::Point2f(static_cast<float>(x), static_cast<float>(y)), patch, CV_32F);
     std::copy_n(patch.ptr<float>(), dim, out);

@@ -30,9 +30,9 @@ std::optional<double> lambda_separation(const LambdaCertainty& separate);
 inline constexpr double kChanceFitBelow = 0.5;
 
 // Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`
-// samples of `sample_size` were unlikely to hold a clean one (kChanceFitBelow); (F) a fan of matches holds more
-// than a fifth of the inliers; the two halves of the inliers disagree, or one is too small to
-// compare; (shared λ) refitted with one λ per image, the two differ.
+// samples of `sample_size` were unlikely to hold a clean one (kChanceFitBelow); (F) a fan of
+// matches holds more than a fifth of the inliers; the two halves of the inliers disagree, or
+// one is too small to compare; (shared λ) refitted with one λ per image, the two differ.
 std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoViewData& data,
                                         const std::vector<int>& inliers, ModelKind kind, DistortionMode mode,
                                         double threshold_px, int sample_size, int iterations,
