@@ -190,8 +190,9 @@ void add_rank_command(CLI::App& app, Action& run) {
     ec.lambda_selection = opt->lambda_selection;
     ec.lambda_range = opt->lambda_range;
     ec.no_refine = opt->no_refine;
-    // The seed score is F's and H's; a second motion's λ is no part of the ranking.
-    ec.est.second_motion = false;
+    // The seed score is F's and H's; a second motion's λ is no part of the ranking. (Set on the
+    // CLI options: to_estimate_options sets EstimateOptions::second_motion from them.)
+    ec.no_second_motion = true;
     RankOptions ro;
     PairOptions& po = ro.pair;
     po = opt->pair;
