@@ -107,7 +107,8 @@ void add_rank_command(CLI::App& app, Action& run) {
     std::string pairs_file, json, cache_dir, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
                                   lambda_selection = "ransac";
     int window = 0, top = 0, min_inliers = 50, jobs = 0, shortlist = 0, shortlist_words = 64;
-    bool header = false, pinhole = false, no_refine = false, no_feature_cache = false, timing = false;
+    bool header = false, pinhole = false, no_refine = false, no_feature_cache = false, timing = false,
+         no_lambda_estimate = false;
     double f_threshold = 10.0, h_threshold = 3.0;
     PairOptions pair;
   };
@@ -138,6 +139,9 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->check(finite_range(1e-3, 1e4))
       ->capture_default_str();
   cmd->add_flag("--pinhole", opt->pinhole, "Score with F7/H4 (no distortion in the models), for comparison");
+  cmd->add_flag("--no-lambda-estimate", opt->no_lambda_estimate,
+                "The lambda columns from the seed score's loose F (or its H) instead of an estimate at pair's "
+                "thresholds (faster)");
   cmd->add_option("--distortion", opt->distortion, "separate | shared (λ per image or one for both)")
       ->check(CLI::IsMember({"separate", "shared"}))
       ->capture_default_str();
@@ -208,6 +212,7 @@ void add_rank_command(CLI::App& app, Action& run) {
     ro.feature_cache = !opt->no_feature_cache;
     ro.disk_cache_dir = opt->cache_dir;
     ro.keep_outcomes = !opt->json.empty();
+    ro.lambda_estimate = !opt->no_lambda_estimate;
 
     // The images and the pairs.
     if (!opt->pairs_file.empty() && (!opt->inputs.empty() || opt->window || opt->shortlist))

@@ -25,7 +25,7 @@ namespace {
 // A general 3D scene (g1, g2) and a plane (p1, p2), 400x300, λ1 −0.2, λ2 −0.4, as in
 // test_cli_rank.cpp.
 class RankPipeline : public radmatch::testing::RenderedScenes {
- protected:
+ public:
   // What `radmatch rank` sets up by default (seed 1).
   static RankOptions options() {
     RankOptions o;
@@ -70,21 +70,39 @@ TEST_F(RankPipeline, TiersThenScoreThenFailures) {
   EXPECT_NEAR(r.rows[1].score, static_cast<double>(r.rows[1].h_inliers) / r.rows[1].f_inliers, 1e-9);
   ASSERT_TRUE(r.rows[0].outcome.has_value());
   EXPECT_EQ(radmatch::rank_row_json(r.rows[0]).at("command"), "rank");
-  // The λ's are a determined model's (F first), or "cannot tell".
+  // The λ's are the λ estimate's (pair's thresholds) reported model's when determined, else its
+  // other model's, or "cannot tell"; with their model, threshold and σ.
   for (int k = 0; k < 2; ++k) {
-    const auto& est = r.rows[k].outcome->estimate();
+    const auto lens = radmatch::rank_lambda_estimate(*r.rows[k].outcome, o.pair.estimate);
+    ASSERT_TRUE(lens.has_value());
+    EXPECT_EQ(lens->models.at(radmatch::ModelKind::F).threshold_px, radmatch::EstimateOptions{}.threshold.f_px);
+    std::vector<radmatch::ModelKind> order{radmatch::ModelKind::F, radmatch::ModelKind::H};
+    if (lens->reported_kind() == radmatch::ModelKind::H) std::swap(order[0], order[1]);
     const radmatch::ModelEstimate* by = nullptr;
-    for (radmatch::ModelKind kind : {radmatch::ModelKind::F, radmatch::ModelKind::H}) {
-      const radmatch::ModelEstimate* m = est.model(kind);
+    for (radmatch::ModelKind kind : order) {
+      const radmatch::ModelEstimate* m = lens->model(kind);
       if (!by && m && m->lambda_certainty.determined) by = m;
     }
     if (by) {
       EXPECT_EQ(r.rows[k].lambda1, by->lambda1);
       EXPECT_EQ(r.rows[k].lambda2, by->lambda2);
+      EXPECT_EQ(r.rows[k].lambda_threshold_px, by->threshold_px);
+      EXPECT_EQ(r.rows[k].lambda_sigma1, by->lambda_certainty.sigma->x());
+      EXPECT_FALSE(r.rows[k].lambda_model.empty());
+      EXPECT_TRUE(r.rows[k].lambda_reason.empty());
     } else {
       EXPECT_TRUE(std::isnan(r.rows[k].lambda1) && std::isnan(r.rows[k].lambda2));
+      EXPECT_FALSE(r.rows[k].lambda_reason.empty());
     }
+    // The rank block carries where they come from, and reads back.
+    const auto j = radmatch::rank_row_json(r.rows[k]);
+    const radmatch::RankRow back = radmatch::rank_row_from_json(j, "test");
+    EXPECT_EQ(back.lambda_model, r.rows[k].lambda_model);
+    EXPECT_EQ(back.lambda_reason, r.rows[k].lambda_reason);
   }
+  // Rendered scenes at λ −0.2, −0.4: the general scene's λ's are measured.
+  EXPECT_NEAR(r.rows[0].lambda1, -0.2, 0.02);
+  EXPECT_NEAR(r.rows[0].lambda2, -0.4, 0.02);
   // The failing pair: nan scores, its error, {command, images, error} as its report.
   const auto& bad = r.rows[2];
   EXPECT_EQ(bad.tier, 2);
@@ -108,6 +126,30 @@ TEST_F(RankPipeline, TiersThenScoreThenFailures) {
     EXPECT_EQ(t.rows[1].tier, 1);
     EXPECT_EQ(t.rows[0].image2, path(plane_has_more ? "p2.png" : "g2.png"));
   }
+}
+
+// A real photo pair with distortion added (λ1 −0.1, λ2 −0.3; the shared real set): the seed
+// score's F at 10 px cannot tell λ (its halves disagree), the λ estimate at pair's thresholds
+// measures both within 0.05. Skipped where the shared data is not present.
+TEST(RankRealPair, LambdaColumnsComeFromTheEstimateAtPairsThresholds) {
+  const std::filesystem::path dir =
+      std::filesystem::path(RADMATCH_SHARED_DIR) / "data" / "real" / "distorted" / "F-castle_separate";
+  if (!std::filesystem::exists(dir / "A.jpg")) GTEST_SKIP() << dir << " is not present";
+  RankOptions o = RankPipeline::options();
+  o.jobs = 1;
+  const RankInput in = RankInput::listed_pairs({{(dir / "A.jpg").string(), (dir / "B.jpg").string()}});
+  const RankResult with = rank_pairs(in, o);
+  ASSERT_EQ(with.rows.size(), 1u);
+  ASSERT_TRUE(with.rows[0].scored);
+  EXPECT_EQ(with.rows[0].lambda_model, "F");
+  EXPECT_EQ(with.rows[0].lambda_threshold_px, 2.0);
+  EXPECT_NEAR(with.rows[0].lambda1, -0.1, 0.05);
+  EXPECT_NEAR(with.rows[0].lambda2, -0.3, 0.05);
+  o.lambda_estimate = false;
+  const RankResult without = rank_pairs(in, o);
+  EXPECT_EQ(without.rows[0].score, with.rows[0].score);  // the seed score is the same
+  EXPECT_TRUE(std::isnan(without.rows[0].lambda1)) << without.rows[0].lambda1;
+  EXPECT_NE(without.rows[0].lambda_reason.find("halves"), std::string::npos) << without.rows[0].lambda_reason;
 }
 
 TEST_F(RankPipeline, DeterministicWhateverTheJobsAndTheCache) {

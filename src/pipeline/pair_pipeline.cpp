@@ -25,18 +25,7 @@ constexpr int kMinSide = 32;  // below this there is no room for a correlation p
 
 // The robust estimation on an attempt's putative matches (replacing any earlier estimate).
 void estimate_attempt(PairAttempt* at, const LoadedImage& a, const LoadedImage& b, const EstimateOptions& eo) {
-  EstimateInput in;
-  in.image1 = image_info_for(a);
-  in.image2 = image_info_for(b);
-  in.x1.reserve(at->putative.size());
-  in.x2.reserve(at->putative.size());
-  in.scores.reserve(at->putative.size());
-  for (const auto& m : at->putative) {
-    in.x1.push_back(at->k1[m.i1].px);
-    in.x2.push_back(at->k2[m.i2].px + Eigen::Vector2d(m.dx2, m.dy2));
-    in.scores.push_back(m.score);  // NCC, or 1 − SIFT's distance ratio: PROSAC's order
-  }
-  at->estimate = estimate_two_view(in, eo);
+  at->estimate = estimate_two_view(estimate_input(*at, image_info_for(a), image_info_for(b)), eo);
 }
 
 // Both images' features in parallel (a no-op for those already computed); the milliseconds.
@@ -233,6 +222,21 @@ void check_workable(const LoadedImage& im) {
 }
 
 }  // namespace
+
+EstimateInput estimate_input(const PairAttempt& at, const ImageInfo& a, const ImageInfo& b) {
+  EstimateInput in;
+  in.image1 = a;
+  in.image2 = b;
+  in.x1.reserve(at.putative.size());
+  in.x2.reserve(at.putative.size());
+  in.scores.reserve(at.putative.size());
+  for (const auto& m : at.putative) {
+    in.x1.push_back(at.k1[m.i1].px);
+    in.x2.push_back(at.k2[m.i2].px + Eigen::Vector2d(m.dx2, m.dy2));
+    in.scores.push_back(m.score);  // NCC, or 1 − SIFT's distance ratio: PROSAC's order
+  }
+  return in;
+}
 
 const char* matcher_name(MatcherKind kind) {
   switch (kind) {

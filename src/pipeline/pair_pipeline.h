@@ -160,5 +160,8 @@ PairOutcome match_pair_files(const std::string& path1, const std::string& path2,
                              LoadedImage* image1 = nullptr, LoadedImage* image2 = nullptr);
 
 ImageInfo image_info_for(const LoadedImage& image);
+// The attempt's putative matches as the estimation sees them (pixels, sub-pixel corrections
+// applied, match scores for PROSAC), on images a and b.
+EstimateInput estimate_input(const PairAttempt& attempt, const ImageInfo& a, const ImageInfo& b);
 
 }  // namespace radmatch

@@ -10,6 +10,9 @@
 
 #include "io/errors.h"
 #include "io/paths.h"
+#include "pipeline/lambda_checks.h"
+#include "robust/ransac.h"
+#include "solvers/registry.h"
 
 namespace radmatch {
 namespace {
@@ -122,7 +125,10 @@ class Ranker {
       RankRow& row = rows_[k];
       try {
         PairOutcome out = estimate(k, feature_ms);
-        row = rank_row(path(k, 0), path(k, 1), &out, "", options_.min_inliers, options_.keep_outcomes);
+        const std::optional<TwoViewEstimate> lens =
+            options_.lambda_estimate ? rank_lambda_estimate(out, options_.pair.estimate) : std::nullopt;
+        row = rank_row(path(k, 0), path(k, 1), &out, "", options_.min_inliers, options_.keep_outcomes,
+                       lens ? &*lens : nullptr);
       } catch (const std::exception& e) {
         row = rank_row(path(k, 0), path(k, 1), nullptr, e.what(), options_.min_inliers, false);
       }
@@ -200,8 +206,27 @@ bool RankResult::any_scored() const {
   return std::any_of(rows.begin(), rows.end(), [](const RankRow& r) { return r.scored; });
 }
 
+std::optional<TwoViewEstimate> rank_lambda_estimate(const PairOutcome& outcome, const EstimateOptions& estimate) {
+  const TwoViewEstimate& est = outcome.estimate();
+  const ModelEstimate* f = est.model(ModelKind::F);
+  if (est.distortion == DistortionMode::None || !f || est.images.size() != 2) return std::nullopt;
+  // Not after a seed-score F that may be a chance fit (lambda_doubt's test): at the tighter
+  // threshold the inlier share is no larger, so the tight F would be in doubt too, after a
+  // search to the iteration cap (H-BruggeTower_separate: 43 of 174 F inliers at 10 px, 10,000
+  // samples; the λ estimate doubled the pair's estimation time for "cannot tell").
+  const SolverInfo* generator = find_solver(f->solver);
+  if (generator && clean_sample_probability(f->inliers, static_cast<int>(est.matches.size()), generator->sample_size,
+                                            f->iterations) < kChanceFitBelow)
+    return std::nullopt;
+  EstimateOptions o = estimate;
+  o.threshold = EstimateOptions{}.threshold;
+  o.model = ModelRequest::Auto;
+  o.second_motion = false;
+  return estimate_two_view(estimate_input(outcome.result, est.images[0], est.images[1]), o);
+}
+
 RankRow rank_row(const std::string& image1, const std::string& image2, PairOutcome* outcome, std::string error,
-                 int min_inliers, bool keep_outcome) {
+                 int min_inliers, bool keep_outcome, const TwoViewEstimate* lambda_estimate) {
   RankRow r;
   r.image1 = image1;
   r.image2 = image2;
@@ -217,13 +242,35 @@ RankRow rank_row(const std::string& image1, const std::string& image2, PairOutco
       r.h_inliers = h ? h->inliers : 0;
       r.score = est.seed_score.value_or(r.f_inliers ? static_cast<double>(r.h_inliers) / r.f_inliers : NAN);
       r.scored = std::isfinite(r.score);
-      // The lens's λ's, only as measured: F's when determined, else H's (an F of a plane is
-      // degenerate, its H is not), else "cannot tell" (NaN); the pinhole models' are 0.
-      for (const ModelEstimate* m : {f, h}) {
-        if (!m || !m->lambda_certainty.determined) continue;
-        r.lambda1 = est.distortion == DistortionMode::None ? 0.0 : m->lambda1;
-        r.lambda2 = est.distortion == DistortionMode::None ? 0.0 : m->lambda2;
-        break;
+      // The lens's λ's, only as measured: the λ estimate's reported model's when determined,
+      // else its other model's; without one, the seed score's F's, else H's (an F of a plane is
+      // degenerate, its H is not); else "cannot tell" (NaN). The pinhole models' are 0.
+      if (est.distortion == DistortionMode::None) {
+        r.lambda1 = r.lambda2 = 0.0;
+      } else {
+        const TwoViewEstimate& by = lambda_estimate ? *lambda_estimate : est;
+        std::vector<ModelKind> order{ModelKind::F, ModelKind::H};
+        if (lambda_estimate && by.reported_kind() == ModelKind::H) std::swap(order[0], order[1]);
+        for (ModelKind kind : order) {
+          const ModelEstimate* m = by.model(kind);
+          if (!m) continue;
+          if (!m->lambda_certainty.determined) {
+            if (r.lambda_reason.empty())
+              r.lambda_reason = std::string(by.kind_name(kind)) + ": " + m->lambda_certainty.reason;
+            continue;
+          }
+          r.lambda1 = m->lambda1;
+          r.lambda2 = m->lambda2;
+          r.lambda_model = by.kind_name(kind);
+          r.lambda_threshold_px = m->threshold_px;
+          if (const auto& sd = m->lambda_certainty.sigma) r.lambda_sigma1 = sd->x(), r.lambda_sigma2 = sd->y();
+          r.lambda_reason.clear();
+          break;
+        }
+        if (r.lambda_model.empty() && r.lambda_reason.empty())
+          r.lambda_reason = lambda_estimate && !lambda_estimate->found
+                                ? "no model at the default thresholds: " + lambda_estimate->failure
+                                : "no model determines lambda";
       }
       if (keep_outcome) r.outcome = std::move(*outcome);
     }

@@ -54,6 +54,15 @@ struct RankOptions {
   bool feature_cache = true;  // false: every pair loads and detects afresh
   std::string disk_cache_dir;  // also keep features on disk here (empty: not)
   bool keep_outcomes = false;  // keep every pair's typed outcome in its row (for the reports)
+  // The λ columns from an estimate of their own (RankRow::lambda_model): F and H once more on
+  // the pair's matches at `radmatch pair`'s thresholds (EstimateOptions' defaults), its model
+  // selection and λ checks. The seed score's F has the loose threshold it needs to take in
+  // every match of the scene, and at 10 px its λ is pulled by the matches' errors: on the
+  // distorted copies of the real pairs its F printed λ's on barrsmith (λ1 0.054 off) and
+  // library and missed castle's (halves disagreeing); the tight F gets castle's and library's
+  // within 0.01 and says "cannot tell" on barrsmith. False: the seed score's models' λ's. No
+  // effect without distortion (λ 0).
+  bool lambda_estimate = true;
   // Called from the workers (serialised by the caller if needed).
   std::function<void(const std::string& error)> on_failure;      // a pair failed: its error
   std::function<void(int finished, int total)> on_progress;       // after every pair
@@ -66,7 +75,14 @@ struct RankRow {
   bool scored = false;         // a finite score (else the failure tier)
   double score = NAN;          // H inliers / F inliers
   int f_inliers = 0, h_inliers = 0;
-  double lambda1 = NAN, lambda2 = NAN;  // F's if determined, else H's, else NaN (normalised units)
+  // The lens's λ's (normalised units): the λ estimate's reported model's if determined, else its
+  // other model's if determined, else NaN, "cannot tell" (RankOptions::lambda_estimate; without
+  // it the seed score's F's, else H's).
+  double lambda1 = NAN, lambda2 = NAN;
+  std::string lambda_model;          // the model they come from ("F", "E", "H"); empty for NaN or pinhole
+  double lambda_threshold_px = NAN;  // that model's inlier threshold
+  double lambda_sigma1 = NAN, lambda_sigma2 = NAN;
+  std::string lambda_reason;         // with NaN λ's: why they cannot be told
   int position = 0;            // in the whole pair list (RankInput::position)
   int total_pairs = 0;         // the whole list's length
   int min_inliers = 0;         // the tier's threshold it was ranked with
@@ -103,9 +119,16 @@ RankResult rank_pairs(const RankInput& input, const RankOptions& options, Featur
 
 // The one place where a pair's outcome becomes its row: `outcome` is the pair's estimate
 // (nullptr when it failed before one), `error` why it failed (empty if it did not); the
-// outcome is moved into the row when `keep_outcome`.
+// outcome is moved into the row when `keep_outcome`; `lambda_estimate` is the λ columns' own
+// estimate (RankOptions::lambda_estimate; nullptr: the outcome's models').
 RankRow rank_row(const std::string& image1, const std::string& image2, PairOutcome* outcome, std::string error,
-                 int min_inliers, bool keep_outcome);
+                 int min_inliers, bool keep_outcome, const TwoViewEstimate* lambda_estimate = nullptr);
+
+// The λ estimate of a pair's outcome (RankOptions::lambda_estimate): `estimate`'s options at the
+// default thresholds, auto model selection, no second-motion search, on the reported attempt's
+// matches; none when the outcome has no distortion or no F, or when its F may be a chance fit
+// (lambda_checks.h: the λ's are then its models', not determined).
+std::optional<TwoViewEstimate> rank_lambda_estimate(const PairOutcome& outcome, const EstimateOptions& estimate);
 
 // The ranking order: tier, then increasing score, then more F inliers, then position.
 void sort_ranking(std::vector<RankRow>& rows);

@@ -189,6 +189,12 @@ nlohmann::json rank_row_json(const RankRow& row) {
                {"f_inliers", row.f_inliers},
                {"h_inliers", row.h_inliers},
                {"lambda", {finite_or_null(row.lambda1), finite_or_null(row.lambda2)}},
+               {"lambda_from",
+                {{"model", row.lambda_model.empty() ? nlohmann::json() : nlohmann::json(row.lambda_model)},
+                 {"threshold_px", finite_or_null(row.lambda_threshold_px)},
+                 {"sigma", {finite_or_null(row.lambda_sigma1), finite_or_null(row.lambda_sigma2)}},
+                 {"not_determined_because",
+                  row.lambda_reason.empty() ? nlohmann::json() : nlohmann::json(row.lambda_reason)}}},
                {"tier", row.tier},
                {"min_inliers", row.min_inliers},
                {"position", row.position},
@@ -210,6 +216,15 @@ RankRow rank_row_from_json(const nlohmann::json& report, const std::string& sour
     r.h_inliers = k.at("h_inliers").get<int>();
     r.lambda1 = number_or_nan(k.at("lambda").at(0));
     r.lambda2 = number_or_nan(k.at("lambda").at(1));
+    if (k.contains("lambda_from")) {  // reports of versions before it: none
+      const nlohmann::json& from = k.at("lambda_from");
+      if (!from.at("model").is_null()) r.lambda_model = from.at("model").get<std::string>();
+      r.lambda_threshold_px = number_or_nan(from.at("threshold_px"));
+      r.lambda_sigma1 = number_or_nan(from.at("sigma").at(0));
+      r.lambda_sigma2 = number_or_nan(from.at("sigma").at(1));
+      if (!from.at("not_determined_because").is_null())
+        r.lambda_reason = from.at("not_determined_because").get<std::string>();
+    }
     r.tier = k.at("tier").get<int>();
     r.min_inliers = k.at("min_inliers").get<int>();
     r.position = k.at("position").get<int>();
