@@ -222,7 +222,19 @@ std::optional<TwoViewEstimate> rank_lambda_estimate(const PairOutcome& outcome, 
   o.threshold = EstimateOptions{}.threshold;
   o.model = ModelRequest::Auto;
   o.second_motion = false;
-  return estimate_two_view(estimate_input(outcome.result, est.images[0], est.images[1]), o);
+  // On the seed score's F inliers: at its loose threshold they hold the tight inliers and fewer
+  // of the outliers, so the search is shorter (distorted real pairs: 4 % of the pair's time
+  // instead of 12 % on all matches) and determines λ on more pairs (5 of 11 instead of 4).
+  const EstimateInput all = estimate_input(outcome.result, est.images[0], est.images[1]);
+  EstimateInput in;
+  in.image1 = all.image1;
+  in.image2 = all.image2;
+  for (int i : f->inlier_indices) {
+    in.x1.push_back(all.x1[i]);
+    in.x2.push_back(all.x2[i]);
+    in.scores.push_back(all.scores[i]);
+  }
+  return estimate_two_view(in, o);
 }
 
 RankRow rank_row(const std::string& image1, const std::string& image2, PairOutcome* outcome, std::string error,

@@ -55,13 +55,12 @@ struct RankOptions {
   std::string disk_cache_dir;  // also keep features on disk here (empty: not)
   bool keep_outcomes = false;  // keep every pair's typed outcome in its row (for the reports)
   // The λ columns from an estimate of their own (RankRow::lambda_model): F and H once more on
-  // the pair's matches at `radmatch pair`'s thresholds (EstimateOptions' defaults), its model
-  // selection and λ checks. The seed score's F has the loose threshold it needs to take in
-  // every match of the scene, and at 10 px its λ is pulled by the matches' errors: on the
-  // distorted copies of the real pairs its F printed λ's on barrsmith (λ1 0.054 off) and
-  // library and missed castle's (halves disagreeing); the tight F gets castle's and library's
-  // within 0.01 and says "cannot tell" on barrsmith. False: the seed score's models' λ's. No
-  // effect without distortion (λ 0).
+  // the seed score's F inliers at `radmatch pair`'s thresholds (EstimateOptions' defaults),
+  // with its model selection and λ checks. The seed score's F has the loose threshold it needs
+  // to take in every match of the scene, and at 10 px its λ is pulled by the matches' errors:
+  // on the distorted copies of the real pairs it printed barrsmith's λ1 0.054 off and could
+  // not tell castle's (halves disagreeing); the tight estimate has both within 0.04. False: the
+  // seed score's models' λ's. No effect without distortion (λ 0).
   bool lambda_estimate = true;
   // Called from the workers (serialised by the caller if needed).
   std::function<void(const std::string& error)> on_failure;      // a pair failed: its error
@@ -126,7 +125,7 @@ RankRow rank_row(const std::string& image1, const std::string& image2, PairOutco
 
 // The λ estimate of a pair's outcome (RankOptions::lambda_estimate): `estimate`'s options at the
 // default thresholds, auto model selection, no second-motion search, on the reported attempt's
-// matches; none when the outcome has no distortion or no F, or when its F may be a chance fit
+// matches that are inliers of its F; none when the outcome has no distortion or no F, or when its F may be a chance fit
 // (lambda_checks.h: the λ's are then its models', not determined).
 std::optional<TwoViewEstimate> rank_lambda_estimate(const PairOutcome& outcome, const EstimateOptions& estimate);
 
