@@ -114,21 +114,38 @@ Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale) {
   return W;
 }
 
-NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const Eigen::Matrix2d& warp) {
+namespace {
+
+// base's image resampled per keypoint on the grid warp_of(i).
+template <class WarpOf>
+NccPatches resampled_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const WarpOf& warp_of) {
   NccPatches ps;
   ps.smoothed = base.smoothed;
   ps.radius = base.radius;
   ps.dim = base.dim;
-  ps.warp = warp;
   ps.data.assign(kps.size() * ps.dim, 0.0f);
   ps.valid.assign(kps.size(), 0);
   cv::parallel_for_(cv::Range(0, static_cast<int>(kps.size())), [&](const cv::Range& range) {
     cv::Mat patch;
     for (int i = range.start; i < range.end; ++i)
-      ps.valid[i] = sample_patch(ps.smoothed, kps[i].px.x(), kps[i].px.y(), ps.radius, warp, patch,
+      ps.valid[i] = sample_patch(ps.smoothed, kps[i].px.x(), kps[i].px.y(), ps.radius, warp_of(i), patch,
                                  ps.data.data() + static_cast<size_t>(i) * ps.dim);
   });
   return ps;
+}
+
+}  // namespace
+
+NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const Eigen::Matrix2d& warp) {
+  NccPatches ps = resampled_patches(base, kps, [&](int) -> const Eigen::Matrix2d& { return warp; });
+  ps.warp = warp;
+  return ps;
+}
+
+NccPatches warp_ncc_templates(const NccPatches& base, const std::vector<Keypoint>& kps,
+                              const std::vector<Eigen::Matrix2d>& warps) {
+  CV_Assert(warps.size() == kps.size());
+  return resampled_patches(base, kps, [&](int i) -> const Eigen::Matrix2d& { return warps[i]; });
 }
 
 namespace {

@@ -87,6 +87,14 @@ Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale);
 // patches; matching and sub-pixel alignment then follow the warped grid.
 NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const Eigen::Matrix2d& warp);
 
+// Image 1's patches resampled each on its own grid: patch element (u, v) of keypoint i is the
+// image at x_i + warps[i]·(u, v). With warps[i] the inverse of the local affine map from image
+// 1 to image 2 at x_i (a homography's, through the distortion), each patch is what image 2's
+// unwarped patch at the corresponding point shows, so these serve as match_ncc_guided's p1
+// (its templates) against image 2's unwarped patches. The result's `warp` stays the identity.
+NccPatches warp_ncc_templates(const NccPatches& base, const std::vector<Keypoint>& kps,
+                              const std::vector<Eigen::Matrix2d>& warps);
+
 // Matching on prepared images (patch radii must agree); match_ncc prepares both and calls this.
 std::vector<PutativeMatch> match_ncc_prepared(const NccPatches& p1, const std::vector<Keypoint>& k1,
                                               const NccPatches& p2, const std::vector<Keypoint>& k2,

@@ -1,6 +1,8 @@
 #include "pipeline/pair_pipeline.h"
 
 #include <Eigen/LU>
+#include <Eigen/SVD>
+#include <cmath>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -157,7 +159,37 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
   }
   const std::vector<Keypoint>& h1 = fa.harris();
   const std::vector<Keypoint>& h2 = fb.harris();
-  const std::vector<PutativeMatch> guided = match_ncc_guided(fa.ncc(), h1, fb.ncc(), h2, o.ncc, predict, admissible);
+  // H maps each neighbourhood too: image 1's windows are resampled by the inverse of the local
+  // affine map (the transfer's Jacobian through both distortions, central differences over
+  // ±1 px) wherever it turns them by more than 5° or scales an axis by more than 10 %
+  // (similarity_patch_warp's limits), so that they compare with image 2's unwarped windows.
+  std::optional<NccPatches> templates;
+  if (*kind == ModelKind::H) {
+    std::vector<Eigen::Matrix2d> warps(h1.size(), Eigen::Matrix2d::Identity());
+    bool any = false;
+    for (size_t i = 0; i < h1.size(); ++i) {
+      Eigen::Matrix2d A;
+      bool ok = true;
+      for (int axis = 0; axis < 2 && ok; ++axis) {
+        Eigen::Vector2d yp, ym;
+        const Eigen::Vector2d step = Eigen::Vector2d::Unit(axis);
+        ok = pixel_error_detail::transfer(M, f1.normalize(h1[i].px + step), l1, l2, &yp) &&
+             pixel_error_detail::transfer(M, f1.normalize(h1[i].px - step), l1, l2, &ym);
+        if (ok) A.col(axis) = 0.5 * f2.scale * (yp - ym);
+      }
+      if (!ok || !A.allFinite()) continue;
+      const Eigen::JacobiSVD<Eigen::Matrix2d> svd(A);
+      const Eigen::Vector2d sv = svd.singularValues();
+      const double turn = std::abs(std::atan2(A(1, 0) - A(0, 1), A(0, 0) + A(1, 1))) * 180.0 / M_PI;
+      if (!(sv.y() > 0.25 && sv.x() < 4.0) || A.determinant() <= 0.0) continue;  // not a plausible local map
+      if (turn <= 5.0 && std::abs(sv.x() - 1.0) <= 0.1 && std::abs(sv.y() - 1.0) <= 0.1) continue;
+      warps[i] = A.inverse();
+      any = true;
+    }
+    if (any) templates = warp_ncc_templates(fa.ncc(), h1, warps);
+  }
+  const std::vector<PutativeMatch> guided =
+      match_ncc_guided(templates ? *templates : fa.ncc(), h1, fb.ncc(), h2, o.ncc, predict, admissible);
   PairAttempt first = *at;
   at->inliers_before_guided = first.inliers_before_guided = m->inliers;
   at->guided_matches = first.guided_matches = static_cast<int>(guided.size());
