@@ -235,6 +235,24 @@ TEST(CoarseToFine, FindsMotionsBeyondTheWindow) {
 // Image 2 is image 1 turned by 14° and scaled by 0.85 about its centre, then shifted: beyond
 // what unwarped 11×11 patches compare well. The coarse similarity's patch warp turns and scales
 // image 2's patches to match, and the sub-pixel alignment follows the warped grid.
+// The matches within 1.5 px of the true position in image 2 (sub-pixel corrections applied),
+// and their mean error.
+template <class Truth>
+int count_correct(const std::vector<PutativeMatch>& matches, const std::vector<Keypoint>& k1,
+                  const std::vector<Keypoint>& k2, const Truth& truth, double* mean_err) {
+  int good = 0;
+  double err = 0.0;
+  for (const auto& q : matches) {
+    const double e = (k2[q.i2].px + Eigen::Vector2d(q.dx2, q.dy2) - truth(k1[q.i1].px)).norm();
+    if (e < 1.5) {
+      ++good;
+      err += e;
+    }
+  }
+  *mean_err = good ? err / good : 0.0;
+  return good;
+}
+
 TEST(CoarseToFine, TurnedAndScaledPatchesFollowARotationAndScaleChange) {
   const cv::Mat g1 = textured(480, 360, 7);
   const double angle = 14.0, scale = 0.85;
@@ -258,17 +276,7 @@ TEST(CoarseToFine, TurnedAndScaledPatchesFollowARotationAndScaleChange) {
   o.motion = m.field;
   const NccPatches p1 = prepare_ncc(g1, k1, o.patch_radius), p2 = prepare_ncc(g2, k2, o.patch_radius);
   auto correct = [&](const NccPatches& q2, double* mean_err) {
-    int good = 0;
-    double err = 0.0;
-    for (const auto& q : match_ncc_prepared(p1, k1, q2, k2, o)) {
-      const double e = (k2[q.i2].px + Eigen::Vector2d(q.dx2, q.dy2) - truth(k1[q.i1].px)).norm();
-      if (e < 1.5) {
-        ++good;
-        err += e;
-      }
-    }
-    if (mean_err) *mean_err = good ? err / good : 0.0;
-    return good;
+    return count_correct(match_ncc_prepared(p1, k1, q2, k2, o), k1, k2, truth, mean_err);
   };
   double err_plain = 0.0, err_warped = 0.0;
   const int plain = correct(p2, &err_plain), warped = correct(warp_ncc_patches(p2, k2, W), &err_warped);
@@ -308,17 +316,7 @@ TEST(GuidedNcc, TemplatesWarpedByTheLocalAffineMapFollowAViewpointChange) {
   }
   auto admissible = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) { return (x2 - truth(x1)).norm() < 2.0; };
   auto correct = [&](const NccPatches& t1, double* mean_err) {
-    int good = 0;
-    double err = 0.0;
-    for (const auto& q : match_ncc_guided(t1, k1, p2, k2, o, truth, admissible)) {
-      const double e = (k2[q.i2].px + Eigen::Vector2d(q.dx2, q.dy2) - truth(k1[q.i1].px)).norm();
-      if (e < 1.5) {
-        ++good;
-        err += e;
-      }
-    }
-    *mean_err = good ? err / good : 0.0;
-    return good;
+    return count_correct(match_ncc_guided(t1, k1, p2, k2, o, truth, admissible), k1, k2, truth, mean_err);
   };
   double err_plain = 0.0, err_warped = 0.0;
   const int plain = correct(p1, &err_plain), warped = correct(warp_ncc_templates(p1, k1, warps), &err_warped);
