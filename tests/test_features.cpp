@@ -293,37 +293,46 @@ TEST(CoarseToFine, TurnedAndScaledPatchesFollowARotationAndScaleChange) {
 // (warp_ncc_templates) compare with image 2's unwarped windows, and align to sub-pixel.
 TEST(GuidedNcc, TemplatesWarpedByTheLocalAffineMapFollowAViewpointChange) {
   const cv::Mat g1 = textured(480, 360, 11);
-  Eigen::Matrix3d H;
-  H << 0.80, 0.22, 30.0, -0.12, 0.86, 40.0, 3e-4, 2e-4, 1.0;
-  cv::Mat Hcv(3, 3, CV_64F);
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
-  cv::Mat g2;
-  cv::warpPerspective(g1, g2, Hcv, g1.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
-  const std::function<Eigen::Vector2d(const Eigen::Vector2d&)> truth = [&](const Eigen::Vector2d& x) {
-    const Eigen::Vector3d y = H * Eigen::Vector3d(x.x(), x.y(), 1.0);
-    return Eigen::Vector2d(y.x() / y.z(), y.y() / y.z());
-  };
-  const auto k1 = detect_harris(g1), k2 = detect_harris(g2);
-  NccOptions o;
-  const NccPatches p1 = prepare_ncc(g1, k1, o.patch_radius), p2 = prepare_ncc(g2, k2, o.patch_radius);
-  std::vector<Eigen::Matrix2d> warps;
-  for (const Keypoint& k : k1) {
-    Eigen::Matrix2d A;
-    for (int axis = 0; axis < 2; ++axis)
-      A.col(axis) = 0.5 * (truth(k.px + Eigen::Vector2d::Unit(axis)) - truth(k.px - Eigen::Vector2d::Unit(axis)));
-    warps.push_back(A.inverse());
+  // A viewpoint change (turned, scaled by about 0.85, foreshortened), then a zoom out to about
+  // half with the same kind of change, where the templates stretch image 1's grid by two and
+  // are sampled from it blurred against aliasing.
+  Eigen::Matrix3d views[2];
+  views[0] << 0.80, 0.22, 30.0, -0.12, 0.86, 40.0, 3e-4, 2e-4, 1.0;
+  views[1] << 0.45, 0.12, 100.0, -0.07, 0.48, 80.0, 2e-4, 1e-4, 1.0;
+  for (const Eigen::Matrix3d& H : views) {
+    cv::Mat Hcv(3, 3, CV_64F);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) Hcv.at<double>(r, c) = H(r, c);
+    cv::Mat g2;
+    cv::warpPerspective(g1, g2, Hcv, g1.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+    const std::function<Eigen::Vector2d(const Eigen::Vector2d&)> truth = [&](const Eigen::Vector2d& x) {
+      const Eigen::Vector3d y = H * Eigen::Vector3d(x.x(), x.y(), 1.0);
+      return Eigen::Vector2d(y.x() / y.z(), y.y() / y.z());
+    };
+    const auto k1 = detect_harris(g1), k2 = detect_harris(g2);
+    NccOptions o;
+    const NccPatches p1 = prepare_ncc(g1, k1, o.patch_radius), p2 = prepare_ncc(g2, k2, o.patch_radius);
+    std::vector<Eigen::Matrix2d> warps;
+    for (const Keypoint& k : k1) {
+      Eigen::Matrix2d A;
+      for (int axis = 0; axis < 2; ++axis)
+        A.col(axis) = 0.5 * (truth(k.px + Eigen::Vector2d::Unit(axis)) - truth(k.px - Eigen::Vector2d::Unit(axis)));
+      warps.push_back(A.inverse());
+    }
+    auto admissible = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) {
+      return (x2 - truth(x1)).norm() < 2.0;
+    };
+    auto correct = [&](const NccPatches& t1, double* mean_err) {
+      return count_correct(match_ncc_guided(t1, k1, p2, k2, o, truth, admissible), k1, k2, truth, mean_err);
+    };
+    double err_plain = 0.0, err_warped = 0.0;
+    const int plain = correct(p1, &err_plain), warped = correct(warp_ncc_templates(p1, k1, warps), &err_warped);
+    // Here 205 matches at 0.63 px mean error unwarped, 248 at 0.07 px warped; at half size 22
+    // at 0.85 px against 75 at 0.12 px (65 without the anti-aliasing blur).
+    EXPECT_GT(warped, plain + plain / 10);
+    EXPECT_LT(err_warped, 0.2);
+    EXPECT_GT(err_plain, 3.0 * err_warped);
   }
-  auto admissible = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) { return (x2 - truth(x1)).norm() < 2.0; };
-  auto correct = [&](const NccPatches& t1, double* mean_err) {
-    return count_correct(match_ncc_guided(t1, k1, p2, k2, o, truth, admissible), k1, k2, truth, mean_err);
-  };
-  double err_plain = 0.0, err_warped = 0.0;
-  const int plain = correct(p1, &err_plain), warped = correct(warp_ncc_templates(p1, k1, warps), &err_warped);
-  // Here 205 matches at 0.63 px mean error unwarped, 248 at 0.07 px warped.
-  EXPECT_GT(warped, plain + plain / 10);
-  EXPECT_LT(err_warped, 0.1);
-  EXPECT_GT(err_plain, 3.0 * err_warped);
 }
 
 TEST(MotionConsensus, KeepsCoherentMotionDropsRandomMatches) {

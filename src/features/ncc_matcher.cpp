@@ -1,8 +1,10 @@
 #include "features/ncc_matcher.h"
 
+#include <Eigen/SVD>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 
@@ -35,10 +37,12 @@ namespace {
 
 using PatchSet = NccPatches;
 
+constexpr double kSmoothingPx = 0.8;  // the light smoothing of both images before correlating
+
 cv::Mat smoothed(const cv::Mat& grey) {
   cv::Mat f;
   grey.convertTo(f, CV_32F);
-  cv::GaussianBlur(f, f, cv::Size(0, 0), 0.8);
+  cv::GaussianBlur(f, f, cv::Size(0, 0), kSmoothingPx);
   return f;
 }
 
@@ -116,9 +120,10 @@ Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale) {
 
 namespace {
 
-// base's image resampled per keypoint on the grid warp_of(i).
-template <class WarpOf>
-NccPatches resampled_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const WarpOf& warp_of) {
+// base's image resampled per keypoint on the grid warp_of(i), from image_of(i).
+template <class WarpOf, class ImageOf>
+NccPatches resampled_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const WarpOf& warp_of,
+                             const ImageOf& image_of) {
   NccPatches ps;
   ps.smoothed = base.smoothed;
   ps.radius = base.radius;
@@ -128,16 +133,23 @@ NccPatches resampled_patches(const NccPatches& base, const std::vector<Keypoint>
   cv::parallel_for_(cv::Range(0, static_cast<int>(kps.size())), [&](const cv::Range& range) {
     cv::Mat patch;
     for (int i = range.start; i < range.end; ++i)
-      ps.valid[i] = sample_patch(ps.smoothed, kps[i].px.x(), kps[i].px.y(), ps.radius, warp_of(i), patch,
+      ps.valid[i] = sample_patch(image_of(i), kps[i].px.x(), kps[i].px.y(), ps.radius, warp_of(i), patch,
                                  ps.data.data() + static_cast<size_t>(i) * ps.dim);
   });
   return ps;
 }
 
+// Grids that step more than a pixel would alias: a keypoint whose grid stretches by s > 1 (its
+// largest singular value) is sampled from the image blurred on to 0.8·s px, the smoothing of the
+// other image's windows seen at this scale, at the largest of these levels not above s.
+constexpr std::array<double, 6> kAntiAliasLevels{1.25, 1.5, 2.0, 2.5, 3.0, 4.0};
+
 }  // namespace
 
 NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>& kps, const Eigen::Matrix2d& warp) {
-  NccPatches ps = resampled_patches(base, kps, [&](int) -> const Eigen::Matrix2d& { return warp; });
+  NccPatches ps = resampled_patches(
+      base, kps, [&](int) -> const Eigen::Matrix2d& { return warp; },
+      [&](int) -> const cv::Mat& { return base.smoothed; });
   ps.warp = warp;
   return ps;
 }
@@ -145,7 +157,19 @@ NccPatches warp_ncc_patches(const NccPatches& base, const std::vector<Keypoint>&
 NccPatches warp_ncc_templates(const NccPatches& base, const std::vector<Keypoint>& kps,
                               const std::vector<Eigen::Matrix2d>& warps) {
   CV_Assert(warps.size() == kps.size());
-  return resampled_patches(base, kps, [&](int i) -> const Eigen::Matrix2d& { return warps[i]; });
+  std::vector<int> level(kps.size(), -1);
+  std::array<cv::Mat, kAntiAliasLevels.size()> blurred;
+  for (size_t i = 0; i < kps.size(); ++i) {
+    const double stretch = Eigen::JacobiSVD<Eigen::Matrix2d>(warps[i]).singularValues().x();
+    for (size_t l = 0; l < kAntiAliasLevels.size() && stretch >= kAntiAliasLevels[l]; ++l) level[i] = static_cast<int>(l);
+    if (level[i] >= 0 && blurred[level[i]].empty()) {
+      const double s = kAntiAliasLevels[level[i]];
+      cv::GaussianBlur(base.smoothed, blurred[level[i]], cv::Size(0, 0), kSmoothingPx * std::sqrt(s * s - 1.0));
+    }
+  }
+  return resampled_patches(
+      base, kps, [&](int i) -> const Eigen::Matrix2d& { return warps[i]; },
+      [&](int i) -> const cv::Mat& { return level[i] < 0 ? base.smoothed : blurred[level[i]]; });
 }
 
 namespace {
