@@ -161,7 +161,8 @@ NccPatches warp_ncc_templates(const NccPatches& base, const std::vector<Keypoint
   std::array<cv::Mat, kAntiAliasLevels.size()> blurred;
   for (size_t i = 0; i < kps.size(); ++i) {
     const double stretch = Eigen::JacobiSVD<Eigen::Matrix2d>(warps[i]).singularValues().x();
-    for (size_t l = 0; l < kAntiAliasLevels.size() && stretch >= kAntiAliasLevels[l]; ++l) level[i] = static_cast<int>(l);
+    for (size_t l = 0; l < kAntiAliasLevels.size() && stretch >= kAntiAliasLevels[l]; ++l)
+      level[i] = static_cast<int>(l);
     if (level[i] >= 0 && blurred[level[i]].empty()) {
       const double s = kAntiAliasLevels[level[i]];
       cv::GaussianBlur(base.smoothed, blurred[level[i]], cv::Size(0, 0), kSmoothingPx * std::sqrt(s * s - 1.0));

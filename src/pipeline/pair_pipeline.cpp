@@ -2,9 +2,9 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
-#include <cmath>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <thread>

@@ -125,8 +125,8 @@ RankRow rank_row(const std::string& image1, const std::string& image2, PairOutco
 
 // The λ estimate of a pair's outcome (RankOptions::lambda_estimate): `estimate`'s options at the
 // default thresholds, auto model selection, no second-motion search, on the reported attempt's
-// matches that are inliers of its F; none when the outcome has no distortion or no F, or when its F may be a chance fit
-// (lambda_checks.h: the λ's are then its models', not determined).
+// matches that are inliers of its F; none when the outcome has no distortion or no F, or when
+// its F may be a chance fit (lambda_checks.h: the λ's are then its models', not determined).
 std::optional<TwoViewEstimate> rank_lambda_estimate(const PairOutcome& outcome, const EstimateOptions& estimate);
 
 // The ranking order: tier, then increasing score, then more F inliers, then position.
