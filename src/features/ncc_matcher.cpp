@@ -109,13 +109,18 @@ NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, in
   return ps;
 }
 
+bool patch_warp_matters(const Eigen::Matrix2d& warp) {
+  const double turn_deg = std::abs(std::atan2(warp(1, 0) - warp(0, 1), warp(0, 0) + warp(1, 1))) * 180.0 / M_PI;
+  const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(warp).singularValues();
+  return turn_deg > 5.0 || sv.x() > 1.1 || sv.y() < 1.0 / 1.1;
+}
+
 Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale) {
-  if (!(std::abs(rotation_deg) > 5.0 || scale > 1.1 || scale < 1.0 / 1.1) || !(scale > 0.0))
-    return Eigen::Matrix2d::Identity();
+  if (!(scale > 0.0)) return Eigen::Matrix2d::Identity();
   const double t = rotation_deg * M_PI / 180.0;
   Eigen::Matrix2d W;
   W << scale * std::cos(t), -scale * std::sin(t), scale * std::sin(t), scale * std::cos(t);
-  return W;
+  return patch_warp_matters(W) ? W : Eigen::Matrix2d::Identity();
 }
 
 namespace {

@@ -77,9 +77,13 @@ struct NccPatches {
 };
 NccPatches prepare_ncc(const cv::Mat& grey, const std::vector<Keypoint>& kps, int patch_radius);
 
+// Whether windows on the grid `warp` (image offsets warp·(u, v)) differ enough from the pixel
+// grid to be resampled: it turns them by more than 5° or scales an axis by more than 10 %
+// (within that, unwarped 11×11 patches still compare and align).
+bool patch_warp_matters(const Eigen::Matrix2d& warp);
+
 // The patch grid for an image 2 that shows image 1 turned by rotation_deg (from x towards y)
-// and scaled by `scale`: scale·R, or the identity within 5° and 10 % (where unwarped 11×11
-// patches still compare and align).
+// and scaled by `scale`: scale·R where patch_warp_matters, else the identity.
 Eigen::Matrix2d similarity_patch_warp(double rotation_deg, double scale);
 
 // The same image's patches resampled on the grid `warp` (bilinear, from base.smoothed): an

@@ -100,6 +100,34 @@ PairAttempt run_attempt(MatcherKind kind, const ImageFeatures& fa, const ImageFe
   return at;
 }
 
+// H maps each neighbourhood too: image 1's windows resampled by the inverse of the H's local
+// affine map there (the transfer's Jacobian through both distortions, in closed form:
+// pixel_error.h's transfer_jacobian by the undistortion's ∂P/∂x) wherever patch_warp_matters,
+// so that they compare with image 2's unwarped windows. None when no window needs it.
+std::optional<NccPatches> h_guided_templates(const NccPatches& p1, const std::vector<Keypoint>& k1,
+                                             const Eigen::Matrix3d& H, double l1, double l2, const ImageFrame& f1,
+                                             const ImageFrame& f2) {
+  std::vector<Eigen::Matrix2d> warps(k1.size(), Eigen::Matrix2d::Identity());
+  bool any = false;
+  for (size_t i = 0; i < k1.size(); ++i) {
+    const Eigen::Vector2d x = f1.normalize(k1[i].px);
+    pixel_error_detail::TransferJacobian t;
+    if (!pixel_error_detail::transfer_jacobian(H, x, l1, l2, &t)) continue;
+    // P = (x/d, 1), d = 1 + λ1|x|²: ∂(x/d)/∂x = I/d − 2λ1 x xᵀ/d².
+    const double d = 1.0 + l1 * x.squaredNorm();
+    const Eigen::Matrix2d dP_dx = Eigen::Matrix2d::Identity() / d - (2.0 * l1 / (d * d)) * x * x.transpose();
+    const Eigen::Matrix2d A = (f2.scale / f1.scale) * (t.dy_dq * H.leftCols<2>() * dP_dx);
+    if (!A.allFinite()) continue;
+    const Eigen::Vector2d sv = Eigen::JacobiSVD<Eigen::Matrix2d>(A).singularValues();
+    if (!(sv.y() > 0.25 && sv.x() < 4.0) || A.determinant() <= 0.0) continue;  // not a plausible local map
+    if (!patch_warp_matters(A)) continue;
+    warps[i] = A.inverse();
+    any = true;
+  }
+  if (!any) return std::nullopt;
+  return warp_ncc_templates(p1, k1, warps);
+}
+
 // PairOptions::guided, on an attempt with a model.
 void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o,
                     const EstimateOptions& eo) {
@@ -159,35 +187,8 @@ void guided_rematch(PairAttempt* at, const ImageFeatures& fa, const ImageFeature
   }
   const std::vector<Keypoint>& h1 = fa.harris();
   const std::vector<Keypoint>& h2 = fb.harris();
-  // H maps each neighbourhood too: image 1's windows are resampled by the inverse of the local
-  // affine map (the transfer's Jacobian through both distortions, central differences over
-  // ±1 px) wherever it turns them by more than 5° or scales an axis by more than 10 %
-  // (similarity_patch_warp's limits), so that they compare with image 2's unwarped windows.
-  std::optional<NccPatches> templates;
-  if (*kind == ModelKind::H) {
-    std::vector<Eigen::Matrix2d> warps(h1.size(), Eigen::Matrix2d::Identity());
-    bool any = false;
-    for (size_t i = 0; i < h1.size(); ++i) {
-      Eigen::Matrix2d A;
-      bool ok = true;
-      for (int axis = 0; axis < 2 && ok; ++axis) {
-        Eigen::Vector2d yp, ym;
-        const Eigen::Vector2d step = Eigen::Vector2d::Unit(axis);
-        ok = pixel_error_detail::transfer(M, f1.normalize(h1[i].px + step), l1, l2, &yp) &&
-             pixel_error_detail::transfer(M, f1.normalize(h1[i].px - step), l1, l2, &ym);
-        if (ok) A.col(axis) = 0.5 * f2.scale * (yp - ym);
-      }
-      if (!ok || !A.allFinite()) continue;
-      const Eigen::JacobiSVD<Eigen::Matrix2d> svd(A);
-      const Eigen::Vector2d sv = svd.singularValues();
-      const double turn = std::abs(std::atan2(A(1, 0) - A(0, 1), A(0, 0) + A(1, 1))) * 180.0 / M_PI;
-      if (!(sv.y() > 0.25 && sv.x() < 4.0) || A.determinant() <= 0.0) continue;  // not a plausible local map
-      if (turn <= 5.0 && std::abs(sv.x() - 1.0) <= 0.1 && std::abs(sv.y() - 1.0) <= 0.1) continue;
-      warps[i] = A.inverse();
-      any = true;
-    }
-    if (any) templates = warp_ncc_templates(fa.ncc(), h1, warps);
-  }
+  const std::optional<NccPatches> templates =
+      *kind == ModelKind::H ? h_guided_templates(fa.ncc(), h1, M, l1, l2, f1, f2) : std::nullopt;
   const std::vector<PutativeMatch> guided =
       match_ncc_guided(templates ? *templates : fa.ncc(), h1, fb.ncc(), h2, o.ncc, predict, admissible);
   PairAttempt first = *at;
