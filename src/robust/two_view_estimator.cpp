@@ -5,6 +5,7 @@
 
 #include "camera/division_model.h"
 #include "geometry/matrix3.h"
+#include "geometry/oriented_constraints.h"
 #include "geometry/pixel_error.h"
 #include "robust/degeneracy.h"
 #include "robust/sampler.h"
@@ -25,6 +26,15 @@ Hypothesis make_hypothesis(const TwoViewModel& model, ModelKind kind) {
 bool TwoViewEstimator::plausible(const TwoViewModel& m) const {
   return m.M.allFinite() && settings_.lambda_range.contains(m);
 }
+
+// Sample points allowed on the wrong side of a hypothesis's orientation: a minimal fit to noisy
+// points (and a sampled-λ fit at the grid's λ, not the scene's) can put one near an epipole
+// on the other side. Strict, the check lost the best hypothesis of 1.5 % of outlier-free
+// samples, and the separate-λ searches ended more than 0.02 off on 5 of 50 synthetic seeds
+// instead of 1; with one allowed it keeps 99.9 % and still drops about two thirds of the
+// hypotheses from contaminated samples. (On f9l1l2's models, whose λ's are solved from the
+// same noisy 9 points, it cost more: 3 → 7 of 100 seeds off; those are not checked.)
+constexpr int kOrientationMinority = 1;
 
 void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>* models) const {
   models->clear();
@@ -60,11 +70,33 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
   } else {
     solver_.solve(std::span(a.data(), k), std::span(b.data(), k), &solutions_);
   }
-  if (pin && pin != &solver_ && pin->sample_size <= k) {
+  const bool with_pinhole = pin && pin != &solver_ && pin->sample_size <= k;
+  if (with_pinhole) {
     pin->solve(std::span(a.data(), pin->sample_size), std::span(b.data(), pin->sample_size), &pinhole_solutions_);
     solutions_.insert(solutions_.end(), pinhole_solutions_.begin(), pinhole_solutions_.end());
   }
-  for (TwoViewModel m : solutions_) {
+  // solutions_[from_solver..] are the pinhole solver's, fitted to the first pin->sample_size points.
+  const size_t from_solver = solutions_.size() - (with_pinhole ? pinhole_solutions_.size() : 0);
+  // F's orientation check needs the rays of the sample points: it is run where the λ's are
+  // given (the pinhole solvers' 0, a sampled grid's, a fixed λ), not solved from the sample.
+  // An H fits its sample (nearly) exactly whatever its λ's, so every H is checked.
+  const bool lambda_given = settings_.focal ? !e6l_hypotheses()
+                                            : solver_.sampled_lambda || solver_.distortion == DistortionMode::None ||
+                                                  settings_.fixed_lambda.has_value();
+  for (size_t j = 0; j < solutions_.size(); ++j) {
+    TwoViewModel m = solutions_[j];
+    // Models that no scene in front of both cameras gives for the points they were solved from
+    // (geometry/oriented_constraints.h); the sample points under a fixed λ are undistorted.
+    if (settings_.orientation_check) {
+      const int fitted = j < from_solver ? k : pin->sample_size;
+      const double l1 = settings_.fixed_lambda ? 0.0 : m.lambda1, l2 = settings_.fixed_lambda ? 0.0 : m.lambda2;
+      const std::span<const Eigen::Vector2d> sa(a.data(), fitted), sb(b.data(), fitted);
+      const bool consistent = settings_.kind == ModelKind::H
+                                  ? homography_orientation_consistent(m.M, l1, l2, sa, sb)
+                                  : !(lambda_given || j >= from_solver) ||
+                                        epipolar_orientation_consistent(m.M, l1, l2, sa, sb, kOrientationMinority);
+      if (!consistent) continue;
+    }
     if (settings_.fixed_lambda) {
       m.lambda1 = (*settings_.fixed_lambda)[0];
       m.lambda2 = (*settings_.fixed_lambda)[1];

@@ -55,6 +55,9 @@ struct EstimatorSettings {
   // complete it by plane and parallax; the best such F is one more hypothesis
   // (complete_degenerate). Off: hypotheses and results as without it.
   bool degeneracy_check = false;
+  // Hypotheses whose own sample violates the oriented epipolar constraint (F) or needs both
+  // signs of H's depth factor (geometry/oriented_constraints.h) are dropped before scoring.
+  bool orientation_check = true;
   double degeneracy_threshold_px = 6.0;
   double plane_threshold_px = 3.0;
   int parallax_pairs = 500;
