@@ -488,6 +488,35 @@ TEST(EstimatePipeline, ChanceFitDoesNotDetermineLambda) {
   EXPECT_EQ(determined, 4);
 }
 
+// Where RANSAC may have found a chance fit, the distortion test has no sound pinhole model to
+// protect: λ is weighed by BIC alone, not by the tenth of the pinhole cost that an undetermined
+// λ must otherwise buy. With 85 % outliers (30 inliers of a plane at λ −0.3) and a search cut
+// to 1000 samples (a clean one among them with probability 0.40), the distortion model is kept
+// where BIC says so, and those models find the plane: more than half of its inliers, λ within
+// 0.05. (Under the tenth, one of the five found here reverted to the pinhole model.)
+TEST(EstimatePipeline, ChanceFitComparesTheModelsByBicAlone) {
+  int chance = 0, kept_on_plane = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    EstimateOptions o;
+    o.model = ModelRequest::H;
+    o.ransac.seed = seed;
+    o.ransac.max_iterations = 1000;
+    const Data d = make(synth::SceneType::Plane, -0.3, -0.3, 0.85, seed, 200);
+    const auto r = estimate_two_view(d.input, o);
+    if (!r.found) continue;
+    const ModelEstimate& m = r.models.at(ModelKind::H);
+    if (!m.distortion_test || m.lambda_certainty.determined) continue;
+    const DistortionTest& t = *m.distortion_test;
+    if (t.penalty >= 0.1 * t.pinhole_cost) continue;  // neither model a possible chance fit
+    ++chance;
+    EXPECT_EQ(t.distortion_kept, t.pinhole_cost - t.distortion_cost > t.penalty);
+    if (t.distortion_kept && std::abs(m.lambda1 + 0.3) < 0.05 && quality(d, m.inlier_indices).recall > 0.5)
+      ++kept_on_plane;
+  }
+  EXPECT_GE(chance, 2);
+  EXPECT_GE(kept_on_plane, 2);
+}
+
 // In a 3D scene the H found among F's inliers is a near-planar part of it and may bend λ to
 // absorb the parallax: when it disagrees with F's λ by more than 3σ (and 0.02) it is flagged,
 // and F's λ, which sees the whole scene, stays determined. (Since the rank-2 manifold and the

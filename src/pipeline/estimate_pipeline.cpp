@@ -364,6 +364,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     };
     Polished polished = polish(best, inliers, mode);
     std::optional<Polished> pinhole;  // the refined pinhole model, for the distortion test
+    bool pinhole_chance_fit = false;  // its search was unlikely to draw a clean sample (kChanceFitBelow)
     if (mode != DistortionMode::None && !settings.fixed_lambda) {
       // A pinhole RANSAC, refined without λ. It is also a second start, refined then with λ:
       // on nearly undistorted real pairs with a dominant plane, the distortion family's best
@@ -382,6 +383,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       const auto pin = ransac(pin_est, pin_ro);
       if (pin.found && static_cast<int>(pin.inliers.size()) > pin_est.sample_size()) {
         pinhole = polish(pin.model, pin.inliers, DistortionMode::None);
+        pinhole_chance_fit = clean_sample_probability(static_cast<int>(pinhole->inliers.size()), d->size(),
+                                                      pin_est.sample_size(), pin.iterations) < kChanceFitBelow;
         // The distortion family contains the pinhole model (λ = 0): refined from the pinhole
         // optimum too, it can only improve on it (polish keeps a step only if the cost drops),
         // so the better of the two starts never ends above the pinhole's cost.
@@ -444,7 +447,13 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       // pairs no worse than USAC 8 → 9 of 11, the distorted copies' errors unchanged).
       DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
                                   rms_of(est, polished.h, polished.inliers), polished.inliers.size());
-      if (!r.lambda.determined) {
+      // That guard protects a sound pinhole model. Where either model may be a chance fit, there
+      // is none to protect, and BIC alone compares them: on the real pairs' distorted copies
+      // (SIFT matches) the guard had kept pinhole models with 7, 21 and 72 inliers, chance fits
+      // 707, 37 and 189 px from the ground truth, against distortion models with 18, 32 and 108.
+      const bool chance_fit = pinhole_chance_fit || clean_sample_probability(static_cast<int>(polished.inliers.size()),
+                                                                             d->size(), m, r.iterations) < kChanceFitBelow;
+      if (!r.lambda.determined && !chance_fit) {
         t.penalty = std::max(t.penalty, kUndeterminedLambdaGain * t.pinhole_cost);
         t.distortion_kept = t.pinhole_cost - t.distortion_cost > t.penalty;
       }
