@@ -448,9 +448,12 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
                                   rms_of(est, polished.h, polished.inliers), polished.inliers.size());
       // That guard protects a sound pinhole model. Where either model may be a chance fit, there
-      // is none to protect, and BIC alone compares them: on the real pairs' distorted copies
-      // (SIFT matches) the guard had kept pinhole models with 7, 21 and 72 inliers, chance fits
-      // 707, 37 and 189 px from the ground truth, against distortion models with 18, 32 and 108.
+      // is none to protect, and BIC alone compares them: on two of the real pairs' distorted
+      // copies (SIFT matches) the guard had kept chance-fit pinhole models with 7 and 72
+      // inliers, 793 and 189 px from the ground truth, against distortion models with 18 and 108.
+      // (A guard of a tenth of the pinhole inliers' t² instead, scaled by what the pinhole model
+      // explains rather than by its outliers, lost adam's shared copy: 20 matches, λ −0.3 gave
+      // way to the pinhole model, 1.52 → 2.57 px.)
       const bool chance_fit = pinhole_chance_fit || clean_sample_probability(static_cast<int>(polished.inliers.size()),
                                                                              d->size(), m, r.iterations) < kChanceFitBelow;
       if (!r.lambda.determined && !chance_fit) {
