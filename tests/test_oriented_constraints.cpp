@@ -1,18 +1,19 @@
 // The oriented constraints (geometry/oriented_constraints.h): the true F and H pass on every
-// scene point in front of both cameras; F rejects a point behind a camera, H a mirrored one;
+// scene point in front of both cameras; F rejects a point behind a camera, H a sample with a
+// triangle turned over;
 // the estimator's hypotheses from contaminated samples are mostly dropped, those from
 // outlier-free samples kept.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <random>
 #include <vector>
 
 #include "camera/division_model.h"
 #include "data-synth/synth.h"
-#include "geometry/oriented_constraints.h"
 #include "geometry/matrix3.h"
-#include "geometry/pixel_error.h"
+#include "geometry/oriented_constraints.h"
 #include "robust/two_view_estimator.h"
 #include "solvers/registry.h"
 
