@@ -517,6 +517,46 @@ TEST(EstimatePipeline, ChanceFitComparesTheModelsByBicAlone) {
   EXPECT_GE(kept_on_plane, 2);
 }
 
+// An H's λ that its inliers fix (σ small, far from 0) but a cross-check doubts is weighed by
+// BIC alone: the guard of a tenth of the pinhole cost is for fitted noise. A plane at λ −0.1
+// seen only right of the centre (300 matches; the halves cannot be compared) among 1200
+// outliers, whose cost the guard scales with: the distortion model stays, its λ near the truth
+// and "not determined". (Under the guard 3 of the 4 seeds fell back to the pinhole model, with
+// 189-235 of the 300 inliers.)
+TEST(EstimatePipeline, SignificantHLambdaThatACrossCheckDoubtsIsNotRevertedToPinhole) {
+  int checked = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    const Data all = make(synth::SceneType::Plane, -0.1, -0.1, 0.0, seed, 900);
+    EstimateInput in = all.input;
+    in.x1.clear();
+    in.x2.clear();
+    for (const auto& m : all.scene.matches)
+      if (m.x1.x() > all.input.image1.center.x() + 40.0 && in.x1.size() < 300) {
+        in.x1.push_back(m.x1);
+        in.x2.push_back(m.x2);
+      }
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> ux(0.0, in.image1.width - 1.0), uy(0.0, in.image1.height - 1.0);
+    while (in.x1.size() < 1500) {  // outliers over the whole image
+      in.x1.emplace_back(ux(rng), uy(rng));
+      in.x2.emplace_back(ux(rng), uy(rng));
+    }
+    EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
+    const auto r = estimate_two_view(in, o);
+    ASSERT_TRUE(r.found) << r.failure;
+    const ModelEstimate& m = r.models.at(ModelKind::H);
+    ASSERT_TRUE(m.distortion_test);
+    const DistortionTest& t = *m.distortion_test;
+    EXPECT_FALSE(m.lambda_certainty.determined);
+    EXPECT_NE(m.lambda_certainty.reason.find("one side"), std::string::npos) << m.lambda_certainty.reason;
+    EXPECT_TRUE(t.distortion_kept) << "seed " << seed;
+    EXPECT_NEAR(m.lambda1, -0.1, 0.02) << "seed " << seed;
+    EXPECT_GE(m.inliers, 295) << "seed " << seed;
+    checked += t.pinhole_cost - t.distortion_cost < 0.1 * t.pinhole_cost;  // the guard would bind
+  }
+  EXPECT_GE(checked, 2);
+}
+
 // In a 3D scene the H found among F's inliers is a near-planar part of it and may bend λ to
 // absorb the parallax: when it disagrees with F's λ by more than 3σ (and 0.02) it is flagged,
 // and F's λ, which sees the whole scene, stays determined. (Since the rank-2 manifold and the

@@ -62,6 +62,8 @@ constexpr double kClearlySeparate = 20.0;
 
 // The share of the pinhole model's cost that a λ the data do not determine must buy to be kept.
 constexpr double kUndeterminedLambdaGain = 0.1;
+// A λ this many of its standard deviations from 0 is no fitted noise (the distortion test).
+constexpr double kSignificantLambda = 3.0;
 
 // BIC (Schwarz): a richer model with `extra` more parameters is worth it when its MSAC cost is
 // below the simpler model's by more than extra × σ̂² × ln(n), σ̂ its RMS inlier error.
@@ -433,6 +435,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     r.lambda = separate_certainty ? *separate_certainty
                                   : lambda_certainty(polished.h.model, *d, polished.inliers, kind, kept_mode,
                                                      settings.threshold_px, o);
+    // A λ its inliers fix (σ within max_lambda_sigma) and that is kSignificantLambda σ or more
+    // from 0, whatever the doubts below: the distortion test's guard is not for it.
+    const bool significant = kind == ModelKind::H && r.lambda.determined && r.lambda.sigma &&
+                             (std::abs(polished.h.model.lambda1) >= kSignificantLambda * r.lambda.sigma->x() ||
+                              std::abs(polished.h.model.lambda2) >= kSignificantLambda * r.lambda.sigma->y());
     if (r.lambda.determined)
       if (auto why = lambda_doubt(polished.h.model, *d, polished.inliers, kind, kept_mode, settings.threshold_px, m,
                                   r.iterations, o)) {
@@ -440,23 +447,33 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         r.lambda.reason = *why;
       }
     if (pinhole && o.distortion_test) {
-      // The extra λ parameters must buy more than ln(n) σ̂² each; a λ the data do not determine
+      // The extra λ parameters must buy more than ln(n) σ̂² each; a λ that is not determined
       // also at least kUndeterminedLambdaGain of the pinhole cost: otherwise it is fitted noise
-      // or a few outliers it bought (clean booksh, 41 matches: λ +0.16 kept by BIC alone, 4.7
-      // px from the ground truth against the pinhole model's 1.3 px; bench_estimate_real: clean
-      // pairs no worse than USAC 8 → 9 of 11, the distorted copies' errors unchanged).
+      // or a few outliers it bought (clean booksh, 41 matches: λ +0.16 kept by BIC alone, 4.7 px
+      // from the ground truth against the pinhole model's 1.3 px; bench_estimate_real: clean
+      // pairs no worse than USAC 8 → 9 of 11).
       DistortionTest t = bic_test(pinhole->cost, polished.cost, kept_mode == DistortionMode::Shared ? 1 : 2,
                                   rms_of(est, polished.h, polished.inliers), polished.inliers.size());
-      // That guard protects a sound pinhole model. Where either model may be a chance fit, there
-      // is none to protect, and BIC alone compares them: on two of the real pairs' distorted
-      // copies (SIFT matches) the guard had kept chance-fit pinhole models with 7 and 72
-      // inliers, 793 and 189 px from the ground truth, against distortion models with 18 and 108.
+      // Not for an H's λ with a small σ, kSignificantLambda σ or more from 0, that a cross-check
+      // doubts (one-sided inliers, disagreeing halves): the data fix that λ for this model, it
+      // is only no measurement of the lens, and it stays "not determined". The guard had kept
+      // the pinhole model on BruggeTower's shared copy, 37 px from the ground truth (`pair`,
+      // SIFT matches; with its λ 1.4 px, 3.0 after guided re-matching), and on clean WhiteBoard
+      // (bench_estimate_real 1.27 → 1.16 px). An F is left to the guard: near a dominant plane
+      // it bends along the plane's ambiguity, and BIC alone let it buy matches at rank's 10 px
+      // (WhiteBoard's separate copy: seed score 0.92 → 0.79, the clean pair's 0.90). Nor for
+      // λ's nearer 0: on undistorted synthetic scenes with 40
+      // matches, a third wrong, BIC alone kept λ's of 1.6–2.5 σ, up to 0.014, on 5 of 24.
+      // Nor where either model may be a chance fit: the guard protects a sound pinhole model,
+      // and there is none. On two of the real pairs' distorted copies (SIFT matches) it had kept
+      // chance-fit pinhole models with 7 and 72 inliers, 793 and 189 px from the ground truth,
+      // against distortion models with 18 and 108.
       // (A guard of a tenth of the pinhole inliers' t² instead, scaled by what the pinhole model
       // explains rather than by its outliers, lost adam's shared copy: 20 matches, λ −0.3 gave
       // way to the pinhole model, 1.52 → 2.57 px.)
       const bool chance_fit = pinhole_chance_fit || clean_sample_probability(static_cast<int>(polished.inliers.size()),
                                                                              d->size(), m, r.iterations) < kChanceFitBelow;
-      if (!r.lambda.determined && !chance_fit) {
+      if (!r.lambda.determined && !significant && !chance_fit) {
         t.penalty = std::max(t.penalty, kUndeterminedLambdaGain * t.pinhole_cost);
         t.distortion_kept = t.pinhole_cost - t.distortion_cost > t.penalty;
       }
