@@ -462,8 +462,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       // (bench_estimate_real 1.27 → 1.16 px). An F is left to the guard: near a dominant plane
       // it bends along the plane's ambiguity, and BIC alone let it buy matches at rank's 10 px
       // (WhiteBoard's separate copy: seed score 0.92 → 0.79, the clean pair's 0.90). Nor for
-      // λ's nearer 0: on undistorted synthetic scenes with 40
-      // matches, a third wrong, BIC alone kept λ's of 1.6–2.5 σ, up to 0.014, on 5 of 24.
+      // λ's nearer 0: on undistorted synthetic scenes with 40 matches, a third wrong, BIC alone
+      // kept λ's of 1.6–2.5 σ, up to 0.014, on 5 of 24.
       // Nor where either model may be a chance fit: the guard protects a sound pinhole model,
       // and there is none. On two of the real pairs' distorted copies (SIFT matches) it had kept
       // chance-fit pinhole models with 7 and 72 inliers, 793 and 189 px from the ground truth,

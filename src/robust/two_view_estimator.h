@@ -46,6 +46,9 @@ struct EstimatorSettings {
   bool local_refinement = true;
   int lo_iterations = 8;
   int lo_max_points = 120;  // LO refines on at most this many inliers (evenly spread)
+  // Hypotheses whose own sample violates the oriented epipolar constraint (F) or needs both
+  // signs of H's depth factor (geometry/oriented_constraints.h) are dropped before scoring.
+  bool orientation_check = true;
   // DEGENSAC (robust/degeneracy.h), for F from 7-point samples only (f7 and the sampled-λ F
   // generators; other sample sizes are not covered and the flag does nothing): when a sample's
   // F is RANSAC's new best, the sample is tested for a dominant plane (≥ 5 of its 7 points on
@@ -55,9 +58,6 @@ struct EstimatorSettings {
   // complete it by plane and parallax; the best such F is one more hypothesis
   // (complete_degenerate). Off: hypotheses and results as without it.
   bool degeneracy_check = false;
-  // Hypotheses whose own sample violates the oriented epipolar constraint (F) or needs both
-  // signs of H's depth factor (geometry/oriented_constraints.h) are dropped before scoring.
-  bool orientation_check = true;
   double degeneracy_threshold_px = 6.0;
   double plane_threshold_px = 3.0;
   int parallax_pairs = 500;
