@@ -497,9 +497,7 @@ TEST(EstimatePipeline, ChanceFitDoesNotDetermineLambda) {
 TEST(EstimatePipeline, ChanceFitComparesTheModelsByBicAlone) {
   int chance = 0, kept_on_plane = 0;
   for (uint64_t seed = 1; seed <= 12; ++seed) {
-    EstimateOptions o;
-    o.model = ModelRequest::H;
-    o.ransac.seed = seed;
+    EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
     o.ransac.max_iterations = 1000;
     const Data d = make(synth::SceneType::Plane, -0.3, -0.3, 0.85, seed, 200);
     const auto r = estimate_two_view(d.input, o);

@@ -366,7 +366,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     };
     Polished polished = polish(best, inliers, mode);
     std::optional<Polished> pinhole;  // the refined pinhole model, for the distortion test
-    bool pinhole_chance_fit = false;  // its search was unlikely to draw a clean sample (kChanceFitBelow)
+    bool pinhole_chance_fit = false;  // its search was unlikely to draw a clean sample (possible_chance_fit)
     if (mode != DistortionMode::None && !settings.fixed_lambda) {
       // A pinhole RANSAC, refined without λ. It is also a second start, refined then with λ:
       // on nearly undistorted real pairs with a dominant plane, the distortion family's best
@@ -385,8 +385,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       const auto pin = ransac(pin_est, pin_ro);
       if (pin.found && static_cast<int>(pin.inliers.size()) > pin_est.sample_size()) {
         pinhole = polish(pin.model, pin.inliers, DistortionMode::None);
-        pinhole_chance_fit = clean_sample_probability(static_cast<int>(pinhole->inliers.size()), d->size(),
-                                                      pin_est.sample_size(), pin.iterations) < kChanceFitBelow;
+        pinhole_chance_fit = possible_chance_fit(static_cast<int>(pinhole->inliers.size()), d->size(),
+                                                 pin_est.sample_size(), pin.iterations);
         // The distortion family contains the pinhole model (λ = 0): refined from the pinhole
         // optimum too, it can only improve on it (polish keeps a step only if the cost drops),
         // so the better of the two starts never ends above the pinhole's cost.
@@ -471,8 +471,8 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       // (A guard of a tenth of the pinhole inliers' t² instead, scaled by what the pinhole model
       // explains rather than by its outliers, lost adam's shared copy: 20 matches, λ −0.3 gave
       // way to the pinhole model, 1.52 → 2.57 px.)
-      const bool chance_fit = pinhole_chance_fit || clean_sample_probability(static_cast<int>(polished.inliers.size()),
-                                                                             d->size(), m, r.iterations) < kChanceFitBelow;
+      const bool chance_fit =
+          pinhole_chance_fit || possible_chance_fit(static_cast<int>(polished.inliers.size()), d->size(), m, r.iterations);
       if (!r.lambda.determined && !significant && !chance_fit) {
         t.penalty = std::max(t.penalty, kUndeterminedLambdaGain * t.pinhole_cost);
         t.distortion_kept = t.pinhole_cost - t.distortion_cost > t.penalty;

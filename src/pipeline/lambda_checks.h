@@ -12,6 +12,7 @@
 #include "geometry/two_view_data.h"
 #include "geometry/two_view_model.h"
 #include "pipeline/estimate_pipeline.h"
+#include "robust/ransac.h"
 
 namespace radmatch {
 
@@ -28,6 +29,12 @@ std::optional<double> lambda_separation(const LambdaCertainty& separate);
 // A model is a possible chance fit when RANSAC's samples held a clean one with a probability
 // below this (clean_sample_probability, robust/ransac.h).
 inline constexpr double kChanceFitBelow = 0.5;
+
+// Whether a model with `inliers` of `data` correspondences, found by `iterations` samples of
+// `sample_size`, is a possible chance fit (kChanceFitBelow).
+inline bool possible_chance_fit(int inliers, int data, int sample_size, int iterations) {
+  return clean_sample_probability(inliers, data, sample_size, iterations) < kChanceFitBelow;
+}
 
 // Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`
 // samples of `sample_size` were unlikely to hold a clean one (kChanceFitBelow); (F) a fan of

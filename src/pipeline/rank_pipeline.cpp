@@ -215,8 +215,8 @@ std::optional<TwoViewEstimate> rank_lambda_estimate(const PairOutcome& outcome, 
   // search to the iteration cap (H-BruggeTower_separate: 43 of 174 F inliers at 10 px, 10,000
   // samples; the λ estimate doubled the pair's estimation time for "cannot tell").
   const SolverInfo* generator = find_solver(f->solver);
-  if (generator && clean_sample_probability(f->inliers, static_cast<int>(est.matches.size()), generator->sample_size,
-                                            f->iterations) < kChanceFitBelow)
+  if (generator &&
+      possible_chance_fit(f->inliers, static_cast<int>(est.matches.size()), generator->sample_size, f->iterations))
     return std::nullopt;
   EstimateOptions o = estimate;
   o.threshold = EstimateOptions{}.threshold;
