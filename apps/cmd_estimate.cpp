@@ -142,6 +142,9 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
     }
     if (!m.lambda_certainty.determined)
       out << name << ": lambda not determined (" << m.lambda_certainty.reason << ")\n";
+    if (!m.influential_indices.empty())
+      out << name << ": " << m.influential_indices.size()
+          << " matches within the threshold left out of the fit (each alone moved lambda by more than its sigma)\n";
     if (const auto& e = m.essential) {
       std::snprintf(line, sizeof line,
                     "%s: rotation %.3f deg, t (%.4f, %.4f, %.4f), baseline azimuth %.2f deg elevation %.2f deg\n", name,

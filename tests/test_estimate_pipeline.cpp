@@ -887,3 +887,34 @@ TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
   }
   EXPECT_EQ(compared, 4);
 }
+
+// RefinementOptions::influence_limit_sigmas: the inliers left out for moving λ by more than a
+// standard deviation are the outliers that fell inside the threshold, not true inliers. On
+// rendered F scenes with separate λ's (500 correspondences, half of them outliers), about one
+// inlier in a hundred is such an outlier; of the left-out ones most are. They are out of
+// `inlier_indices`, the reported λ's are nearer the truth over the scenes, and with the limit
+// off nothing is left out.
+TEST(EstimatePipeline, InfluentialInliersLeftOutAreOutliersInsideTheThreshold) {
+  int left_out = 0, outliers_left_out = 0;
+  double error_on = 0.0, error_off = 0.0;
+  for (uint64_t seed = 1; seed <= 16; ++seed) {
+    const Data d = make(synth::SceneType::General, -0.2, -0.4, 0.5, seed, 500);
+    EstimateOptions o = options_for(ModelRequest::F, DistortionMode::Separate, seed);
+    const auto on = estimate_two_view(d.input, o);
+    o.refinement.influence_limit_sigmas = 0.0;
+    const auto off = estimate_two_view(d.input, o);
+    ASSERT_TRUE(on.found && off.found);
+    const ModelEstimate& f = on.models.at(ModelKind::F);
+    EXPECT_TRUE(off.models.at(ModelKind::F).influential_indices.empty());
+    for (int i : f.influential_indices) {
+      ++left_out;
+      outliers_left_out += !d.scene.matches[i].inlier;
+      EXPECT_FALSE(std::binary_search(f.inlier_indices.begin(), f.inlier_indices.end(), i));
+    }
+    error_on += std::abs(f.lambda1 + 0.2) + std::abs(f.lambda2 + 0.4);
+    error_off += std::abs(off.models.at(ModelKind::F).lambda1 + 0.2) + std::abs(off.models.at(ModelKind::F).lambda2 + 0.4);
+  }
+  EXPECT_GE(left_out, 5);
+  EXPECT_GE(outliers_left_out, 0.6 * left_out) << outliers_left_out << " of " << left_out;
+  EXPECT_LT(error_on, error_off);
+}

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -222,5 +223,57 @@ TEST(Refine, LambdaSigmaIsTheSpreadOverNoiseDraws) {
     // 40 draws estimate the spread to about ±11 % (one standard deviation).
     EXPECT_GT(sigma, 0.75 * spread) << model_kind_name(k.model) << ": sigma " << sigma << ", spread " << spread;
     EXPECT_LT(sigma, 1.3 * spread) << model_kind_name(k.model) << ": sigma " << sigma << ", spread " << spread;
+  }
+}
+
+// RefineSummary::lambda_influence is the leave-one-out move of λ: refitting without a
+// correspondence moves λ by what was predicted for it, for F and H, shared and separate λ's,
+// on noisy scenes where a tenth of the second points are shifted by up to 1.5 px (inside the
+// Huber zone: the moves are large there, and the problem is then least squares).
+TEST(Refine, LambdaInfluenceIsTheLeaveOneOutMove) {
+  struct Kind {
+    SceneType scene;
+    ModelKind model;
+    DistortionMode mode;
+    double l1, l2;
+  };
+  for (const Kind k : {Kind{SceneType::General, ModelKind::F, DistortionMode::Separate, -0.2, -0.4},
+                       Kind{SceneType::General, ModelKind::F, DistortionMode::Shared, -0.3, -0.3},
+                       Kind{SceneType::Plane, ModelKind::H, DistortionMode::Separate, -0.2, -0.4}}) {
+    Case c = make_case(k.scene, k.l1, k.l2, 0.5, 5);
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> offset(-1.5, 1.5);
+    for (size_t i = 0; i < c.data.x2.size(); i += 10) c.data.x2[i] += Eigen::Vector2d(offset(rng), offset(rng)) / c.data.s2;
+    RefineOptions o;
+    o.kind = k.model;
+    o.distortion = k.mode;
+    o.loss_scale_px = 3.0;
+    o.max_iterations = 200;
+    const TwoViewModel fit = refine_model(c.truth, c.data, c.all, o);
+    RefineOptions io = o;
+    io.max_iterations = 0;
+    io.lambda_sigma = io.lambda_influence = true;
+    RefineSummary s;
+    refine_model(fit, c.data, c.all, io, &s);
+    ASSERT_EQ(s.lambda_influence.size(), c.all.size());
+    // The five largest predicted moves, and every 37th correspondence.
+    std::vector<int> order(c.all.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(),
+              [&](int a, int b) { return s.lambda_influence[a].cwiseAbs().maxCoeff() > s.lambda_influence[b].cwiseAbs().maxCoeff(); });
+    std::vector<int> checked(order.begin(), order.begin() + 5);
+    for (size_t q = 0; q < c.all.size(); q += 37) checked.push_back(static_cast<int>(q));
+    const double largest = s.lambda_influence[order[0]].cwiseAbs().maxCoeff();
+    EXPECT_GT(largest, 0.3 * s.lambda_sigma->maxCoeff()) << model_kind_name(k.model);  // a test with moves to see
+    for (int q : checked) {
+      std::vector<int> without = c.all;
+      without.erase(without.begin() + q);
+      const TwoViewModel m = refine_model(fit, c.data, without, o);
+      const Eigen::Vector2d moved(m.lambda1 - fit.lambda1, m.lambda2 - fit.lambda2);
+      EXPECT_NEAR(moved.x(), s.lambda_influence[q].x(), 0.1 * std::abs(s.lambda_influence[q].x()) + 0.02 * largest)
+          << model_kind_name(k.model) << " " << distortion_mode_name(k.mode) << " correspondence " << q;
+      EXPECT_NEAR(moved.y(), s.lambda_influence[q].y(), 0.1 * std::abs(s.lambda_influence[q].y()) + 0.02 * largest)
+          << model_kind_name(k.model) << " " << distortion_mode_name(k.mode) << " correspondence " << q;
+    }
   }
 }

@@ -45,6 +45,11 @@ void set_degeneracy_check(EstimatorSettings& s, const SolverInfo& sampler, const
   s.plane_threshold_px = o.threshold.h_px;
 }
 
+// RefinementOptions::influence_limit_sigmas: at most one inlier in this many is left out.
+constexpr int kInliersPerInfluential = 100;
+// ... and one that moves λ by less than this is left in, whatever its σ's.
+constexpr double kNegligibleLambda = 1e-4;
+
 double rms_of(const TwoViewEstimator& est, const Hypothesis& h, const std::vector<int>& idx) {
   if (idx.empty()) return 0.0;
   double sum = 0.0;
@@ -87,6 +92,7 @@ ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const Est
   m.solver = r.solver;
   m.inliers = static_cast<int>(r.inliers.size());
   m.inlier_indices = r.inliers;
+  m.influential_indices = r.influential;
   m.rms_px = r.rms_final;
   if (r.refined) {
     m.rms_px_initial = r.rms_initial;
@@ -343,13 +349,62 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
       Hypothesis h;
       std::vector<int> inliers;
       double cost;
+      std::vector<int> influential;  // drop_influential's: inliers left out of the fit
+    };
+    // RefinementOptions::influence_limit_sigmas. In-band outliers that fall where the
+    // epipolar geometry is most sensitive to λ can pull the separate λ's along the shallow valley
+    // between them: on rendered scenes (bench_estimate_synthetic, F separate) one such outlier
+    // among 250 inliers moved λ2 by 3σ, while no true inlier moved it by more than 0.62σ
+    // (leave-one-out, 30 scenes, 7,500 inliers). The fit leaves out the most influential inlier
+    // while one moves λ by more than the limit; the reported inliers leave it out too.
+    auto drop_influential = [&](Polished& p, const RefineOptions& ropt) {
+      const double limit = o.refinement.influence_limit_sigmas;
+      if (!(limit > 0.0)) return;
+      std::vector<int> fit = p.inliers, dropped;
+      const int most = static_cast<int>(fit.size()) / kInliersPerInfluential;
+      TwoViewModel model = p.h.model;
+      for (int k = 0; k < most; ++k) {
+        RefineOptions io = ropt;
+        io.max_iterations = 0;
+        io.lambda_sigma = io.lambda_influence = true;
+        RefineSummary s;
+        refine_model(model, *d, fit, io, &s);
+        if (s.lambda_influence.empty() || !s.lambda_sigma || !s.lambda_sigma->allFinite()) break;
+        // Each correspondence's move in standard deviations of λ; moves below kNegligibleLambda
+        // are none (noise-free data: σ and the moves both vanish).
+        const Eigen::Vector2d sigma = *s.lambda_sigma;
+        int worst = -1;
+        double worst_z = limit;
+        for (size_t q = 0; q < fit.size(); ++q) {
+          const Eigen::Vector2d move = s.lambda_influence[q].cwiseAbs();
+          if (!(move.maxCoeff() > kNegligibleLambda)) continue;
+          const double z = std::max(move.x() / sigma.x(), move.y() / sigma.y());
+          if (z > worst_z) {
+            worst_z = z;
+            worst = static_cast<int>(q);
+          }
+        }
+        if (worst < 0) break;
+        dropped.push_back(fit[worst]);
+        fit.erase(fit.begin() + worst);
+        RefineSummary rs;
+        const TwoViewModel refitted = refine_model(model, *d, fit, ropt, &rs);
+        if (!rs.usable || !est.plausible(refitted)) return;  // p unchanged
+        model = refitted;
+      }
+      if (dropped.empty()) return;
+      const Hypothesis h = make_hypothesis(model, kind);
+      std::vector<int> kept = inliers_of(est, h, settings.threshold_px);
+      std::sort(dropped.begin(), dropped.end());
+      std::erase_if(kept, [&](int i) { return std::binary_search(dropped.begin(), dropped.end(), i); });
+      p = Polished{h, std::move(kept), msac_cost(est, h, settings.threshold_px), std::move(dropped)};
     };
     auto polish = [&](const Hypothesis& from, const std::vector<int>& from_inliers, DistortionMode refine_mode,
                       int rounds = 2, int iterations = 0) {
       RefineOptions ropt = RefineOptions::for_family(kind, refine_mode, settings.threshold_px, o.lambda_range,
                                                      iterations > 0 ? iterations : o.refinement.max_iterations);
       ropt.focal = focal;
-      Polished p{from, from_inliers, msac_cost(est, from, settings.threshold_px)};
+      Polished p{from, from_inliers, msac_cost(est, from, settings.threshold_px), {}};
       for (int round = 0; round < rounds; ++round) {
         RefineSummary summary;
         const TwoViewModel refined = refine_model(p.h.model, *d, p.inliers, ropt, &summary);
@@ -359,9 +414,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
         if (!(cost <= p.cost)) break;
         std::vector<int> new_inliers = inliers_of(est, h, settings.threshold_px);
         const bool same = new_inliers == p.inliers;
-        p = Polished{h, std::move(new_inliers), cost};
+        p = Polished{h, std::move(new_inliers), cost, {}};
         if (same) break;
       }
+      if (refine_mode != DistortionMode::None) drop_influential(p, ropt);
       return p;
     };
     Polished polished = polish(best, inliers, mode);
@@ -482,12 +538,15 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     }
     r.refined = polished.h.model.M != best.model.M || polished.h.model.lambda1 != best.model.lambda1;
     best = polished.h;
+    r.influential = std::move(polished.influential);
     inliers = std::move(polished.inliers);
   }
   r.rms_final = rms_of(est, best, inliers);
   r.model = best.model;
-  if (!subset.empty())
+  if (!subset.empty()) {
     for (int& i : inliers) i = subset[i];
+    for (int& i : r.influential) i = subset[i];
+  }
   r.inliers = std::move(inliers);
   r.found = true;
   return r;

@@ -40,6 +40,11 @@ struct SearchOptions {
 struct RefinementOptions {
   bool enabled = true;
   int max_iterations = 100;
+  // A λ that one correspondence moves by more than this many of its standard deviations rests
+  // on that correspondence: the most influential such inlier is left out of the fit and the
+  // model refitted, one at a time, at most one in 50 of the inliers.
+  // 0: off. (estimate_pipeline.cpp, drop_influential.)
+  double influence_limit_sigmas = 1.0;
 };
 
 // Every option of the robust estimation, one tree; check() is called by estimate_two_view.
@@ -137,6 +142,9 @@ struct FamilyResult {
   // DEGENSAC (the main search only): H-degenerate best samples completed, and how many of the
   // completed models became the new best.
   int completions = 0, completions_kept = 0;
+  // Within the threshold but left out of the fit and of `inliers`, sorted
+  // (RefinementOptions::influence_limit_sigmas).
+  std::vector<int> influential;
   double rms_initial = 0.0, rms_final = 0.0;
   int inliers_initial = 0;
   bool refined = false;

@@ -88,6 +88,9 @@ struct ModelEstimate {
   double threshold_px = 0.0;
   int iterations = 0;
   std::vector<int> inlier_indices;        // into the estimate's matches
+  // Within the threshold, but each moved λ by more than a standard deviation, so left out of
+  // the fit and of the inliers (RefinementOptions::influence_limit_sigmas); sorted.
+  std::vector<int> influential_indices;
   std::optional<DistortionTest> distortion_test;
   // Separate distortion: is λ1 ≠ λ2 worth its parameter? pinhole_cost here is the shared-λ
   // model's cost, distortion_kept means the separate λ's were kept (else λ1 = λ2).

@@ -336,6 +336,27 @@ struct NormalEquations {
     return c;
   }
 
+  // RefineSummary::lambda_influence: each correspondence's leave-one-out move of λ (robustified
+  // rows r̃ = √ρ' r and J's).
+  std::vector<Eigen::Vector2d> lambda_influence(const Linearisation& L) const {
+    const Eigen::MatrixXd inverse =
+        eigenvectors * eigenvalues.cwiseInverse().asDiagonal() * eigenvectors.transpose();  // (JᵀJ)⁻¹
+    const size_t n = L.weight.size();
+    std::vector<Eigen::Vector2d> moves(n, Eigen::Vector2d::Zero());
+    for (size_t q = 0; q < n; ++q) {
+      const auto Jq = J->middleRows(4 * static_cast<Eigen::Index>(q), 4);
+      const Eigen::Vector4d rq = L.weight[q] * Eigen::Map<const Eigen::Vector4d>(&L.r[4 * q]);
+      const Eigen::MatrixXd AJt = inverse * Jq.transpose();  // p × 4
+      const Eigen::Matrix4d leverage = Jq * AJt;
+      const Eigen::Vector4d u = (Eigen::Matrix4d::Identity() - leverage).ldlt().solve(rq);
+      const Eigen::VectorXd move = AJt * u;
+      moves[q].head(k) = move.tail(k);
+      if (k == 1) moves[q].y() = moves[q].x();
+      if (!moves[q].allFinite()) moves[q].setConstant(std::numeric_limits<double>::infinity());
+    }
+    return moves;
+  }
+
   // The Gauss–Newton change of λ when the residuals change by dr (robustified, J's row order):
   // −[(JᵀJ)⁻¹ Jᵀ dr]_λ, the linearised move of the optimum.
   Eigen::Vector2d lambda_change(const std::vector<double>& dr) const {
@@ -542,6 +563,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
         for (int j = 0; j < 2; ++j)
           if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
       }
+      if (ne && opt.lambda_influence) sum.lambda_influence = ne->lambda_influence(*at_result);
       if (ne && opt.center_shift > 0.0 && opt.distortion == DistortionMode::Shared) {
         // The distortion centre of both images moved by center_shift along x, then along y,
         // moves every normalised point by −center_shift: the residuals' change (robustified by

@@ -36,6 +36,9 @@ struct RefineOptions {
   // with E on the manifold of essential matrices (five parameters) and the result is an F
   // that is exactly such an E in disguise.
   std::optional<Eigen::Vector2d> focal;
+  // With lambda_sigma: also each correspondence's leave-one-out move of λ
+  // (RefineSummary::lambda_influence).
+  bool lambda_influence = false;
 
   // The refinement of a family's model: Huber scale at its inlier threshold.
   static RefineOptions for_family(ModelKind kind, DistortionMode distortion, double threshold_px,
@@ -65,6 +68,12 @@ struct RefineSummary {
   // With RefineOptions::center_shift: the two changes of λ (along x, along y) combined in
   // quadrature, (JᵀJ)⁻¹ Jᵀ Δr for the residuals' change Δr; infinite when not finite.
   std::optional<Eigen::Vector2d> lambda_center_sigma;
+  // With RefineOptions::lambda_influence and distortion: for each of the indices (in their
+  // order), how far (λ1, λ2) move when that correspondence alone is left out (for a shared λ
+  // both the same): Δθ = (JᵀJ)⁻¹ J_qᵀ (I − J_q (JᵀJ)⁻¹ J_qᵀ)⁻¹ r_q, the exact leave-one-out
+  // change of the linearised problem for the correspondence's rows J_q, r_q (in units of σ
+  // Belsley, Kuh & Welsch's DFBETAS, 1980). Empty when JᵀJ cannot be inverted.
+  std::vector<Eigen::Vector2d> lambda_influence;
 };
 
 // Refines `model` on the correspondences `indices` of `data`. Returns the refined model

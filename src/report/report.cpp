@@ -20,7 +20,8 @@ nlohmann::json model_json(const ModelEstimate& m) {
                        {"rms_px", m.rms_px},
                        {"threshold_px", m.threshold_px},
                        {"iterations", m.iterations},
-                       {"inlier_indices", m.inlier_indices}};
+                       {"inlier_indices", m.inlier_indices},
+                       {"influential_indices", m.influential_indices}};
   if (m.rms_px_initial) mj["rms_px_initial"] = *m.rms_px_initial;
   if (m.inliers_initial) mj["inliers_initial"] = *m.inliers_initial;
   auto finite_or_null = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
