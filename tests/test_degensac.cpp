@@ -14,6 +14,8 @@
 #include "geometry/pixel_error.h"
 #include "pipeline/estimate_pipeline.h"
 #include "robust/degeneracy.h"
+#include "robust/two_view_estimator.h"
+#include "solvers/registry.h"
 #include "solvers/f7.h"
 
 using namespace radmatch;
@@ -301,4 +303,35 @@ TEST(Degensac, OffChangesNothingAndGeneralScenesAreUnaffected) {
     EXPECT_EQ(a.inliers, b.inliers);
   }
   EXPECT_GE(a.inliers.size() + 3, b.inliers.size());
+}
+
+// EstimatorSettings::final_inner (f9l for a shared λ in estimate_family): its 9-point models of
+// the LO inliers are candidates in the final model's steps only. In the search's steps they would
+// pre-empt the completion above on plane-dominated scenes (EndToEndRecoversTheOffPlaneInliers
+// failed with them there).
+TEST(Degensac, FinalInnerSolverServesTheFinalStepsOnly) {
+  const SceneData s = make_scene(3, -0.2, -0.2, 0.5, 0.0, 0.5, 300);
+  EstimatorSettings settings;
+  settings.kind = ModelKind::F;
+  settings.distortion = DistortionMode::Shared;
+  settings.final_inner = find_solver("f9l");
+  ASSERT_NE(settings.final_inner, nullptr);
+  const TwoViewEstimator est(s.data, *find_solver("f7l_sampled"), settings);
+  TwoViewModel truth;
+  truth.M = *s.scene.truth.F;
+  truth.lambda1 = truth.lambda2 = -0.2;
+  const Hypothesis h = make_hypothesis(truth, ModelKind::F);
+  std::vector<int> inliers;
+  for (int i = 0; i < s.data.size(); ++i)
+    if (s.scene.matches[i].inlier) inliers.push_back(i);
+  std::vector<Hypothesis> search, final_steps;
+  est.local_optimize(h, inliers, &search);
+  est.local_optimize_final(h, inliers, &final_steps);
+  EXPECT_EQ(search.size(), 1u);  // the refined model alone (no inner solver, no non-minimal one)
+  EXPECT_GE(final_steps.size(), search.size() + settings.inner_samples);  // and the 9-point models
+  // Those are exact fits to nine noisy inliers each, so spread, but models of this scene: some
+  // have its λ.
+  int near = 0;
+  for (size_t j = 1; j < final_steps.size(); ++j) near += std::abs(final_steps[j].model.lambda1 + 0.2) < 0.05;
+  EXPECT_GE(near, 2);
 }

@@ -192,3 +192,33 @@ TEST(Ransac, LocalOptimisationContinuesWhileTheInliersGrow) {
   EXPECT_EQ(lo_steps(1.05, 0.1), 1);  // +5 %: one step, then stop
   EXPECT_EQ(lo_steps(1.05, 0.0), 3);  // any improvement continues
 }
+
+namespace {
+
+// The ladder with a final-phase local optimisation that climbs twice as fast.
+struct LadderWithFinal : LadderEstimator {
+  mutable int final_calls = 0;
+  void local_optimize_final(const Model& m, std::span<const int>, std::vector<Model>* out) const {
+    ++final_calls;
+    *out = {std::min(1000.0, std::floor(m * 2.0 * growth))};
+  }
+};
+
+}  // namespace
+
+// An estimator's local_optimize_final serves the final model's steps (final_local_steps), and
+// only those; the search's steps stay local_optimize's. Its better candidates are kept.
+TEST(Ransac, FinalLocalOptimisationUsesTheEstimatorsFinalHook) {
+  LadderWithFinal e;
+  e.growth = 1.05;
+  radmatch::RansacOptions opt;
+  opt.threshold = 1.0;
+  opt.max_iterations = 1;
+  opt.max_local_steps = 1;
+  opt.final_local_steps = 2;
+  const auto r = radmatch::ransac(e, opt);
+  ASSERT_TRUE(r.found);
+  EXPECT_EQ(e.lo_calls, 1);     // the search's one step
+  EXPECT_EQ(e.final_calls, 2);  // the final steps
+  EXPECT_EQ(r.inliers.size(), static_cast<size_t>(std::floor(std::floor(std::floor(100 * 1.05) * 2.1) * 2.1)));
+}

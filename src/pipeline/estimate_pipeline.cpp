@@ -264,6 +264,14 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   // best sample's model can stop in a basin beside the truth: exact 10-point models of the LO
   // inliers are other starts (bench_estimate_synthetic, 30 seeds: 6 → 2 more than 0.02 off).
   if (kind == ModelKind::F && mode == DistortionMode::Separate && !focal) settings.inner = find_solver("f10l1l2");
+  // For a shared λ, exact 9-point models of the final model's inliers, after the search only:
+  // during it they would be starts in other basins as well, but the 9-point fits to inliers of
+  // a dominant plane are plane fits that pre-empt DEGENSAC's completion (bench_degensac at
+  // plane fraction 0.95: 19 → 13 of 30 seeds recovered). After it, they cost DEGENSAC
+  // nothing and find what the search's basin missed: booksh's shared copy (bench_estimate_real)
+  // 7.6 → 2.3 px, its λ 0 (the pinhole model kept) → −0.206 with the truth −0.2;
+  // bench_estimate_synthetic F shared 0.0014 → 0.0012, the oracle's.
+  if (kind == ModelKind::F && mode == DistortionMode::Shared && !focal) settings.final_inner = find_solver("f9l");
 
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;

@@ -11,6 +11,10 @@
 //   double residual2_below(const Model& m, int i, double t2) const;
 //   void local_optimize(const Model& m, std::span<const int> inliers,
 //                       std::vector<Model>* models) const;   // candidates from the inliers
+//   // optional: the same for the final model's steps (RansacOptions::final_local_steps), when
+//   // they should try more than the search's
+//   void local_optimize_final(const Model& m, std::span<const int> inliers,
+//                             std::vector<Model>* models) const;
 //   // optional: more hypotheses when a sample's model is the new best (DEGENSAC's completion
 //   // of a degenerate sample, robust/degeneracy.h), with that best after its local
 //   // optimisation; called only then, as in Chum et al. 2005, so that its cost is negligible
@@ -236,11 +240,18 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
   sprt.log_A = std::log(opt.sprt_A);
 
   // Local optimisation around a new best model: keep any candidate that lowers the cost.
-  auto local_optimize = [&](int max_steps, double growth_to_continue) {
+  auto local_optimize = [&](int max_steps, double growth_to_continue, bool final = false) {
     for (int step = 0; step < max_steps; ++step) {
       const size_t before = best.inliers.size();
       if (static_cast<int>(before) <= m) return;
-      est.local_optimize(best.model, best.inliers, &lo_models);
+      if constexpr (requires { est.local_optimize_final(best.model, std::span<const int>(best.inliers), &lo_models); }) {
+        if (final)
+          est.local_optimize_final(best.model, best.inliers, &lo_models);
+        else
+          est.local_optimize(best.model, best.inliers, &lo_models);
+      } else {
+        est.local_optimize(best.model, best.inliers, &lo_models);
+      }
       ++best.local_optimizations;
       bool improved = false;
       for (const Model& cand : lo_models) {
@@ -301,7 +312,7 @@ RansacResult<typename E::Model> ransac(const E& est, const RansacOptions& opt) {
     if (opt.sprt) sprt.set(static_cast<double>(best.inliers.size()) / n);
     needed = iterations_needed(static_cast<int>(best.inliers.size()));
   }
-  if (best.found && opt.local_optimization && opt.final_local_steps > 0) local_optimize(opt.final_local_steps, 0.0);
+  if (best.found && opt.local_optimization && opt.final_local_steps > 0) local_optimize(opt.final_local_steps, 0.0, true);
   if (best.found) detail::collect_inliers(est, best.model, t2, &best.inliers);
   return best;
 }

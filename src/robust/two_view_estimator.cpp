@@ -129,6 +129,16 @@ void TwoViewEstimator::complete_degenerate(std::span<const int> sample, const Mo
 }
 
 void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const {
+  local_optimize_with(h, inliers, settings_.inner, models);
+}
+
+void TwoViewEstimator::local_optimize_final(const Model& h, std::span<const int> inliers,
+                                            std::vector<Model>* models) const {
+  local_optimize_with(h, inliers, settings_.final_inner ? settings_.final_inner : settings_.inner, models);
+}
+
+void TwoViewEstimator::local_optimize_with(const Model& h, std::span<const int> inliers, const SolverInfo* inner,
+                                           std::vector<Model>* models) const {
   models->clear();
   if (!settings_.local_refinement) return;
   // An evenly strided subset keeps LO cheap on large inlier sets without biasing the spread.
@@ -148,7 +158,6 @@ void TwoViewEstimator::local_optimize(const Model& h, std::span<const int> inlie
     if (summary.usable && plausible(refined)) models->push_back(make_hypothesis(refined, settings_.kind));
   };
   refine_from(h.model);
-  const SolverInfo* inner = settings_.inner;
   if (inner && !settings_.fixed_lambda && static_cast<int>(lo_points_.size()) >= 2 * inner->sample_size) {
     UniformSampler sampler(static_cast<int>(lo_points_.size()), inner_seed_++);
     std::vector<int> pick(inner->sample_size);

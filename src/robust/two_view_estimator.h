@@ -42,6 +42,8 @@ struct EstimatorSettings {
   // An exact solver drawn on random samples of the LO inliers (the inner RANSAC of Chum et
   // al.'s LO): its models are candidates too, starts in other basins than the refined one.
   const SolverInfo* inner = nullptr;
+  // The same for the final model's LO only (local_optimize_final), in place of `inner` there.
+  const SolverInfo* final_inner = nullptr;
   int inner_samples = 10;
   bool local_refinement = true;
   int lo_iterations = 8;
@@ -99,6 +101,7 @@ class TwoViewEstimator {
     return h_distance2_below(m.M, h.inverse, m.lambda1, m.lambda2, data_.x1[i], data_.x2[i], data_.s1, data_.s2, t2);
   }
   void local_optimize(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const;
+  void local_optimize_final(const Model& h, std::span<const int> inliers, std::vector<Model>* models) const;
   // RANSAC's hook for a new best model h from `sample` (robust/ransac.h): with
   // degeneracy_check, h's F from an H-degenerate 7-point sample completed by plane and parallax
   // (at most one model); nothing otherwise.
@@ -108,6 +111,9 @@ class TwoViewEstimator {
   bool plausible(const TwoViewModel& m) const;
 
  private:
+  // local_optimize with `inner` as the exact solver of the inner samples (none: nullptr).
+  void local_optimize_with(const Model& h, std::span<const int> inliers, const SolverInfo* inner,
+                           std::vector<Model>* models) const;
   bool e6l_hypotheses() const {
     return settings_.six_point && !settings_.fixed_lambda && settings_.distortion == DistortionMode::Shared;
   }
