@@ -142,9 +142,10 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
     }
     if (!m.lambda_certainty.determined)
       out << name << ": lambda not determined (" << m.lambda_certainty.reason << ")\n";
-    if (!m.influential_indices.empty())
-      out << name << ": " << m.influential_indices.size()
-          << " matches within the threshold left out of the fit (each alone moved lambda by more than its sigma)\n";
+    if (const size_t n = m.influential_indices.size(); n > 0)
+      out << name << ": " << n << (n == 1 ? " match" : " matches")
+          << " within the threshold left out of the fit (" << (n == 1 ? "it" : "each")
+          << " alone moved lambda by more than its sigma)\n";
     if (const auto& e = m.essential) {
       std::snprintf(line, sizeof line,
                     "%s: rotation %.3f deg, t (%.4f, %.4f, %.4f), baseline azimuth %.2f deg elevation %.2f deg\n", name,

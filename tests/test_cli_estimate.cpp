@@ -289,3 +289,41 @@ TEST_F(CliEstimate, FocalLengthEstimatesTheEssentialMatrixWithPose) {
     EXPECT_NE(r.err.find(option), std::string::npos) << args << ": " << r.err;
   }
 }
+
+// `influential_indices`: the matches within the threshold left out of the fit for moving λ by
+// more than its σ. Always an array, never among `inlier_indices`, on these two rendered scenes
+// (separate λ's, half the matches outliers) the outliers that fell inside the band; the text
+// summary says so when there are any.
+TEST_F(CliEstimate, ReportsTheInfluentialMatchesLeftOutOfTheFit) {
+  size_t listed = 0;
+  for (const uint64_t seed : {10u, 12u}) {
+    radmatch::synth::SceneParams p;
+    p.scene = radmatch::synth::SceneType::General;
+    p.lambda1 = -0.2;
+    p.lambda2 = -0.4;
+    p.noise_px = 0.5;
+    p.outlier_fraction = 0.5;
+    p.n = 500;
+    p.seed = seed;
+    const auto scene = radmatch::synth::generate(p);
+    std::ostringstream text;
+    radmatch::synth::write_matches(text, scene);
+    const std::string path = write(seed == 10 ? "m10.txt" : "m12.txt", text.str());
+    std::ostringstream args;
+    args << "estimate '" << path << "' --size1 1000x1000 --size2 1000x1000 --model F --distortion separate --seed " << seed
+         << " --json '" << dir_ << "/r.json'";
+    const auto r = run_radmatch(args.str());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(read_text(dir_ + "/r.json"));
+    const auto& F = j.at("models").at("F");
+    ASSERT_TRUE(F.at("influential_indices").is_array());
+    const std::vector<int> inliers = F.at("inlier_indices").get<std::vector<int>>();
+    for (int i : F.at("influential_indices")) {
+      ++listed;
+      EXPECT_FALSE(std::binary_search(inliers.begin(), inliers.end(), i)) << i;
+      EXPECT_FALSE(scene.matches.at(i).inlier) << "seed " << seed << ": match " << i << " is a true inlier";
+    }
+    EXPECT_EQ(r.out.find("left out of the fit") != std::string::npos, !F.at("influential_indices").empty()) << r.out;
+  }
+  EXPECT_GE(listed, 1u);
+}
