@@ -42,7 +42,7 @@ struct RefinementOptions {
   int max_iterations = 100;
   // A λ that one correspondence moves by more than this many of its standard deviations rests
   // on that correspondence: the most influential such inlier is left out of the fit and the
-  // model refitted, one at a time, at most one in 50 of the inliers.
+  // model refitted, one at a time, at most one in 100 of the inliers.
   // 0: off. (estimate_pipeline.cpp, drop_influential.)
   double influence_limit_sigmas = 1.0;
 };
