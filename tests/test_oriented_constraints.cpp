@@ -1,4 +1,4 @@
-// The oriented constraints (geometry/oriented_constraints.h): the true F and H pass on every
+// The oriented constraints (robust/oriented_constraints.h): the true F and H pass on every
 // scene point in front of both cameras; F rejects a point behind a camera, H a sample with a
 // triangle turned over;
 // the estimator's hypotheses from contaminated samples are mostly dropped, those from
@@ -13,7 +13,7 @@
 #include "camera/division_model.h"
 #include "data-synth/synth.h"
 #include "geometry/matrix3.h"
-#include "geometry/oriented_constraints.h"
+#include "robust/oriented_constraints.h"
 #include "robust/two_view_estimator.h"
 #include "solvers/registry.h"
 

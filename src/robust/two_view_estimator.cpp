@@ -5,7 +5,7 @@
 
 #include "camera/division_model.h"
 #include "geometry/matrix3.h"
-#include "geometry/oriented_constraints.h"
+#include "robust/oriented_constraints.h"
 #include "geometry/pixel_error.h"
 #include "robust/degeneracy.h"
 #include "robust/sampler.h"
@@ -86,7 +86,7 @@ void TwoViewEstimator::generate(std::span<const int> sample, std::vector<Model>*
   for (size_t j = 0; j < solutions_.size(); ++j) {
     TwoViewModel m = solutions_[j];
     // Models that no scene in front of both cameras gives for the points they were solved from
-    // (geometry/oriented_constraints.h); the sample points under a fixed λ are undistorted.
+    // (robust/oriented_constraints.h); the sample points under a fixed λ are undistorted.
     if (settings_.orientation_check) {
       const int fitted = j < from_solver ? k : pin->sample_size;
       const double l1 = settings_.fixed_lambda ? 0.0 : m.lambda1, l2 = settings_.fixed_lambda ? 0.0 : m.lambda2;

@@ -49,7 +49,7 @@ struct EstimatorSettings {
   int lo_iterations = 8;
   int lo_max_points = 120;  // LO refines on at most this many inliers (evenly spread)
   // Hypotheses whose own sample violates the oriented epipolar constraint (F) or needs both
-  // signs of H's depth factor (geometry/oriented_constraints.h) are dropped before scoring.
+  // signs of H's depth factor (robust/oriented_constraints.h) are dropped before scoring.
   bool orientation_check = true;
   // DEGENSAC (robust/degeneracy.h), for F from 7-point samples only (f7 and the sampled-λ F
   // generators; other sample sizes are not covered and the flag does nothing): when a sample's

@@ -10,6 +10,9 @@
 // hypothesis needs no scoring. Exact for noise-free data and the scene's λ's; a minimal fit
 // to noisy points, or at λ's that are not the lens's, can put a point near an epipole on the
 // wrong side, hence `minority` below.
+//
+// The rays are the lifted points (camera/division_model.h: lift, (x, 1 + λ|x|²)); a ray's last
+// coordinate is positive where the division model sees the point in front of the camera.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,15 +20,9 @@
 #include <algorithm>
 #include <span>
 
-namespace radmatch {
+#include "camera/division_model.h"
 
-namespace oriented_detail {
-// The ray (x, 1 + λ|x|²) of a distorted normalised point; its last coordinate is positive
-// where the division model sees the point in front of the camera.
-inline Eigen::Vector3d ray(const Eigen::Vector2d& x, double lambda) {
-  return {x.x(), x.y(), 1.0 + lambda * x.squaredNorm()};
-}
-}  // namespace oriented_detail
+namespace radmatch {
 
 // Whether the correspondences (x1[i], x2[i]) (distorted normalised points, the division
 // model's λ1 and λ2) lie on one side of F's orientation, all but at most `minority` of them.
@@ -42,7 +39,7 @@ inline bool epipolar_orientation_consistent(const Eigen::Matrix3d& F, double lam
   if (!(e.squaredNorm() > 0.0)) return true;
   int positive = 0, negative = 0;
   for (size_t i = 0; i < x1.size(); ++i) {
-    const Eigen::Vector3d q1 = oriented_detail::ray(x1[i], lambda1), q2 = oriented_detail::ray(x2[i], lambda2);
+    const Eigen::Vector3d q1 = lift(x1[i], lambda1), q2 = lift(x2[i], lambda2);
     if (!(q1.z() > 0.0) || !(q2.z() > 0.0)) return false;  // no ray in front of the camera
     const double s = e.cross(q2).dot(F * q1);
     positive += s > 0.0;
@@ -61,7 +58,7 @@ inline bool homography_orientation_consistent(const Eigen::Matrix3d& H, double l
                                               std::span<const Eigen::Vector2d> x2) {
   bool positive = false, negative = false;
   for (size_t i = 0; i < x1.size(); ++i) {
-    const Eigen::Vector3d q1 = oriented_detail::ray(x1[i], lambda1), q2 = oriented_detail::ray(x2[i], lambda2);
+    const Eigen::Vector3d q1 = lift(x1[i], lambda1), q2 = lift(x2[i], lambda2);
     if (!(q1.z() > 0.0) || !(q2.z() > 0.0)) return false;  // no ray in front of the camera
     const double k = (H * q1).dot(q2);
     positive |= k > 0.0;
