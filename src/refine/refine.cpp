@@ -177,9 +177,25 @@ void lambda_jacobian(const double* J_l1, const double* J_l2, double* out) {
 // (geometry/pixel_error.h: f_residuals_jacobian, h_residuals_jacobian with H⁻¹ taken as adj(H);
 // each tested against automatic differentiation of the residuals). λ block of size K: K = 1 is
 // shared (λ1 = λ2; ∂/∂λ = ∂/∂λ1 + ∂/∂λ2) or none (held constant), K = 2 separate.
+// Without Jacobians (Ceres's trial steps, half of a refinement's evaluations) the residuals
+// alone: the templated f_residuals / h_residuals, the same values at a sixth of the cost.
 using ResidualsWithJacobian = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&,
                                        const Eigen::Vector2d&, double, double, double*, double*, double*, double*);
-template <int K, ResidualsWithJacobian Residuals>
+using ResidualsOnly = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&, const Eigen::Vector2d&,
+                               double, double, double*);
+inline bool f_residuals_only(const Eigen::Matrix3d& F, double lambda1, double lambda2, const Eigen::Vector2d& x1,
+                             const Eigen::Vector2d& x2, double s1, double s2, double* r) {
+  return f_residuals<double>(F, lambda1, lambda2, x1, x2, s1, s2, r);
+}
+inline bool h_residuals_only(const Eigen::Matrix3d& H, double lambda1, double lambda2, const Eigen::Vector2d& x1,
+                             const Eigen::Vector2d& x2, double s1, double s2, double* r) {
+  Eigen::Matrix3d A;  // adj(H), as h_residuals_jacobian takes H⁻¹
+  A.col(0) = H.row(1).cross(H.row(2));
+  A.col(1) = H.row(2).cross(H.row(0));
+  A.col(2) = H.row(0).cross(H.row(1));
+  return h_residuals<double>(H, A, lambda1, lambda2, x1, x2, s1, s2, r);
+}
+template <int K, ResidualsWithJacobian Residuals, ResidualsOnly Values>
 class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
  public:
   ClosedFormCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2)
@@ -188,6 +204,12 @@ class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
     const double* lambda = parameters[1];
+    const bool want = jacobians && (jacobians[0] || jacobians[1]);
+    if (!want) {
+      if (!Values(M, lambda[0], K == 2 ? lambda[1] : lambda[0], x1_, x2_, s1_, s2_, residuals))
+        std::fill(residuals, residuals + 4, 0.0);  // outside the domain: contributes nothing
+      return true;
+    }
     double JM[36], Jl1[4], Jl2[4];
     if (!Residuals(M, lambda[0], K == 2 ? lambda[1] : lambda[0], x1_, x2_, s1_, s2_, residuals, JM, Jl1, Jl2)) {
       std::fill(residuals, residuals + 4, 0.0);  // outside the domain: contributes nothing
@@ -195,7 +217,6 @@ class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
       std::fill(Jl1, Jl1 + 4, 0.0);
       std::fill(Jl2, Jl2 + 4, 0.0);
     }
-    if (!jacobians) return true;
     if (jacobians[0]) std::copy(JM, JM + 36, jacobians[0]);
     if (jacobians[1]) lambda_jacobian<K>(Jl1, Jl2, jacobians[1]);
     return true;
@@ -206,9 +227,9 @@ class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
   double s1_, s2_;
 };
 template <int K>
-using FCost = ClosedFormCost<K, &f_residuals_jacobian>;
+using FCost = ClosedFormCost<K, &f_residuals_jacobian, &f_residuals_only>;
 template <int K>
-using HCost = ClosedFormCost<K, &h_residuals_jacobian>;
+using HCost = ClosedFormCost<K, &h_residuals_jacobian, &h_residuals_only>;
 
 // The E family: the F residuals of F = K2⁻ᵀ E K1⁻¹, F_ij = E_ij k2_i k1_j with k = (1/f, 1/f, 1),
 // so ∂r/∂E_ij = ∂r/∂F_ij k2_i k1_j.
