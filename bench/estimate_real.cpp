@@ -7,7 +7,9 @@
 // directions), and the median time of each over 5 runs (radmatch: 5 seeds, the median error).
 // Summary (issue 15's acceptance): the median time ratio radmatch / USAC; clean pairs where
 // radmatch is no worse than USAC (within 5 % + 0.05 px); distorted copies under 2 px or within
-// 1.5× of radmatch's error on the clean pair.
+// 1.5× of radmatch's error on the clean pair. Also the time of the two final refinements alone
+// (fl_ms: the pinhole model and the distortion model, refined from the estimate's own result on
+// its inliers, as the distortion test compares them), a floor for any search that ends in them.
 //   usage: estimate_real [DATA_DIR=<repo>/../shared/data/real [F_THRESHOLD_PX [H_THRESHOLD_PX
 //                         [DISTORTION [GENERATORS]]]]]
 //   (DISTORTION none|shared|separate overrides the per-pair choice, GENERATORS default|minimal|
@@ -17,14 +19,17 @@
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "pipeline/estimate_pipeline.h"
+#include "refine/refine.h"
 #include "solvers/registry.h"
 #include "real_eval.h"
 
@@ -35,12 +40,12 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   const fs::path root = argc > 1 && std::string(argv[1]) != "-" ? fs::path(argv[1]) : fs::path(RADMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "real";
   const std::vector<fs::path> dirs = pair_dirs(root);
-  std::printf("%-26s %-4s %5s %4s | %-9s %9s %8s %8s %8s | %9s %8s %8s\n", "pair", "kind", "input", "gt", "model",
-              "rm_err_px", "lambda1", "lambda2", "rm_ms", "cv_err_px", "cv_ms", "winner");
+  std::printf("%-26s %-4s %5s %4s | %-9s %9s %8s %8s %8s %6s | %9s %8s %8s\n", "pair", "kind", "input", "gt", "model",
+              "rm_err_px", "lambda1", "lambda2", "rm_ms", "fl_ms", "cv_err_px", "cv_ms", "winner");
   int better = 0, worse = 0, better_dist = 0, n_dist = 0;
   auto given = [&](int i) { return argc > i && std::string(argv[i]) != "-"; };
   const std::string generators = given(5) ? argv[5] : "default";
-  std::vector<double> time_ratios;
+  std::vector<double> time_ratios, floor_ratios;
   std::map<std::string, double> clean_error;  // radmatch's, by pair name
   int clean_n = 0, clean_ok = 0, dist_ok = 0;
   for (const auto& dir : dirs) {
@@ -77,11 +82,13 @@ int main(int argc, char** argv) {
     // Five RANSAC seeds: the error, λ and time reported are the medians over the seeds (one seed
     // alone decides too much on the low-inlier pairs).
     std::vector<double> errs, times, lam1, lam2;
+    std::optional<TwoViewEstimate> first;  // seed 0's, for the refinement floor
     try {
       for (uint64_t seed = 0; seed < 5; ++seed) {
         o.ransac.seed = seed;
         TwoViewEstimate r;
         times.push_back(median_ms([&] { r = estimate_two_view(in, o); }, 1));
+        if (seed == 0) first = r;
         if (!r.found) {
           errs.push_back(INFINITY);
           continue;
@@ -101,6 +108,32 @@ int main(int argc, char** argv) {
       return v[v.size() / 2];
     };
     const double rm_err = median_of(errs), rm_ms = median_of(times), l1 = median_of(lam1), l2 = median_of(lam2);
+    double floor_ms = NAN;
+    if (first && first->found) {
+      const ModelEstimate& m = first->models.at(kind);
+      TwoViewData data;
+      data.s1 = p.cam1.scale;
+      data.s2 = p.cam2.scale;
+      for (size_t i = 0; i < p.in1.size(); ++i) {
+        data.x1.push_back((p.in1[i] - p.cam1.center) / p.cam1.scale);
+        data.x2.push_back((p.in2[i] - p.cam2.center) / p.cam2.scale);
+      }
+      TwoViewModel model;
+      model.M = m.matrix;
+      model.lambda1 = m.lambda1;
+      model.lambda2 = m.lambda2;
+      TwoViewModel pinhole = model;
+      pinhole.lambda1 = pinhole.lambda2 = 0.0;
+      RefineOptions with = RefineOptions::for_family(kind, *o.distortion, m.threshold_px, o.lambda_range,
+                                                     o.refinement.max_iterations);
+      with.lambda_sigma = true;
+      const RefineOptions without = RefineOptions::for_family(kind, DistortionMode::None, m.threshold_px,
+                                                              o.lambda_range, o.refinement.max_iterations);
+      floor_ms = median_ms([&] {
+        refine_model(pinhole, data, m.inlier_indices, without);
+        if (*o.distortion != DistortionMode::None) refine_model(model, data, m.inlier_indices, with);
+      });
+    }
     std::vector<cv::Point2f> a, b;
     for (size_t i = 0; i < p.in1.size(); ++i) {
       a.emplace_back(static_cast<float>(p.in1[i].x()), static_cast<float>(p.in1[i].y()));
@@ -116,6 +149,7 @@ int main(int argc, char** argv) {
     better += rm_err < cv_err;
     worse += rm_err > cv_err;
     time_ratios.push_back(rm_ms / std::max(cv_ms, 1e-3));
+    if (std::isfinite(floor_ms)) floor_ratios.push_back(floor_ms / std::max(cv_ms, 1e-3));
     const std::string base = p.name.substr(0, p.name.find('_'));
     if (distorted) {
       ++n_dist;
@@ -127,12 +161,16 @@ int main(int argc, char** argv) {
       ++clean_n;
       clean_ok += rm_err <= 1.05 * cv_err + 0.05;
     }
-    std::printf("%-26s %-4s %5zu %4zu | %-9s %9.3f %8.4f %8.4f %8.1f | %9.3f %8.1f %8s\n", p.name.c_str(), p.kind.c_str(),
-                p.in1.size(), p.gt1.size(), distortion_mode_name(*o.distortion), rm_err, l1, l2, rm_ms, cv_err, cv_ms, winner);
+    std::printf("%-26s %-4s %5zu %4zu | %-9s %9.3f %8.4f %8.4f %8.1f %6.2f | %9.3f %8.1f %8s\n", p.name.c_str(),
+                p.kind.c_str(), p.in1.size(), p.gt1.size(), distortion_mode_name(*o.distortion), rm_err, l1, l2, rm_ms,
+                floor_ms, cv_err, cv_ms, winner);
   }
   std::printf("radmatch lower error on %d pairs, higher on %d; on the distorted copies lower on %d of %d\n", better, worse,
               better_dist, n_dist);
   std::sort(time_ratios.begin(), time_ratios.end());
+  std::sort(floor_ratios.begin(), floor_ratios.end());
+  std::printf("the two final refinements alone / USAC: median %.2f\n",
+              floor_ratios.empty() ? NAN : floor_ratios[floor_ratios.size() / 2]);
   std::printf("generators %s: median time radmatch / USAC %.2f; clean pairs no worse than USAC (5 %% + 0.05 px) %d of %d; "
               "distorted < 2 px or within 1.5x of clean %d of %d\n",
               generators.c_str(), time_ratios.empty() ? NAN : time_ratios[time_ratios.size() / 2], clean_ok, clean_n,
