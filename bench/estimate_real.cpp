@@ -9,7 +9,9 @@
 // radmatch is no worse than USAC (within 5 % + 0.05 px); distorted copies under 2 px or within
 // 1.5× of radmatch's error on the clean pair. Also the time of the two final refinements alone
 // (fl_ms: the pinhole model and the distortion model, refined from the estimate's own result on
-// its inliers, as the distortion test compares them), a floor for any search that ends in them.
+// its inliers, as the distortion test compares them), a floor for any search that ends in them,
+// and on how many of the 5 seeds the estimate said λ was determined (det), with the count of
+// distorted copies that miss the goal while λ is not determined on most seeds.
 //   usage: estimate_real [DATA_DIR=<repo>/../shared/data/real [F_THRESHOLD_PX [H_THRESHOLD_PX
 //                         [DISTORTION [GENERATORS]]]]]
 //   (DISTORTION none|shared|separate overrides the per-pair choice, GENERATORS default|minimal|
@@ -40,14 +42,14 @@ namespace fs = std::filesystem;
 int main(int argc, char** argv) {
   const fs::path root = argc > 1 && std::string(argv[1]) != "-" ? fs::path(argv[1]) : fs::path(RADMATCH_SOURCE_DIR) / ".." / "shared" / "data" / "real";
   const std::vector<fs::path> dirs = pair_dirs(root);
-  std::printf("%-26s %-4s %5s %4s | %-9s %9s %8s %8s %8s %6s | %9s %8s %8s\n", "pair", "kind", "input", "gt", "model",
-              "rm_err_px", "lambda1", "lambda2", "rm_ms", "fl_ms", "cv_err_px", "cv_ms", "winner");
+  std::printf("%-26s %-4s %5s %4s | %-9s %9s %8s %8s %3s %8s %6s | %9s %8s %8s\n", "pair", "kind", "input", "gt", "model",
+              "rm_err_px", "lambda1", "lambda2", "det", "rm_ms", "fl_ms", "cv_err_px", "cv_ms", "winner");
   int better = 0, worse = 0, better_dist = 0, n_dist = 0;
   auto given = [&](int i) { return argc > i && std::string(argv[i]) != "-"; };
   const std::string generators = given(5) ? argv[5] : "default";
   std::vector<double> time_ratios, floor_ratios;
   std::map<std::string, double> clean_error;  // radmatch's, by pair name
-  int clean_n = 0, clean_ok = 0, dist_ok = 0;
+  int clean_n = 0, clean_ok = 0, dist_ok = 0, dist_missed_undetermined = 0;
   for (const auto& dir : dirs) {
     const Pair p = load(dir);
     const bool distorted = dir.parent_path().filename() == "distorted";
@@ -82,6 +84,7 @@ int main(int argc, char** argv) {
     // Five RANSAC seeds: the error, λ and time reported are the medians over the seeds (one seed
     // alone decides too much on the low-inlier pairs).
     std::vector<double> errs, times, lam1, lam2;
+    int determined = 0;  // seeds whose estimate says λ is determined
     std::optional<TwoViewEstimate> first;  // seed 0's, for the refinement floor
     try {
       for (uint64_t seed = 0; seed < 5; ++seed) {
@@ -96,6 +99,7 @@ int main(int argc, char** argv) {
         const auto& m = r.models.at(kind);
         lam1.push_back(m.lambda1);
         lam2.push_back(m.lambda2);
+        determined += m.lambda_certainty.determined;
         errs.push_back(gt_error(p, m.matrix, m.lambda1, m.lambda2));
       }
     } catch (const std::exception& e) {
@@ -155,15 +159,17 @@ int main(int argc, char** argv) {
       ++n_dist;
       better_dist += rm_err < cv_err;
       const auto c = clean_error.find(base);
-      dist_ok += rm_err < 2.0 || (c != clean_error.end() && rm_err <= 1.5 * c->second);
+      const bool ok = rm_err < 2.0 || (c != clean_error.end() && rm_err <= 1.5 * c->second);
+      dist_ok += ok;
+      dist_missed_undetermined += !ok && 2 * determined < static_cast<int>(errs.size());
     } else {
       clean_error[base] = rm_err;
       ++clean_n;
       clean_ok += rm_err <= 1.05 * cv_err + 0.05;
     }
-    std::printf("%-26s %-4s %5zu %4zu | %-9s %9.3f %8.4f %8.4f %8.1f %6.2f | %9.3f %8.1f %8s\n", p.name.c_str(),
-                p.kind.c_str(), p.in1.size(), p.gt1.size(), distortion_mode_name(*o.distortion), rm_err, l1, l2, rm_ms,
-                floor_ms, cv_err, cv_ms, winner);
+    std::printf("%-26s %-4s %5zu %4zu | %-9s %9.3f %8.4f %8.4f %1d/%1zu %8.1f %6.2f | %9.3f %8.1f %8s\n",
+                p.name.c_str(), p.kind.c_str(), p.in1.size(), p.gt1.size(), distortion_mode_name(*o.distortion), rm_err, l1,
+                l2, determined, errs.size(), rm_ms, floor_ms, cv_err, cv_ms, winner);
   }
   std::printf("radmatch lower error on %d pairs, higher on %d; on the distorted copies lower on %d of %d\n", better, worse,
               better_dist, n_dist);
@@ -175,5 +181,7 @@ int main(int argc, char** argv) {
               "distorted < 2 px or within 1.5x of clean %d of %d\n",
               generators.c_str(), time_ratios.empty() ? NAN : time_ratios[time_ratios.size() / 2], clean_ok, clean_n,
               dist_ok, n_dist);
+  std::printf("distorted copies missing that goal with lambda not determined on most seeds: %d of %d\n",
+              dist_missed_undetermined, n_dist - dist_ok);
   return 0;
 }
