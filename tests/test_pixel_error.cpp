@@ -174,6 +174,24 @@ TEST(PixelError, ClosedFormHJacobianAgreesWithAutomaticDifferentiation) {
   EXPECT_GT(compared, 400);
 }
 
+// adj(M) (geometry/matrix3.h), H⁻¹ up to scale in the H residuals: M adj(M) = adj(M) M = det(M) I,
+// also where M is singular (rank 2: adj(M) is rank 1, not zero).
+TEST(Matrix3, AdjugateTimesTheMatrixIsItsDeterminant) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix3d M;
+    for (int i = 0; i < 9; ++i) M(i / 3, i % 3) = u(rng);
+    if (trial % 2) M.row(2) = 0.4 * M.row(0) - 1.3 * M.row(1);  // rank 2
+    const Eigen::Matrix3d A = radmatch::adjugate(M);
+    const double d = M.determinant();
+    EXPECT_LT((M * A - d * Eigen::Matrix3d::Identity()).norm(), 1e-12) << trial;
+    EXPECT_LT((A * M - d * Eigen::Matrix3d::Identity()).norm(), 1e-12) << trial;
+    if (trial % 2) EXPECT_GT(A.norm(), 1e-6) << trial;
+    else EXPECT_LT((A / d - M.inverse()).norm(), 1e-9 * (1.0 + M.inverse().norm())) << trial;
+  }
+}
+
 // The bounded H distance that RANSAC scores with: the exact h_distance2 below the bound, at or
 // above it wherever h_distance2 is (so a truncated score and an inlier test cannot tell them
 // apart), on a plane scene with outliers, wrong models (H perturbed) and bounds around the

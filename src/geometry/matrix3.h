@@ -1,5 +1,6 @@
-// Small 3 × 3 matrix pieces every layer uses: the cross-product matrix, the projection onto the
-// rank-2 matrices of unit norm, and the passage between E and F for known focal lengths.
+// Small 3 × 3 matrix pieces every layer uses: the cross-product matrix, the adjugate, the
+// projection onto the rank-2 matrices of unit norm, and the passage between E and F for known
+// focal lengths.
 #pragma once
 
 #include <Eigen/Core>
@@ -14,6 +15,16 @@ inline Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
   Eigen::Matrix3d S;
   S << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
   return S;
+}
+
+// adj(M), with M adj(M) = det(M) I: its columns are m2 × m3, m3 × m1 and m1 × m2 for the rows
+// m_i of M. M⁻¹ up to scale, and defined where M is singular.
+inline Eigen::Matrix3d adjugate(const Eigen::Matrix3d& M) {
+  Eigen::Matrix3d A;
+  A.col(0) = M.row(1).cross(M.row(2));
+  A.col(1) = M.row(2).cross(M.row(0));
+  A.col(2) = M.row(0).cross(M.row(1));
+  return A;
 }
 
 // M's nearest rank-2 matrix in Frobenius norm (the smallest singular value zeroed), scaled to

@@ -229,11 +229,8 @@ inline bool h_residuals_jacobian(const Eigen::Matrix3d& H, double lambda1, doubl
                                  const Eigen::Vector2d& x2, double s1, double s2, double* r, double* J_H,
                                  double* J_l1, double* J_l2) {
   namespace d = pixel_error_detail;
-  Eigen::Matrix3d A;  // adj(H): columns h2 × h3, h3 × h1, h1 × h2
+  const Eigen::Matrix3d A = adjugate(H);  // columns h2 × h3, h3 × h1, h1 × h2
   const Eigen::Vector3d h1 = H.row(0), h2 = H.row(1), h3 = H.row(2);
-  A.col(0) = h2.cross(h3);
-  A.col(1) = h3.cross(h1);
-  A.col(2) = h1.cross(h2);
   d::TransferJacobian f, b;
   if (!d::transfer_jacobian(H, x1, lambda1, lambda2, &f) || !d::transfer_jacobian(A, x2, lambda2, lambda1, &b))
     return false;

@@ -178,7 +178,7 @@ void lambda_jacobian(const double* J_l1, const double* J_l2, double* out) {
 // each tested against automatic differentiation of the residuals). λ block of size K: K = 1 is
 // shared (λ1 = λ2; ∂/∂λ = ∂/∂λ1 + ∂/∂λ2) or none (held constant), K = 2 separate.
 // Without Jacobians (Ceres's trial steps, half of a refinement's evaluations) the residuals
-// alone: the templated f_residuals / h_residuals, the same values at a sixth of the cost.
+// alone: the templated f_residuals / h_residuals, the same values without the Jacobian's work.
 using ResidualsWithJacobian = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&,
                                        const Eigen::Vector2d&, double, double, double*, double*, double*, double*);
 using ResidualsOnly = bool (*)(const Eigen::Matrix3d&, double, double, const Eigen::Vector2d&, const Eigen::Vector2d&,
@@ -189,11 +189,7 @@ inline bool f_residuals_only(const Eigen::Matrix3d& F, double lambda1, double la
 }
 inline bool h_residuals_only(const Eigen::Matrix3d& H, double lambda1, double lambda2, const Eigen::Vector2d& x1,
                              const Eigen::Vector2d& x2, double s1, double s2, double* r) {
-  Eigen::Matrix3d A;  // adj(H), as h_residuals_jacobian takes H⁻¹
-  A.col(0) = H.row(1).cross(H.row(2));
-  A.col(1) = H.row(2).cross(H.row(0));
-  A.col(2) = H.row(0).cross(H.row(1));
-  return h_residuals<double>(H, A, lambda1, lambda2, x1, x2, s1, s2, r);
+  return h_residuals<double>(H, adjugate(H), lambda1, lambda2, x1, x2, s1, s2, r);  // H⁻¹ as adj(H), as h_residuals_jacobian takes it
 }
 template <int K, ResidualsWithJacobian Residuals, ResidualsOnly Values>
 class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
