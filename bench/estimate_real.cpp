@@ -115,13 +115,7 @@ int main(int argc, char** argv) {
     double floor_ms = NAN;
     if (first && first->found) {
       const ModelEstimate& m = first->models.at(kind);
-      TwoViewData data;
-      data.s1 = p.cam1.scale;
-      data.s2 = p.cam2.scale;
-      for (size_t i = 0; i < p.in1.size(); ++i) {
-        data.x1.push_back((p.in1[i] - p.cam1.center) / p.cam1.scale);
-        data.x2.push_back((p.in2[i] - p.cam2.center) / p.cam2.scale);
-      }
+      const TwoViewData data = normalised_data(in);
       TwoViewModel model;
       model.M = m.matrix;
       model.lambda1 = m.lambda1;

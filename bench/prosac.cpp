@@ -86,13 +86,7 @@ void synthetic(int seeds) {
           const TwoViewEstimate e = estimate_two_view(in, o);
           ms.push_back(ms_since(t0));
           // found_at: estimate_family on the same normalised data, the same options.
-          TwoViewData d;
-          d.s1 = in.image1.scale;
-          d.s2 = in.image2.scale;
-          for (size_t i = 0; i < in.x1.size(); ++i) {
-            d.x1.push_back((in.x1[i] - in.image1.center) / in.image1.scale);
-            d.x2.push_back((in.x2[i] - in.image2.center) / in.image2.scale);
-          }
+          const TwoViewData d = normalised_data(in);
           EstimateOptions fo = o;
           fo.refinement.enabled = false;
           const FamilyResult fr = estimate_family(d, {}, kind, DistortionMode::Shared, fo,

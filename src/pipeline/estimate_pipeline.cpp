@@ -608,20 +608,25 @@ void search_second_motion(const TwoViewData& data, DistortionMode mode, const Es
 
 }  // namespace
 
-TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
-  o.check();
-  const auto start = std::chrono::steady_clock::now();
-  TwoViewEstimate out;
-  TwoViewEstimate& rep = out;
-  rep.images = {in.image1, in.image2};
+TwoViewData normalised_data(const EstimateInput& in) {
   TwoViewData data;
   data.s1 = in.image1.scale;
   data.s2 = in.image2.scale;
   for (size_t i = 0; i < in.x1.size(); ++i) {
     data.x1.push_back((in.x1[i] - in.image1.center) / in.image1.scale);
     data.x2.push_back((in.x2[i] - in.image2.center) / in.image2.scale);
-    rep.matches.push_back({in.x1[i], in.x2[i]});
   }
+  return data;
+}
+
+TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions& o) {
+  o.check();
+  const auto start = std::chrono::steady_clock::now();
+  TwoViewEstimate out;
+  TwoViewEstimate& rep = out;
+  rep.images = {in.image1, in.image2};
+  const TwoViewData data = normalised_data(in);
+  for (size_t i = 0; i < in.x1.size(); ++i) rep.matches.push_back({in.x1[i], in.x2[i]});
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
   rep.distortion = mode;
   rep.lambda_selection = o.lambda_selection;

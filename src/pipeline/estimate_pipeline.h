@@ -110,6 +110,10 @@ struct EstimateInput {
   std::vector<double> scores;
 };
 
+// The correspondences in each image's normalised units, x_n = (x − c)/s, with the scales: what
+// the estimators and the refinement work on.
+TwoViewData normalised_data(const EstimateInput& input);
+
 // The PROSAC order of the scores: indices by decreasing score, ties in a random order
 // (deterministic for the seed); empty when there are no scores or all are equal. Throws
 // InputError when a score is not finite.
