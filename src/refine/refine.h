@@ -71,8 +71,9 @@ struct RefineSummary {
   // With RefineOptions::lambda_influence and distortion: for each of the indices (in their
   // order), how far (λ1, λ2) move when that correspondence alone is left out (for a shared λ
   // both the same): Δθ = (JᵀJ)⁻¹ J_qᵀ (I − J_q (JᵀJ)⁻¹ J_qᵀ)⁻¹ r_q, the exact leave-one-out
-  // change of the linearised problem for the correspondence's rows J_q, r_q (divided by λ's σ,
-  // Belsley, Kuh & Welsch's DFBETAS, 1980). Empty when JᵀJ cannot be inverted.
+  // change of the linearised problem for the correspondence's rows J_q, r_q, in λ's units
+  // (divided by λ's σ it is Belsley, Kuh & Welsch's DFBETAS, 1980). Empty when JᵀJ cannot be
+  // inverted.
   std::vector<Eigen::Vector2d> lambda_influence;
 };
 
