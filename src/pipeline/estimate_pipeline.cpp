@@ -340,8 +340,10 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
                           : focal               ? 6
                                                 : std::max(m, minimal_solver(kind, mode).sample_size);
   if (!result.found || static_cast<int>(result.inliers.size()) <= determining) {
+    char at[32];
+    std::snprintf(at, sizeof at, "%g", settings.threshold_px);  // 3 px, not std::to_string's 3.000000
     r.failure = std::string("no ") + (focal ? "E" : model_kind_name(kind)) + " with more than " + std::to_string(determining) +
-                " inliers at " + std::to_string(settings.threshold_px) + " px";
+                " inliers at " + at + " px";
     return r;
   }
   Hypothesis best = result.model;
