@@ -96,7 +96,7 @@ target_link_libraries(radmatch_lib INTERFACE radmatch_pipeline radmatch_report)
 add_library(radmatch_opencv_codecs MODULE ${CMAKE_SOURCE_DIR}/plugins/opencv_codecs.cpp)
 set_target_properties(radmatch_opencv_codecs PROPERTIES PREFIX "lib" OUTPUT_NAME radmatch_opencv_codecs
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(radmatch_opencv_codecs PRIVATE opencv_imgcodecs opencv_core radmatch_warnings radmatch_opt)
+target_link_libraries(radmatch_opencv_codecs PRIVATE opencv_imgcodecs opencv_videoio opencv_core radmatch_warnings radmatch_opt)
 target_include_directories(radmatch_opencv_codecs SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(radmatch_imaging PRIVATE RADMATCH_CODECS_MODULE_PATH="$<TARGET_FILE:radmatch_opencv_codecs>")
 add_dependencies(radmatch_imaging radmatch_opencv_codecs)

@@ -25,6 +25,7 @@ void add_distort_command(CLI::App& app, Action& run);
 void add_pair_command(CLI::App& app, Action& run);
 void add_rank_command(CLI::App& app, Action& run);
 void add_features_command(CLI::App& app, Action& run);
+void add_calibrate_command(CLI::App& app, Action& run);
 
 // The robust-estimation options that estimate, pair and rank share.
 struct EstimateCliOptions {

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   CLI::App app{"radmatch: match image pairs through radial lens distortion, and undo it"};
   app.set_version_flag("--version", RADMATCH_VERSION);
   app.require_subcommand(1);
-  Action run_synth, run_estimate, run_undistort, run_distort, run_pair, run_rank, run_features;
+  Action run_synth, run_estimate, run_undistort, run_distort, run_pair, run_rank, run_features, run_calibrate;
   add_synth_command(app, run_synth);
   add_estimate_command(app, run_estimate);
   add_undistort_command(app, run_undistort);
@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add_pair_command(app, run_pair);
   add_rank_command(app, run_rank);
   add_features_command(app, run_features);
+  add_calibrate_command(app, run_calibrate);
 
   // A first word that is neither an option nor a command: name it (CLI11 would only say that a
   // subcommand is required).
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     for (const auto* sub : app.get_subcommands({})) known = known || sub->get_name() == argv[1];
     if (!known) {
       std::cerr << "radmatch: unknown command '" << argv[1]
-                << "' (commands: estimate, pair, rank, features, undistort, distort, synth; see radmatch --help)\n";
+                << "' (commands: estimate, pair, rank, calibrate, features, undistort, distort, synth; see radmatch --help)\n";
       return kBadInput;
     }
   }
@@ -69,6 +70,7 @@ int main(int argc, char** argv) {
       if (sub->get_name() == "pair") return run_pair();
       if (sub->get_name() == "rank") return run_rank();
       if (sub->get_name() == "features") return run_features();
+      if (sub->get_name() == "calibrate") return run_calibrate();
     }
     return kBadInput;
   } catch (const radmatch::OptionError& e) {

@@ -1,7 +1,9 @@
-// libradmatch_opencv_codecs.so: OpenCV's imgcodecs behind two C functions, loaded by
+// libradmatch_opencv_codecs.so: OpenCV's imgcodecs (and videoio, for calibrate's video input)
+// behind C functions, loaded by
 // src/imaging/codecs.cpp on first use (so that radmatch does not pay imgcodecs' start-up
 // unless it needs a format it does not decode itself, or writes an image).
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <cstdio>
 #include <string>
@@ -42,6 +44,39 @@ __attribute__((visibility("default"))) int radmatch_codecs_have_writer(const cha
   } catch (const cv::Exception&) {
     return 0;
   }
+}
+
+// A cv::VideoCapture on the file (FFmpeg first, then any backend), or null.
+__attribute__((visibility("default"))) void* radmatch_video_open(const char* path) {
+  try {
+    auto* capture = new cv::VideoCapture();
+    if (capture->open(path, cv::CAP_FFMPEG) || capture->open(path)) return capture;
+    delete capture;
+  } catch (const cv::Exception&) {
+  }
+  return nullptr;
+}
+
+__attribute__((visibility("default"))) int radmatch_video_read(void* handle, int grab_only, cv::Mat* out) {
+  try {
+    auto* capture = static_cast<cv::VideoCapture*>(handle);
+    if (grab_only) return capture->grab() ? 1 : 0;
+    return capture->read(*out) && !out->empty() ? 1 : 0;
+  } catch (const cv::Exception&) {
+    return 0;
+  }
+}
+
+__attribute__((visibility("default"))) double radmatch_video_get(void* handle, int property) {
+  try {
+    return static_cast<cv::VideoCapture*>(handle)->get(property);
+  } catch (const cv::Exception&) {
+    return 0.0;
+  }
+}
+
+__attribute__((visibility("default"))) void radmatch_video_close(void* handle) {
+  delete static_cast<cv::VideoCapture*>(handle);
 }
 
 }  // extern "C"

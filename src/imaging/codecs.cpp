@@ -36,6 +36,7 @@ struct Module {
   DecodeFn decode = nullptr;
   EncodeFn encode = nullptr;
   HaveWriterFn have_writer = nullptr;
+  VideoApi video;
   std::string error;  // why it could not be loaded
 };
 
@@ -76,11 +77,16 @@ const Module& module() {
       m.decode = reinterpret_cast<DecodeFn>(dlsym(h, "radmatch_codecs_decode"));
       m.encode = reinterpret_cast<EncodeFn>(dlsym(h, "radmatch_codecs_encode"));
       m.have_writer = reinterpret_cast<HaveWriterFn>(dlsym(h, "radmatch_codecs_have_writer"));
-      if (m.decode && m.encode && m.have_writer) return;
+      m.video.open = reinterpret_cast<VideoApi::OpenFn>(dlsym(h, "radmatch_video_open"));
+      m.video.read = reinterpret_cast<VideoApi::ReadFn>(dlsym(h, "radmatch_video_read"));
+      m.video.get = reinterpret_cast<VideoApi::GetFn>(dlsym(h, "radmatch_video_get"));
+      m.video.close = reinterpret_cast<VideoApi::CloseFn>(dlsym(h, "radmatch_video_close"));
+      if (m.decode && m.encode && m.have_writer && m.video.open && m.video.read && m.video.get && m.video.close) return;
       errors = c + ": not radmatch's codec module";
       m.decode = nullptr;
       m.encode = nullptr;
       m.have_writer = nullptr;
+      m.video = {};
     }
     m.error = "cannot load the image codec module " + std::string(kModuleName) + " (" + errors + ")";
   });
@@ -378,6 +384,8 @@ bool encode_bytes(const std::string& ext, const cv::Mat& image, std::vector<unsi
 }
 
 bool have_image_writer(const std::string& filename) { return loaded_module().have_writer(filename.c_str()) == 1; }
+
+const VideoApi& video_api() { return loaded_module().video; }
 
 const char* last_decoder() { return g_last_decoder; }
 

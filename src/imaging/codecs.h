@@ -73,6 +73,22 @@ bool encode_bytes(const std::string& ext, const cv::Mat& image, std::vector<unsi
 // cv::haveImageWriter through the codec module: can a file of this name be written?
 bool have_image_writer(const std::string& filename);
 
+// OpenCV's videoio (FFmpeg backend) behind the same module: a cv::VideoCapture the module owns.
+// open: a handle, or null when OpenCV cannot open the file. read: 1 with a frame in *out (grab
+// only: 1 without decoding it into *out), 0 when no frame came. get: cv::CAP_PROP_* values.
+struct VideoApi {
+  using OpenFn = void* (*)(const char* path);
+  using ReadFn = int (*)(void* handle, int grab_only, cv::Mat* out);
+  using GetFn = double (*)(void* handle, int property);
+  using CloseFn = void (*)(void* handle);
+  OpenFn open = nullptr;
+  ReadFn read = nullptr;
+  GetFn get = nullptr;
+  CloseFn close = nullptr;
+};
+// Throws IoError when the module cannot be loaded.
+const VideoApi& video_api();
+
 // Which decoder handled the last decode_bytes call on this thread (for tests): "jpeg",
 // "png" or "module".
 const char* last_decoder();

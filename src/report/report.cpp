@@ -63,13 +63,13 @@ nlohmann::json model_json(const ModelEstimate& m) {
   return mj;
 }
 
+}  // namespace
+
 nlohmann::json timing_json(const StageTimes& timing) {
   nlohmann::json t = nlohmann::json::object();
   for (const auto& [stage, ms] : timing) t[stage] = ms;
   return t;
 }
-
-}  // namespace
 
 nlohmann::json matrix_to_json(const Eigen::Matrix3d& M) {
   nlohmann::json rows = nlohmann::json::array();

@@ -40,6 +40,8 @@ nlohmann::json rank_row_json(const RankRow& row);
 RankRow rank_row_from_json(const nlohmann::json& report, const std::string& source);
 
 nlohmann::json matrix_to_json(const Eigen::Matrix3d& M);
+// Stage → milliseconds, in the stages' order ("total" last).
+nlohmann::json timing_json(const StageTimes& timing);
 
 // Writes `report` (indented) to `path` atomically, or to stdout for "-"; nothing for "".
 void write_report(const std::string& path, const nlohmann::json& report);

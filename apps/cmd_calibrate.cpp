@@ -1,0 +1,120 @@
+// `radmatch calibrate INPUT`: the lens of one camera (λ with its σ, the focal length, optionally
+// the distortion centre) from a video or a folder of its images (src/pipeline/calibrate.h).
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.h"
+#include "io/errors.h"
+#include "io/paths.h"
+#include "pipeline/calibrate.h"
+#include "progress.h"
+#include "report/calibrate_report.h"
+#include "report/report.h"
+
+namespace radmatch::cli {
+
+namespace {
+
+// "FROM:TO", "FROM:" or ":TO" (frame numbers, 0-based, TO inclusive).
+bool parse_frames(const std::string& text, FrameSelection* s) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  const auto number = [](const std::string& t, int* out) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    *out = std::stoi(t);
+    return true;
+  };
+  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+  if (!a.empty() && !number(a, &s->from)) return false;
+  if (!b.empty()) {
+    int to = 0;
+    if (!number(b, &to)) return false;
+    s->to = to;
+  }
+  return !(a.empty() && b.empty());
+}
+
+void print_calibration(std::ostream& out, const CalibrateResult& r) {
+  char line[512];
+  std::snprintf(line, sizeof line, "%s: %d views (%s), %d frames failed to decode; %d of %d neighbour pairs verified\n",
+                r.input.c_str(), r.frames_read, r.video ? "video" : "folder", r.frames_failed, r.pairs_verified,
+                r.pairs_verified + r.pairs_failed);
+  out << line;
+  std::snprintf(line, sizeof line, "tracks over 3 or more views: %d; %d observations adjusted; median track motion %.1f px\n",
+                r.tracks, r.observations, r.median_motion_px);
+  out << line;
+  if (!r.found) {
+    out << "no calibration: " << r.failure << "\n";
+    return;
+  }
+  std::snprintf(line, sizeof line, "lambda %.5f +- %s (lambda_px %.4g), focal %.1f px (%s), centre (%.1f, %.1f)%s, rms %.3f px\n",
+                r.lambda, r.lambda_sigma ? std::to_string(*r.lambda_sigma).substr(0, 6).c_str() : "?", r.lambda_px(),
+                r.focal_px, r.focal_source.c_str(), r.centre_px.x(), r.centre_px.y(), r.centre_fitted ? " fitted" : "",
+                r.rms_px);
+  out << line;
+  if (r.halves_lambda) {
+    std::snprintf(line, sizeof line, "halves: %.4f +- %.4f and %.4f +- %.4f\n", (*r.halves_lambda)[0],
+                  (*r.halves_sigma)[0], (*r.halves_lambda)[1], (*r.halves_sigma)[1]);
+    out << line;
+  }
+  out << (r.lambda_determined ? "lambda determined" : "lambda not determined: " + r.reason) << "\n";
+  std::snprintf(line, sizeof line, "time %.0f ms\n", total_ms(r.timing_ms));
+  out << line;
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app, Action& run) {
+  auto* cmd = app.add_subcommand(
+      "calibrate", "The lens of one camera from a video or a folder of its images: one lambda over many views");
+  struct Options {
+    std::string input, frames, center, matcher = "auto", json;
+    CalibrateOptions cal;
+    std::optional<double> focal;
+    uint64_t seed = 0;
+  };
+  auto o = std::make_shared<Options>();
+  cmd->add_option("INPUT", o->input, "A video file (any OpenCV/FFmpeg reads) or a folder of one camera's images")
+      ->required();
+  cmd->add_option("--every", o->cal.frames.every, "Use every Nth frame (default 1)")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--frames", o->frames, "FROM:TO, the frames to use (0-based, TO included; FROM: or :TO)");
+  cmd->add_option("--focal", o->focal, "The focal length in pixels, when known (default: EXIF, else estimated)")
+      ->check(finite_range(1e-9, 1e9));
+  cmd->add_option("--center", o->center, "X,Y: the distortion centre in pixels (default: the image centre)");
+  cmd->add_flag("--fit-center,--fit-centre", o->cal.fit_centre, "Estimate the distortion centre too");
+  cmd->add_option("--matcher", o->matcher, "Neighbouring views' matcher: auto (correlation, else SIFT), ncc, sift")
+      ->check(CLI::IsMember({"auto", "ncc", "sift"}));
+  cmd->add_option("--window", o->cal.window_views, "Views per bundle adjustment (longer inputs: several, pooled)")
+      ->check(CLI::Range(3, 100000));
+  cmd->add_option("--threshold", o->cal.outlier_px, "Observations farther than this (px) leave the adjustment")
+      ->check(finite_range(1e-6, 1e6));
+  cmd->add_option("--max-lambda-sigma", o->cal.max_lambda_sigma, "lambda is determined when its sigma is at most this")
+      ->check(finite_range(1e-9, 10));
+  cmd->add_option("--seed", o->seed, "RANSAC's random seed (same seed, same result)");
+  cmd->add_option("--json", o->json, "Write the report (README: calibrate's report) to FILE, or - for stdout");
+
+  run = [o]() {
+    CalibrateOptions cal = o->cal;
+    if (!o->frames.empty() && !parse_frames(o->frames, &cal.frames))
+      throw OptionError("frames", "'" + o->frames + "' is not FROM:TO");
+    if (!o->center.empty()) {
+      Eigen::Vector2d c;
+      if (!parse_point(o->center, &c)) throw OptionError("center", "'" + o->center + "' is not X,Y");
+      cal.centre_px = c;
+    }
+    cal.focal_px = o->focal;
+    cal.pair.matcher = o->matcher == "ncc" ? MatcherKind::Ncc : o->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
+    cal.pair.estimate.ransac.seed = o->seed;
+    if (!o->json.empty() && o->json != "-") refuse_overwriting_input(o->json, {o->input}, "--json " + o->json);
+    ProgressBar progress("calibrate");
+    cal.progress = [&progress](const std::string&, int done, int total) { progress.update(done, total); };
+    const CalibrateResult r = calibrate(o->input, cal);
+    progress.finish();
+    print_calibration(o->json == "-" ? std::cerr : std::cout, r);
+    write_report(o->json, calibrate_report_json(r));
+    return r.found ? kOk : kNoModel;
+  };
+}
+
+}  // namespace radmatch::cli

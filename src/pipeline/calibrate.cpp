@@ -1,0 +1,501 @@
+#include "pipeline/calibrate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <sstream>
+
+#include "geometry/rotation.h"
+#include "imaging/exif.h"
+#include "io/errors.h"
+#include "pipeline/calibrate_init.h"
+#include "refine/bundle_adjustment.h"
+
+namespace radmatch {
+
+void CalibrateOptions::check() const {
+  frames.check();
+  pair.check();
+  if (focal_px && !(std::isfinite(*focal_px) && *focal_px > 0)) throw OptionError("focal", "must be finite and positive");
+  if (centre_px && !centre_px->allFinite()) throw OptionError("center", "must be finite");
+  if (!(std::isfinite(centre_sigma) && centre_sigma >= 0)) throw OptionError("center_sigma", "must be 0 or more");
+  if (!(std::isfinite(max_lambda_sigma) && max_lambda_sigma > 0))
+    throw OptionError("max_lambda_sigma", "must be finite and positive");
+  if (min_track_views < 3) throw OptionError("min_track_views", "must be at least 3");
+  if (window_views < 3) throw OptionError("window", "must be at least 3 views");
+  if (!(std::isfinite(outlier_px) && outlier_px > 0)) throw OptionError("threshold", "must be finite and positive");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+// The tracks' observations in views [first, first + count), renumbered from 0; those with at
+// least min_views of them.
+std::vector<Track> window_tracks(const std::vector<Track>& tracks, int first, int count, int min_views) {
+  std::vector<Track> out;
+  for (const auto& t : tracks) {
+    Track w;
+    for (const auto& o : t.observations)
+      if (o.view >= first && o.view < first + count) w.observations.push_back({o.view - first, o.x});
+    if (static_cast<int>(w.observations.size()) >= min_views) out.push_back(std::move(w));
+  }
+  return out;
+}
+
+// The observations of points seen at least twice, in views with at least kMinViewObservations
+// of them (repeated until stable): a point seen once, or a view held by a handful of points,
+// leaves the joint covariance rank-deficient.
+constexpr int kMinViewObservations = 8;
+std::vector<BundleObservation> well_constrained(std::vector<BundleObservation> obs, size_t n_points, size_t n_views) {
+  for (bool changed = true; changed;) {
+    std::vector<int> per_point(n_points, 0), per_view(n_views, 0);
+    for (const auto& o : obs) ++per_point[o.point], ++per_view[o.view];
+    const size_t before = obs.size();
+    std::erase_if(obs, [&](const BundleObservation& o) {
+      return per_point[o.point] < 2 || per_view[o.view] < kMinViewObservations;
+    });
+    changed = obs.size() != before;
+  }
+  return obs;
+}
+
+// Points whose rays from the views that see them meet at less than this angle (degrees) stay
+// out of the adjustment that gives σ: a point near the direction of motion has a depth no view
+// fixes, and its null direction would make the joint covariance rank-deficient.
+constexpr double kMinParallaxDeg = 0.5;
+
+// The largest angle (degrees) between the rays to X from the state's views that see track t.
+double parallax_deg(const Track& track, const InitialReconstruction& rec, const BundleState& state,
+                    const Eigen::Vector3d& X) {
+  std::vector<Eigen::Vector3d> dirs;
+  for (const auto& o : track.observations) {
+    if (!rec.placed[o.view]) continue;
+    const auto& pose = state.poses[o.view];
+    dirs.push_back((X + rotation_of(pose.rotation).transpose() * pose.translation).normalized());
+  }
+  double best = 0.0;
+  for (size_t i = 0; i < dirs.size(); ++i)
+    for (size_t j = i + 1; j < dirs.size(); ++j) best = std::max(best, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
+  return best * 180.0 / M_PI;
+}
+
+// Every observation of a triangulated track in a placed view that the state reprojects within
+// max_px, of points whose rays meet at kMinParallaxDeg or more.
+std::vector<BundleObservation> observations_within(const std::vector<Track>& tracks, const InitialReconstruction& rec,
+                                                   const BundleState& state, const ImageFrame& frame, double max_px) {
+  std::vector<BundleObservation> out;
+  for (size_t t = 0; t < tracks.size(); ++t) {
+    if (!rec.triangulated[t] || parallax_deg(tracks[t], rec, state, state.points[t]) < kMinParallaxDeg) continue;
+    for (const auto& o : tracks[t].observations) {
+      if (!rec.placed[o.view]) continue;
+      const auto& pose = state.poses[o.view];
+      const Eigen::Vector3d p = rotation_of(pose.rotation) * state.points[t] + pose.translation;
+      Eigen::Vector2d x;
+      const Eigen::Vector2d x_n = frame.normalize(o.x);
+      if (!project_division(p, state.lambda, state.focal, state.centre, &x)) continue;
+      if ((x - x_n).norm() * frame.scale <= max_px) out.push_back({o.view, static_cast<int>(t), x_n});
+    }
+  }
+  return well_constrained(std::move(out), state.points.size(), state.poses.size());
+}
+
+// The state seen from view r: its pose becomes the identity and view s's translation unit length.
+BundleState rebased(const BundleState& state, int r, int s) {
+  BundleState out = state;
+  const Eigen::Matrix3d R0 = rotation_of(state.poses[r].rotation);
+  const Eigen::Vector3d t0 = state.poses[r].translation;
+  for (auto& X : out.points) X = R0 * X + t0;
+  for (auto& pose : out.poses) {
+    const Eigen::Matrix3d R = rotation_of(pose.rotation) * R0.transpose();
+    pose.translation = pose.translation - R * t0;
+    pose.rotation = angle_axis_of(R);
+  }
+  const double k = out.poses[s].translation.norm();
+  if (k > 1e-12) {
+    for (auto& X : out.points) X /= k;
+    for (auto& pose : out.poses) pose.translation /= k;
+  }
+  return out;
+}
+
+BundleOptions bundle_options(const CalibrateOptions& o, const ImageFrame& frame, bool covariance) {
+  BundleOptions b;
+  b.scale_px = frame.scale;
+  b.loss_px = 1.0;
+  b.fit_centre = o.fit_centre;
+  b.centre_sigma = o.fit_centre ? 0.0 : o.centre_sigma;
+  b.lambda_min = o.lambda_min;
+  b.lambda_max = o.lambda_max;
+  b.covariance = covariance;
+  return b;
+}
+
+struct WindowFit {
+  bool ok = false;
+  std::string failure;
+  InitialReconstruction rec;
+  std::vector<BundleObservation> observations;
+  BundleResult ba;
+};
+
+// One window: the best of the starts by the observations it explains within outlier_px, then
+// the adjustment once more on those with the covariance.
+WindowFit fit_window(const std::vector<Track>& tracks, int n_views, const ImageFrame& frame,
+                     const std::vector<std::pair<double, double>>& starts, const CalibrateOptions& o) {
+  WindowFit best;
+  int best_inliers = -1;
+  double best_cost = 0.0;
+  std::string failure = "no start";
+  for (const auto& [lambda0, focal0] : starts) {
+    auto rec = initial_reconstruction(tracks, n_views, frame, lambda0, focal0, &failure);
+    if (!rec) continue;
+    BundleOptions b = bundle_options(o, frame, false);
+    b.fixed_view = rec->fixed_view;
+    b.scale_view = rec->scale_view;
+    BundleResult ba = bundle_adjust(rec->observations, rec->state, b);
+    if (!ba.usable) {
+      failure = "the adjustment did not converge";
+      continue;
+    }
+    const auto within = observations_within(tracks, *rec, ba.state, frame, o.outlier_px);
+    const int inliers = static_cast<int>(within.size());
+    if (inliers > best_inliers || (inliers == best_inliers && ba.final_cost < best_cost)) {
+      best_inliers = inliers;
+      best_cost = ba.final_cost;
+      best.rec = std::move(*rec);
+      best.ba = std::move(ba);
+      best.observations = within;
+      best.ok = true;
+    }
+  }
+  if (!best.ok) {
+    best.failure = failure;
+    return best;
+  }
+  // The gauge on views that stayed in: the first holds its pose, the last its distance.
+  int first = static_cast<int>(best.rec.placed.size()), last = -1;
+  for (const auto& ob : best.observations) first = std::min(first, ob.view), last = std::max(last, ob.view);
+  if (last <= first) {
+    best.ok = false;
+    best.failure = "too few views keep enough observations";
+    return best;
+  }
+  BundleOptions b = bundle_options(o, frame, true);
+  b.fixed_view = first;
+  b.scale_view = last;
+  best.ba = bundle_adjust(best.observations, rebased(best.ba.state, first, last), b);
+  best.ok = best.ba.usable;
+  if (!best.ok) best.failure = "the adjustment did not converge";
+  return best;
+}
+
+// λ of the views [from, to) of a fitted window alone: the observations of those views, the
+// state rebased on the first placed one. None when too few views or observations remain.
+std::optional<BundleResult> refit_views(const WindowFit& fit, int from, int to, const ImageFrame& frame,
+                                        const CalibrateOptions& o) {
+  std::vector<int> placed;
+  for (int v = from; v < to; ++v)
+    if (fit.rec.placed[v]) placed.push_back(v);
+  if (placed.size() < 3) return std::nullopt;
+  std::vector<BundleObservation> obs;
+  for (const auto& ob : fit.observations)
+    if (ob.view >= from && ob.view < to) obs.push_back(ob);
+  obs = well_constrained(std::move(obs), fit.rec.state.points.size(), fit.rec.state.poses.size());
+  if (obs.size() < 50) return std::nullopt;
+  BundleOptions b = bundle_options(o, frame, true);
+  b.fixed_view = placed.front();
+  b.scale_view = placed.back();
+  BundleResult r = bundle_adjust(obs, rebased(fit.ba.state, placed.front(), placed.back()), b);
+  if (!r.usable) return std::nullopt;
+  return r;
+}
+
+// The starts of the first window: λ0 and f0 (normalised) on a grid, or the known focal length.
+std::vector<std::pair<double, double>> start_grid(std::optional<double> focal_n) {
+  std::vector<std::pair<double, double>> starts;
+  const std::vector<double> lambdas = {0.0, -0.3};
+  const std::vector<double> focals = focal_n ? std::vector<double>{*focal_n} : std::vector<double>{0.7, 1.1, 1.8};
+  for (double f : focals)
+    for (double l : lambdas) starts.emplace_back(l, f);
+  return starts;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+// Inverse-variance mean of estimates with σ's; its σ and the weighted standard error of the
+// spread (K ≥ 2).
+struct Pooled {
+  double value = 0.0, sigma = 0.0, spread = 0.0;
+};
+Pooled pool(const std::vector<std::pair<double, double>>& estimates) {
+  Pooled p;
+  double sw = 0.0, swx = 0.0;
+  for (const auto& [x, s] : estimates) {
+    const double w = 1.0 / std::max(s * s, 1e-12);
+    sw += w;
+    swx += w * x;
+  }
+  p.value = swx / sw;
+  p.sigma = std::sqrt(1.0 / sw);
+  if (estimates.size() >= 2) {
+    double ss = 0.0;
+    for (const auto& [x, s] : estimates) ss += (x - p.value) * (x - p.value) / std::max(s * s, 1e-12);
+    p.spread = std::sqrt(ss / ((estimates.size() - 1) * sw));
+  }
+  return p;
+}
+
+}  // namespace
+
+void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::optional<double> focal_guess,
+                           const CalibrateOptions& o, CalibrateResult* result) {
+  CalibrateResult& r = *result;
+  const ImageFrame& frame = r.frame;
+  const auto t0 = Clock::now();
+  r.tracks = static_cast<int>(tracks.size());
+  if (static_cast<int>(r.views.size()) < n_views) r.views.resize(n_views);
+
+  std::vector<double> motion;
+  for (const auto& t : tracks) {
+    double m = 0.0;
+    for (const auto& ob : t.observations) m = std::max(m, (ob.x - t.observations.front().x).norm());
+    motion.push_back(m);
+  }
+  r.median_motion_px = median(motion);
+  r.centre_fitted = o.fit_centre;
+
+  const std::optional<double> focal_n = focal_guess ? std::optional<double>(*focal_guess / frame.scale) : std::nullopt;
+  // Windows of consecutive views. A window ends early where its views stop being placed (the
+  // tracks broke: a cut, a blur, a matcher that changed detector): the next starts there.
+  std::vector<WindowFit> fits;
+  std::vector<std::pair<double, double>> window_lambdas;  // (λ, σ) of the windows that gave one
+  std::optional<std::pair<double, double>> previous;
+  for (int first = 0; first + 3 <= n_views;) {
+    int count = std::min(o.window_views, n_views - first);
+    if (n_views - first - count < 3) count = n_views - first;  // no tail too short to adjust
+    const auto wt = window_tracks(tracks, first, count, o.min_track_views);
+    std::vector<std::pair<double, double>> starts;
+    if (previous) starts.push_back(*previous);
+    else starts = start_grid(focal_n);
+    WindowFit fit = fit_window(wt, count, frame, starts, o);
+    if (!fit.ok && previous) fit = fit_window(wt, count, frame, start_grid(focal_n), o);
+    CalibrateWindow cw;
+    cw.first_view = first;
+    cw.tracks = static_cast<int>(wt.size());
+    int advance = count;
+    if (fit.ok) {
+      int last_placed = 0;
+      for (int v = 0; v < count; ++v)
+        if (fit.rec.placed[v]) last_placed = v;
+      advance = std::max(3, last_placed + 1);
+      cw.placed = static_cast<int>(std::count(fit.rec.placed.begin(), fit.rec.placed.end(), true));
+      cw.observations = static_cast<int>(fit.observations.size());
+      cw.lambda = fit.ba.state.lambda;
+      cw.focal = fit.ba.state.focal;
+      cw.rms_px = fit.ba.residual_sigma_px;
+      cw.lambda_sigma = fit.ba.lambda_sigma;
+      previous = std::make_pair(fit.ba.state.lambda, fit.ba.state.focal);
+      if (fit.ba.lambda_sigma) window_lambdas.emplace_back(fit.ba.state.lambda, *fit.ba.lambda_sigma);
+      // Per-view residuals.
+      std::vector<double> sum2(count, 0.0);
+      std::vector<int> n(count, 0);
+      for (size_t i = 0; i < fit.observations.size(); ++i) {
+        const int v = fit.observations[i].view;
+        sum2[v] += fit.ba.residual_px[i] * fit.ba.residual_px[i];
+        ++n[v];
+      }
+      for (int v = 0; v < count; ++v) {
+        auto& view = r.views[first + v];
+        view.used = fit.rec.placed[v] && n[v] > 0;
+        view.observations = n[v];
+        view.rms_px = n[v] ? std::sqrt(sum2[v] / n[v]) : 0.0;
+      }
+      r.observations += cw.observations;
+    } else {
+      cw.failure = fit.failure;
+    }
+    cw.views = std::min(advance, count);
+    r.windows.push_back(cw);
+    fits.push_back(std::move(fit));
+    first += advance;
+    if (o.progress) o.progress("adjust", first, n_views);
+  }
+  r.timing_ms.emplace_back("adjust", ms_since(t0));
+
+  // The estimate: the one window, or the windows pooled.
+  const WindowFit* single = fits.size() == 1 && fits[0].ok ? &fits[0] : nullptr;
+  if (single) {
+    const BundleResult& ba = single->ba;
+    r.found = true;
+    r.lambda = ba.state.lambda;
+    r.focal_px = ba.state.focal * frame.scale;
+    r.focal_sigma_px = ba.focal_sigma ? std::optional<double>(*ba.focal_sigma * frame.scale) : std::nullopt;
+    r.centre_px = frame.center + frame.scale * ba.state.centre;
+    if (o.fit_centre && ba.centre_sigma) r.centre_sigma_px = *ba.centre_sigma * frame.scale;
+    r.rms_px = ba.residual_sigma_px;
+    r.lambda_sigma_covariance = ba.lambda_sigma;
+    r.lambda_sigma_fit = ba.lambda_sigma_fit ? ba.lambda_sigma_fit : ba.lambda_sigma;
+    if (!ba.lambda_sigma) r.reason = ba.covariance_failure;
+  } else if (!window_lambdas.empty()) {
+    const Pooled p = pool(window_lambdas);
+    r.found = true;
+    r.lambda = p.value;
+    r.lambda_sigma_covariance = p.sigma;
+    r.lambda_sigma_fit = p.sigma;
+    std::vector<double> focals, rms;
+    for (const auto& f : fits)
+      if (f.ok) focals.push_back(f.ba.state.focal), rms.push_back(f.ba.residual_sigma_px);
+    r.focal_px = median(focals) * frame.scale;
+    r.centre_px = frame.center;
+    r.rms_px = median(rms);
+    if (window_lambdas.size() >= 2) r.lambda_sigma_spread = p.spread;
+  } else {
+    r.failure = fits.empty() ? "no views" : fits.front().failure;
+    return;
+  }
+
+  // Halves: the views' first and second half (one window), or the windows' (several).
+  const auto t1 = Clock::now();
+  std::optional<std::pair<double, double>> half_a, half_b;
+  if (single) {
+    const int mid = n_views / 2;
+    const auto a = refit_views(*single, 0, mid, frame, o);
+    const auto b = refit_views(*single, mid, n_views, frame, o);
+    if (a && a->lambda_sigma) half_a = std::make_pair(a->state.lambda, *a->lambda_sigma);
+    if (b && b->lambda_sigma) half_b = std::make_pair(b->state.lambda, *b->lambda_sigma);
+  } else if (window_lambdas.size() >= 2) {
+    const size_t mid = window_lambdas.size() / 2;
+    const Pooled a = pool({window_lambdas.begin(), window_lambdas.begin() + mid});
+    const Pooled b = pool({window_lambdas.begin() + mid, window_lambdas.end()});
+    half_a = std::make_pair(a.value, a.sigma);
+    half_b = std::make_pair(b.value, b.sigma);
+  }
+  r.timing_ms.emplace_back("halves", ms_since(t1));
+  if (half_a && half_b) {
+    r.halves_lambda = std::array<double, 2>{half_a->first, half_b->first};
+    r.halves_sigma = std::array<double, 2>{half_a->second, half_b->second};
+    if (single) r.lambda_sigma_spread = 0.5 * std::abs(half_a->first - half_b->first);
+  }
+  if (r.lambda_sigma_covariance)
+    r.lambda_sigma = std::max(*r.lambda_sigma_covariance, r.lambda_sigma_spread.value_or(0.0));
+
+  // Determined?
+  r.lambda_determined = false;
+  if (r.median_motion_px < o.min_motion_px) {
+    r.reason = "the camera does not move: the tracks' median motion is " + fixed(r.median_motion_px, 2) + " px";
+  } else if (!r.lambda_sigma) {
+    if (r.reason.empty()) r.reason = "no standard deviation of lambda";
+  } else if (!half_a || !half_b) {
+    r.reason = "too few views to compare the two halves of the input";
+  } else if (*r.lambda_sigma > o.max_lambda_sigma) {
+    r.reason = "sigma(lambda) " + fixed(*r.lambda_sigma, 4) + " > " + fixed(o.max_lambda_sigma, 2) +
+               ": the views do not fix the distortion";
+  } else if (std::abs(half_a->first - half_b->first) >
+             3.0 * std::hypot(half_a->second, half_b->second) + o.max_lambda_sigma) {
+    r.reason = "the first and second halves of the views disagree about lambda: " + fixed(half_a->first, 3) + " +- " +
+               fixed(half_a->second, 3) + " against " + fixed(half_b->first, 3) + " +- " + fixed(half_b->second, 3);
+  } else {
+    r.lambda_determined = true;
+  }
+}
+
+CalibrateResult calibrate(const std::string& input, const CalibrateOptions& options) {
+  options.check();
+  const auto t0 = Clock::now();
+  CalibrateResult r;
+  r.input = input;
+  auto source = open_frames(input, options.frames);
+  r.video = source->is_video();
+
+  PairOptions po = options.pair;
+  po.estimate.model = ModelRequest::F;
+  po.estimate.second_motion = false;
+  po.guided = false;
+  TrackBuilder builder;
+  std::unique_ptr<ImageFeatures> previous;
+  std::optional<double> exif_focal;
+  double match_ms = 0.0;
+  const int total = source->frame_count() ? (*source->frame_count() - options.frames.from + options.frames.every - 1) /
+                                                std::max(1, options.frames.every)
+                                          : 0;
+  while (auto image = source->next()) {
+    const int v = static_cast<int>(r.views.size());
+    if (v == 0) {
+      r.frame = ImageFrame::for_image(image->grey.cols, image->grey.rows, options.centre_px);
+      if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
+    } else if (image->grey.cols != r.frame.width || image->grey.rows != r.frame.height) {
+      throw InputError(image->path + ": " + std::to_string(image->grey.cols) + "x" + std::to_string(image->grey.rows) +
+                       ", not the " + std::to_string(r.frame.width) + "x" + std::to_string(r.frame.height) +
+                       " of the first view: calibrate takes the views of one camera");
+    }
+    CalibrateView view;
+    view.name = image->path;
+    view.frame = source->index();
+    r.views.push_back(view);
+    auto current = std::make_unique<ImageFeatures>(std::move(*image), po);
+    if (previous) {
+      const auto tm = Clock::now();
+      const PairOutcome outcome = match_pair(*previous, *current, po);
+      match_ms += ms_since(tm);
+      // The reported attempt's verified matches, and those of a correlation attempt that SIFT
+      // replaced: its corners continue the tracks of the pairs before and after.
+      int verified = 0;
+      std::vector<const PairAttempt*> attempts = {&outcome.result};
+      for (const auto& a : outcome.abandoned) attempts.push_back(&a);
+      for (const PairAttempt* at : attempts) {
+        const ModelEstimate* model = at->estimate.found ? at->estimate.reported_model() : nullptr;
+        if (!model) continue;
+        // The keypoints themselves (not NCC's sub-pixel shift of image 2's, which aligns it to
+        // the previous view's corner): one position per corner and view, whichever pair saw it.
+        const int64_t detector = at->matcher == MatcherKind::Sift ? int64_t{1} << 32 : 0;
+        std::vector<Eigen::Vector2d> xa, xb;
+        std::vector<int64_t> ka, kb;
+        for (int i : model->inlier_indices) {
+          const PutativeMatch& m = at->putative[i];
+          xa.push_back(at->k1[m.i1].px);
+          xb.push_back(at->k2[m.i2].px);
+          ka.push_back(detector + m.i1);
+          kb.push_back(detector + m.i2);
+        }
+        builder.add_matches(v - 1, v, xa, xb, ka, kb);
+        if (at == &outcome.result) verified = static_cast<int>(xa.size());
+      }
+      r.views[v - 1].matches_next = verified;
+      ++(verified > 0 ? r.pairs_verified : r.pairs_failed);
+      builder.forget_views_before(v);
+    }
+    previous = std::move(current);
+    if (options.progress) options.progress("match", v + 1, total);
+  }
+  r.frames_read = static_cast<int>(r.views.size());
+  r.frames_failed = source->failed_frames();
+  r.timing_ms.emplace_back("match", match_ms);
+  r.timing_ms.emplace_back("read_detect", ms_since(t0) - match_ms);
+  if (r.views.size() < 3) {
+    r.failure = "fewer than three views";
+  } else {
+    std::optional<double> focal = options.focal_px;
+    r.focal_source = focal ? "option" : exif_focal ? "exif_35mm" : "data";
+    if (!focal) focal = exif_focal;
+    calibrate_from_tracks(builder.tracks(options.min_track_views), static_cast<int>(r.views.size()), focal, options, &r);
+  }
+  r.timing_ms.emplace_back("total", ms_since(t0));
+  return r;
+}
+
+}  // namespace radmatch
