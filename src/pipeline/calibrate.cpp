@@ -22,6 +22,7 @@ void CalibrateOptions::check() const {
   if (!(std::isfinite(centre_sigma) && centre_sigma >= 0)) throw OptionError("center_sigma", "must be 0 or more");
   if (!(std::isfinite(max_lambda_sigma) && max_lambda_sigma > 0))
     throw OptionError("max_lambda_sigma", "must be finite and positive");
+  if (link_gap < 1 || link_gap > 5) throw OptionError("link_gap", "must be 1 to 5");
   if (min_track_views < 3) throw OptionError("min_track_views", "must be at least 3");
   if (window_views < 3) throw OptionError("window", "must be at least 3 views");
   if (!(std::isfinite(outlier_px) && outlier_px > 0)) throw OptionError("threshold", "must be finite and positive");
@@ -225,7 +226,7 @@ std::optional<BundleResult> refit_views(const WindowFit& fit, int from, int to, 
 std::vector<std::pair<double, double>> start_grid(std::optional<double> focal_n) {
   std::vector<std::pair<double, double>> starts;
   const std::vector<double> lambdas = {0.0, -0.3};
-  const std::vector<double> focals = focal_n ? std::vector<double>{*focal_n} : std::vector<double>{0.7, 1.1, 1.8};
+  const std::vector<double> focals = focal_n ? std::vector<double>{*focal_n} : std::vector<double>{0.7, 1.0, 1.5};
   for (double f : focals)
     for (double l : lambdas) starts.emplace_back(l, f);
   return starts;
@@ -260,6 +261,34 @@ Pooled pool(const std::vector<std::pair<double, double>>& estimates) {
   return p;
 }
 
+// The verified matches of a pair (its reported attempt's, and those of a correlation attempt that
+// SIFT replaced: its corners continue the tracks of the pairs before and after) into the tracks;
+// the reported attempt's count.
+int add_verified_matches(const PairOutcome& outcome, int view_a, int view_b, TrackBuilder* builder) {
+  int verified = 0;
+  std::vector<const PairAttempt*> attempts = {&outcome.result};
+  for (const auto& a : outcome.abandoned) attempts.push_back(&a);
+  for (const PairAttempt* at : attempts) {
+    const ModelEstimate* model = at->estimate.found ? at->estimate.reported_model() : nullptr;
+    if (!model) continue;
+    // The keypoints themselves (not NCC's sub-pixel shift of image 2's, which aligns it to the
+    // other view's corner): one position per corner and view, whichever pair saw it.
+    const int64_t detector = at->matcher == MatcherKind::Sift ? int64_t{1} << 32 : 0;
+    std::vector<Eigen::Vector2d> xa, xb;
+    std::vector<int64_t> ka, kb;
+    for (int i : model->inlier_indices) {
+      const PutativeMatch& m = at->putative[i];
+      xa.push_back(at->k1[m.i1].px);
+      xb.push_back(at->k2[m.i2].px);
+      ka.push_back(detector + m.i1);
+      kb.push_back(detector + m.i2);
+    }
+    builder->add_matches(view_a, view_b, xa, xb, ka, kb);
+    if (at == &outcome.result) verified = static_cast<int>(xa.size());
+  }
+  return verified;
+}
+
 }  // namespace
 
 void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::optional<double> focal_guess,
@@ -278,6 +307,13 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   }
   r.median_motion_px = median(motion);
   r.centre_fitted = o.fit_centre;
+  if (tracks.empty() || r.median_motion_px < o.min_motion_px) {
+    r.failure = tracks.empty() ? "no point was tracked over " + std::to_string(o.min_track_views) + " views"
+                               : "the camera does not move: the tracks' median motion is " +
+                                     fixed(r.median_motion_px, 2) + " px";
+    r.reason = r.failure;
+    return;
+  }
 
   const std::optional<double> focal_n = focal_guess ? std::optional<double>(*focal_guess / frame.scale) : std::nullopt;
   // Windows of consecutive views. A window ends early where its views stop being placed (the
@@ -396,9 +432,7 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
 
   // Determined?
   r.lambda_determined = false;
-  if (r.median_motion_px < o.min_motion_px) {
-    r.reason = "the camera does not move: the tracks' median motion is " + fixed(r.median_motion_px, 2) + " px";
-  } else if (!r.lambda_sigma) {
+  if (!r.lambda_sigma) {
     if (r.reason.empty()) r.reason = "no standard deviation of lambda";
   } else if (!half_a || !half_b) {
     r.reason = "too few views to compare the two halves of the input";
@@ -427,7 +461,7 @@ CalibrateResult calibrate(const std::string& input, const CalibrateOptions& opti
   po.estimate.second_motion = false;
   po.guided = false;
   TrackBuilder builder;
-  std::unique_ptr<ImageFeatures> previous;
+  std::vector<std::unique_ptr<ImageFeatures>> recent;  // the last link_gap views
   std::optional<double> exif_focal;
   double match_ms = 0.0;
   const int total = source->frame_count() ? (*source->frame_count() - options.frames.from + options.frames.every - 1) /
@@ -448,38 +482,21 @@ CalibrateResult calibrate(const std::string& input, const CalibrateOptions& opti
     view.frame = source->index();
     r.views.push_back(view);
     auto current = std::make_unique<ImageFeatures>(std::move(*image), po);
-    if (previous) {
+    // The view before (its verified matches make the tracks) and, with link_gap 2, the one
+    // before that (bridging a pair that failed, and lengthening the tracks).
+    for (int gap = 1; gap <= options.link_gap && gap <= static_cast<int>(recent.size()); ++gap) {
       const auto tm = Clock::now();
-      const PairOutcome outcome = match_pair(*previous, *current, po);
+      const PairOutcome outcome = match_pair(*recent[recent.size() - gap], *current, po);
       match_ms += ms_since(tm);
-      // The reported attempt's verified matches, and those of a correlation attempt that SIFT
-      // replaced: its corners continue the tracks of the pairs before and after.
-      int verified = 0;
-      std::vector<const PairAttempt*> attempts = {&outcome.result};
-      for (const auto& a : outcome.abandoned) attempts.push_back(&a);
-      for (const PairAttempt* at : attempts) {
-        const ModelEstimate* model = at->estimate.found ? at->estimate.reported_model() : nullptr;
-        if (!model) continue;
-        // The keypoints themselves (not NCC's sub-pixel shift of image 2's, which aligns it to
-        // the previous view's corner): one position per corner and view, whichever pair saw it.
-        const int64_t detector = at->matcher == MatcherKind::Sift ? int64_t{1} << 32 : 0;
-        std::vector<Eigen::Vector2d> xa, xb;
-        std::vector<int64_t> ka, kb;
-        for (int i : model->inlier_indices) {
-          const PutativeMatch& m = at->putative[i];
-          xa.push_back(at->k1[m.i1].px);
-          xb.push_back(at->k2[m.i2].px);
-          ka.push_back(detector + m.i1);
-          kb.push_back(detector + m.i2);
-        }
-        builder.add_matches(v - 1, v, xa, xb, ka, kb);
-        if (at == &outcome.result) verified = static_cast<int>(xa.size());
+      const int verified = add_verified_matches(outcome, v - gap, v, &builder);
+      if (gap == 1) {
+        r.views[v - 1].matches_next = verified;
+        ++(verified > 0 ? r.pairs_verified : r.pairs_failed);
       }
-      r.views[v - 1].matches_next = verified;
-      ++(verified > 0 ? r.pairs_verified : r.pairs_failed);
-      builder.forget_views_before(v);
     }
-    previous = std::move(current);
+    builder.forget_views_before(v - options.link_gap);
+    recent.push_back(std::move(current));
+    if (static_cast<int>(recent.size()) > options.link_gap) recent.erase(recent.begin());
     if (options.progress) options.progress("match", v + 1, total);
   }
   r.frames_read = static_cast<int>(r.views.size());

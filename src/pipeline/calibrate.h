@@ -38,6 +38,7 @@ struct CalibrateOptions {
   double centre_sigma = 0.02;                   // held centre's uncertainty, normalised units
   double max_lambda_sigma = 0.02;
   int min_track_views = 3;
+  int link_gap = 2;                             // each view is matched with the link_gap views before it
   int window_views = 100;                       // views per bundle adjustment
   double outlier_px = 3.0;                      // observations beyond this leave the adjustment
   double min_motion_px = 2.0;                   // median track motion below this: a static camera

@@ -152,7 +152,6 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
       object.emplace_back(X.x(), X.y(), X.z());
       image.emplace_back(r->x(), r->y());
     }
-    if (getenv("RADMATCH_DEBUG")) fprintf(stderr, "view %d: %zu points for PnP\n", v, object.size());
     if (static_cast<int>(object.size()) < kMinPnp) continue;
     // The previous placed view's pose as the guess: video views are close.
     int prev = v - 1;
@@ -163,7 +162,6 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
     std::vector<int> inliers;
     const bool ok = cv::solvePnPRansac(object, image, cv::Mat::eye(3, 3, CV_64F), cv::Mat(), rvec, tvec, true, 200,
                                        static_cast<float>(4.0 / px_per_ray), 0.999, inliers, cv::SOLVEPNP_ITERATIVE);
-    if (getenv("RADMATCH_DEBUG")) fprintf(stderr, "view %d: pnp %d, %zu inliers\n", v, (int)ok, inliers.size());
     if (!ok || static_cast<int>(inliers.size()) < kMinPnp) continue;
     std::vector<cv::Point3d> obj_in;
     std::vector<cv::Point2d> img_in;

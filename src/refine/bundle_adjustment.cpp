@@ -7,8 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <memory>
 
 namespace radmatch {
@@ -144,10 +142,6 @@ std::optional<Eigen::MatrixXd> intrinsics_covariance(ceres::Problem& problem, co
   const Eigen::VectorXd d = S.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd Sn = d.asDiagonal() * S * d.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Sn);
-  if (getenv("RADMATCH_DEBUG")) {
-    fprintf(stderr, "J %d x %d (nc %d); eig min %g max %g\n", J.num_rows, J.num_cols, nc, eig.eigenvalues()[0], eig.eigenvalues()[nc-1]);
-    for (int k = 0; k < 3; ++k) { Eigen::VectorXd e = eig.eigenvectors().col(k); int i; e.cwiseAbs().maxCoeff(&i); fprintf(stderr, " ev%d %g: max at %d (%g), lambda %g focal %g\n", k, eig.eigenvalues()[k], i, e[i], e[0], e[1]); }
-  }
   if (eig.info() != Eigen::Success || !(eig.eigenvalues()[0] > 1e-12 * eig.eigenvalues()[nc - 1])) return std::nullopt;
   const Eigen::MatrixXd inv_n =
       eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
