@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <future>
 #include <sstream>
 
 #include "geometry/rotation.h"
@@ -54,63 +55,6 @@ std::vector<Track> window_tracks(const std::vector<Track>& tracks, int first, in
   return out;
 }
 
-// The observations of points seen at least twice, in views with at least kMinViewObservations
-// of them (repeated until stable): a point seen once, or a view held by a handful of points,
-// leaves the joint covariance rank-deficient.
-constexpr int kMinViewObservations = 8;
-std::vector<BundleObservation> well_constrained(std::vector<BundleObservation> obs, size_t n_points, size_t n_views) {
-  for (bool changed = true; changed;) {
-    std::vector<int> per_point(n_points, 0), per_view(n_views, 0);
-    for (const auto& o : obs) ++per_point[o.point], ++per_view[o.view];
-    const size_t before = obs.size();
-    std::erase_if(obs, [&](const BundleObservation& o) {
-      return per_point[o.point] < 2 || per_view[o.view] < kMinViewObservations;
-    });
-    changed = obs.size() != before;
-  }
-  return obs;
-}
-
-// Points whose rays from the views that see them meet at less than this angle (degrees) stay
-// out of the adjustment that gives σ: a point near the direction of motion has a depth no view
-// fixes, and its null direction would make the joint covariance rank-deficient.
-constexpr double kMinParallaxDeg = 0.5;
-
-// The largest angle (degrees) between the rays to X from the state's views that see track t.
-double parallax_deg(const Track& track, const InitialReconstruction& rec, const BundleState& state,
-                    const Eigen::Vector3d& X) {
-  std::vector<Eigen::Vector3d> dirs;
-  for (const auto& o : track.observations) {
-    if (!rec.placed[o.view]) continue;
-    const auto& pose = state.poses[o.view];
-    dirs.push_back((X + rotation_of(pose.rotation).transpose() * pose.translation).normalized());
-  }
-  double best = 0.0;
-  for (size_t i = 0; i < dirs.size(); ++i)
-    for (size_t j = i + 1; j < dirs.size(); ++j) best = std::max(best, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
-  return best * 180.0 / M_PI;
-}
-
-// Every observation of a triangulated track in a placed view that the state reprojects within
-// max_px, of points whose rays meet at kMinParallaxDeg or more.
-std::vector<BundleObservation> observations_within(const std::vector<Track>& tracks, const InitialReconstruction& rec,
-                                                   const BundleState& state, const ImageFrame& frame, double max_px) {
-  std::vector<BundleObservation> out;
-  for (size_t t = 0; t < tracks.size(); ++t) {
-    if (!rec.triangulated[t] || parallax_deg(tracks[t], rec, state, state.points[t]) < kMinParallaxDeg) continue;
-    for (const auto& o : tracks[t].observations) {
-      if (!rec.placed[o.view]) continue;
-      const auto& pose = state.poses[o.view];
-      const Eigen::Vector3d p = rotation_of(pose.rotation) * state.points[t] + pose.translation;
-      Eigen::Vector2d x;
-      const Eigen::Vector2d x_n = frame.normalize(o.x);
-      if (!project_division(p, state.lambda, state.focal, state.centre, &x)) continue;
-      if ((x - x_n).norm() * frame.scale <= max_px) out.push_back({o.view, static_cast<int>(t), x_n});
-    }
-  }
-  return well_constrained(std::move(out), state.points.size(), state.poses.size());
-}
-
 // The state seen from view r: its pose becomes the identity and view s's translation unit length.
 BundleState rebased(const BundleState& state, int r, int s) {
   BundleState out = state;
@@ -154,29 +98,53 @@ struct WindowFit {
 // the adjustment once more on those with the covariance.
 WindowFit fit_window(const std::vector<Track>& tracks, int n_views, const ImageFrame& frame,
                      const std::vector<std::pair<double, double>>& starts, const CalibrateOptions& o) {
-  WindowFit best;
-  int best_inliers = -1;
-  double best_cost = 0.0;
-  std::string failure = "no start";
-  for (const auto& [lambda0, focal0] : starts) {
-    auto rec = initial_reconstruction(tracks, n_views, frame, lambda0, focal0, &failure);
-    if (!rec) continue;
+  // Each start on its own (in parallel, two at a time): its reconstruction and adjustment.
+  struct Tried {
+    std::optional<InitialReconstruction> rec;
+    BundleResult ba;
+    std::vector<BundleObservation> within;
+    std::string failure;
+  };
+  const auto attempt = [&](double lambda0, double focal0) {
+    Tried t;
     BundleOptions b = bundle_options(o, frame, false);
-    b.fixed_view = rec->fixed_view;
-    b.scale_view = rec->scale_view;
-    BundleResult ba = bundle_adjust(rec->observations, rec->state, b);
-    if (!ba.usable) {
-      failure = "the adjustment did not converge";
+    t.rec = initial_reconstruction(tracks, n_views, frame, lambda0, focal0, b, &t.failure);
+    if (!t.rec) return t;
+    b.fixed_view = t.rec->fixed_view;
+    b.scale_view = t.rec->scale_view;
+    t.ba = bundle_adjust(t.rec->observations, t.rec->state, b);
+    if (!t.ba.usable) {
+      t.failure = "the adjustment did not converge";
+      t.rec.reset();
+      return t;
+    }
+    t.within = observations_within(tracks, *t.rec, t.ba.state, frame, o.outlier_px);
+    return t;
+  };
+  std::vector<Tried> tried(starts.size());
+  for (size_t i = 0; i < starts.size(); i += 2) {
+    auto second = i + 1 < starts.size()
+                      ? std::async(std::launch::async, attempt, starts[i + 1].first, starts[i + 1].second)
+                      : std::future<Tried>();
+    tried[i] = attempt(starts[i].first, starts[i].second);
+    if (second.valid()) tried[i + 1] = second.get();
+  }
+  // The best: the most observations explained within outlier_px, then the lower cost.
+  WindowFit best;
+  std::string failure = "no start";
+  size_t best_inliers = 0;
+  double best_cost = 0.0;
+  for (auto& t : tried) {
+    if (!t.rec) {
+      failure = t.failure;
       continue;
     }
-    const auto within = observations_within(tracks, *rec, ba.state, frame, o.outlier_px);
-    const int inliers = static_cast<int>(within.size());
-    if (inliers > best_inliers || (inliers == best_inliers && ba.final_cost < best_cost)) {
-      best_inliers = inliers;
-      best_cost = ba.final_cost;
-      best.rec = std::move(*rec);
-      best.ba = std::move(ba);
-      best.observations = within;
+    if (!best.ok || t.within.size() > best_inliers || (t.within.size() == best_inliers && t.ba.final_cost < best_cost)) {
+      best_inliers = t.within.size();
+      best_cost = t.ba.final_cost;
+      best.rec = std::move(*t.rec);
+      best.ba = std::move(t.ba);
+      best.observations = std::move(t.within);
       best.ok = true;
     }
   }
@@ -222,14 +190,14 @@ std::optional<BundleResult> refit_views(const WindowFit& fit, int from, int to, 
   return r;
 }
 
-// The starts of the first window: λ0 and f0 (normalised) on a grid, or the known focal length.
+// The starts of the first window: λ0 = −0.15 (between none and a strong barrel) and focal lengths
+// f0 (normalised, f_px / s) from long to wide, or the known one with two λ0's. On the GoPro
+// frames any of several starts reaches the same optimum (λ −0.358 … −0.366, f 378–380 px), but
+// a start may also end in a drifted chain of views (a third to a sixth of the observations);
+// the best of four explains the most.
 std::vector<std::pair<double, double>> start_grid(std::optional<double> focal_n) {
-  std::vector<std::pair<double, double>> starts;
-  const std::vector<double> lambdas = {0.0, -0.3};
-  const std::vector<double> focals = focal_n ? std::vector<double>{*focal_n} : std::vector<double>{0.7, 1.0, 1.5};
-  for (double f : focals)
-    for (double l : lambdas) starts.emplace_back(l, f);
-  return starts;
+  if (focal_n) return {{-0.15, *focal_n}, {-0.4, *focal_n}};
+  return {{-0.15, 0.5}, {-0.15, 0.8}, {-0.15, 1.1}, {-0.15, 1.5}};
 }
 
 double median(std::vector<double> v) {
@@ -425,10 +393,19 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   if (half_a && half_b) {
     r.halves_lambda = std::array<double, 2>{half_a->first, half_b->first};
     r.halves_sigma = std::array<double, 2>{half_a->second, half_b->second};
-    if (single) r.lambda_sigma_spread = 0.5 * std::abs(half_a->first - half_b->first);
+    // One window: the part of the halves' difference that their σ's do not explain is a
+    // systematic error the covariance cannot see (a lens the division model does not quite fit,
+    // a stabilised video's warped crops). With an error of variance m² in each half,
+    // Δ² ≈ σa² + σb² + 2m², and the whole estimate's share is m²/2 = (Δ² − σa² − σb²)/4.
+    const double d = half_a->first - half_b->first;
+    if (single)
+      r.lambda_sigma_spread = 0.5 * std::sqrt(std::max(0.0, d * d - half_a->second * half_a->second -
+                                                                  half_b->second * half_b->second));
   }
+  // Several windows: their standard error already holds their scatter.
   if (r.lambda_sigma_covariance)
-    r.lambda_sigma = std::max(*r.lambda_sigma_covariance, r.lambda_sigma_spread.value_or(0.0));
+    r.lambda_sigma = single ? std::hypot(*r.lambda_sigma_covariance, r.lambda_sigma_spread.value_or(0.0))
+                            : std::max(*r.lambda_sigma_covariance, r.lambda_sigma_spread.value_or(0.0));
 
   // Determined?
   r.lambda_determined = false;

@@ -22,6 +22,14 @@ constexpr double kMaxStartErrorPx = 25.0;
 constexpr int kMinCommon = 20;     // correspondences for the first relative pose
 constexpr int kMinPnp = 12;        // points for placing a view
 constexpr double kMinParallaxDeg = 0.1;  // for a triangulated point (far points still fix rotations)
+constexpr int kMinViewObservations = 8;
+// The incremental adjustments hold λ0 and f0 until this many views are placed (on the GoPro
+// frames, 0 and 12 left three of nine starts near the optimum, 20 six of nine).
+constexpr int kHoldIntrinsicsViews = 20;
+// Points whose rays from the views that see them meet at less than this angle (degrees) stay
+// out of the adjustments: a point near the direction of motion has a depth no view fixes, and
+// its null direction would make the joint covariance rank-deficient.
+constexpr double kMinAdjustedParallaxDeg = 0.5;
 
 // The midpoint of the closest approach of two rays (camera centres C, directions d in the
 // world); false when they are near parallel or the point lies behind either camera.
@@ -39,18 +47,75 @@ bool triangulate_midpoint(const Eigen::Vector3d& c1, const Eigen::Vector3d& d1, 
 
 }  // namespace
 
+// The observations of points seen at least twice, in views with at least kMinViewObservations
+// of them (repeated until stable): a point seen once, or a view held by a handful of points,
+// leaves the joint covariance rank-deficient.
+std::vector<BundleObservation> well_constrained(std::vector<BundleObservation> obs, size_t n_points, size_t n_views) {
+  for (bool changed = true; changed;) {
+    std::vector<int> per_point(n_points, 0), per_view(n_views, 0);
+    for (const auto& o : obs) ++per_point[o.point], ++per_view[o.view];
+    const size_t before = obs.size();
+    std::erase_if(obs, [&](const BundleObservation& o) {
+      return per_point[o.point] < 2 || per_view[o.view] < kMinViewObservations;
+    });
+    changed = obs.size() != before;
+  }
+  return obs;
+}
+
+
+// The largest angle (degrees) between the rays to X from the state's views that see track t.
+static double parallax_deg(const Track& track, const InitialReconstruction& rec, const BundleState& state,
+                    const Eigen::Vector3d& X) {
+  std::vector<Eigen::Vector3d> dirs;
+  for (const auto& o : track.observations) {
+    if (!rec.placed[o.view]) continue;
+    const auto& pose = state.poses[o.view];
+    dirs.push_back((X + rotation_of(pose.rotation).transpose() * pose.translation).normalized());
+  }
+  double best = 0.0;
+  for (size_t i = 0; i < dirs.size(); ++i)
+    for (size_t j = i + 1; j < dirs.size(); ++j) best = std::max(best, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
+  return best * 180.0 / M_PI;
+}
+
+// Every observation of a triangulated track in a placed view that the state reprojects within
+// max_px, of points whose rays meet at kMinAdjustedParallaxDeg or more (well_constrained).
+std::vector<BundleObservation> observations_within(const std::vector<Track>& tracks, const InitialReconstruction& rec,
+                                                   const BundleState& state, const ImageFrame& frame, double max_px) {
+  std::vector<BundleObservation> out;
+  for (size_t t = 0; t < tracks.size(); ++t) {
+    if (!rec.triangulated[t] || parallax_deg(tracks[t], rec, state, state.points[t]) < kMinAdjustedParallaxDeg) continue;
+    for (const auto& o : tracks[t].observations) {
+      if (!rec.placed[o.view]) continue;
+      const auto& pose = state.poses[o.view];
+      const Eigen::Vector3d p = rotation_of(pose.rotation) * state.points[t] + pose.translation;
+      Eigen::Vector2d x;
+      const Eigen::Vector2d x_n = frame.normalize(o.x);
+      if (!project_division(p, state.lambda, state.focal, state.centre, &x)) continue;
+      if ((x - x_n).norm() * frame.scale <= max_px) out.push_back({o.view, static_cast<int>(t), x_n});
+    }
+  }
+  return well_constrained(std::move(out), state.points.size(), state.poses.size());
+}
+
 std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Track>& tracks, int n_views,
                                                             const ImageFrame& frame, double lambda0, double focal0,
-                                                            std::string* failure) {
+                                                            const BundleOptions& adjust, std::string* failure) {
   // The ray (x, y, 1) of each observation, in the camera frame of an undistorted camera of
-  // focal f0; NaN where λ0 has no undistortion (such observations take no part).
+  // focal f; NaN where λ has no undistortion (such observations take no part).
   std::vector<std::vector<Eigen::Vector3d>> rays(tracks.size());
-  for (size_t t = 0; t < tracks.size(); ++t)
-    for (const auto& o : tracks[t].observations) {
-      const auto u = undistort(frame.normalize(o.x), lambda0);
-      rays[t].push_back(u ? Eigen::Vector3d(u->x() / focal0, u->y() / focal0, 1.0)
-                          : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  const auto compute_rays = [&](double lambda, double focal) {
+    for (size_t t = 0; t < tracks.size(); ++t) {
+      rays[t].clear();
+      for (const auto& o : tracks[t].observations) {
+        const auto u = undistort(frame.normalize(o.x), lambda);
+        rays[t].push_back(u ? Eigen::Vector3d(u->x() / focal, u->y() / focal, 1.0)
+                            : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+      }
     }
+  };
+  compute_rays(lambda0, focal0);
   const auto ray_in = [&](size_t t, int view) -> const Eigen::Vector3d* {
     const auto& obs = tracks[t].observations;
     for (size_t k = 0; k < obs.size(); ++k)
@@ -65,7 +130,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
   rec.state.points.assign(tracks.size(), Eigen::Vector3d::Zero());
   rec.placed.assign(n_views, false);
   rec.triangulated.assign(tracks.size(), false);
-  const double px_per_ray = frame.scale * focal0;  // pixels per unit of the ray plane, near the centre
+  double px_per_ray = frame.scale * focal0;  // pixels per unit of the ray plane, near the centre
 
   // The first pair: view 0 and the view among the first ten whose common tracks move most
   // (median displacement), with enough of them.
@@ -140,6 +205,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
   };
   triangulate_new();
 
+  int next_adjustment = 6;
   for (int v = 1; v < n_views; ++v) {
     if (rec.placed[v]) continue;
     std::vector<cv::Point3d> object;
@@ -174,6 +240,29 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
     rec.state.poses[v] = {aa, tv};
     rec.placed[v] = true;
     triangulate_new();
+    // Incremental adjustments (λ and f free) as the placed views grow by half: a chain of PnP
+    // placements under the assumed λ0, f0 drifts, and the final adjustment alone does not bring
+    // a long drifted chain back.
+    const int n_placed = static_cast<int>(std::count(rec.placed.begin(), rec.placed.end(), true));
+    if (n_placed >= next_adjustment) {
+      next_adjustment = std::max(n_placed + 2, n_placed * 3 / 2);
+      const auto obs = observations_within(tracks, rec, rec.state, frame, kMaxStartErrorPx);
+      if (obs.size() < 50) continue;
+      BundleOptions b = adjust;
+      b.covariance = false;
+      b.max_iterations = 30;
+      b.fixed_view = 0;
+      b.scale_view = partner;
+      // The first views hold the assumed intrinsics: λ and f of a short, narrow chain wander.
+      const bool hold = n_placed < kHoldIntrinsicsViews;
+      b.fit_lambda = b.fit_lambda && !hold;
+      b.fit_focal = b.fit_focal && !hold;
+      const BundleResult ba = bundle_adjust(obs, rec.state, b);
+      if (!ba.usable) continue;
+      rec.state = ba.state;
+      compute_rays(rec.state.lambda, rec.state.focal);
+      px_per_ray = frame.scale * rec.state.focal;
+    }
   }
   const int n_placed = static_cast<int>(std::count(rec.placed.begin(), rec.placed.end(), true));
   if (n_placed < 3) {
@@ -181,19 +270,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
     return std::nullopt;
   }
 
-  for (size_t t = 0; t < tracks.size(); ++t) {
-    if (!rec.triangulated[t]) continue;
-    for (const auto& o : tracks[t].observations) {
-      if (!rec.placed[o.view]) continue;
-      const auto& pose = rec.state.poses[o.view];
-      const Eigen::Vector3d p = rotation_of(pose.rotation) * rec.state.points[t] + pose.translation;
-      Eigen::Vector2d x;
-      const Eigen::Vector2d x_n = frame.normalize(o.x);
-      if (!project_division(p, lambda0, focal0, Eigen::Vector2d::Zero(), &x)) continue;
-      if ((x - x_n).norm() * frame.scale > kMaxStartErrorPx) continue;
-      rec.observations.push_back({o.view, static_cast<int>(t), x_n});
-    }
-  }
+  rec.observations = observations_within(tracks, rec, rec.state, frame, kMaxStartErrorPx);
   return rec;
 }
 

@@ -195,6 +195,8 @@ BundleResult bundle_adjust(const std::vector<BundleObservation>& observations, c
   problem.SetParameterLowerBound(&st.focal, 0, options.focal_min);
   problem.SetParameterUpperBound(&st.focal, 0, options.focal_max);
   if (!options.fit_centre) problem.SetParameterBlockConstant(st.centre.data());
+  if (!options.fit_focal) problem.SetParameterBlockConstant(&st.focal);
+  if (!options.fit_lambda) problem.SetParameterBlockConstant(&st.lambda);
   for (int v = 0; v < n_views; ++v) {
     if (!problem.HasParameterBlock(st.poses[v].rotation.data())) continue;
     if (v == options.fixed_view) {

@@ -43,6 +43,8 @@ struct BundleOptions {
   double loss_px = 1.0;         // Huber scale
   int max_iterations = 60;
   bool fit_centre = false;
+  bool fit_focal = true;   // false: the focal length is held at its start
+  bool fit_lambda = true;  // false: λ is held at its start
   // With the centre held: its uncertainty (σ, normalised units, each axis) as a nuisance of λ's
   // σ; 0: the centre is exact.
   double centre_sigma = 0.0;
