@@ -132,29 +132,32 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
   rec.triangulated.assign(tracks.size(), false);
   double px_per_ray = frame.scale * focal0;  // pixels per unit of the ray plane, near the centre
 
-  // The first pair: view 0 and the view among the first ten whose common tracks move most
-  // (median displacement), with enough of them.
-  int partner = -1;
-  double best_motion = 0.0;
-  for (int v = 1; v < std::min(n_views, 11); ++v) {
-    std::vector<double> motion;
-    for (size_t t = 0; t < tracks.size(); ++t) {
-      const auto* a = ray_in(t, 0);
-      const auto* b = ray_in(t, v);
-      if (a && b) motion.push_back((*a - *b).norm());
+  // The first pair: the first view r that shares enough tracks with a view among the ten after
+  // it, and of those the one whose common tracks move most (median displacement).
+  int reference = -1, partner = -1;
+  for (int r = 0; r + 1 < n_views && partner < 0; ++r) {
+    double best_motion = 0.0;
+    for (int v = r + 1; v < std::min(n_views, r + 11); ++v) {
+      std::vector<double> motion;
+      for (size_t t = 0; t < tracks.size(); ++t) {
+        const auto* a = ray_in(t, r);
+        const auto* b = ray_in(t, v);
+        if (a && b) motion.push_back((*a - *b).norm());
+      }
+      if (static_cast<int>(motion.size()) < kMinCommon) break;
+      std::nth_element(motion.begin(), motion.begin() + motion.size() / 2, motion.end());
+      if (motion[motion.size() / 2] > best_motion) best_motion = motion[motion.size() / 2], partner = v;
     }
-    if (static_cast<int>(motion.size()) < kMinCommon) break;
-    std::nth_element(motion.begin(), motion.begin() + motion.size() / 2, motion.end());
-    if (motion[motion.size() / 2] > best_motion) best_motion = motion[motion.size() / 2], partner = v;
+    if (partner >= 0) reference = r;
   }
   if (partner < 0) {
-    *failure = "the first views share too few tracks";
+    *failure = "no two views share " + std::to_string(kMinCommon) + " tracks";
     return std::nullopt;
   }
   std::vector<cv::Point2d> p0, p1;
   std::vector<size_t> pair_tracks;
   for (size_t t = 0; t < tracks.size(); ++t) {
-    const auto* a = ray_in(t, 0);
+    const auto* a = ray_in(t, reference);
     const auto* b = ray_in(t, partner);
     if (!a || !b) continue;
     p0.emplace_back(a->x(), a->y());
@@ -173,7 +176,8 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
   cv::cv2eigen(R_cv, R);
   cv::cv2eigen(t_cv, tr);
   rec.state.poses[partner] = {angle_axis_of(R), tr.normalized()};
-  rec.placed[0] = rec.placed[partner] = true;
+  rec.placed[reference] = rec.placed[partner] = true;
+  rec.fixed_view = reference;
   rec.scale_view = partner;
 
   const auto centre_of = [&](int v) {
@@ -205,8 +209,15 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
   };
   triangulate_new();
 
+  // Views in order of their distance from the reference, in passes while a pass places one.
+  std::vector<int> order;
+  for (int v = 0; v < n_views; ++v) order.push_back(v);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return std::abs(a - reference) < std::abs(b - reference); });
   int next_adjustment = 6;
-  for (int v = 1; v < n_views; ++v) {
+  for (bool progress = true; progress;) {
+   progress = false;
+   for (int v : order) {
     if (rec.placed[v]) continue;
     std::vector<cv::Point3d> object;
     std::vector<cv::Point2d> image;
@@ -219,9 +230,10 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
       image.emplace_back(r->x(), r->y());
     }
     if (static_cast<int>(object.size()) < kMinPnp) continue;
-    // The previous placed view's pose as the guess: video views are close.
-    int prev = v - 1;
-    while (prev > 0 && !rec.placed[prev]) --prev;
+    // The nearest placed view's pose as the guess: video views are close.
+    int prev = reference;
+    for (int u = 0; u < n_views; ++u)
+      if (rec.placed[u] && std::abs(u - v) < std::abs(prev - v)) prev = u;
     cv::Mat rvec, tvec;
     cv::eigen2cv(rec.state.poses[prev].rotation, rvec);
     cv::eigen2cv(rec.state.poses[prev].translation, tvec);
@@ -239,6 +251,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
     if (!aa.allFinite() || !tv.allFinite()) continue;
     rec.state.poses[v] = {aa, tv};
     rec.placed[v] = true;
+    progress = true;
     triangulate_new();
     // Incremental adjustments (λ and f free) as the placed views grow by half: a chain of PnP
     // placements under the assumed λ0, f0 drifts, and the final adjustment alone does not bring
@@ -251,7 +264,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
       BundleOptions b = adjust;
       b.covariance = false;
       b.max_iterations = 30;
-      b.fixed_view = 0;
+      b.fixed_view = reference;
       b.scale_view = partner;
       // The first views hold the assumed intrinsics: λ and f of a short, narrow chain wander.
       const bool hold = n_placed < kHoldIntrinsicsViews;
@@ -263,6 +276,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
       compute_rays(rec.state.lambda, rec.state.focal);
       px_per_ray = frame.scale * rec.state.focal;
     }
+   }
   }
   const int n_placed = static_cast<int>(std::count(rec.placed.begin(), rec.placed.end(), true));
   if (n_placed < 3) {
