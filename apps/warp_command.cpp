@@ -112,6 +112,26 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   return folder;
 }
 
+// --estimate on three or more images of one size: calibrate over them in the order of their paths
+// (one λ of all views, pipeline/calibrate.h); none when it does not determine λ (it says why on
+// stderr, and the pairs' consensus is tried).
+std::optional<CalibrateResult> calibrate_estimate(const BatchPlan& plan) {
+  const std::vector<std::string> images = images_by_path(plan);
+  if (images.size() < 3) return std::nullopt;
+  ProgressBar progress("calibrate");
+  auto r = calibrate_inputs(images, [&](int done, int total) { progress.update(done, total); });
+  progress.finish();
+  if (!r) return std::nullopt;
+  if (!r->found || !r->lambda_determined) {
+    std::cerr << "radmatch: --estimate: calibrate over the " << images.size()
+              << " images: cannot tell (" << (r->found ? r->reason : r->failure) << "); trying pairs of them\n";
+    return std::nullopt;
+  }
+  std::printf("estimated lambda %.6g (sigma %.2g; calibrate: %d views, %d tracks, focal %.1f px)\n", r->lambda,
+              r->lambda_sigma.value_or(0.0), r->frames_read, r->tracks, r->focal_px);
+  return r;
+}
+
 BatchPlan plan_inputs(const char* command, const WarpOptions& o) {
   if (o.inputs.empty()) return {};
   PlanOptions po;
@@ -149,9 +169,14 @@ int run_warp_command(const char* command, WarpDirection direction, WarpOptions o
   const BatchPlan plan = plan_inputs(command, o);
   if (o.estimate) {
     if (o.inputs.empty()) throw InputError("--estimate: give the images to estimate λ from");
-    distortion.estimated = estimate_lambda(o, plan, distortion.estimate_images);
-    if (!distortion.estimated) return kNoModel;
-    distortion.lambda = distortion.estimated->lambda;
+    distortion.calibrated = calibrate_estimate(plan);
+    if (distortion.calibrated) {
+      distortion.lambda = distortion.calibrated->lambda;
+    } else {
+      distortion.estimated = estimate_lambda(o, plan, distortion.estimate_images);
+      if (!distortion.estimated) return kNoModel;
+      distortion.lambda = distortion.estimated->lambda;
+    }
   }
   write_exports(o, distortion, plan);
   if (o.inputs.empty()) return kOk;

@@ -131,4 +131,9 @@ std::unique_ptr<FrameSource> open_frames(const std::string& path, const FrameSel
   return std::make_unique<VideoFrames>(path, selection);
 }
 
+std::unique_ptr<FrameSource> open_image_list(const std::vector<std::string>& paths, const FrameSelection& selection) {
+  selection.check();
+  return std::make_unique<FolderFrames>(std::vector<std::filesystem::path>(paths.begin(), paths.end()), selection);
+}
+
 }  // namespace radmatch

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "features/image_io.h"
 
@@ -43,5 +44,7 @@ class FrameSource {
 // such file, a folder without images, a file that is neither an image folder nor a video OpenCV
 // can open.
 std::unique_ptr<FrameSource> open_frames(const std::string& path, const FrameSelection& selection);
+// The given image files, in this order.
+std::unique_ptr<FrameSource> open_image_list(const std::vector<std::string>& paths, const FrameSelection& selection);
 
 }  // namespace radmatch

@@ -427,11 +427,16 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
 
 CalibrateResult calibrate(const std::string& input, const CalibrateOptions& options) {
   options.check();
+  const auto source = open_frames(input, options.frames);
+  return calibrate(*source, input, options);
+}
+
+CalibrateResult calibrate(FrameSource& source, const std::string& input, const CalibrateOptions& options) {
+  options.check();
   const auto t0 = Clock::now();
   CalibrateResult r;
   r.input = input;
-  auto source = open_frames(input, options.frames);
-  r.video = source->is_video();
+  r.video = source.is_video();
 
   PairOptions po = options.pair;
   po.estimate.model = ModelRequest::F;
@@ -441,22 +446,22 @@ CalibrateResult calibrate(const std::string& input, const CalibrateOptions& opti
   std::vector<std::unique_ptr<ImageFeatures>> recent;  // the last link_gap views
   std::optional<double> exif_focal;
   double match_ms = 0.0;
-  const int total = source->frame_count() ? (*source->frame_count() - options.frames.from + options.frames.every - 1) /
+  const int total = source.frame_count() ? (*source.frame_count() - options.frames.from + options.frames.every - 1) /
                                                 std::max(1, options.frames.every)
                                           : 0;
-  while (auto image = source->next()) {
+  while (auto image = source.next()) {
     const int v = static_cast<int>(r.views.size());
     if (v == 0) {
       r.frame = ImageFrame::for_image(image->grey.cols, image->grey.rows, options.centre_px);
       if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
     } else if (image->grey.cols != r.frame.width || image->grey.rows != r.frame.height) {
-      throw InputError(image->path + ": " + std::to_string(image->grey.cols) + "x" + std::to_string(image->grey.rows) +
+      throw MixedSizesError(image->path + ": " + std::to_string(image->grey.cols) + "x" + std::to_string(image->grey.rows) +
                        ", not the " + std::to_string(r.frame.width) + "x" + std::to_string(r.frame.height) +
                        " of the first view: calibrate takes the views of one camera");
     }
     CalibrateView view;
     view.name = image->path;
-    view.frame = source->index();
+    view.frame = source.index();
     r.views.push_back(view);
     auto current = std::make_unique<ImageFeatures>(std::move(*image), po);
     // The view before (its verified matches make the tracks) and, with link_gap 2, the one
@@ -477,7 +482,7 @@ CalibrateResult calibrate(const std::string& input, const CalibrateOptions& opti
     if (options.progress) options.progress("match", v + 1, total);
   }
   r.frames_read = static_cast<int>(r.views.size());
-  r.frames_failed = source->failed_frames();
+  r.frames_failed = source.failed_frames();
   r.timing_ms.emplace_back("match", match_ms);
   r.timing_ms.emplace_back("read_detect", ms_since(t0) - match_ms);
   if (r.views.size() < 3) {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "features/frame_source.h"
+#include "io/errors.h"
 #include "geometry/image_frame.h"
 #include "pipeline/pair_pipeline.h"
 #include "pipeline/tracks.h"
@@ -98,9 +99,17 @@ struct CalibrateResult {
   double lambda_px() const { return frame.lambda_px(lambda); }
 };
 
-// Throws InputError/IoError for input that cannot be read (see open_frames), and for views of
-// different sizes.
+// Views of different sizes: not the frames of one camera.
+struct MixedSizesError : InputError {
+  using InputError::InputError;
+};
+
+// Throws InputError/IoError for input that cannot be read (see open_frames), MixedSizesError for
+// views of different sizes.
 CalibrateResult calibrate(const std::string& input, const CalibrateOptions& options);
+// The same on frames already opened (open_image_list: `undistort --estimate`'s inputs); `input`
+// names them in the result.
+CalibrateResult calibrate(FrameSource& source, const std::string& input, const CalibrateOptions& options);
 
 // The bundle adjustment part alone, on tracks already built (views 0 … n_views − 1): fills the
 // estimate fields of `result` (found … rms_px, windows, views' residuals). For tests and

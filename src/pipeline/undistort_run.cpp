@@ -41,6 +41,18 @@ std::vector<std::string> images_by_path(const imaging::BatchPlan& plan) {
   return images;
 }
 
+std::optional<CalibrateResult> calibrate_inputs(const std::vector<std::string>& images,
+                                                const std::function<void(int done, int total)>& on_progress) {
+  CalibrateOptions o;
+  if (on_progress) o.progress = [&](const std::string&, int done, int total) { on_progress(done, total); };
+  const auto source = open_image_list(images, o.frames);
+  try {
+    return calibrate(*source, images.empty() ? "" : images.front(), o);
+  } catch (const MixedSizesError&) {
+    return std::nullopt;  // not one camera's frames: the pairs' consensus pools per-image λ's
+  }
+}
+
 std::optional<FolderLambda> estimate_inputs_lambda(const std::vector<std::string>& images,
                                                    const InputsLambdaOptions& options) {
   FolderLambdaOptions fo;

@@ -12,6 +12,7 @@
 #include "camera/division_model.h"
 #include "imaging/batch.h"
 #include "imaging/warp_geometry.h"
+#include "pipeline/calibrate.h"
 #include "pipeline/folder_lambda.h"
 
 namespace radmatch {
@@ -36,6 +37,7 @@ struct DistortionSource {
   std::string report_path;
   int report_image = 1;
   std::optional<FolderLambda> estimated;  // λ is its consensus
+  std::optional<CalibrateResult> calibrated;  // or λ is calibrate's over the inputs (determined)
   std::vector<std::string> estimate_images;  // what its pair indices refer to
 
   // Throws InputError for a size other than the report's image or a centre outside the image.
@@ -51,6 +53,11 @@ struct InputsLambdaOptions {
   std::function<void(const std::string& line)> on_pair_failure;  // "IMAGE1 IMAGE2: why"
   std::function<void(int finished, int total)> on_progress;
 };
+
+// calibrate (calibrate.h) over `images` in this order: one λ of many views. Views of different
+// sizes: none (the pair consensus then pools per-image λ's).
+std::optional<CalibrateResult> calibrate_inputs(const std::vector<std::string>& images,
+                                                const std::function<void(int done, int total)>& on_progress);
 
 // The consensus λ of neighbouring pairs of `images` (radmatch pair, one λ for both images),
 // or nothing when no pair gave one. Needs at least two images.

@@ -32,6 +32,15 @@ nlohmann::json distortion_json(const DistortionSource& d) {
                        {"sigma", e->pair_lambdas[k] ? nlohmann::json(e->pair_lambdas[k]->sigma) : nlohmann::json(nullptr)}});
     j["estimated"]["pairs"] = std::move(pairs);
   }
+  if (const auto& c = d.calibrated)
+    j["calibrated"] = {{"lambda", c->lambda},
+                       {"lambda_sigma", c->lambda_sigma ? nlohmann::json(*c->lambda_sigma) : nlohmann::json(nullptr)},
+                       {"focal_px", c->focal_px},
+                       {"focal_source", c->focal_source},
+                       {"views", c->frames_read},
+                       {"tracks", c->tracks},
+                       {"observations", c->observations},
+                       {"rms_px", c->rms_px}};
   if (d.lambda) j["lambda"] = *d.lambda;
   if (d.lambda_px) j["lambda_px"] = *d.lambda_px;
   j["center"] = d.center ? nlohmann::json({d.center->x(), d.center->y()}) : nlohmann::json(nullptr);
