@@ -128,6 +128,17 @@ TEST(Calibrate, ForwardMotionFindsLambdaOfARenderedSequence) {
   if (r.lambda_determined) EXPECT_NEAR(r.lambda, p.lambda, 3 * *r.lambda_sigma);
   EXPECT_GE(r.tracks, 100);
   EXPECT_EQ(r.frames_read, p.frames);
+
+  // undistort --estimate on the same folder takes calibrate's λ (the pairs alone cannot tell).
+  const std::string out = make_temp_dir() + "/out";
+  const auto u = run_radmatch("undistort --estimate " + shell_quote(dir) + " --out " + shell_quote(out));
+  ASSERT_EQ(u.exit_code, 0) << u.err;
+  EXPECT_NE(u.out.find("calibrate:"), std::string::npos) << u.out;
+  const auto j = nlohmann::json::parse(testing::read_text(out + "/radmatch-undistort.json"));
+  const auto& cal = j.at("distortion").at("calibrated");
+  EXPECT_NEAR(cal.at("lambda").get<double>(), p.lambda, 3 * cal.at("lambda_sigma").get<double>());
+  EXPECT_DOUBLE_EQ(j.at("distortion").at("lambda").get<double>(), cal.at("lambda").get<double>());
+  EXPECT_EQ(j.at("done").get<int>(), p.frames);
 }
 
 TEST(Calibrate, AStaticCameraIsNotDetermined) {
