@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
       pair_determined += lens.has_value();
       std::printf("%-8s seed %2d: %s lambda %.4f +- %.4f %s, error %.4f, focal %.1f px (truth %.1f), %.1f s; pair: %s\n",
                   kind.name, seed, r.found ? "" : "(no calibration)", r.lambda, r.lambda_sigma.value_or(NAN),
-                  r.lambda_determined ? "determined" : ("not determined: " + r.reason + r.failure).c_str(), err,
+                  r.lambda_determined ? "determined" : ("not determined: " + (r.found ? r.reason : r.failure)).c_str(), err,
                   r.focal_px, p.focal_n * 320.0, s,
                   lens ? ("lambda " + std::to_string(lens->lambda.x()) + " determined").c_str() : "not determined");
       std::fflush(stdout);

@@ -86,6 +86,10 @@ BundleOptions bundle_options(const CalibrateOptions& o, const ImageFrame& frame,
   return b;
 }
 
+// The rotation-only model is chosen when it explains at least this share of the observations the
+// general model explains within outlier_px.
+constexpr double kRotationShare = 0.97;
+
 struct WindowFit {
   bool ok = false;
   std::string failure;
@@ -105,13 +109,15 @@ WindowFit fit_window(const std::vector<Track>& tracks, int n_views, const ImageF
     std::vector<BundleObservation> within;
     std::string failure;
   };
-  const auto attempt = [&](double lambda0, double focal0) {
+  const auto attempt = [&](double lambda0, double focal0, bool rotation) {
     Tried t;
     BundleOptions b = bundle_options(o, frame, false);
-    t.rec = initial_reconstruction(tracks, n_views, frame, lambda0, focal0, b, &t.failure);
+    t.rec = rotation ? initial_rotations(tracks, n_views, frame, lambda0, focal0, &t.failure)
+                     : initial_reconstruction(tracks, n_views, frame, lambda0, focal0, b, &t.failure);
     if (!t.rec) return t;
     b.fixed_view = t.rec->fixed_view;
     b.scale_view = t.rec->scale_view;
+    b.rotation_only = rotation;
     t.ba = bundle_adjust(t.rec->observations, t.rec->state, b);
     if (!t.ba.usable) {
       t.failure = "the adjustment did not converge";
@@ -121,32 +127,48 @@ WindowFit fit_window(const std::vector<Track>& tracks, int n_views, const ImageF
     t.within = observations_within(tracks, *t.rec, t.ba.state, frame, o.outlier_px);
     return t;
   };
-  std::vector<Tried> tried(starts.size());
-  for (size_t i = 0; i < starts.size(); i += 2) {
-    auto second = i + 1 < starts.size()
-                      ? std::async(std::launch::async, attempt, starts[i + 1].first, starts[i + 1].second)
-                      : std::future<Tried>();
-    tried[i] = attempt(starts[i].first, starts[i].second);
+  // The starts of the general model, then of a camera that only turns (its translations zero,
+  // its points directions: the H case, which fixes λ where the general model has a whole family
+  // of nearly equal solutions; on rendered turning sequences the general adjustment ended at
+  // λ ≈ 0 with twice the focal length and a σ of 0.02).
+  std::vector<std::pair<std::pair<double, double>, bool>> jobs;
+  for (const auto& s0 : starts) jobs.push_back({s0, false});
+  for (const auto& s0 : starts) jobs.push_back({s0, true});
+  std::vector<Tried> tried(jobs.size());
+  for (size_t i = 0; i < jobs.size(); i += 2) {
+    auto second = i + 1 < jobs.size() ? std::async(std::launch::async, attempt, jobs[i + 1].first.first,
+                                                   jobs[i + 1].first.second, jobs[i + 1].second)
+                                      : std::future<Tried>();
+    tried[i] = attempt(jobs[i].first.first, jobs[i].first.second, jobs[i].second);
     if (second.valid()) tried[i + 1] = second.get();
   }
-  // The best: the most observations explained within outlier_px, then the lower cost.
+  // The best of each model: the most observations explained within outlier_px, then the lower
+  // cost. The rotation model wins when it explains at least kRotationShare of what the general
+  // one does: with fewer parameters it is the one the data support.
+  const auto best_of = [&](bool rotation) {
+    int best = -1;
+    for (size_t i = 0; i < tried.size(); ++i) {
+      if (jobs[i].second != rotation || !tried[i].rec) continue;
+      if (best < 0 || tried[i].within.size() > tried[best].within.size() ||
+          (tried[i].within.size() == tried[best].within.size() && tried[i].ba.final_cost < tried[best].ba.final_cost))
+        best = static_cast<int>(i);
+    }
+    return best;
+  };
+  const int general = best_of(false), rotation = best_of(true);
+  int chosen = general;
+  if (rotation >= 0 &&
+      (general < 0 || tried[rotation].within.size() >= kRotationShare * tried[general].within.size()))
+    chosen = rotation;
   WindowFit best;
   std::string failure = "no start";
-  size_t best_inliers = 0;
-  double best_cost = 0.0;
-  for (auto& t : tried) {
-    if (!t.rec) {
-      failure = t.failure;
-      continue;
-    }
-    if (!best.ok || t.within.size() > best_inliers || (t.within.size() == best_inliers && t.ba.final_cost < best_cost)) {
-      best_inliers = t.within.size();
-      best_cost = t.ba.final_cost;
-      best.rec = std::move(*t.rec);
-      best.ba = std::move(t.ba);
-      best.observations = std::move(t.within);
-      best.ok = true;
-    }
+  for (const auto& t : tried)
+    if (!t.rec) failure = t.failure;
+  if (chosen >= 0) {
+    best.rec = std::move(*tried[chosen].rec);
+    best.ba = std::move(tried[chosen].ba);
+    best.observations = std::move(tried[chosen].within);
+    best.ok = true;
   }
   if (!best.ok) {
     best.failure = failure;
@@ -162,8 +184,9 @@ WindowFit fit_window(const std::vector<Track>& tracks, int n_views, const ImageF
   }
   BundleOptions b = bundle_options(o, frame, true);
   b.fixed_view = first;
-  b.scale_view = last;
-  best.ba = bundle_adjust(best.observations, rebased(best.ba.state, first, last), b);
+  b.scale_view = best.rec.rotation_only ? first : last;
+  b.rotation_only = best.rec.rotation_only;
+  best.ba = bundle_adjust(best.observations, rebased(best.ba.state, first, b.scale_view), b);
   best.ok = best.ba.usable;
   if (!best.ok) best.failure = "the adjustment did not converge";
   return best;
@@ -184,7 +207,8 @@ std::optional<BundleResult> refit_views(const WindowFit& fit, int from, int to, 
   if (obs.size() < 50) return std::nullopt;
   BundleOptions b = bundle_options(o, frame, true);
   b.fixed_view = placed.front();
-  b.scale_view = placed.back();
+  b.scale_view = fit.rec.rotation_only ? placed.front() : placed.back();
+  b.rotation_only = fit.rec.rotation_only;
   BundleResult r = bundle_adjust(obs, rebased(fit.ba.state, placed.front(), placed.back()), b);
   if (!r.usable) return std::nullopt;
   return r;

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 
 #include "camera/division_model.h"
 #include "geometry/rotation.h"
@@ -85,7 +86,8 @@ std::vector<BundleObservation> observations_within(const std::vector<Track>& tra
                                                    const BundleState& state, const ImageFrame& frame, double max_px) {
   std::vector<BundleObservation> out;
   for (size_t t = 0; t < tracks.size(); ++t) {
-    if (!rec.triangulated[t] || parallax_deg(tracks[t], rec, state, state.points[t]) < kMinAdjustedParallaxDeg) continue;
+    if (!rec.triangulated[t]) continue;
+    if (!rec.rotation_only && parallax_deg(tracks[t], rec, state, state.points[t]) < kMinAdjustedParallaxDeg) continue;
     for (const auto& o : tracks[t].observations) {
       if (!rec.placed[o.view]) continue;
       const auto& pose = state.poses[o.view];
@@ -284,6 +286,90 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
     return std::nullopt;
   }
 
+  rec.observations = observations_within(tracks, rec, rec.state, frame, kMaxStartErrorPx);
+  return rec;
+}
+
+std::optional<InitialReconstruction> initial_rotations(const std::vector<Track>& tracks, int n_views,
+                                                       const ImageFrame& frame, double lambda0, double focal0,
+                                                       std::string* failure) {
+  // Unit rays per observation (NaN where λ0 has no undistortion).
+  std::vector<std::vector<Eigen::Vector3d>> rays(tracks.size());
+  for (size_t t = 0; t < tracks.size(); ++t)
+    for (const auto& o : tracks[t].observations) {
+      const auto u = undistort(frame.normalize(o.x), lambda0);
+      rays[t].push_back(u ? Eigen::Vector3d(u->x() / focal0, u->y() / focal0, 1.0).normalized()
+                          : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+    }
+  const auto ray_in = [&](size_t t, int view) -> const Eigen::Vector3d* {
+    const auto& obs = tracks[t].observations;
+    for (size_t k = 0; k < obs.size(); ++k)
+      if (obs[k].view == view) return rays[t][k].allFinite() ? &rays[t][k] : nullptr;
+    return nullptr;
+  };
+  InitialReconstruction rec;
+  rec.rotation_only = true;
+  rec.state.lambda = lambda0;
+  rec.state.focal = focal0;
+  rec.state.poses.assign(n_views, {});
+  rec.state.points.assign(tracks.size(), Eigen::Vector3d::Zero());
+  rec.placed.assign(n_views, false);
+  rec.triangulated.assign(tracks.size(), false);
+  int first = -1;
+  for (int v = 0; v < n_views; ++v) {
+    // The nearest placed view before v with enough common rays.
+    for (int u = v - 1; u >= 0 && u >= v - 3 && !rec.placed[v]; --u) {
+      if (!rec.placed[u]) continue;
+      std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> common;  // (in u, in v)
+      for (size_t t = 0; t < tracks.size(); ++t) {
+        const auto* a = ray_in(t, u);
+        const auto* b = ray_in(t, v);
+        if (a && b) common.emplace_back(*a, *b);
+      }
+      if (static_cast<int>(common.size()) < kMinCommon) continue;
+      Eigen::Matrix3d R_rel = Eigen::Matrix3d::Identity();
+      double cut = std::numeric_limits<double>::infinity();
+      for (int pass = 0; pass < 2; ++pass) {
+        Eigen::Matrix3d M = Eigen::Matrix3d::Zero();  // Σ b aᵀ over the kept pairs: R = argmax tr(Rᵀ M)
+        for (const auto& [a, b] : common)
+          if ((R_rel * a - b).norm() <= cut) M += b * a.transpose();
+        const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+        Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+        D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+        R_rel = svd.matrixU() * D * svd.matrixV().transpose();
+        std::vector<double> err;
+        for (const auto& [a, b] : common) err.push_back((R_rel * a - b).norm());
+        std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+        cut = 3.0 * err[err.size() / 2] + 1e-9;
+      }
+      rec.state.poses[v].rotation = angle_axis_of(R_rel * rotation_of(rec.state.poses[u].rotation));
+      rec.placed[v] = true;
+    }
+    if (!rec.placed[v] && first < 0) {
+      // The first view (or one after a break the chain cannot cross) starts at the identity.
+      bool any = false;
+      for (int u = 0; u < v; ++u) any = any || rec.placed[u];
+      if (!any) {
+        rec.placed[v] = true;
+        first = v;
+      }
+    }
+  }
+  if (first < 0 || std::count(rec.placed.begin(), rec.placed.end(), true) < 3) {
+    *failure = "fewer than three views could be placed";
+    return std::nullopt;
+  }
+  rec.fixed_view = first;
+  rec.scale_view = first;
+  for (size_t t = 0; t < tracks.size(); ++t) {
+    const auto& obs = tracks[t].observations;
+    for (size_t k = 0; k < obs.size(); ++k)
+      if (rec.placed[obs[k].view] && rays[t][k].allFinite()) {
+        rec.state.points[t] = rotation_of(rec.state.poses[obs[k].view].rotation).transpose() * rays[t][k];
+        rec.triangulated[t] = true;
+        break;
+      }
+  }
   rec.observations = observations_within(tracks, rec, rec.state, frame, kMaxStartErrorPx);
   return rec;
 }

@@ -25,6 +25,7 @@ struct InitialReconstruction {
   std::vector<bool> placed;                    // per view
   std::vector<bool> triangulated;              // per track
   int fixed_view = 0, scale_view = 1;
+  bool rotation_only = false;  // initial_rotations: cameras at the origin, points directions
 };
 
 // The observations of points seen at least twice, in views with at least 8 of them (repeated
@@ -33,7 +34,8 @@ struct InitialReconstruction {
 std::vector<BundleObservation> well_constrained(std::vector<BundleObservation> obs, size_t n_points, size_t n_views);
 
 // Every observation of a triangulated track in a placed view that `state` reprojects within
-// max_px, of points whose rays meet at 0.5° or more; well constrained.
+// max_px, of points whose rays meet at 0.5° or more (any direction of a rotation-only start);
+// well constrained.
 std::vector<BundleObservation> observations_within(const std::vector<Track>& tracks, const InitialReconstruction& rec,
                                                    const BundleState& state, const ImageFrame& frame, double max_px);
 
@@ -42,5 +44,13 @@ std::vector<BundleObservation> observations_within(const std::vector<Track>& tra
 std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Track>& tracks, int n_views,
                                                             const ImageFrame& frame, double lambda0, double focal0,
                                                             const BundleOptions& adjust, std::string* failure);
+
+// The same for a camera that only turns: each view's rotation from the rays it shares with the
+// nearest placed view before it (the orthogonal Procrustes fit, twice, the second time without
+// the pairs more than three times the median angle off), every track a direction. The start of
+// the adjustment with BundleOptions::rotation_only.
+std::optional<InitialReconstruction> initial_rotations(const std::vector<Track>& tracks, int n_views,
+                                                       const ImageFrame& frame, double lambda0, double focal0,
+                                                       std::string* failure);
 
 }  // namespace radmatch

@@ -81,13 +81,18 @@ std::optional<Eigen::MatrixXd> intrinsics_covariance(ceres::Problem& problem, co
       nc += problem.ParameterBlockTangentSize(t);
     }
   }
-  std::vector<int> point_col(st.points.size(), -1);
+  // Points: 3 columns, or 2 for directions on the sphere (rotation only); slot k starts at
+  // slot_col[k].
+  std::vector<int> point_col(st.points.size(), -1), slot_col, slot_size;
   int n_cols = nc;
   for (const auto& o : obs)
     if (point_col[o.point] < 0) {
+      double* X = st.points[o.point].data();
       point_col[o.point] = n_cols;
-      n_cols += 3;
-      blocks.push_back(st.points[o.point].data());
+      slot_col.push_back(n_cols);
+      slot_size.push_back(problem.ParameterBlockTangentSize(X));
+      n_cols += slot_size.back();
+      blocks.push_back(X);
     }
   ceres::Problem::EvaluateOptions eval;
   eval.parameter_blocks = blocks;
@@ -107,32 +112,35 @@ std::optional<Eigen::MatrixXd> intrinsics_covariance(ceres::Problem& problem, co
       for (int a = J.rows[row]; a < J.rows[row + 1]; ++a)
         for (int b = J.rows[row]; b < J.rows[row + 1]; ++b) S(J.cols[a], J.cols[b]) += J.values[a] * J.values[b];
     } else {
-      rows_of[(point - nc) / 3].push_back(row);  // indexed by the point's column slot
+      const int slot = static_cast<int>(std::upper_bound(slot_col.begin(), slot_col.end(), point) - slot_col.begin()) - 1;
+      rows_of[slot].push_back(row);
     }
   }
   std::vector<int> cols;
-  for (const auto& rows : rows_of) {
+  for (size_t slot = 0; slot < slot_col.size(); ++slot) {
+    const auto& rows = rows_of[slot];
     if (rows.empty()) continue;
+    const int ps = slot_size[slot];
     cols.clear();
     for (int row : rows)
       for (int k = J.rows[row]; k < J.rows[row + 1]; ++k)
         if (J.cols[k] < nc && std::find(cols.begin(), cols.end(), J.cols[k]) == cols.end()) cols.push_back(J.cols[k]);
     Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows.size(), cols.size());
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(rows.size(), 3);
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(rows.size(), ps);
     for (size_t i = 0; i < rows.size(); ++i)
       for (int k = J.rows[rows[i]]; k < J.rows[rows[i] + 1]; ++k) {
         if (J.cols[k] >= nc) {
-          B(i, (J.cols[k] - nc) % 3) = J.values[k];
+          B(i, J.cols[k] - slot_col[slot]) = J.values[k];
         } else {
           A(i, std::find(cols.begin(), cols.end(), J.cols[k]) - cols.begin()) = J.values[k];
         }
       }
-    const Eigen::Matrix3d Hpp = B.transpose() * B;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(Hpp);
-    Eigen::Vector3d inv = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k)
-      if (eig.eigenvalues()[k] > 1e-6 * eig.eigenvalues()[2]) inv[k] = 1.0 / eig.eigenvalues()[k];
-    const Eigen::Matrix3d Hpp_pinv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+    const Eigen::MatrixXd Hpp = B.transpose() * B;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hpp);
+    Eigen::VectorXd inv = Eigen::VectorXd::Zero(ps);
+    for (int k = 0; k < ps; ++k)
+      if (eig.eigenvalues()[k] > 1e-6 * eig.eigenvalues()[ps - 1]) inv[k] = 1.0 / eig.eigenvalues()[k];
+    const Eigen::MatrixXd Hpp_pinv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
     const Eigen::MatrixXd Hcp = A.transpose() * B;
     const Eigen::MatrixXd local = A.transpose() * A - Hcp * Hpp_pinv * Hcp.transpose();
     for (size_t a = 0; a < cols.size(); ++a)
@@ -197,7 +205,20 @@ BundleResult bundle_adjust(const std::vector<BundleObservation>& observations, c
   if (!options.fit_centre) problem.SetParameterBlockConstant(st.centre.data());
   if (!options.fit_focal) problem.SetParameterBlockConstant(&st.focal);
   if (!options.fit_lambda) problem.SetParameterBlockConstant(&st.lambda);
-  for (int v = 0; v < n_views; ++v) {
+  if (options.rotation_only) {
+    // Every camera at the origin, every point a direction (unit length, on the sphere).
+    for (const auto& o : observations) {
+      st.poses[o.view].translation.setZero();
+      problem.SetParameterBlockConstant(st.poses[o.view].translation.data());
+      if (!problem.HasManifold(st.points[o.point].data())) {
+        st.points[o.point].normalize();
+        problem.SetManifold(st.points[o.point].data(), new ceres::SphereManifold<3>());
+      }
+    }
+    if (problem.HasParameterBlock(st.poses[options.fixed_view].rotation.data()))
+      problem.SetParameterBlockConstant(st.poses[options.fixed_view].rotation.data());
+  }
+  for (int v = 0; v < n_views && !options.rotation_only; ++v) {
     if (!problem.HasParameterBlock(st.poses[v].rotation.data())) continue;
     if (v == options.fixed_view) {
       problem.SetParameterBlockConstant(st.poses[v].rotation.data());
@@ -234,7 +255,8 @@ BundleResult bundle_adjust(const std::vector<BundleObservation>& observations, c
     const double a = out.residual_px[i];
     sum2 += (options.loss_px > 0 && a > options.loss_px) ? options.loss_px * (2 * a - options.loss_px) : a * a;
   }
-  const int n_params = problem.NumParameters() - (options.fit_centre ? 0 : 2) - 7;
+  const int n_params = problem.NumParameters() - (options.fit_centre ? 0 : 2) - 7 -
+                       (options.rotation_only ? 3 * static_cast<int>(n_views) : 0);
   const double dof = std::max(1.0, static_cast<double>(r.size()) - n_params);
   out.residual_sigma_px = std::sqrt(sum2 / dof);
   if (!options.covariance) return out;

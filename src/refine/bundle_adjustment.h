@@ -50,6 +50,9 @@ struct BundleOptions {
   double centre_sigma = 0.0;
   double lambda_min = -2.0, lambda_max = 1.0;
   double focal_min = 0.05, focal_max = 20.0;
+  // A camera that only turns (the H case): every translation held at zero, every point a
+  // direction (unit length, on the sphere); the gauge is the fixed view's rotation.
+  bool rotation_only = false;
   int fixed_view = 0;   // its pose is held
   int scale_view = 1;   // the length of its translation is held
   bool covariance = true;
