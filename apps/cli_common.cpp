@@ -1,8 +1,11 @@
 #include "cli_common.h"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
+#include <limits>
 
 namespace radmatch::cli {
 
@@ -35,6 +38,58 @@ CLI::Validator finite_range(double lo, double hi) {
       "FLOAT");
 }
 
+namespace {
+
+// Decimal digits with an optional leading '-', parsed exactly; false on anything else, on
+// overflow, and on a leading 0 before more digits (CLI11 would read 010 as octal 8).
+template <class Int>
+bool parse_integer(const std::string& text, Int* value) {
+  const char* begin = text.c_str();
+  const char* end = begin + text.size();
+  if (begin == end || (*begin != '-' && (*begin < '0' || *begin > '9'))) return false;
+  const char* digits = *begin == '-' ? begin + 1 : begin;
+  if (end - digits > 1 && *digits == '0') return false;
+  const auto [at, error] = std::from_chars(begin, end, *value);
+  return error == std::errc() && at == end;
+}
+
+CLI::Validator integer_validator(std::function<bool(const std::string&)> in_range, const std::string& range) {
+  return CLI::Validator(
+      [in_range, range](std::string& text) -> std::string {
+        return in_range(text) ? std::string() : "expected an integer in " + range + ", got '" + text + "'";
+      },
+      "INT");
+}
+
+}  // namespace
+
+CLI::Validator integer_range(long long lo, long long hi) {
+  return integer_validator(
+      [lo, hi](const std::string& text) {
+        long long v = 0;
+        return parse_integer(text, &v) && v >= lo && v <= hi;
+      },
+      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+CLI::Validator unsigned_64() {
+  return integer_validator(
+      [](const std::string& text) {
+        unsigned long long v = 0;
+        return !text.empty() && text[0] != '-' && parse_integer(text, &v);
+      },
+      "[0, " + std::to_string(std::numeric_limits<unsigned long long>::max()) + "]");
+}
+
+CLI::Validator point_validator() {
+  return CLI::Validator(
+      [](std::string& text) {
+        Eigen::Vector2d p;
+        return parse_point(text, &p) ? std::string() : "expected X,Y in pixels (finite numbers), got '" + text + "'";
+      },
+      "X,Y");
+}
+
 bool parse_point(const std::string& text, Eigen::Vector2d* point) {
   double x = 0, y = 0;
   char rest = 0;
@@ -55,10 +110,10 @@ CLI::Validator size_validator() {
 
 void add_feature_caps(CLI::App* cmd, PairOptions* pair) {
   cmd->add_option("--max-points", pair->harris.max_points, "Cap on Harris corners per image")
-      ->check(CLI::Range(10, 100000))
+      ->check(integer_range(10, 100000))
       ->capture_default_str();
   cmd->add_option("--max-features", pair->sift.max_features, "Cap on SIFT features per image (0: all)")
-      ->check(CLI::Range(0, 1000000))
+      ->check(integer_range(0, 1000000))
       ->capture_default_str();
 }
 

@@ -47,8 +47,18 @@ inline constexpr int kMaxImageSide = 1000000;
 bool parse_size(const std::string& text, int& width, int& height);
 // A validator for a floating-point option: finite and in [lo, hi] (CLI::Range lets NaN through).
 CLI::Validator finite_range(double lo, double hi);
+inline constexpr double kMaxFiniteOption = 1e300;  // finite_range(-it, it): any finite number
+// A validator for an integer option: decimal digits with an optional '-', no exponent, hex or
+// leading 0 (CLI11 would read 010 as octal), and in [lo, hi]: CLI11 itself saturates values past
+// a 64-bit type's range (99999999999999999999 became a seed).
+CLI::Validator integer_range(long long lo, long long hi);
+// The same for a 64-bit unsigned option (a seed): [0, 2^64 - 1].
+CLI::Validator unsigned_64();
 // "X,Y" → a finite point; false for anything else.
 bool parse_point(const std::string& text, Eigen::Vector2d* point);
+// A validator for an X,Y option (a distortion centre): refused at parsing, so the message names
+// the option that was given.
+CLI::Validator point_validator();
 CLI::Validator size_validator();
 
 }  // namespace radmatch::cli

@@ -14,6 +14,8 @@ InputError with_out_hint(const imaging::PlanError& error) {
       return InputError(std::string(error.what()) + "; give them separately with different --out folders");
     case imaging::PlanError::Kind::OutputIsInput:
       return InputError(std::string(error.what()) + "; choose another --out folder");
+    case imaging::PlanError::Kind::LinkIntoInput:
+      return InputError("--out " + std::string(error.what()) + "; choose another --out folder");
     case imaging::PlanError::Kind::LinkInOutput:
       return InputError(std::string(error.what()) + "; remove the link or choose another --out folder");
   }

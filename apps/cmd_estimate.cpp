@@ -20,12 +20,12 @@ namespace radmatch::cli {
 
 namespace {
 
+// `center`: the --center1/--center2 text, checked at parsing (point_validator).
 ImageInfo image_info(const std::string& path, int width, int height, const std::string& center) {
   ImageInfo im;
   static_cast<ImageFrame&>(im) = ImageFrame::for_image(width, height);
   im.path = path;
-  if (!center.empty() && !parse_point(center, &im.center))
-    throw InputError("--center: expected X,Y in pixels (finite numbers), got '" + center + "'");
+  if (!center.empty()) parse_point(center, &im.center);
   return im;
 }
 
@@ -71,8 +71,8 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
   cmd->add_option("--threshold", o->threshold, "Inlier threshold in pixels (default: 2 for F, 3 for H)")
       ->check(finite_range(1e-3, 1e4));
   cmd->add_option("--confidence", o->est.ransac.confidence, "RANSAC confidence")->check(finite_range(0.5, 0.999999))->capture_default_str();
-  cmd->add_option("--max-iterations", o->est.ransac.max_iterations, "RANSAC iteration cap")->check(CLI::Range(1, 10000000))->capture_default_str();
-  cmd->add_option("--seed", o->est.ransac.seed, "Random seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--max-iterations", o->est.ransac.max_iterations, "RANSAC iteration cap")->check(integer_range(1, 10000000))->capture_default_str();
+  cmd->add_option("--seed", o->est.ransac.seed, "Random seed")->check(unsigned_64())->capture_default_str();
   cmd->add_option("--lambda-selection", o->lambda_selection, "ransac | voting (kernel voting, Kukelova & Pajdla §4)")
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();
@@ -195,15 +195,17 @@ void add_estimate_command(CLI::App& app, Action& run) {
   s2->excludes(i2);
   cmd->add_option("--center1", opt->center1,
                   "Distortion centre of image 1 X,Y in pixels (default: image centre; given for both images, taken "
-                  "as exact in lambda's sigma)");
-  cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)");
+                  "as exact in lambda's sigma)")
+      ->check(point_validator());
+  cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)")
+      ->check(point_validator());
   cmd->add_flag("--strict", opt->strict,
                 "Refuse a correspondence with a point outside its image (default: keep those within 2 px of the "
                 "border, drop farther ones with a warning)");
   cmd->add_option("--score-column", opt->score_column,
                   "1-based column of MATCHES holding a match quality, higher is better (e.g. NCC, 1 - SIFT ratio): "
                   "RANSAC samples by PROSAC in its order (default: none, uniform sampling)")
-      ->check(CLI::Range(5, 1000000));
+      ->check(integer_range(5, 1000000));
   add_estimate_options(cmd, &opt->est);
   run = [opt]() -> int {
     if ((opt->size1.empty() && opt->image1.empty()) || (opt->size2.empty() && opt->image2.empty()))

@@ -28,7 +28,7 @@ void add_features_command(CLI::App& app, Action& run) {
   cmd->add_option("--cache", opt->cache_dir, "The feature cache folder (created if missing), as rank's --cache")
       ->required();
   cmd->add_option("--jobs,-j", opt->jobs, "Images worked on in parallel (default: the number of cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(integer_range(1, 1024));
   cmd->add_option("--matcher", opt->matcher, "Which features: ncc (Harris corners), sift, auto (both)")
       ->check(CLI::IsMember({"ncc", "sift", "auto"}))
       ->capture_default_str();

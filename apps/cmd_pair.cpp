@@ -71,11 +71,11 @@ void add_pair_command(CLI::App& app, Action& run) {
       ->check(finite_range(-1.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--patch-radius", opt->pair.ncc.patch_radius, "NCC patch radius, (2r+1)² pixels")
-      ->check(CLI::Range(1, 30))
+      ->check(integer_range(1, 30))
       ->capture_default_str();
   cmd->add_option("--candidates", opt->candidates, "NCC: 1 keeps mutual best matches only; K > 1 keeps up to K "
                                                    "candidates per point of image 1 instead")
-      ->check(CLI::Range(1, 20))
+      ->check(integer_range(1, 20))
       ->capture_default_str();
   add_feature_caps(cmd, &opt->pair);
   cmd->add_option("--ratio", opt->pair.sift.ratio, "SIFT ratio test")->check(finite_range(0.1, 1.0))->capture_default_str();
@@ -86,7 +86,7 @@ void add_pair_command(CLI::App& app, Action& run) {
   cmd->add_flag("--no-coarse-to-fine", opt->no_coarse,
                 "NCC: centre the search windows at the same position, not where the coarse level's motion predicts");
   cmd->add_option("--min-verified", opt->pair.min_verified, "auto: inliers NCC must verify, else SIFT runs")
-      ->check(CLI::Range(0, 1000000))
+      ->check(integer_range(0, 1000000))
       ->capture_default_str();
   add_estimate_options(cmd, &opt->est);
   cmd->add_flag("--exif-focal", opt->exif_focal,

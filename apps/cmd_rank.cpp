@@ -122,13 +122,13 @@ void add_rank_command(CLI::App& app, Action& run) {
                   "Merge the --json reports of the shards of one pair list into the ranking of one run (no images)")
       ->expected(1, -1);
   cmd->add_option("--window", opt->window, "Only pairs at most K apart in the sorted input order (video)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(integer_range(1, 1000000));
   cmd->add_option("--shortlist", opt->shortlist,
                   "Only each image's K most similar images (VLAD of its SIFT features; the symmetric union)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(integer_range(1, 1000000));
   cmd->add_option("--shortlist-words", opt->shortlist_words,
                   "With --shortlist: the VLAD vocabulary's size (k-means words trained on the collection)")
-      ->check(CLI::Range(1, 4096))
+      ->check(integer_range(1, 4096))
       ->capture_default_str();
   cmd->add_option("--shortlist-out", opt->shortlist_out,
                   "With --shortlist: write the shortlisted pairs to FILE (a pairs file for --pairs) and rank nothing");
@@ -146,13 +146,13 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->check(CLI::IsMember({"separate", "shared"}))
       ->capture_default_str();
   cmd->add_option("--min-inliers", opt->min_inliers, "Pairs with fewer F inliers rank after all the others")
-      ->check(CLI::Range(0, 100000000))
+      ->check(integer_range(0, 100000000))
       ->capture_default_str();
-  cmd->add_option("--top", opt->top, "Print only the best K pairs")->check(CLI::Range(1, 100000000));
+  cmd->add_option("--top", opt->top, "Print only the best K pairs")->check(integer_range(1, 100000000));
   cmd->add_flag("--header", opt->header, "Print the column names first");
   cmd->add_option("--json", opt->json, "Write the full reports (an array, in ranking order) to FILE");
   cmd->add_option("--jobs,-j", opt->jobs, "Pairs worked on in parallel (default: the number of cores)")
-      ->check(CLI::Range(1, 1024));
+      ->check(integer_range(1, 1024));
   cmd->add_flag("--no-feature-cache", opt->no_feature_cache,
                 "Detect features afresh for every pair (slower; for measuring the cache)");
   cmd->add_option("--cache", opt->cache_dir,
@@ -170,9 +170,9 @@ void add_rank_command(CLI::App& app, Action& run) {
       ->check(finite_range(0.5, 0.999999))
       ->capture_default_str();
   cmd->add_option("--max-iterations", opt->pair.estimate.ransac.max_iterations, "RANSAC iteration cap")
-      ->check(CLI::Range(1, 10000000))
+      ->check(integer_range(1, 10000000))
       ->capture_default_str();
-  cmd->add_option("--seed", opt->pair.estimate.ransac.seed, "Random seed (the same for every pair)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--seed", opt->pair.estimate.ransac.seed, "Random seed (the same for every pair)")->check(unsigned_64())->capture_default_str();
   cmd->add_option("--lambda-selection", opt->lambda_selection, "ransac | voting")
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();

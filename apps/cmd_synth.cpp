@@ -69,8 +69,8 @@ void add_synth_command(CLI::App& app, Action& run) {
   cmd->add_option("--lambda2", opt->params.lambda2, "Division-model λ of image 2, normalised units")->check(finite_range(-10, 10))->capture_default_str();
   cmd->add_option("--noise", opt->params.noise_px, "Gaussian noise σ in pixels")->check(finite_range(0, 1e4))->capture_default_str();
   cmd->add_option("--outliers", opt->params.outlier_fraction, "Outlier fraction in [0, 1]")->check(finite_range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--n", opt->params.n, "Number of correspondences")->check(CLI::Range(1, 10000000))->capture_default_str();
-  cmd->add_option("--seed", opt->params.seed, "Random seed")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--n", opt->params.n, "Number of correspondences")->check(integer_range(1, 10000000))->capture_default_str();
+  cmd->add_option("--seed", opt->params.seed, "Random seed")->check(unsigned_64())->capture_default_str();
   cmd->add_option("--out", opt->out, "Output folder (created if missing)")->required();
   cmd->add_flag("--render", opt->render,
                 "Also render the two images (image1.EXT, image2.EXT); matches.txt then holds true correspondences "
@@ -79,20 +79,20 @@ void add_synth_command(CLI::App& app, Action& run) {
       ->check(CLI::IsMember({"png", "jpg"}))
       ->capture_default_str();
   cmd->add_option("--jpeg-quality", opt->jpeg_quality, "JPEG quality (with --image-format jpg)")
-      ->check(CLI::Range(1, 100))
+      ->check(integer_range(1, 100))
       ->capture_default_str();
   cmd->add_option("--supersample", opt->supersample, "Samples per pixel along each axis (with --render)")
-      ->check(CLI::Range(1, 8))
+      ->check(integer_range(1, 8))
       ->capture_default_str();
   auto* views = cmd->add_option("--collection", opt->collection.views,
                                  "Render a collection of N views of --scenes rooms (images and truth.json with every "
                                  "pair's overlap) instead of a pair")
-                     ->check(CLI::Range(2, 100000));
+                     ->check(integer_range(2, 100000));
   views->excludes(cmd->get_option("--scene"), cmd->get_option("--plane-fraction"), cmd->get_option("--size1"),
                   cmd->get_option("--size2"), cmd->get_option("--lambda1"), cmd->get_option("--lambda2"),
                   cmd->get_option("--noise"), cmd->get_option("--outliers"), cmd->get_option("--n"));
   cmd->add_option("--scenes", opt->collection.scenes, "--collection: rooms the views are spread over (default: N/50 rounded up)")
-      ->check(CLI::Range(1, 100000))
+      ->check(integer_range(1, 100000))
       ->needs(views);
   cmd->add_option("--size", opt->collection_size, "--collection: the images' size")
       ->check(size_validator())

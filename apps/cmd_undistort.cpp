@@ -21,24 +21,27 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   cmd->add_option("--out", o->out, "Output folder (created; mirrors the input tree, same names and formats)");
   cmd->add_flag("-r,--recursive", o->recursive, "Descend into subfolders");
   auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ, normalised units (negative = barrel)")
-                ->check(finite_range(-10, 10));
-  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²)")->check(finite_range(-1, 1));
+                ->check(finite_range(-kMaxFiniteOption, kMaxFiniteOption));  // the range: run_warp_command, naming the input
+  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²)")
+                 ->check(finite_range(-kMaxFiniteOption, kMaxFiniteOption));
   auto* from = cmd->add_option("--from", o->from, "λ and centre from a pair/estimate JSON report");
   l->excludes(lp)->excludes(from);
   lp->excludes(from);
-  cmd->add_option("--image", o->image, "With --from: whose distortion, image 1 or 2")->check(CLI::IsMember({1, 2}))
+  cmd->add_option("--image", o->image, "With --from: whose distortion, image 1 or 2")->check(integer_range(1, 2))
       ->needs(from)->capture_default_str();
-  auto* center = cmd->add_option("--center", o->center, "Distortion centre X,Y in pixels (default: the image centre)")->excludes(from);
+  auto* center = cmd->add_option("--center", o->center, "Distortion centre X,Y in pixels (default: the image centre)")
+                     ->check(point_validator())
+                     ->excludes(from);
   cmd->add_option("--fit", o->fit, "crop (largest rectangle without empty pixels) | full (every source pixel) | same (source size)")
       ->check(CLI::IsMember({"crop", "full", "same"}))
       ->capture_default_str();
   cmd->add_option("--interp", o->interp, "linear | cubic | lanczos")
       ->check(CLI::IsMember({"linear", "cubic", "lanczos"}))
       ->capture_default_str();
-  cmd->add_option("--quality", o->batch.encode.jpeg_quality, "JPEG quality")->check(CLI::Range(1, 100))->capture_default_str();
+  cmd->add_option("--quality", o->batch.encode.jpeg_quality, "JPEG quality")->check(integer_range(1, 100))->capture_default_str();
   cmd->add_option("--png-compression", o->batch.encode.png_compression, "PNG zlib level (lossless at every level)")
-      ->check(CLI::Range(0, 9))->capture_default_str();
-  cmd->add_option("-j,--jobs", o->batch.jobs, "Images processed at once (default: the number of cores)")->check(CLI::Range(1, 1024));
+      ->check(integer_range(0, 9))->capture_default_str();
+  cmd->add_option("-j,--jobs", o->batch.jobs, "Images processed at once (default: the number of cores)")->check(integer_range(1, 1024));
   cmd->add_flag("--overwrite", o->batch.overwrite, "Replace existing outputs (default: keep them)");
   cmd->add_flag("--sync", o->batch.sync, "fsync every output before it is renamed into place (survives power loss)");
   if (undistort) {
@@ -47,7 +50,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
     // The pair estimates assume the image centre as the distortion centre.
     est->excludes(l)->excludes(lp)->excludes(from)->excludes(center);
     cmd->add_option("--estimate-pairs", o->estimate_pairs, "With --estimate: pairs tried at most (neighbours first, then pairs further apart while there is no consensus)")
-        ->check(CLI::Range(1, 100000))
+        ->check(integer_range(1, 100000))
         ->needs(est)
         ->capture_default_str();
   }

@@ -1,5 +1,6 @@
 #include "warp_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <thread>
@@ -20,16 +21,28 @@ using namespace radmatch::imaging;
 
 namespace {
 
+constexpr double kMaxLambda = 10.0, kMaxLambdaPx = 1.0;
+
 DistortionSource resolve_distortion(const WarpOptions& o) {
   const int given = (o.lambda ? 1 : 0) + (o.lambda_px ? 1 : 0) + (o.from.empty() ? 0 : 1) + (o.estimate ? 1 : 0);
   if (given != 1)
     throw InputError("give the distortion with exactly one of --lambda, --lambda-px, --from or --estimate");
+  // λ beyond these bends no lens (normalised units: the image's half-size is 1); refused naming
+  // the images it was given for.
+  auto in_range = [&](const std::optional<double>& v, const char* flag, double limit) {
+    if (!v || std::abs(*v) <= limit) return;
+    char why[160];
+    std::snprintf(why, sizeof why, "%s %g is outside [%g, %g]", flag, *v, -limit, limit);
+    throw InputError(o.inputs.empty() ? std::string(why) : o.inputs.front() + ": " + why);
+  };
+  in_range(o.lambda, "--lambda", kMaxLambda);
+  in_range(o.lambda_px, "--lambda-px", kMaxLambdaPx);
   DistortionSource d;
   d.lambda = o.lambda;
   d.lambda_px = o.lambda_px;
   if (!o.center.empty()) {
     Eigen::Vector2d c;
-    if (!parse_point(o.center, &c)) throw InputError("--center: expected X,Y in pixels (finite numbers), got '" + o.center + "'");
+    parse_point(o.center, &c);  // checked at parsing (point_validator)
     d.center = c;
   }
   if (!o.from.empty()) {

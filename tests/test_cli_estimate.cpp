@@ -327,3 +327,67 @@ TEST_F(CliEstimate, ReportsTheInfluentialMatchesLeftOutOfTheFit) {
   }
   EXPECT_GE(listed, 1u);
 }
+
+// Correspondences that cannot determine a model are no model (exit 1) with the reason, not a
+// model that fits them all: all on one line (x1 = y1, x2 = x1 + 2: once an H with 200 inliers
+// and rms 0.000 px, exit 0), all within a few pixels of one point, all the same.
+TEST_F(CliEstimate, DegenerateCorrespondencesAreNoModelWithTheReason) {
+  std::ostringstream line, cluster, same, noisy_line;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const double x = 20 + 2.9 * i;
+    line << x << " " << x << " " << x + 2 << " " << x << "\n";
+    cluster << 300 + 3 * u(rng) << " " << 200 + 3 * u(rng) << " " << 310 + 3 * u(rng) << " " << 190 + 3 * u(rng) << "\n";
+    same << "100 120 104 118\n";
+    // Across the line within the noise (±0.5 px), along it the whole image.
+    noisy_line << x << " " << 240 + u(rng) - 0.5 << " " << x + 5 << " " << 238 + u(rng) - 0.5 << "\n";
+  }
+  const std::pair<std::string, std::string> cases[] = {{write("line.txt", line.str()), "on one line in image 1"},
+                                                       {write("cluster.txt", cluster.str()), "of one point in image 1"},
+                                                       {write("same.txt", same.str()), "of one point in image 1"},
+                                                       {write("noisy.txt", noisy_line.str()), "on one line in image 1"}};
+  for (const auto& [file, reason] : cases)
+    for (const char* model : {"auto", "H", "F"}) {
+      const std::string json = dir_ + "/r.json";
+      const auto r = run_radmatch("estimate '" + file + "' --size1 640x480 --size2 640x480 --model " + model +
+                                  " --json '" + json + "'");
+      EXPECT_EQ(r.exit_code, 1) << file << " " << model << "\n" << r.out << r.err;
+      EXPECT_NE(r.out.find(reason), std::string::npos) << file << " " << model << "\n" << r.out;
+      EXPECT_NE(r.out.find("cannot determine a model"), std::string::npos) << r.out;
+      const auto j = nlohmann::json::parse(read_text(json));
+      EXPECT_TRUE(j.at("models").empty()) << file << " " << model;
+      EXPECT_NE(j.at("error").get<std::string>().find(reason), std::string::npos) << j.at("error");
+    }
+}
+
+// Too few correspondences for the solver asked for is bad usage (exit 2) naming the solver and
+// the count it needs: more than the points that determine its model (f9l: 9, so 10). Seven once
+// said only "a minimal sample", nine were "no model" (exit 1).
+TEST_F(CliEstimate, TooFewCorrespondencesForTheSolverAreBadUsageNamingIt) {
+  const std::string rows = read_text(std::string(RADMATCH_SOURCE_DIR) + "/examples/synthetic-general/matches.txt");
+  std::istringstream in(rows);
+  std::string l, seven, nine;
+  int n = 0;
+  while (std::getline(in, l) && n < 9) {
+    if (l.empty() || l[0] == '#') continue;
+    if (n < 7) seven += l + "\n";
+    nine += l + "\n";
+    ++n;
+  }
+  for (const std::string& file : {write("seven.txt", seven), write("nine.txt", nine)}) {
+    const auto r = run_radmatch("estimate '" + file + "' --size1 1000x1000 --size2 1000x1000 --solver f9l");
+    EXPECT_EQ(r.exit_code, 2) << file << ": " << r.out << r.err;
+    EXPECT_NE(r.err.find("solver f9l needs"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("fewer than the 10"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  }
+  // H alone with its 4-point generator: more than the 5 points that determine an H with λ.
+  std::string five;
+  std::istringstream first(seven);
+  for (int k = 0; k < 5 && std::getline(first, l); ++k) five += l + "\n";
+  const auto h = run_radmatch("estimate '" + write("five.txt", five) + "' --size1 1000x1000 --size2 1000x1000 --model H");
+  EXPECT_EQ(h.exit_code, 2) << h.err;
+  EXPECT_NE(h.err.find("fewer than the 6 that H with solver h4l_sampled needs"), std::string::npos) << h.err;
+}

@@ -5,11 +5,15 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -92,7 +96,7 @@ TEST_F(CliHostileFiles, NotRegularFilesAreRefusedWithoutReadingThem) {
   std::filesystem::create_directories(path("folder.jpg"));
   expect_refused(path("folder.jpg"), "is a folder", true);
   ASSERT_EQ(mkfifo(path("pipe.jpg").c_str(), 0600), 0);
-  expect_refused(path("pipe.jpg"), "not a regular file");  // a pipe with no writer: no hang
+  expect_refused(path("pipe.jpg"), "no writer");  // a pipe with no writer: no hang (10 s at most)
   expect_refused("/dev/zero", "not a regular file", true);
 }
 
@@ -162,6 +166,86 @@ TEST_F(CliHostileFiles, ALinkInsideTheOutputFolderIsRefused) {
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("a symbolic link inside the output folder"), std::string::npos) << r.err;
   EXPECT_TRUE(std::filesystem::is_empty(path("elsewhere")));
+}
+
+// Inputs named on the command line may be pipes, as in shell scripts: bash's process
+// substitution (`pair <(cat a.jpg) <(cat b.jpg)` was exit 2, "not a regular file") and named
+// pipes that a writer opens later are read to their end, with the result the files give, and
+// within the same bound; a folder walk still skips a named pipe.
+TEST_F(CliHostileFiles, PipesOnTheCommandLineAreReadFully) {
+  const std::string e = std::string(RADMATCH_SOURCE_DIR) + "/examples/rendered-general/";
+  // `script` by bash (process substitution), stdout and stderr kept; the exit code.
+  auto bash = [&](const std::string& script, std::string* out = nullptr, std::string* err = nullptr) {
+    const std::string cmd = "bash -c " + shell_quote(script + " >" + path("bash.out") + " 2>" + path("bash.err"));
+    const int status = std::system(cmd.c_str());
+    if (out) *out = read_text(path("bash.out"));
+    if (err) *err = read_text(path("bash.err"));
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  auto models_of = [](const std::string& json) { return nlohmann::json::parse(json).at("models"); };
+  const std::string radmatch = RADMATCH_BINARY;
+  std::string out, err;
+  ASSERT_EQ(bash(radmatch + " pair <(cat " + e + "image1.jpg) <(cat " + e + "image2.jpg) --seed 1 --json -", &out, &err), 0)
+      << err;
+  const auto files = run_radmatch("pair " + e + "image1.jpg " + e + "image2.jpg --seed 1 --json -");
+  ASSERT_EQ(files.exit_code, 0) << files.err;
+  EXPECT_EQ(models_of(out), models_of(files.out));
+  std::filesystem::copy_file(path("bash.out"), path("report.json"));
+  // The matches file and a report, through pipes.
+  const std::string sizes = " --size1 640x480 --size2 640x480 --seed 1 --json -";
+  ASSERT_EQ(bash(radmatch + " estimate <(cat " + e + "matches.txt)" + sizes, &out, &err), 0) << err;
+  const auto m = run_radmatch("estimate " + e + "matches.txt" + sizes);
+  EXPECT_EQ(models_of(out), models_of(m.out));
+  EXPECT_EQ(bash(radmatch + " undistort " + e + "image1.jpg --from <(cat " + path("report.json") + ") --out " +
+                     path("o1"),
+                 &out, &err),
+            0)
+      << err;
+  EXPECT_TRUE(std::filesystem::exists(path("o1/image1.jpg")));
+  // A named pipe whose writer comes a moment later.
+  ASSERT_EQ(mkfifo(path("m.fifo").c_str(), 0600), 0);
+  ASSERT_EQ(std::system(("(sleep 1; cat " + e + "matches.txt > " + path("m.fifo") + ") &").c_str()), 0);
+  const auto late = run_radmatch("estimate " + path("m.fifo") + sizes);
+  EXPECT_EQ(late.exit_code, 0) << late.err;
+  EXPECT_EQ(models_of(late.out), models_of(m.out));
+  // The bound of a file holds for a pipe.
+  EXPECT_EQ(bash("RADMATCH_MAX_FILE_BYTES=1000 " + radmatch + " pair <(cat " + path("good.jpg") + ") " +
+                     path("good.png"),
+                 &out, &err),
+            2);
+  EXPECT_NE(err.find("more than the limit of 1000 bytes"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  // A folder walk skips a named pipe (no read, no hang).
+  std::filesystem::create_directories(path("in"));
+  std::filesystem::copy_file(path("good.jpg"), path("in/good.jpg"));
+  ASSERT_EQ(mkfifo(path("in/pipe.jpg").c_str(), 0600), 0);
+  const auto walk = run_radmatch("undistort " + path("in") + " --lambda -0.1 --out " + path("o2"));
+  EXPECT_EQ(walk.exit_code, 0) << walk.err;
+  EXPECT_EQ(radmatch::testing::files_under(path("o2")),
+            (std::vector<std::string>{"good.jpg", "radmatch-undistort.json"}));
+}
+
+// An output folder that is a symbolic link (a scratch disk elsewhere) is followed; one that
+// resolves into the input tree is refused naming --out, before anything is written there (it
+// once wrote the top folder's outputs among sub/'s inputs and skipped those).
+TEST_F(CliHostileFiles, ALinkedOutputFolderIsFollowedUnlessItLeadsIntoTheInputs) {
+  namespace fs = std::filesystem;
+  fs::create_directories(path("in/sub"));
+  fs::copy_file(path("good.jpg"), path("in/a.jpg"));
+  fs::copy_file(path("good.png"), path("in/sub/b.png"));
+  fs::create_directories(path("scratch"));
+  fs::create_directory_symlink(path("scratch"), path("link"));
+  const auto r = run_radmatch("undistort " + shell_quote(path("in")) + " -r --lambda -0.1 --out " + shell_quote(path("link")));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(radmatch::testing::files_under(path("scratch")),
+            (std::vector<std::string>{"a.jpg", "radmatch-undistort.json", "sub/b.png"}));
+  fs::create_directory_symlink(path("in/sub"), path("into"));
+  const auto into = run_radmatch("undistort " + shell_quote(path("in")) + " -r --lambda -0.1 --out " + shell_quote(path("into")));
+  EXPECT_EQ(into.exit_code, 2) << into.err;
+  EXPECT_EQ(into.err.rfind("radmatch: --out " + path("into") + ": ", 0), 0u) << into.err;
+  EXPECT_NE(into.err.find("inside the input folder"), std::string::npos) << into.err;
+  EXPECT_EQ(std::count(into.err.begin(), into.err.end(), '\n'), 1) << into.err;
+  EXPECT_EQ(radmatch::testing::files_under(path("in")), (std::vector<std::string>{"a.jpg", "sub/b.png"}));
 }
 
 TEST_F(CliHostileFiles, FoldersGivenAsInputFilesAreBadInputNamingThem) {

@@ -5,17 +5,23 @@
 // given to the subcommand that reads it. The contract, for every case: exit 0, 1 or 2 (never a
 // signal, never "internal error"), no hang (a timeout), bounded memory (ulimit -v), on exit 2
 // one line on stderr, the input file unchanged, no temporary or partial file left behind.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <map>
 #include <random>
+#include <sstream>
 
 #include "support/images.h"
 #include "support/run.h"
@@ -177,10 +183,100 @@ TEST_F(FuzzInputs, ImagesMatchesPairsAndReportsKeepTheContract) {
   for (const auto& [code, n] : exits_) std::printf("exit %d: %d cases\n", code, n);
 }
 
+// The classes of input issue 39 added, mutated at random: correspondences that cannot
+// determine a model (on a line within the noise, in a cluster of a few pixels, one row or two
+// repeated), which must never give a model (exit 1, or 2 when too few); every kind of input file
+// through a named pipe whose writer comes as radmatch opens it (images, matches, reports, their
+// mutants); report frames (scale, centre) an image cannot have, exit 2.
+TEST_F(FuzzInputs, DegenerateDataPipesAndReportFramesKeepTheContract) {
+  std::mt19937 rng(20261225);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // Degenerate correspondences.
+  for (int k = 0; k < 12; ++k) {
+    const int n = 10 + static_cast<int>(rng() % 290);
+    const double noise = 0.8 * u(rng), radius = 3.0 * u(rng), angle = 3.14159 * u(rng);
+    std::ostringstream rows;
+    for (int i = 0; i < n; ++i) {
+      const double t = 300 * u(rng), e1 = noise * (u(rng) - 0.5), e2 = noise * (u(rng) - 0.5);
+      switch (k % 4) {
+        case 0:  // a line in both images
+          rows << 10 + t * std::cos(angle) + e1 << " " << 10 + t * std::sin(angle) + e2 << " " << 12 + t * std::cos(angle)
+               << " " << 11 + t * std::sin(angle) + e1 << "\n";
+          break;
+        case 1:  // a cluster in image 2 only
+          rows << 10 + t << " " << 10 + 220 * u(rng) << " " << 150 + radius * u(rng) << " " << 100 + radius * u(rng) << "\n";
+          break;
+        case 2: rows << "100 80 103 82\n"; break;        // one row repeated
+        case 3: rows << (i % 2 ? "100 80 103 82\n" : "200 150 205 149\n"); break;  // two rows
+      }
+    }
+    const std::string f = path("d" + std::to_string(k) + ".txt");
+    write(f, rows.str());
+    const char* model = k % 3 == 0 ? "auto" : k % 3 == 1 ? "H" : "F";
+    const auto before = exits_;
+    check("estimate " + shell_quote(f) + " --size1 320x240 --size2 320x240 --max-iterations 500 --model " + model, f,
+          dir_, "degenerate matches");
+    EXPECT_EQ(exits_[0], before.count(0) ? before.at(0) : 0) << "a model from degenerate correspondences: " << f;
+  }
+  // Named pipes: each kind of input, good and mutated, written as radmatch reads it.
+  const std::string fifo_jpg = path("fifo.jpg"), fifo_txt = path("fifo.txt"), fifo_json = path("fifo.json");
+  for (const std::string& p : {fifo_jpg, fifo_txt, fifo_json}) ASSERT_EQ(mkfifo(p.c_str(), 0600), 0);
+  // A writer that blocks until radmatch opens the pipe; released afterwards if it never did.
+  auto through_pipe = [&](const std::string& fifo, const std::string& bytes, const std::string& args,
+                          const std::string& what) {
+    const std::string src = path("src.bin");
+    write(src, bytes);
+    ASSERT_EQ(std::system(("(cat " + shell_quote(src) + " > " + shell_quote(fifo) + " 2>/dev/null) &").c_str()), 0);
+    check(args, src, path("out"), what);
+    const int fd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK);
+    if (fd >= 0) {
+      usleep(20000);
+      ::close(fd);
+    }
+  };
+  const std::string jpeg = read_text(path("seed.jpg")), matches = read_text(path("seed.txt"));
+  std::vector<std::string> images = {jpeg};
+  for (const std::string& m : binary_mutants(jpeg, rng, 3)) images.push_back(m);
+  for (const std::string& im : images)
+    through_pipe(fifo_jpg, im, "pair " + shell_quote(fifo_jpg) + " " + shell_quote(path("other.jpg")) + " --matcher ncc",
+                 "piped image");
+  std::vector<std::string> texts = {matches};
+  for (const std::string& m : text_mutants(matches, rng, 3)) texts.push_back(m);
+  for (const std::string& t : texts)
+    through_pipe(fifo_txt, t, "estimate " + shell_quote(fifo_txt) + " --size1 320x240 --size2 320x240 --max-iterations 200",
+                 "piped matches");
+  // Report frames.
+  const char* scales[] = {"160.0", "80", "320", "1e-300", "1e300", "-160"};
+  const char* centres[] = {"[159.5,119.5]", "[-0.5,-0.5]", "[319.5,239.5]", "[400,119.5]", "[159.5,-1]", "[1e300,0]"};
+  int frames_refused = 0;
+  for (int k = 0; k < 12; ++k) {
+    const int si = static_cast<int>(rng() % std::size(scales)), ci = static_cast<int>(rng() % std::size(centres));
+    const std::string report = std::string(R"({"report_version":1,"images":[{"path":"a","width":320,"height":240,"center":)") +
+                               centres[ci] + R"(,"scale":)" + scales[si] + R"(}],"models":{"F":{"lambda":[-0.2,-0.2]}},"selected_model":"F"})";
+    const std::string f = path("frame" + std::to_string(k) + ".json");
+    write(f, report);
+    const auto before = exits_;
+    const std::string args = "undistort " + shell_quote(path("seed.jpg")) + " --from " + shell_quote(f) + " --out " +
+                             shell_quote(path("out")) + " --overwrite";
+    check(args, f, path("out"), "report frame");
+    const bool valid = si == 0 && ci <= 2;
+    const int refused = exits_[2] - (before.count(2) ? before.at(2) : 0);
+    if (!valid) EXPECT_EQ(refused, 1) << report;  // a valid frame may still fail the warp (a corner centre)
+    frames_refused += refused;
+    if (k == 11) through_pipe(fifo_json, report, "undistort " + shell_quote(path("seed.jpg")) + " --from " +
+                                                     shell_quote(fifo_json) + " --out " + shell_quote(path("out")) +
+                                                     " --overwrite",
+                              "piped report");
+  }
+  EXPECT_GT(frames_refused, 0);
+  for (const auto& [code, n] : exits_) std::printf("exit %d: %d cases\n", code, n);
+}
+
 // Nasty values for every numeric option of every command, and outputs that are inputs in
 // other spellings: exit 2 with one line, nothing written, the inputs unchanged.
 TEST_F(FuzzInputs, NastyOptionValuesAndOutputsOverInputsKeepTheContract) {
-  static const char* kValues[] = {"nan", "-nan", "inf", "-inf", "1e309", "-1", "9999999999", "1e9", "0x", ""};
+  static const char* kValues[] = {"nan", "-nan", "inf", "-inf", "1e309", "-1", "9999999999", "1e9", "0x", "",
+                                  "99999999999999999999", "0x10"};
   const std::string a = shell_quote(path("seed.jpg")), b = shell_quote(path("other.jpg"));
   const std::string m = shell_quote(path("seed.txt"));
   const std::string out = path("out");
@@ -211,6 +307,15 @@ TEST_F(FuzzInputs, NastyOptionValuesAndOutputsOverInputsKeepTheContract) {
       {"synth --out " + shell_quote(path("s")), "--noise"},
       {"synth --out " + shell_quote(path("s")), "--lambda1"},
       {"synth --render --out " + shell_quote(path("s")), "--size1"},
+      // Integer options: past a 64-bit type, hex (issue 39).
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--score-column"},
+      {"pair " + a + " " + b, "--seed"},
+      {"pair " + a + " " + b, "--min-verified"},
+      {"rank " + a + " " + b, "--seed"},
+      {"rank " + a + " " + b, "--top"},
+      {"undistort " + a + " --lambda -0.1 --out " + shell_quote(out), "--jobs"},
+      {"synth --out " + shell_quote(path("s")), "--seed"},
+      {"synth --out " + shell_quote(path("s")), "--n"},
   };
   int refused = 0, total = 0;
   for (const Option& o : options)

@@ -75,8 +75,10 @@ def test_errors_carry_the_cli_messages(synthetic_general, cli, tmp_path):
     r = cli("estimate", few, *sizes, check=False)
     with pytest.raises(radmatch.InputError) as e:
         radmatch.estimate(d["x1"][:5], d["x2"][:5], *d["sizes"])
-    assert str(e.value) == "x1, x2: 5 correspondences, fewer than the 7 a minimal sample needs"
-    assert r.stderr.strip() == f"radmatch: {few}: 5 correspondences, fewer than the 7 a minimal sample needs"
+    need = ("5 correspondences, fewer than the 10 that F with solver f7l_sampled needs "
+            "(a model needs more inliers than the 9 points that determine it)")
+    assert str(e.value) == "x1, x2: " + need
+    assert r.stderr.strip() == f"radmatch: {few}: " + need
     with pytest.raises(radmatch.InputError, match="model: E needs the focal lengths"):
         radmatch.estimate(d["x1"], d["x2"], *d["sizes"], model="E")
     with pytest.raises(ValueError, match=r"x1: expected an N×2 array of points, got shape \(400, 3\)"):

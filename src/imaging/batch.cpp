@@ -54,9 +54,37 @@ struct Planner {
   }
 };
 
+// An output folder reached through a symbolic link (a scratch disk) is followed, unless it
+// resolves into the tree of an input folder: its outputs would land among the inputs (and the
+// walk, which skips the output folder, would leave that folder's images out).
+void refuse_link_into_inputs(const std::vector<std::string>& inputs, const std::string& out_dir) {
+  if (out_dir.empty()) return;
+  std::error_code ec;
+  const fs::path spelled = fs::absolute(out_dir, ec).lexically_normal();
+  bool through_link = false;
+  fs::path prefix;
+  for (const auto& part : spelled) {
+    prefix /= part;
+    through_link = through_link || fs::is_symlink(prefix, ec);
+  }
+  if (!through_link) return;
+  const fs::path resolved = fs::weakly_canonical(spelled, ec);
+  if (ec) return;
+  for (const auto& in : inputs) {
+    if (!fs::is_directory(in, ec)) continue;
+    const fs::path root = fs::canonical(in, ec);
+    if (ec) continue;
+    const fs::path rel = resolved.lexically_relative(root);
+    if (!rel.empty() && *rel.begin() != "..")
+      throw PlanError(PlanError::Kind::LinkIntoInput, out_dir + ": a symbolic link to " + resolved.string() +
+                                                          ", inside the input folder " + in);
+  }
+}
+
 }  // namespace
 
 BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& options) {
+  refuse_link_into_inputs(inputs, options.out_dir);
   Planner p{options, {}, {}};
   for (const auto& in : inputs) p.add_input(in);
 

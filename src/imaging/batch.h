@@ -34,7 +34,7 @@ struct BatchPlan {
 // plan_batch's refusals; what() names the output and the problem (not how to avoid it, which
 // depends on the caller's options).
 struct PlanError : InputError {
-  enum class Kind { SharedOutput, OutputIsInput, LinkInOutput };
+  enum class Kind { SharedOutput, OutputIsInput, LinkInOutput, LinkIntoInput };
   PlanError(Kind k, const std::string& message) : InputError(message), kind(k) {}
   Kind kind;
 };
@@ -48,7 +48,9 @@ struct PlanOptions {
 // Files are taken as given (they must be images by name); folders contribute their images
 // (hidden names skipped; subfolders with `recursive`, except the output folder). A file's
 // output is OUT/NAME, a folder's files go to OUT/PATH-RELATIVE-TO-THE-FOLDER.
-// Throws PlanError when an output is one of the inputs, or two inputs share an output.
+// Throws PlanError when an output is one of the inputs, two inputs share an output, a folder
+// in the output folder is a symbolic link, or the output folder is reached through a symbolic
+// link into an input folder's tree (a link elsewhere is followed).
 BatchPlan plan_batch(const std::vector<std::string>& inputs, const PlanOptions& options);
 
 struct StageSeconds {

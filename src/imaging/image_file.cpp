@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "io/errors.h"
+#include "io/input_file.h"
 #include "io/paths.h"
 
 namespace radmatch::imaging {
@@ -33,7 +34,11 @@ std::vector<unsigned char> read_file_bytes(const std::string& path) {
 }
 
 void read_file_bytes(const std::string& path, std::vector<unsigned char>& bytes) {
-  require_regular_file(path, max_image_file_bytes());
+  require_input_file(path, max_image_file_bytes());
+  if (is_pipe(path)) {
+    bytes = read_pipe(path, max_image_file_bytes());
+    return;
+  }
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!f) throw InputError(path + ": cannot read: " + std::strerror(errno));
   // The size first, then one read into place; keep reading in case the file grew meanwhile.

@@ -1,6 +1,6 @@
 #include "io/matches_file.h"
 
-#include "io/paths.h"
+#include "io/input_file.h"
 
 #include <cerrno>
 #include <cmath>
@@ -17,9 +17,8 @@ MatchesFile read_matches_file(const std::string& path, int score_column) {
   if (score_column != 0 && score_column < 5)
     throw InputError("score column " + std::to_string(score_column) +
                      ": must be 5 or more (columns 1 to 4 are x1 y1 x2 y2)");
-  require_regular_file(path);
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open: " + std::strerror(errno));
+  const std::unique_ptr<std::istream> stream = open_text_input(path);
+  std::istream& in = *stream;
   MatchesFile m;
   std::string line;
   int number = 0;

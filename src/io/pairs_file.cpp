@@ -1,5 +1,6 @@
 #include "io/pairs_file.h"
 
+#include "io/input_file.h"
 #include "io/paths.h"
 
 #include <fstream>
@@ -24,9 +25,8 @@ std::vector<std::string> fields_of(const std::string& line) {
 }  // namespace
 
 std::vector<ImagePathPair> read_pairs_file(const std::string& path) {
-  require_regular_file(path);
-  std::ifstream f(path);
-  if (!f) throw InputError(path + ": cannot open the pairs file");
+  const std::unique_ptr<std::istream> stream = open_text_input(path);
+  std::istream& f = *stream;
   std::vector<ImagePathPair> pairs;
   std::string line;
   int n = 0;

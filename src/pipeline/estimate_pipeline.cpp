@@ -8,6 +8,7 @@
 #include <random>
 
 #include "io/errors.h"
+#include "pipeline/degenerate_points.h"
 #include "pipeline/lambda_checks.h"
 #include "robust/kernel_voting.h"
 #include "geometry/matrix3.h"
@@ -167,16 +168,47 @@ const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const Estim
   return *s;
 }
 
+FamilySampleSizes family_sample_sizes(ModelKind kind, DistortionMode mode, const EstimateOptions& o) {
+  const bool focal = kind == ModelKind::F && o.essential();
+  const SolverInfo& solver = choose_solver(kind, mode, o);
+  FamilySampleSizes z;
+  z.solver = o.essential_six_point() && focal ? kE6lSolver
+             : focal                          ? (mode == DistortionMode::None ? "e5" : "e5_sampled_shared")
+                                              : solver.name;
+  const bool voting = o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None;
+  const SolverInfo& sampler = voting ? default_solver(kind, DistortionMode::None) : solver;
+  z.sample = focal ? (o.essential_six_point() ? 6 : 5) : sampler.sample_size;
+  z.determining = voting  ? z.sample
+                  : focal ? 6
+                          : std::max(z.sample, minimal_solver(kind, mode).sample_size);
+  z.needed = z.determining + 1;
+  if (voting) {
+    const SolverInfo& voter = solver.sampled_lambda ? minimal_solver(kind, mode) : solver;
+    z.needed = std::max(z.needed, voter.sample_size);
+    if (!focal) z.solver = voter.name;
+  }
+  return z;
+}
+
 void require_minimal_sample(const EstimateInput& in, const EstimateOptions& o, const std::string& source) {
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
-  int need = 0;
-  if (o.model != ModelRequest::H)
-    need = std::max(need, o.essential() ? (o.essential_six_point() ? 6 : 5) : choose_solver(ModelKind::F, mode, o).sample_size);
-  if (o.model != ModelRequest::F) need = std::max(need, choose_solver(ModelKind::H, mode, o).sample_size);
+  std::optional<FamilySampleSizes> need;
+  std::string family;
+  auto consider = [&](ModelKind kind) {
+    const FamilySampleSizes z = family_sample_sizes(kind, mode, o);
+    if (!need || z.needed > need->needed) {
+      need = z;
+      family = kind == ModelKind::F && o.essential() ? "E" : model_kind_name(kind);
+    }
+  };
+  if (o.model != ModelRequest::H) consider(ModelKind::F);
+  if (o.model != ModelRequest::F && o.model != ModelRequest::E) consider(ModelKind::H);
   const int n = static_cast<int>(in.x1.size());
-  if (n < need)
-    throw InputError(source + ": " + std::to_string(n) + " correspondences, fewer than the " + std::to_string(need) +
-                     " a minimal sample needs");
+  if (need && n < need->needed)
+    throw InputError(source + ": " + std::to_string(n) + " correspondences, fewer than the " +
+                     std::to_string(need->needed) + " that " + family + " with solver " + need->solver +
+                     " needs (a model needs more inliers than the " + std::to_string(need->determining) +
+                     " points that determine it)");
 }
 
 void EstimateOptions::check() const {
@@ -273,6 +305,13 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   // bench_estimate_synthetic F shared 0.0014 → 0.0012, the oracle's.
   if (kind == ModelKind::F && mode == DistortionMode::Shared && !focal) settings.final_inner = find_solver("f9l");
 
+  const std::string family_name = focal ? "E" : model_kind_name(kind);
+  if (auto why = degenerate_points(*d, {}, settings.threshold_px,
+                                   "the " + std::to_string(d->size()) + " correspondences")) {
+    r.failure = "no " + family_name + ": " + *why;
+    return r;
+  }
+
   if (o.lambda_selection == LambdaSelection::Voting && mode != DistortionMode::None) {
     KernelVotingOptions kv;
     kv.samples = o.voting_samples;
@@ -344,6 +383,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     std::snprintf(at, sizeof at, "%g", settings.threshold_px);  // 3 px, not std::to_string's 3.000000
     r.failure = std::string("no ") + (focal ? "E" : model_kind_name(kind)) + " with more than " + std::to_string(determining) +
                 " inliers at " + at + " px";
+    return r;
+  }
+  if (auto why = degenerate_points(*d, result.inliers, settings.threshold_px,
+                                   "its " + std::to_string(result.inliers.size()) + " inliers")) {
+    r.failure = "no " + family_name + ": " + *why;
     return r;
   }
   Hypothesis best = result.model;
@@ -550,6 +594,11 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
     best = polished.h;
     r.influential = std::move(polished.influential);
     inliers = std::move(polished.inliers);
+  }
+  if (auto why = degenerate_points(*d, inliers, settings.threshold_px,
+                                   "its " + std::to_string(inliers.size()) + " inliers")) {
+    r.failure = "no " + family_name + ": " + *why;
+    return r;
   }
   r.rms_final = rms_of(est, best, inliers);
   r.model = best.model;

@@ -124,9 +124,19 @@ DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b);
 // one that does not fit the family.
 const SolverInfo& choose_solver(ModelKind kind, DistortionMode mode, const EstimateOptions& options);
 
-// The smallest sample any family the options ask for needs: fewer correspondences is bad
-// input, not "no model". Throws InputError("SOURCE: N correspondences, fewer than the M a
-// minimal sample needs").
+// What a family's search needs under these options: its sampler's sample, the points that
+// determine its model (a model is found only with more inliers than these: 5 for H + λ even when
+// a 4-point sampled-λ generator draws the hypotheses), the correspondences it needs at least
+// (one more; with kernel voting also the voter's sample), and the solver to name for it.
+struct FamilySampleSizes {
+  int sample = 0, determining = 0, needed = 0;
+  std::string solver;
+};
+FamilySampleSizes family_sample_sizes(ModelKind kind, DistortionMode mode, const EstimateOptions& options);
+
+// The correspondences every family the options ask for needs (family_sample_sizes): fewer is
+// bad input, not "no model". Throws InputError("SOURCE: N correspondences, fewer than the M
+// that F with solver NAME needs (...)").
 void require_minimal_sample(const EstimateInput& input, const EstimateOptions& options, const std::string& source);
 
 TwoViewEstimate estimate_two_view(const EstimateInput& input, const EstimateOptions& options);

@@ -3,19 +3,43 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "geometry/image_frame.h"
 #include "io/errors.h"
-#include "io/paths.h"
+#include "io/input_file.h"
 
 namespace radmatch {
 
+namespace {
+
+// The image frame a report gives must be one radmatch makes for an image of its size
+// (geometry/image_frame.h): the scale max(W, H)/2, the centre within the pixel area.
+void check_frame(const ReportDistortion& d, const std::string& path, int image) {
+  const std::string field = path + ": image " + std::to_string(image) + "'s ";
+  const std::string size = std::to_string(d.width) + "x" + std::to_string(d.height);
+  char text[160];
+  const double scale = ImageFrame::default_scale(d.width, d.height);
+  if (std::abs(d.scale - scale) > 1e-9 * scale) {
+    std::snprintf(text, sizeof text, "\"scale\" %g cannot belong to its %s image (its scale is max(W, H)/2 = %g)",
+                  d.scale, size.c_str(), scale);
+    throw InputError(field + text);
+  }
+  if (!(d.center.x() >= -0.5 && d.center.y() >= -0.5 && d.center.x() <= d.width - 0.5 &&
+        d.center.y() <= d.height - 0.5)) {
+    std::snprintf(text, sizeof text, "\"center\" (%g, %g) lies outside its %s image", d.center.x(), d.center.y(),
+                  size.c_str());
+    throw InputError(field + text);
+  }
+}
+
+}  // namespace
+
 ReportDistortion read_report_distortion(const std::string& path, int image) {
   if (image != 1 && image != 2) throw InputError("the image must be 1 or 2");
-  require_regular_file(path);
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot read the report");
+  const std::unique_ptr<std::istream> stream = open_text_input(path);
+  std::istream& in = *stream;
   nlohmann::json j;
   try {
     in >> j;
@@ -53,6 +77,7 @@ ReportDistortion read_report_distortion(const std::string& path, int image) {
     if (!std::isfinite(d.lambda) || d.width <= 0 || d.height <= 0 || !d.center.allFinite() ||
         !(std::isfinite(d.scale) && d.scale > 0.0))
       throw InputError(path + ": invalid distortion for image " + std::to_string(image));
+    check_frame(d, path, image);
     return d;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": incomplete report: " + e.what());
