@@ -45,4 +45,11 @@ std::vector<ImagePathPair> read_pairs_file(const std::string& path) {
   return pairs;
 }
 
+std::string pairs_file_text(const std::vector<std::string>& images, const std::vector<std::pair<int, int>>& pairs,
+                            const std::string& comment) {
+  std::string text = "#" + comment + "\n";
+  for (const auto& [i, j] : pairs) text += images[i] + "\t" + images[j] + "\n";
+  return text;
+}
+
 }  // namespace radmatch

@@ -17,4 +17,9 @@ using ImagePathPair = std::pair<std::string, std::string>;
 // ("FILE:LINE: ..."), IoError for a read error.
 std::vector<ImagePathPair> read_pairs_file(const std::string& path);
 
+// A pairs file's text: `comment` (without its '#') on the first line, then the pairs of
+// `images` (indices into it), tab-separated, one a line.
+std::string pairs_file_text(const std::vector<std::string>& images, const std::vector<std::pair<int, int>>& pairs,
+                            const std::string& comment);
+
 }  // namespace radmatch
