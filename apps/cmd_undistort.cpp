@@ -20,9 +20,9 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   cmd->add_option("INPUT", o->inputs, "Images and/or folders of images (.jpg .jpeg .png .tif .tiff .bmp)");
   cmd->add_option("--out", o->out, "Output folder (created; mirrors the input tree, same names and formats)");
   cmd->add_flag("-r,--recursive", o->recursive, "Descend into subfolders");
-  auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ, normalised units (negative = barrel)")
+  auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ in [-10, 10], normalised units (negative = barrel)")
                 ->check(finite_range(-kMaxFiniteOption, kMaxFiniteOption));  // the range: run_warp_command, naming the input
-  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²)")
+  auto* lp = cmd->add_option("--lambda-px", o->lambda_px, "λ in pixels (λ/s²), in [-1, 1]")
                  ->check(finite_range(-kMaxFiniteOption, kMaxFiniteOption));
   auto* from = cmd->add_option("--from", o->from, "λ and centre from a pair/estimate JSON report");
   l->excludes(lp)->excludes(from);

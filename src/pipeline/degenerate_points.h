@@ -13,8 +13,9 @@
 namespace radmatch {
 
 // The reason, or nothing when the points spread beyond `threshold_px` across every line in both
-// images. `indices`: the correspondences of `data` to test (all when empty); `what`: how the
-// reason names them ("the 200 correspondences", "its 200 inliers").
+// images (or there are none). `what`: how the reason names them ("the 200 correspondences").
+std::optional<std::string> degenerate_points(const TwoViewData& data, double threshold_px, const std::string& what);
+// The same for the correspondences `indices` of `data` ("its 200 inliers").
 std::optional<std::string> degenerate_points(const TwoViewData& data, const std::vector<int>& indices,
                                              double threshold_px, const std::string& what);
 

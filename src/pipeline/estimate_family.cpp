@@ -77,7 +77,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   const std::optional<Eigen::Vector2d>& focal = search.focal;
   EstimatorSettings& settings = search.settings;
   const std::string family_name = focal ? "E" : model_kind_name(kind);
-  if (auto why = degenerate_points(*d, {}, settings.threshold_px,
+  if (auto why = degenerate_points(*d, settings.threshold_px,
                                    "the " + std::to_string(d->size()) + " correspondences")) {
     r.failure = "no " + family_name + ": " + *why;
     return r;
