@@ -187,7 +187,8 @@ TEST_F(FuzzInputs, ImagesMatchesPairsAndReportsKeepTheContract) {
 // determine a model (on a line within the noise, in a cluster of a few pixels, one row or two
 // repeated), which must never give a model (exit 1, or 2 when too few); every kind of input file
 // through a named pipe whose writer comes as radmatch opens it (images, matches, reports, their
-// mutants); report frames (scale, centre) an image cannot have, exit 2.
+// mutants); report frames (scale, centre) an image cannot have, exit 2; output folders reached
+// through symbolic links, followed unless they lead into the input tree.
 TEST_F(FuzzInputs, DegenerateDataPipesAndReportFramesKeepTheContract) {
   std::mt19937 rng(20261225);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -269,6 +270,29 @@ TEST_F(FuzzInputs, DegenerateDataPipesAndReportFramesKeepTheContract) {
                               "piped report");
   }
   EXPECT_GT(frames_refused, 0);
+  // Output folders reached through symbolic links: followed elsewhere, refused into the inputs.
+  namespace fs = std::filesystem;
+  fs::create_directories(path("in/sub"));
+  fs::copy_file(path("seed.jpg"), path("in/a.jpg"));
+  fs::copy_file(path("seed.png"), path("in/sub/b.png"));
+  fs::create_directories(path("scratch"));
+  fs::create_directory_symlink(path("scratch"), path("to_scratch"));
+  fs::create_directory_symlink(path("to_scratch"), path("to_link"));  // a link to a link
+  fs::create_directory_symlink(path("in"), path("to_in"));
+  fs::create_directory_symlink(path("in/sub"), path("to_sub"));
+  fs::create_directory_symlink(path("in"), path("scratch/back_to_in"));
+  const std::pair<std::string, bool> outs[] = {{path("to_scratch"), true},       {path("to_link"), true},
+                                               {path("to_scratch/new"), true},   {path("to_in"), false},
+                                               {path("to_sub"), false},          {path("to_in/sub/deeper"), false},
+                                               {path("to_scratch/back_to_in"), false}};
+  for (const auto& [out, followed] : outs) {
+    const auto before = exits_;
+    check("undistort " + shell_quote(path("in")) + " -r --lambda -0.1 --overwrite --out " + shell_quote(out),
+          path("in/a.jpg"), path("scratch"), "linked output folder");
+    const int code = followed ? 0 : 2;
+    EXPECT_EQ(exits_[code] - (before.count(code) ? before.at(code) : 0), 1) << out;
+  }
+  EXPECT_EQ(radmatch::testing::files_under(path("in")), (std::vector<std::string>{"a.jpg", "sub/b.png"}));
   for (const auto& [code, n] : exits_) std::printf("exit %d: %d cases\n", code, n);
 }
 
@@ -316,6 +340,8 @@ TEST_F(FuzzInputs, NastyOptionValuesAndOutputsOverInputsKeepTheContract) {
       {"undistort " + a + " --lambda -0.1 --out " + shell_quote(out), "--jobs"},
       {"synth --out " + shell_quote(path("s")), "--seed"},
       {"synth --out " + shell_quote(path("s")), "--n"},
+      {"estimate " + m + " --size1 320x240 --size2 320x240", "--center2"},
+      {"undistort " + a + " --lambda -0.1 --out " + shell_quote(out), "--center"},
   };
   int refused = 0, total = 0;
   for (const Option& o : options)
