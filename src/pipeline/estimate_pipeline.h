@@ -43,7 +43,7 @@ struct RefinementOptions {
   // A λ that one correspondence moves by more than this many of its standard deviations rests
   // on that correspondence: the most influential such inlier is left out of the fit and the
   // model refitted, one at a time, at most one in 100 of the inliers.
-  // 0: off. (estimate_pipeline.cpp, drop_influential.)
+  // 0: off. (family_refinement.cpp, drop_influential.)
   double influence_limit_sigmas = 1.0;
 };
 
