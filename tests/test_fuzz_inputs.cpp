@@ -272,15 +272,14 @@ TEST_F(FuzzInputs, DegenerateDataPipesAndReportFramesKeepTheContract) {
   EXPECT_GT(frames_refused, 0);
   // Output folders reached through symbolic links: followed elsewhere, refused into the inputs.
   namespace fs = std::filesystem;
-  fs::create_directories(path("in/sub"));
-  fs::copy_file(path("seed.jpg"), path("in/a.jpg"));
-  fs::copy_file(path("seed.png"), path("in/sub/b.png"));
-  fs::create_directories(path("scratch"));
-  fs::create_directory_symlink(path("scratch"), path("to_scratch"));
-  fs::create_directory_symlink(path("to_scratch"), path("to_link"));  // a link to a link
-  fs::create_directory_symlink(path("in"), path("to_in"));
-  fs::create_directory_symlink(path("in/sub"), path("to_sub"));
-  fs::create_directory_symlink(path("in"), path("scratch/back_to_in"));
+  for (const char* folder : {"in/sub", "scratch"}) fs::create_directories(path(folder));
+  for (const auto& [from, to] : {std::pair{"seed.jpg", "in/a.jpg"}, std::pair{"seed.png", "in/sub/b.png"}})
+    fs::copy_file(path(from), path(to));
+  // link → target; to_link is a link to a link.
+  for (const auto& [link, target] : {std::pair{"to_scratch", "scratch"}, std::pair{"to_link", "to_scratch"},
+                                     std::pair{"to_in", "in"}, std::pair{"to_sub", "in/sub"},
+                                     std::pair{"scratch/back_to_in", "in"}})
+    fs::create_directory_symlink(path(target), path(link));
   const std::pair<std::string, bool> outs[] = {{path("to_scratch"), true},       {path("to_link"), true},
                                                {path("to_scratch/new"), true},   {path("to_in"), false},
                                                {path("to_sub"), false},          {path("to_in/sub/deeper"), false},
