@@ -77,21 +77,22 @@ void add_calibrate_command(CLI::App& app, Action& run) {
   auto o = std::make_shared<Options>();
   cmd->add_option("INPUT", o->input, "A video file (any OpenCV/FFmpeg reads) or a folder of one camera's images")
       ->required();
-  cmd->add_option("--every", o->cal.frames.every, "Use every Nth frame (default 1)")->check(CLI::Range(1, 1000000));
+  cmd->add_option("--every", o->cal.frames.every, "Use every Nth frame (default 1)")->check(integer_range(1, 1000000));
   cmd->add_option("--frames", o->frames, "FROM:TO, the frames to use (0-based, TO included; FROM: or :TO)");
   cmd->add_option("--focal", o->focal, "The focal length in pixels, when known (default: EXIF, else estimated)")
       ->check(finite_range(1e-9, 1e9));
-  cmd->add_option("--center", o->center, "X,Y: the distortion centre in pixels (default: the image centre)");
+  cmd->add_option("--center", o->center, "X,Y: the distortion centre in pixels (default: the image centre)")
+      ->check(point_validator());
   cmd->add_flag("--fit-center,--fit-centre", o->cal.fit_centre, "Estimate the distortion centre too");
   cmd->add_option("--matcher", o->matcher, "Neighbouring views' matcher: auto (correlation, else SIFT), ncc, sift")
       ->check(CLI::IsMember({"auto", "ncc", "sift"}));
   cmd->add_option("--window", o->cal.window_views, "Views per bundle adjustment (longer inputs: several, pooled)")
-      ->check(CLI::Range(3, 100000));
+      ->check(integer_range(3, 100000));
   cmd->add_option("--threshold", o->cal.outlier_px, "Observations farther than this (px) leave the adjustment")
       ->check(finite_range(1e-6, 1e6));
   cmd->add_option("--max-lambda-sigma", o->cal.max_lambda_sigma, "lambda is determined when its sigma is at most this")
       ->check(finite_range(1e-9, 10));
-  cmd->add_option("--seed", o->seed, "RANSAC's random seed (same seed, same result)");
+  cmd->add_option("--seed", o->seed, "RANSAC's random seed (same seed, same result)")->check(unsigned_64());
   cmd->add_option("--json", o->json, "Write the report (README: calibrate's report) to FILE, or - for stdout");
 
   run = [o]() {

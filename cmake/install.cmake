@@ -5,7 +5,7 @@
 #   P/share/man/man1/radmatch.1, radmatch-COMMAND.1   generated from --help by help2man
 #   P/share/bash-completion/completions/radmatch  completes commands and options from --help
 #   P/share/doc/radmatch/README.md
-set(RADMATCH_SUBCOMMANDS synth estimate undistort distort pair rank features)
+set(RADMATCH_SUBCOMMANDS synth estimate undistort distort pair rank features calibrate)
 
 install(TARGETS radmatch RUNTIME DESTINATION bin)
 install(TARGETS radmatch_opencv_codecs LIBRARY DESTINATION lib/radmatch)

@@ -141,6 +141,24 @@ TEST(Calibrate, ForwardMotionFindsLambdaOfARenderedSequence) {
   EXPECT_EQ(j.at("done").get<int>(), p.frames);
 }
 
+// A camera that only turns: the rotation-only model fixes λ and the focal length (the H case).
+TEST(Calibrate, ATurningCameraIsCalibratedByTheRotationModel) {
+  synth::SequenceParams p;
+  p.motion = synth::SequenceMotion::Turn;
+  p.frames = 8;
+  p.turn_deg = 1.5;
+  const std::string dir = render_to_folder(p);
+  CalibrateOptions o;
+  o.pair.estimate.ransac.seed = 1;
+  const CalibrateResult r = calibrate(dir, o);
+  ASSERT_TRUE(r.found) << r.failure;
+  ASSERT_EQ(r.windows.size(), 1u);
+  EXPECT_TRUE(r.windows[0].rotation_only);
+  ASSERT_TRUE(r.lambda_sigma);
+  EXPECT_NEAR(r.lambda, p.lambda, std::max(0.01, 3 * *r.lambda_sigma));
+  EXPECT_NEAR(r.focal_px, p.focal_n * 320.0, 0.03 * p.focal_n * 320.0);
+}
+
 TEST(Calibrate, AStaticCameraIsNotDetermined) {
   synth::SequenceParams p;
   p.motion = synth::SequenceMotion::Static;

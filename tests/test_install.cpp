@@ -70,7 +70,7 @@ TEST(Install, MovedPrefixRunsTheExampleManPagesAndCompletion) {
       options.insert(it->str());
     EXPECT_GT(options.size(), 20u);
     for (const std::string& o : options) EXPECT_NE(page.find(o), std::string::npos) << o << " missing from " << man;
-    for (const char* cmd : {"synth", "estimate", "undistort", "distort", "rank"})
+    for (const char* cmd : {"synth", "estimate", "undistort", "distort", "rank", "calibrate"})
       EXPECT_TRUE(fs::exists(tmp + "/moved/share/man/man1/radmatch-" + std::string(cmd) + ".1")) << cmd;
   } else {
     std::printf("help2man was not found at build time: no man pages to check\n");

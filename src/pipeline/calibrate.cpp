@@ -337,6 +337,7 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
       cw.focal = fit.ba.state.focal;
       cw.rms_px = fit.ba.residual_sigma_px;
       cw.lambda_sigma = fit.ba.lambda_sigma;
+      cw.rotation_only = fit.rec.rotation_only;
       previous = std::make_pair(fit.ba.state.lambda, fit.ba.state.focal);
       if (fit.ba.lambda_sigma) window_lambdas.emplace_back(fit.ba.state.lambda, *fit.ba.lambda_sigma);
       // Per-view residuals.

@@ -63,6 +63,7 @@ struct CalibrateWindow {
   int first_view = 0, views = 0, placed = 0, tracks = 0, observations = 0;
   double lambda = 0.0, focal = 0.0, rms_px = 0.0;
   std::optional<double> lambda_sigma;
+  bool rotation_only = false;  // the camera only turned: the rotation model was chosen
   std::string failure;  // why the window gave no estimate
 };
 

@@ -46,6 +46,52 @@ bool triangulate_midpoint(const Eigen::Vector3d& c1, const Eigen::Vector3d& d1, 
   return X->allFinite();
 }
 
+// The ray (x, y, 1) of each observation of each track for a camera of focal f undistorted with
+// λ (unit length for directions); NaN where λ has no undistortion (those take no part).
+class TrackRays {
+ public:
+  TrackRays(const std::vector<Track>& tracks, const ImageFrame& frame, bool unit)
+      : tracks_(tracks), frame_(frame), unit_(unit), rays_(tracks.size()) {}
+  void compute(double lambda, double focal) {
+    for (size_t t = 0; t < tracks_.size(); ++t) {
+      rays_[t].clear();
+      for (const auto& o : tracks_[t].observations) {
+        const auto u = undistort(frame_.normalize(o.x), lambda);
+        Eigen::Vector3d r = u ? Eigen::Vector3d(u->x() / focal, u->y() / focal, 1.0)
+                              : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+        rays_[t].push_back(unit_ ? Eigen::Vector3d(r.normalized()) : r);
+      }
+    }
+  }
+  // Observation k of track t.
+  const Eigen::Vector3d& at(size_t t, size_t k) const { return rays_[t][k]; }
+  // Track t's ray in `view`, or null (not seen there, or no undistortion).
+  const Eigen::Vector3d* in(size_t t, int view) const {
+    const auto& obs = tracks_[t].observations;
+    for (size_t k = 0; k < obs.size(); ++k)
+      if (obs[k].view == view) return rays_[t][k].allFinite() ? &rays_[t][k] : nullptr;
+    return nullptr;
+  }
+
+ private:
+  const std::vector<Track>& tracks_;
+  const ImageFrame& frame_;
+  bool unit_;
+  std::vector<std::vector<Eigen::Vector3d>> rays_;
+};
+
+// Nothing placed or triangulated yet.
+InitialReconstruction empty_reconstruction(int n_views, size_t n_tracks, double lambda, double focal) {
+  InitialReconstruction rec;
+  rec.state.lambda = lambda;
+  rec.state.focal = focal;
+  rec.state.poses.assign(n_views, {});
+  rec.state.points.assign(n_tracks, Eigen::Vector3d::Zero());
+  rec.placed.assign(n_views, false);
+  rec.triangulated.assign(n_tracks, false);
+  return rec;
+}
+
 }  // namespace
 
 // The observations of points seen at least twice, in views with at least kMinViewObservations
@@ -104,34 +150,10 @@ std::vector<BundleObservation> observations_within(const std::vector<Track>& tra
 std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Track>& tracks, int n_views,
                                                             const ImageFrame& frame, double lambda0, double focal0,
                                                             const BundleOptions& adjust, std::string* failure) {
-  // The ray (x, y, 1) of each observation, in the camera frame of an undistorted camera of
-  // focal f; NaN where λ has no undistortion (such observations take no part).
-  std::vector<std::vector<Eigen::Vector3d>> rays(tracks.size());
-  const auto compute_rays = [&](double lambda, double focal) {
-    for (size_t t = 0; t < tracks.size(); ++t) {
-      rays[t].clear();
-      for (const auto& o : tracks[t].observations) {
-        const auto u = undistort(frame.normalize(o.x), lambda);
-        rays[t].push_back(u ? Eigen::Vector3d(u->x() / focal, u->y() / focal, 1.0)
-                            : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
-      }
-    }
-  };
-  compute_rays(lambda0, focal0);
-  const auto ray_in = [&](size_t t, int view) -> const Eigen::Vector3d* {
-    const auto& obs = tracks[t].observations;
-    for (size_t k = 0; k < obs.size(); ++k)
-      if (obs[k].view == view) return rays[t][k].allFinite() ? &rays[t][k] : nullptr;
-    return nullptr;
-  };
-
-  InitialReconstruction rec;
-  rec.state.lambda = lambda0;
-  rec.state.focal = focal0;
-  rec.state.poses.assign(n_views, {});
-  rec.state.points.assign(tracks.size(), Eigen::Vector3d::Zero());
-  rec.placed.assign(n_views, false);
-  rec.triangulated.assign(tracks.size(), false);
+  TrackRays rays(tracks, frame, /*unit=*/false);
+  rays.compute(lambda0, focal0);
+  const auto ray_in = [&](size_t t, int view) { return rays.in(t, view); };
+  InitialReconstruction rec = empty_reconstruction(n_views, tracks.size(), lambda0, focal0);
   double px_per_ray = frame.scale * focal0;  // pixels per unit of the ray plane, near the centre
 
   // The first pair: the first view r that shares enough tracks with a view among the ten after
@@ -200,10 +222,10 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
           if (first < 0) first = obs[k].view, kf = k;
           last = obs[k].view, kl = k;
         }
-      if (first < 0 || first == last || !rays[t][kf].allFinite() || !rays[t][kl].allFinite()) continue;
+      if (first < 0 || first == last || !rays.at(t, kf).allFinite() || !rays.at(t, kl).allFinite()) continue;
       Eigen::Vector3d X;
-      if (triangulate_midpoint(centre_of(first), direction_of(first, rays[t][kf]), centre_of(last),
-                               direction_of(last, rays[t][kl]), &X)) {
+      if (triangulate_midpoint(centre_of(first), direction_of(first, rays.at(t, kf)), centre_of(last),
+                               direction_of(last, rays.at(t, kl)), &X)) {
         rec.state.points[t] = X;
         rec.triangulated[t] = true;
       }
@@ -275,7 +297,7 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
       const BundleResult ba = bundle_adjust(obs, rec.state, b);
       if (!ba.usable) continue;
       rec.state = ba.state;
-      compute_rays(rec.state.lambda, rec.state.focal);
+      rays.compute(rec.state.lambda, rec.state.focal);
       px_per_ray = frame.scale * rec.state.focal;
     }
    }
@@ -293,28 +315,11 @@ std::optional<InitialReconstruction> initial_reconstruction(const std::vector<Tr
 std::optional<InitialReconstruction> initial_rotations(const std::vector<Track>& tracks, int n_views,
                                                        const ImageFrame& frame, double lambda0, double focal0,
                                                        std::string* failure) {
-  // Unit rays per observation (NaN where λ0 has no undistortion).
-  std::vector<std::vector<Eigen::Vector3d>> rays(tracks.size());
-  for (size_t t = 0; t < tracks.size(); ++t)
-    for (const auto& o : tracks[t].observations) {
-      const auto u = undistort(frame.normalize(o.x), lambda0);
-      rays[t].push_back(u ? Eigen::Vector3d(u->x() / focal0, u->y() / focal0, 1.0).normalized()
-                          : Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
-    }
-  const auto ray_in = [&](size_t t, int view) -> const Eigen::Vector3d* {
-    const auto& obs = tracks[t].observations;
-    for (size_t k = 0; k < obs.size(); ++k)
-      if (obs[k].view == view) return rays[t][k].allFinite() ? &rays[t][k] : nullptr;
-    return nullptr;
-  };
-  InitialReconstruction rec;
+  TrackRays rays(tracks, frame, /*unit=*/true);
+  rays.compute(lambda0, focal0);
+  const auto ray_in = [&](size_t t, int view) { return rays.in(t, view); };
+  InitialReconstruction rec = empty_reconstruction(n_views, tracks.size(), lambda0, focal0);
   rec.rotation_only = true;
-  rec.state.lambda = lambda0;
-  rec.state.focal = focal0;
-  rec.state.poses.assign(n_views, {});
-  rec.state.points.assign(tracks.size(), Eigen::Vector3d::Zero());
-  rec.placed.assign(n_views, false);
-  rec.triangulated.assign(tracks.size(), false);
   int first = -1;
   for (int v = 0; v < n_views; ++v) {
     // The nearest placed view before v with enough common rays.
@@ -364,8 +369,8 @@ std::optional<InitialReconstruction> initial_rotations(const std::vector<Track>&
   for (size_t t = 0; t < tracks.size(); ++t) {
     const auto& obs = tracks[t].observations;
     for (size_t k = 0; k < obs.size(); ++k)
-      if (rec.placed[obs[k].view] && rays[t][k].allFinite()) {
-        rec.state.points[t] = rotation_of(rec.state.poses[obs[k].view].rotation).transpose() * rays[t][k];
+      if (rec.placed[obs[k].view] && rays.at(t, k).allFinite()) {
+        rec.state.points[t] = rotation_of(rec.state.poses[obs[k].view].rotation).transpose() * rays.at(t, k);
         rec.triangulated[t] = true;
         break;
       }

@@ -59,6 +59,7 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
       jw["lambda_sigma"] = optional_number(w.lambda_sigma);
       jw["focal_px"] = w.focal * r.frame.scale;
       jw["rms_px"] = w.rms_px;
+      jw["motion"] = w.rotation_only ? "rotation" : "general";
     } else {
       jw["failure"] = w.failure;
     }
