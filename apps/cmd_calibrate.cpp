@@ -37,9 +37,10 @@ bool parse_frames(const std::string& text, FrameSelection* s) {
 
 void print_calibration(std::ostream& out, const CalibrateResult& r) {
   char line[512];
-  std::snprintf(line, sizeof line, "%s: %d views (%s), %d frames failed to decode; %d of %d neighbour pairs verified\n",
-                r.input.c_str(), r.frames_read, r.video ? "video" : "folder", r.frames_failed, r.pairs_verified,
-                r.pairs_verified + r.pairs_failed);
+  std::snprintf(line, sizeof line,
+                "%s: %d views (%s, every %d), %d frames failed to decode; %d of %d neighbour pairs verified\n",
+                r.input.c_str(), r.frames_read, r.video ? "video" : "folder", r.every, r.frames_failed,
+                r.pairs_verified, r.pairs_verified + r.pairs_failed);
   out << line;
   std::snprintf(line, sizeof line, "tracks over 3 or more views: %d; %d observations adjusted; median track motion %.1f px\n",
                 r.tracks, r.observations, r.median_motion_px);
@@ -77,7 +78,9 @@ void add_calibrate_command(CLI::App& app, Action& run) {
   auto o = std::make_shared<Options>();
   cmd->add_option("INPUT", o->input, "A video file (any OpenCV/FFmpeg reads) or a folder of one camera's images")
       ->required();
-  cmd->add_option("--every", o->cal.frames.every, "Use every Nth frame (default 1)")->check(integer_range(1, 1000000));
+  cmd->add_option("--every", o->cal.frames.every,
+                  "Use every Nth frame (default 0, automatic: every image of a folder, about 6 frames a second of a video)")
+      ->check(integer_range(0, 1000000));
   cmd->add_option("--frames", o->frames, "FROM:TO, the frames to use (0-based, TO included; FROM: or :TO)");
   cmd->add_option("--focal", o->focal, "The focal length in pixels, when known (default: EXIF, else estimated)")
       ->check(finite_range(1e-9, 1e9));

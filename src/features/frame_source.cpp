@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <vector>
 
@@ -16,7 +17,7 @@
 namespace radmatch {
 
 void FrameSelection::check() const {
-  if (every < 1) throw OptionError("every", "must be at least 1");
+  if (every < 0) throw OptionError("every", "must be 0 (automatic) or more");
   if (from < 0) throw OptionError("frames", "the first frame must be 0 or more");
   if (to && *to < from) throw OptionError("frames", "the last frame comes before the first");
 }
@@ -37,7 +38,10 @@ bool past_end(int k, const FrameSelection& s) { return s.to && k > *s.to; }
 class FolderFrames : public FrameSource {
  public:
   FolderFrames(std::vector<std::filesystem::path> images, FrameSelection selection)
-      : images_(std::move(images)), selection_(selection) {}
+      : images_(std::move(images)), selection_(selection) {
+    if (selection_.every == 0) selection_.every = 1;
+  }
+  int every() const override { return selection_.every; }
   std::optional<LoadedImage> next() override {
     for (int k = next_; k < static_cast<int>(images_.size()) && !past_end(k, selection_); ++k) {
       if (!selected(k, selection_)) continue;
@@ -69,7 +73,12 @@ class VideoFrames : public FrameSource {
     if (!handle_) throw InputError(path_ + ": neither an image folder nor a video that OpenCV's videoio can open");
     const double count = video_.get(handle_, cv::CAP_PROP_FRAME_COUNT);
     if (count >= 1 && count < 1e9) count_ = static_cast<int>(count);
+    if (selection_.every == 0) {
+      const double fps = video_.get(handle_, cv::CAP_PROP_FPS);
+      selection_.every = fps > 0 && fps < 10000 ? std::max(1, static_cast<int>(std::lround(fps / kViewsPerSecond))) : 1;
+    }
   }
+  int every() const override { return selection_.every; }
   ~VideoFrames() override { video_.close(handle_); }
   VideoFrames(const VideoFrames&) = delete;
   VideoFrames& operator=(const VideoFrames&) = delete;

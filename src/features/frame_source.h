@@ -12,12 +12,16 @@
 
 namespace radmatch {
 
+inline constexpr double kViewsPerSecond = 6.0;
+
 struct FrameSelection {
-  int every = 1;            // keep frame k when (k − from) % every == 0
+  // Keep frame k when (k − from) % every == 0. 0: automatic, 1 for a folder, and for a video the
+  // step closest to kViewsPerSecond views a second (5 at 29.97 fps).
+  int every = 1;
   int from = 0;             // first frame (0-based, of the video or of the folder's sorted images)
   std::optional<int> to;    // last frame, inclusive; none: to the end
 
-  // Throws OptionError ("every", "frames") for every < 1, from < 0 or to < from.
+  // Throws OptionError ("every", "frames") for every < 0, from < 0 or to < from.
   void check() const;
 };
 
@@ -34,6 +38,8 @@ class FrameSource {
   virtual std::optional<LoadedImage> next() = 0;
   // The frame number of the last frame next() returned.
   virtual int index() const = 0;
+  // The step between the frames returned (FrameSelection::every, resolved when automatic).
+  virtual int every() const = 0;
   virtual int failed_frames() const { return 0; }
   // Frames in the input, when known (a video's count from its container may be approximate).
   virtual std::optional<int> frame_count() const = 0;

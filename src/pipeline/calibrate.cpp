@@ -462,6 +462,7 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
   CalibrateResult r;
   r.input = input;
   r.video = source.is_video();
+  r.every = source.every();
 
   PairOptions po = options.pair;
   po.estimate.model = ModelRequest::F;
@@ -471,9 +472,8 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
   std::vector<std::unique_ptr<ImageFeatures>> recent;  // the last link_gap views
   std::optional<double> exif_focal;
   double match_ms = 0.0;
-  const int total = source.frame_count() ? (*source.frame_count() - options.frames.from + options.frames.every - 1) /
-                                                std::max(1, options.frames.every)
-                                          : 0;
+  const int total =
+      source.frame_count() ? (*source.frame_count() - options.frames.from + source.every() - 1) / source.every() : 0;
   while (auto image = source.next()) {
     const int v = static_cast<int>(r.views.size());
     if (v == 0) {

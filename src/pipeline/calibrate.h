@@ -31,7 +31,7 @@
 namespace radmatch {
 
 struct CalibrateOptions {
-  FrameSelection frames;
+  FrameSelection frames{.every = 0};  // automatic: every frame of a folder, ~6 views a second of a video
   PairOptions pair;                             // the neighbouring views' front end and F estimate
   std::optional<double> focal_px;               // a known focal length (pixels); else EXIF, else the data
   std::optional<Eigen::Vector2d> centre_px;     // the distortion centre (default: the image centre)
@@ -70,6 +70,7 @@ struct CalibrateWindow {
 struct CalibrateResult {
   std::string input;
   bool video = false;
+  int every = 1;  // the step between the frames used
   ImageFrame frame;
   int frames_read = 0, frames_failed = 0;  // failed: frames that did not decode (skipped)
   std::vector<CalibrateView> views;

@@ -21,6 +21,7 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
                 {"height", r.frame.height},
                 {"center", {r.frame.center.x(), r.frame.center.y()}},
                 {"scale", r.frame.scale}};
+  j["every"] = r.every;
   j["frames_read"] = r.frames_read;
   j["frames_failed"] = r.frames_failed;
   j["pairs_verified"] = r.pairs_verified;
