@@ -125,7 +125,9 @@ TEST(Calibrate, ForwardMotionFindsLambdaOfARenderedSequence) {
   ASSERT_TRUE(r.found) << r.failure;
   ASSERT_TRUE(r.lambda_sigma);
   EXPECT_NEAR(r.lambda, p.lambda, std::max(0.01, 3 * *r.lambda_sigma)) << r.reason;
-  if (r.lambda_determined) EXPECT_NEAR(r.lambda, p.lambda, 3 * *r.lambda_sigma);
+  if (r.lambda_determined) {
+    EXPECT_NEAR(r.lambda, p.lambda, 3 * *r.lambda_sigma);
+  }
   EXPECT_GE(r.tracks, 100);
   EXPECT_EQ(r.frames_read, p.frames);
 

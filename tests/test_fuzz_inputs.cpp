@@ -262,7 +262,9 @@ TEST_F(FuzzInputs, DegenerateDataPipesAndReportFramesKeepTheContract) {
     check(args, f, path("out"), "report frame");
     const bool valid = si == 0 && ci <= 2;
     const int refused = exits_[2] - (before.count(2) ? before.at(2) : 0);
-    if (!valid) EXPECT_EQ(refused, 1) << report;  // a valid frame may still fail the warp (a corner centre)
+    if (!valid) {
+      EXPECT_EQ(refused, 1) << report;  // a valid frame may still fail the warp (a corner centre)
+    }
     frames_refused += refused;
     if (k == 11) through_pipe(fifo_json, report, "undistort " + shell_quote(path("seed.jpg")) + " --from " +
                                                      shell_quote(fifo_json) + " --out " + shell_quote(path("out")) +

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <memory>
 #include <future>
+#include <memory>
 #include <sstream>
 
 #include "geometry/rotation.h"
@@ -219,8 +219,8 @@ std::optional<BundleResult> refit_views(const WindowFit& fit, int from, int to, 
 // frames any of several starts reaches the same optimum (λ −0.358 … −0.366, f 378–380 px), but
 // a start may also end in a drifted chain of views (a third to a sixth of the observations);
 // the best of four explains the most.
-std::vector<std::pair<double, double>> start_grid(std::optional<double> focal_n) {
-  if (focal_n) return {{-0.15, *focal_n}, {-0.4, *focal_n}};
+std::vector<std::pair<double, double>> start_grid(const std::optional<double>& focal_px, double scale) {
+  if (focal_px) return {{-0.15, *focal_px / scale}, {-0.4, *focal_px / scale}};
   return {{-0.15, 0.5}, {-0.15, 0.8}, {-0.15, 1.1}, {-0.15, 1.5}};
 }
 
@@ -307,7 +307,6 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
     return;
   }
 
-  const std::optional<double> focal_n = focal_guess ? std::optional<double>(*focal_guess / frame.scale) : std::nullopt;
   // Windows of consecutive views. A window ends early where its views stop being placed (the
   // tracks broke: a cut, a blur, a matcher that changed detector): the next starts there.
   std::vector<WindowFit> fits;
@@ -319,9 +318,9 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
     const auto wt = window_tracks(tracks, first, count, o.min_track_views);
     std::vector<std::pair<double, double>> starts;
     if (previous) starts.push_back(*previous);
-    else starts = start_grid(focal_n);
+    else starts = start_grid(focal_guess, frame.scale);
     WindowFit fit = fit_window(wt, count, frame, starts, o);
-    if (!fit.ok && previous) fit = fit_window(wt, count, frame, start_grid(focal_n), o);
+    if (!fit.ok && previous) fit = fit_window(wt, count, frame, start_grid(focal_guess, frame.scale), o);
     CalibrateWindow cw;
     cw.first_view = first;
     cw.tracks = static_cast<int>(wt.size());

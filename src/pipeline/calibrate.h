@@ -31,7 +31,8 @@
 namespace radmatch {
 
 struct CalibrateOptions {
-  FrameSelection frames{.every = 0};  // automatic: every frame of a folder, ~6 views a second of a video
+  // every 0, automatic: every frame of a folder, about 6 views a second of a video.
+  FrameSelection frames{.every = 0, .from = 0, .to = std::nullopt};
   PairOptions pair;                             // the neighbouring views' front end and F estimate
   std::optional<double> focal_px;               // a known focal length (pixels); else EXIF, else the data
   std::optional<Eigen::Vector2d> centre_px;     // the distortion centre (default: the image centre)
