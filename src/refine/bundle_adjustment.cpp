@@ -255,8 +255,13 @@ BundleResult bundle_adjust(const std::vector<BundleObservation>& observations, c
     const double a = out.residual_px[i];
     sum2 += (options.loss_px > 0 && a > options.loss_px) ? options.loss_px * (2 * a - options.loss_px) : a * a;
   }
-  const int n_params = problem.NumParameters() - (options.fit_centre ? 0 : 2) - 7 -
-                       (options.rotation_only ? 3 * static_cast<int>(n_views) : 0);
+  // The free parameters: the tangent sizes of the blocks not held (a direction on the sphere
+  // has two, the scale view's translation two).
+  int n_params = 0;
+  std::vector<double*> parameter_blocks;
+  problem.GetParameterBlocks(&parameter_blocks);
+  for (double* block : parameter_blocks)
+    if (!problem.IsParameterBlockConstant(block)) n_params += problem.ParameterBlockTangentSize(block);
   const double dof = std::max(1.0, static_cast<double>(r.size()) - n_params);
   out.residual_sigma_px = std::sqrt(sum2 / dof);
   if (!options.covariance) return out;
