@@ -49,8 +49,10 @@ void print_calibration(std::ostream& out, const CalibrateResult& r) {
     out << "no calibration: " << r.failure << "\n";
     return;
   }
+  char sigma[32] = "?";
+  if (r.lambda_sigma) std::snprintf(sigma, sizeof sigma, "%.2g", *r.lambda_sigma);
   std::snprintf(line, sizeof line, "lambda %.5f +- %s (lambda_px %.4g), focal %.1f px (%s), centre (%.1f, %.1f)%s, rms %.3f px\n",
-                r.lambda, r.lambda_sigma ? std::to_string(*r.lambda_sigma).substr(0, 6).c_str() : "?", r.lambda_px(),
+                r.lambda, sigma, r.lambda_px(),
                 r.focal_px, r.focal_source.c_str(), r.centre_px.x(), r.centre_px.y(), r.centre_fitted ? " fitted" : "",
                 r.rms_px);
   out << line;

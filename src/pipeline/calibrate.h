@@ -115,8 +115,8 @@ CalibrateResult calibrate(const std::string& input, const CalibrateOptions& opti
 CalibrateResult calibrate(FrameSource& source, const std::string& input, const CalibrateOptions& options);
 
 // The bundle adjustment part alone, on tracks already built (views 0 … n_views − 1): fills the
-// estimate fields of `result` (found … rms_px, windows, views' residuals). For tests and
-// benchmarks that bring their own tracks.
+// estimate fields of `result` (found … rms_px, windows, views' residuals). calibrate() calls it
+// once the tracks are built; `result->frame` must be set.
 void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::optional<double> focal_guess,
                            const CalibrateOptions& options, CalibrateResult* result);
 
