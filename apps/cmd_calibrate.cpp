@@ -7,6 +7,7 @@
 #include "cli_common.h"
 #include "io/errors.h"
 #include "io/paths.h"
+#include "lens_export_flags.h"
 #include "pipeline/calibrate.h"
 #include "progress.h"
 #include "report/calibrate_report.h"
@@ -74,6 +75,7 @@ void add_calibrate_command(CLI::App& app, Action& run) {
   struct Options {
     std::string input, frames, center, matcher = "auto", json;
     CalibrateOptions cal;
+    LensExportFlags exports;
     std::optional<double> focal;
     uint64_t seed = 0;
   };
@@ -99,6 +101,7 @@ void add_calibrate_command(CLI::App& app, Action& run) {
       ->check(finite_range(1e-9, 10));
   cmd->add_option("--seed", o->seed, "RANSAC's random seed (same seed, same result)")->check(unsigned_64());
   cmd->add_option("--json", o->json, "Write the report (README: calibrate's report) to FILE, or - for stdout");
+  add_lens_export_flags(cmd, &o->exports);
 
   run = [o]() {
     CalibrateOptions cal = o->cal;
@@ -113,13 +116,26 @@ void add_calibrate_command(CLI::App& app, Action& run) {
     cal.pair.matcher = o->matcher == "ncc" ? MatcherKind::Ncc : o->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
     cal.pair.estimate.ransac.seed = o->seed;
     if (!o->json.empty() && o->json != "-") refuse_overwriting_input(o->json, {o->input}, "--json " + o->json);
+    for (const auto& [flag, path] : {std::pair{"--export-opencv ", o->exports.opencv}, {"--export-colmap ", o->exports.colmap}})
+      if (!path.empty()) refuse_overwriting_input(path, {o->input, o->json}, flag + path);
     ProgressBar progress("calibrate");
     cal.progress = [&progress](const std::string&, int done, int total) { progress.update(done, total); };
     const CalibrateResult r = calibrate(o->input, cal);
     progress.finish();
     print_calibration(o->json == "-" ? std::cerr : std::cout, r);
     write_report(o->json, calibrate_report_json(r));
-    return r.found ? kOk : kNoModel;
+    if (!r.found) return kNoModel;
+    const LensExportRequest request{o->exports.opencv, o->exports.colmap, o->exports.opencv_model,
+                                    o->exports.colmap_model, std::nullopt, std::nullopt};
+    if (!request.any()) return kOk;
+    // A lens file is acted on without its σ: written only for a determined λ.
+    if (!r.lambda_determined) {
+      std::cerr << "exports not written: lambda not determined (" << r.reason << ")\n";
+      return kNoModel;
+    }
+    const DivisionCamera camera = DivisionCamera::for_image(r.frame.width, r.frame.height, r.lambda, r.centre_px);
+    print_lens_exports(write_camera_exports(request, camera, r.focal_px, InputFiles({o->input})));
+    return kOk;
   };
 }
 

@@ -55,16 +55,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
         ->capture_default_str();
   }
   if (undistort) cmd->add_flag("--inverse", o->inverse, "Distort instead (the same as radmatch distort)");
-  cmd->add_option("--export-opencv", o->export_opencv,
-                  "Write the distortion as an OpenCV camera (YAML: K, distortion coefficients, fit RMS and max)");
-  cmd->add_option("--opencv-model", o->opencv_model,
-                  "rational: k1 k2 p1 p2 k3 k4 k5 k6 (CALIB_RATIONAL_MODEL); polynomial: k1 k2 p1 p2 k3")
-      ->check(CLI::IsMember({"rational", "polynomial"}))
-      ->capture_default_str();
-  cmd->add_option("--export-colmap", o->export_colmap, "Write the distortion as a COLMAP camera line (cameras.txt)");
-  cmd->add_option("--colmap-model", o->colmap_model, "FULL_OPENCV (rational) | RADIAL | OPENCV")
-      ->check(CLI::IsMember({"FULL_OPENCV", "RADIAL", "OPENCV"}))
-      ->capture_default_str();
+  add_lens_export_flags(cmd, &o->exports);
   cmd->add_option("--focal", o->focal, "Focal length in pixels for the exports (default: nominal, the scale s)")
       ->check(finite_range(1e-3, 1e9));
   cmd->add_option("--size", o->size, "Image size WxH the exports describe (default: the report's or the first input's)")

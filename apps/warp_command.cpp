@@ -55,16 +55,11 @@ DistortionSource resolve_distortion(const WarpOptions& o) {
 
 // Writes the exports and prints what was written, with the fit of the exported model.
 void write_exports(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan) {
-  LensExportRequest r{o.export_opencv, o.export_colmap, o.opencv_model, o.colmap_model, o.focal, std::nullopt};
+  LensExportRequest r{o.exports.opencv, o.exports.colmap, o.exports.opencv_model, o.exports.colmap_model, o.focal,
+                      std::nullopt};
   int w = 0, h = 0;
   if (parse_size(o.size, w, h)) r.size = std::array<int, 2>{w, h};
-  for (const LensExportWritten& e : write_lens_exports(r, d, plan)) {
-    std::printf("%s camera (%dx%d, f %.1f%s, k1 %.6g k2 %.6g", e.format.c_str(), e.camera.width, e.camera.height,
-                e.focal_px, e.focal_nominal ? " nominal" : "", e.fit.k1, e.fit.k2);
-    if (e.fit.coefficients >= 3) std::printf(" k3 %.6g", e.fit.k3);
-    if (e.fit.rational()) std::printf(" k4 %.6g k5 %.6g k6 %.6g", e.fit.k4, e.fit.k5, e.fit.k6);
-    std::printf(", fit RMS %.4f px, max %.4f px) -> %s\n", e.fit.rms_px, e.fit.max_px, e.path.c_str());
-  }
+  print_lens_exports(write_lens_exports(r, d, plan));
 }
 
 void print_summary(const char* command, const BatchPlan& plan, const BatchResult& r, const std::string& out) {
@@ -175,7 +170,7 @@ int run_warp_command(const char* command, WarpDirection direction, WarpOptions o
   BatchOptions& bo = wo.batch = o.batch;
   bo.interp = *parse_interpolation(o.interp);
   if (bo.jobs <= 0) bo.jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (o.inputs.empty() && o.export_opencv.empty() && o.export_colmap.empty())
+  if (o.inputs.empty() && o.exports.opencv.empty() && o.exports.colmap.empty())
     throw InputError(std::string(command) + ": no input images (and no export asked for)");
   if (!o.inputs.empty() && o.out.empty()) throw InputError(std::string(command) + ": give the output folder with --out DIR");
 

@@ -9,6 +9,7 @@
 
 #include "imaging/batch.h"
 #include "imaging/warp_geometry.h"
+#include "lens_export_flags.h"
 
 namespace radmatch::cli {
 
@@ -21,7 +22,7 @@ struct WarpOptions {
   int image = 1;
   bool inverse = false;
   imaging::BatchOptions batch;  // jobs, encoding, overwrite, sync: set by the flags directly
-  std::string export_opencv, export_colmap, opencv_model = "rational", colmap_model = "FULL_OPENCV";
+  LensExportFlags exports;
   std::optional<double> focal;
   bool estimate = false;  // λ from the folder itself (pairs of neighbouring images)
   int estimate_pairs = 20;

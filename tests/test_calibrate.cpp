@@ -7,6 +7,7 @@
 #include <random>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core/persistence.hpp>
 
 #include "data-synth/sequence.h"
 #include "geometry/rotation.h"
@@ -210,6 +211,43 @@ TEST(CliCalibrate, WritesTheReportWithLambdaAndItsSigma) {
   // The output may not replace the input.
   const auto again = run_radmatch("calibrate " + shell_quote(dir) + " --json " + shell_quote(dir));
   EXPECT_EQ(again.exit_code, 2);
+}
+
+// The lens exports carry calibrate's λ, focal length and centre, and are written only for a
+// determined λ.
+TEST(CliCalibrate, ExportsTheDeterminedLensAndNothingOtherwise) {
+  synth::SequenceParams p;
+  p.motion = synth::SequenceMotion::Turn;
+  p.frames = 8;
+  p.turn_deg = 1.5;
+  const std::string dir = render_to_folder(p);
+  const std::string out = make_temp_dir();
+  const auto r = run_radmatch("calibrate " + shell_quote(dir) + " --seed 1 --json " + shell_quote(out + "/cal.json") +
+                              " --export-opencv " + shell_quote(out + "/cam.yml") + " --export-colmap " +
+                              shell_quote(out + "/cameras.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(testing::read_text(out + "/cal.json"));
+  ASSERT_TRUE(j["lambda_determined"].get<bool>());
+  cv::FileStorage fs(out + "/cam.yml", cv::FileStorage::READ);
+  ASSERT_TRUE(fs.isOpened());
+  cv::Mat k;
+  fs["camera_matrix"] >> k;
+  EXPECT_NEAR(k.at<double>(0, 0), j["focal_px"].get<double>(), 1e-6);
+  EXPECT_NEAR(k.at<double>(0, 2), j["center"][0].get<double>(), 1e-9);
+  EXPECT_NEAR(static_cast<double>(fs["division_lambda"]), j["lambda"].get<double>(), 1e-9);
+  EXPECT_EQ(static_cast<int>(fs["focal_is_nominal"]), 0);
+  EXPECT_NE(testing::read_text(out + "/cameras.txt").find("FULL_OPENCV 640 480"), std::string::npos);
+
+  // Four views of a forward motion: too few for two halves, so λ is not determined: no export.
+  synth::SequenceParams q;
+  q.frames = 4;
+  q.step = 0.07;
+  const std::string few = render_to_folder(q);
+  const auto n = run_radmatch("calibrate " + shell_quote(few) + " --seed 1 --export-opencv " +
+                              shell_quote(out + "/few.yml"));
+  EXPECT_EQ(n.exit_code, 1) << n.err << n.out;
+  EXPECT_NE(n.err.find("exports not written"), std::string::npos) << n.err;
+  EXPECT_FALSE(std::filesystem::exists(out + "/few.yml"));
 }
 
 }  // namespace

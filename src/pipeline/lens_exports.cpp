@@ -30,20 +30,14 @@ DivisionCamera export_camera(const LensExportRequest& r, const DistortionSource&
 
 }  // namespace
 
-std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& r, const DistortionSource& d,
-                                                  const imaging::BatchPlan& plan) {
+std::vector<LensExportWritten> write_camera_exports(const LensExportRequest& r, const DivisionCamera& cam,
+                                                    std::optional<double> focal_px, const InputFiles& inputs) {
   std::vector<LensExportWritten> written;
-  if (!r.any()) return written;
-  InputFiles inputs;
-  if (!d.report_path.empty()) inputs.add(d.report_path);
-  for (const auto* items : {&plan.todo, &plan.existing})
-    for (const auto& item : *items) inputs.add(item.input);
   for (const std::string* path : {&r.opencv_path, &r.colmap_path})
     if (!path->empty() && inputs.overwritten_by(*path)) throw InputError(*path + ": the export would replace an input");
-
-  const DivisionCamera cam = export_camera(r, d, plan);
+  const std::optional<double> focal = r.focal_px ? r.focal_px : focal_px;
   auto export_one = [&](const std::string& format, const std::string& path, int coefficients, auto&& text_of) {
-    LensExportWritten w{format, path, cam, r.focal_px.value_or(cam.scale), !r.focal_px, {}};
+    LensExportWritten w{format, path, cam, focal.value_or(cam.scale), !focal, {}};
     w.fit = imaging::fit_brown_conrady(cam, w.focal_px, coefficients);
     write_file_atomically(path, text_of(w));
     written.push_back(std::move(w));
@@ -57,6 +51,18 @@ std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& r, co
       return imaging::colmap_cameras_txt(w.camera, w.fit, w.focal_nominal, r.colmap_model);
     });
   return written;
+}
+
+std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& r, const DistortionSource& d,
+                                                  const imaging::BatchPlan& plan) {
+  if (!r.any()) return {};
+  InputFiles inputs;
+  if (!d.report_path.empty()) inputs.add(d.report_path);
+  for (const auto* items : {&plan.todo, &plan.existing})
+    for (const auto& item : *items) inputs.add(item.input);
+  // calibrate's focal length when it estimated λ (undistort --estimate), else nominal.
+  const std::optional<double> focal = d.calibrated ? std::optional<double>(d.calibrated->focal_px) : std::nullopt;
+  return write_camera_exports(r, export_camera(r, d, plan), focal, inputs);
 }
 
 }  // namespace radmatch

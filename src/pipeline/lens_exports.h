@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "imaging/lens_export.h"
+#include "io/paths.h"
 #include "pipeline/undistort_run.h"
 
 namespace radmatch {
@@ -35,5 +36,11 @@ struct LensExportWritten {
 // report), OptionError("size") when no size is known; writes atomically.
 std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& request, const DistortionSource& distortion,
                                                   const imaging::BatchPlan& plan);
+
+// The same for a camera already known (calibrate's): `focal_px` is the estimated focal length,
+// used unless the request gives one (then neither is nominal). request.size is ignored: the
+// camera's own size is exported. Throws InputError when an export is one of `inputs`.
+std::vector<LensExportWritten> write_camera_exports(const LensExportRequest& request, const DivisionCamera& camera,
+                                                    std::optional<double> focal_px, const InputFiles& inputs);
 
 }  // namespace radmatch
