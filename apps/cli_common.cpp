@@ -90,6 +90,25 @@ CLI::Validator point_validator() {
       "X,Y");
 }
 
+// "FROM:TO", "FROM:" or ":TO" (frame numbers, 0-based, TO inclusive).
+bool parse_frames(const std::string& text, FrameSelection* s) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) return false;
+  const auto number = [](const std::string& t, int* out) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) return false;
+    *out = std::stoi(t);
+    return true;
+  };
+  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+  if (!a.empty() && !number(a, &s->from)) return false;
+  if (!b.empty()) {
+    int to = 0;
+    if (!number(b, &to)) return false;
+    s->to = to;
+  }
+  return !(a.empty() && b.empty());
+}
+
 bool parse_point(const std::string& text, Eigen::Vector2d* point) {
   double x = 0, y = 0;
   char rest = 0;

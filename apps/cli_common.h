@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "features/frame_source.h"
 #include "pipeline/estimate_pipeline.h"
 #include "pipeline/pair_pipeline.h"
 
@@ -55,6 +56,9 @@ inline constexpr double kMaxFiniteOption = 1e300;  // finite_range(-it, it): any
 CLI::Validator integer_range(long long lo, long long hi);
 // The same for a 64-bit unsigned option (a seed): [0, 2^64 - 1].
 CLI::Validator unsigned_64();
+// "FROM:TO", "FROM:" or ":TO" (frame numbers, 0-based, TO inclusive) into s->from and s->to;
+// false for anything else.
+bool parse_frames(const std::string& text, FrameSelection* s);
 // "X,Y" → a finite point; false for anything else.
 bool parse_point(const std::string& text, Eigen::Vector2d* point);
 // A validator for an X,Y option (a distortion centre): refused at parsing, so the message names

@@ -17,25 +17,6 @@ namespace radmatch::cli {
 
 namespace {
 
-// "FROM:TO", "FROM:" or ":TO" (frame numbers, 0-based, TO inclusive).
-bool parse_frames(const std::string& text, FrameSelection* s) {
-  const auto colon = text.find(':');
-  if (colon == std::string::npos) return false;
-  const auto number = [](const std::string& t, int* out) {
-    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) return false;
-    *out = std::stoi(t);
-    return true;
-  };
-  const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
-  if (!a.empty() && !number(a, &s->from)) return false;
-  if (!b.empty()) {
-    int to = 0;
-    if (!number(b, &to)) return false;
-    s->to = to;
-  }
-  return !(a.empty() && b.empty());
-}
-
 void print_calibration(std::ostream& out, const CalibrateResult& r) {
   char line[512];
   std::snprintf(line, sizeof line,

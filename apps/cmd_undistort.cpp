@@ -17,7 +17,7 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
                       : "Apply a division-model distortion to images (the exact inverse of undistort)");
   auto o = std::make_shared<WarpOptions>();
   o->batch.jobs = 0;  // the number of cores unless --jobs
-  cmd->add_option("INPUT", o->inputs, "Images and/or folders of images (.jpg .jpeg .png .tif .tiff .bmp)");
+  cmd->add_option("INPUT", o->inputs, "Images and/or folders of images (.jpg .jpeg .png .tif .tiff .bmp), or one video (frames out as images)");
   cmd->add_option("--out", o->out, "Output folder (created; mirrors the input tree, same names and formats)");
   cmd->add_flag("-r,--recursive", o->recursive, "Descend into subfolders");
   auto* l = cmd->add_option("--lambda", o->lambda, "Division-model λ in [-10, 10], normalised units (negative = barrel)")
@@ -54,6 +54,12 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
         ->needs(est)
         ->capture_default_str();
   }
+  cmd->add_option("--every", o->every, "A video input: warp every Nth frame")->check(integer_range(1, 1000000))
+      ->capture_default_str();
+  cmd->add_option("--frames", o->frames, "A video input: FROM:TO, the frames to warp (0-based, TO included; FROM: or :TO)");
+  cmd->add_option("--frame-format", o->frame_format, "A video input: the frames' format, png (lossless) or jpg (--quality)")
+      ->check(CLI::IsMember({"png", "jpg"}))
+      ->capture_default_str();
   if (undistort) cmd->add_flag("--inverse", o->inverse, "Distort instead (the same as radmatch distort)");
   add_lens_export_flags(cmd, &o->exports);
   cmd->add_option("--focal", o->focal, "Focal length in pixels for the exports (default: nominal, the scale s)")

@@ -1,5 +1,7 @@
 #include "warp_command.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -120,6 +122,21 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   return folder;
 }
 
+// calibrate's result when it determined λ (printed), else none and why on stderr; `what` names
+// the views ("the 63 images", "the video's frames"), `then` what is tried next.
+std::optional<CalibrateResult> determined_calibration(std::optional<CalibrateResult> r, const std::string& what,
+                                                      const std::string& then) {
+  if (!r) return std::nullopt;
+  if (!r->found || !r->lambda_determined) {
+    std::cerr << "radmatch: --estimate: calibrate over " << what << ": cannot tell ("
+              << (r->found ? r->reason : r->failure) << ")" << then << "\n";
+    return std::nullopt;
+  }
+  std::printf("estimated lambda %.6g (sigma %.2g; calibrate: %d views, %d tracks, focal %.1f px)\n", r->lambda,
+              r->lambda_sigma.value_or(0.0), r->frames_read, r->tracks, r->focal_px);
+  return r;
+}
+
 // --estimate on three or more images of one size: calibrate over them in the order of their paths
 // (one λ of all views, pipeline/calibrate.h); none when it does not determine λ (it says why on
 // stderr, and the pairs' consensus is tried).
@@ -129,15 +146,81 @@ std::optional<CalibrateResult> calibrate_estimate(const BatchPlan& plan) {
   ProgressBar progress("calibrate");
   auto r = calibrate_inputs(images, [&](int done, int total) { progress.update(done, total); });
   progress.finish();
-  if (!r) return std::nullopt;
-  if (!r->found || !r->lambda_determined) {
-    std::cerr << "radmatch: --estimate: calibrate over the " << images.size()
-              << " images: cannot tell (" << (r->found ? r->reason : r->failure) << "); trying pairs of them\n";
-    return std::nullopt;
+  return determined_calibration(std::move(r), "the " + std::to_string(images.size()) + " images",
+                                "; trying pairs of them");
+}
+
+// One video in: its frames out as images (pipeline/undistort_run.h), λ given or calibrated over
+// the clip (calibrate's own choice of frames, about 6 a second).
+int run_video_command(const char* command, const WarpOptions& o, DistortionSource distortion,
+                      const WarpRunOptions& base) {
+  const std::string& video = o.inputs.front();
+  FrameSelection frames{.every = o.every, .from = 0, .to = std::nullopt};
+  if (!o.frames.empty() && !parse_frames(o.frames, &frames))
+    throw OptionError("frames", "'" + o.frames + "' is not FROM:TO");
+  frames.check();
+  if (o.estimate) {
+    ProgressBar progress("calibrate");
+    CalibrateOptions co;
+    co.progress = [&](const std::string&, int done, int total) { progress.update(done, total); };
+    auto r = calibrate(video, co);
+    progress.finish();
+    distortion.calibrated = determined_calibration(std::move(r), video, ": give it with --lambda");
+    if (!distortion.calibrated) return kNoModel;
+    distortion.lambda = distortion.calibrated->lambda;
   }
-  std::printf("estimated lambda %.6g (sigma %.2g; calibrate: %d views, %d tracks, focal %.1f px)\n", r->lambda,
-              r->lambda_sigma.value_or(0.0), r->frames_read, r->tracks, r->focal_px);
-  return r;
+  if (!o.exports.opencv.empty() || !o.exports.colmap.empty()) {
+    LensExportRequest r{o.exports.opencv, o.exports.colmap, o.exports.opencv_model, o.exports.colmap_model, o.focal,
+                        std::nullopt};
+    int w = 0, h = 0;
+    if (!parse_size(o.size, w, h)) {
+      // The video's own size: calibrate's frames', else its first frame's.
+      if (distortion.calibrated) {
+        w = distortion.calibrated->frame.width;
+        h = distortion.calibrated->frame.height;
+      } else if (const auto first = open_frames(video, frames)->next()) {
+        w = first->colour.cols;
+        h = first->colour.rows;
+      }
+    }
+    if (w > 0) r.size = std::array<int, 2>{w, h};
+    print_lens_exports(write_lens_exports(r, distortion, BatchPlan{}));
+  }
+
+  WarpRunOptions wo = base;
+  ProgressBar progress(command);
+  wo.batch.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
+  wo.batch.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+  wo.batch.describe_error = cli_message;
+  TempFileRegistry temps;
+  WarpRun run;
+  {
+    InterruptGuard guard(&temps);
+    wo.batch.stop = &InterruptGuard::stop_flag();
+    wo.batch.temps = &temps;
+    run = run_video_warp(video, frames, o.frame_format, distortion, wo);
+    progress.finish();
+  }
+  bool sidecar_failed = false;
+  try {
+    write_warp_sidecar(wo, distortion, BatchPlan{}, run);
+  } catch (const IoError& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    sidecar_failed = true;
+  }
+  print_summary(command, BatchPlan{}, run.batch, o.out);
+  if (run.video->frames_failed > 0)
+    std::printf("%s: %d frames failed to decode and were skipped\n", video.c_str(), run.video->frames_failed);
+  if (run.batch.interrupted) return kInterruptedExit;
+  if (sidecar_failed || run.output_failed()) return kIoFailure;
+  if (run.input_failed(BatchPlan{})) return kBadInput;
+  return kOk;
+}
+
+// The first input named as a video (by its extension), or null.
+const std::string* video_input(const std::vector<std::string>& inputs) {
+  const auto v = std::find_if(inputs.begin(), inputs.end(), [](const std::string& p) { return is_video_path(p); });
+  return v == inputs.end() ? nullptr : &*v;
 }
 
 BatchPlan plan_inputs(const char* command, const WarpOptions& o) {
@@ -173,6 +256,14 @@ int run_warp_command(const char* command, WarpDirection direction, WarpOptions o
   if (o.inputs.empty() && o.exports.opencv.empty() && o.exports.colmap.empty())
     throw InputError(std::string(command) + ": no input images (and no export asked for)");
   if (!o.inputs.empty() && o.out.empty()) throw InputError(std::string(command) + ": give the output folder with --out DIR");
+
+  if (const std::string* video = video_input(o.inputs)) {
+    if (o.inputs.size() != 1)
+      throw InputError(*video + ": a video is warped on its own: give one video and no other inputs");
+    return run_video_command(command, o, std::move(distortion), wo);
+  }
+  if (o.every != 1 || !o.frames.empty() || o.frame_format != "png")
+    throw OptionError(o.every != 1 ? "every" : !o.frames.empty() ? "frames" : "frame-format", "only for a video input");
 
   const BatchPlan plan = plan_inputs(command, o);
   if (o.estimate) {

@@ -25,6 +25,9 @@ struct WarpOptions {
   LensExportFlags exports;
   std::optional<double> focal;
   bool estimate = false;  // λ from the folder itself (pairs of neighbouring images)
+  // A video input (its only input): which frames, and the frames' image format.
+  int every = 1;
+  std::string frames, frame_format = "png";
   int estimate_pairs = 20;
 };
 

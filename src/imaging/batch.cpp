@@ -34,7 +34,7 @@ struct Planner {
     for (const auto& e : listing.errors)
       plan.failed.push_back({e.folder, e.folder + ": cannot read folder: " + e.message, false});
     for (const auto& image : listing.images)
-      items.push_back({image.string(), (fs::path(options.out_dir) / image.lexically_relative(root)).string()});
+      items.push_back({image.string(), (fs::path(options.out_dir) / image.lexically_relative(root)).string(), {}});
     plan.ignored += listing.ignored;
   }
 
@@ -49,7 +49,7 @@ struct Planner {
       plan.failed.push_back(
           {input, input + ": not an image by its name (expected .jpg, .jpeg, .png, .tif, .tiff or .bmp)", false});
     } else {
-      items.push_back({input, (fs::path(options.out_dir) / fs::path(input).filename()).string()});
+      items.push_back({input, (fs::path(options.out_dir) / fs::path(input).filename()).string(), {}});
     }
   }
 };
@@ -181,10 +181,13 @@ struct Runner {
 
   Outcome process(const BatchItem& item, Buffers& b, StageSeconds& s) {
     Clock::time_point t = Clock::now();
-    read_file_bytes(item.input, b.bytes);
-    s.read += seconds_since(t);
-    const cv::Mat src = decode_image(b.bytes, item.input, b.src);
-    s.decode += seconds_since(t);
+    cv::Mat src = item.pixels;
+    if (src.empty()) {
+      read_file_bytes(item.input, b.bytes);
+      s.read += seconds_since(t);
+      src = decode_image(b.bytes, item.input, b.src);
+      s.decode += seconds_since(t);
+    }
     if (stopping()) return Outcome::Abandoned;
     std::shared_ptr<const RemapTable> table;
     try {

@@ -17,6 +17,7 @@ namespace radmatch::imaging {
 
 struct BatchItem {
   std::string input, output;
+  cv::Mat pixels;  // already decoded (a video's frame; `input` names it): not read from `input`
 };
 
 struct BatchIssue {

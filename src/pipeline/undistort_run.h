@@ -72,8 +72,17 @@ struct WarpRunOptions {
   imaging::BatchOptions batch;  // jobs, interpolation, encoding, stop flag, callbacks
 };
 
+// A video's frames (undistort VIDEO): which, and how many were read or failed to decode.
+struct VideoWarp {
+  std::string path;
+  int every = 1, from = 0;
+  std::optional<int> to;
+  int frames_read = 0, frames_failed = 0;
+};
+
 struct WarpRun {
   imaging::BatchResult batch;
+  std::optional<VideoWarp> video;  // the input was a video
   std::vector<imaging::RemapTableCache::Built> sizes;  // the tables built, one per image size
   // Outputs that could not be written (or became impossible), inputs that could not be read.
   bool output_failed() const;
@@ -83,6 +92,16 @@ struct WarpRun {
 // Creates the output folder (IoError if it cannot), reports plan.failed through
 // options.batch.on_error and warps plan.todo.
 WarpRun run_warp(const imaging::BatchPlan& plan, const DistortionSource& distortion, const WarpRunOptions& options);
+
+// The frames of a video (streamed: a few times `jobs` frames held at a time) warped as images
+// are, each to OUT/STEM_NNNNNN.EXT (NNNNNN its 0-based frame number; EXT "png" or "jpg").
+// Throws InputError (not a video OpenCV opens), IoError (no output folder).
+WarpRun run_video_warp(const std::string& video, const FrameSelection& frames, const std::string& extension,
+                       const DistortionSource& distortion, const WarpRunOptions& options);
+
+// The output of frame `frame` of `video`: OUT/STEM_NNNNNN.EXT.
+std::string video_frame_output(const std::string& video, int frame, const std::string& extension,
+                               const std::string& out_dir);
 
 // The sidecar's path in the output folder.
 std::string sidecar_path(const WarpRunOptions& options);

@@ -73,6 +73,13 @@ nlohmann::json warp_sidecar_json(const WarpRunOptions& options, const Distortion
                      {"empty_pixels", b.empty_pixels}});
   }
   j["sizes"] = std::move(sizes);
+  if (const auto& v = run.video)
+    j["video"] = {{"path", v->path},
+                  {"every", v->every},
+                  {"from", v->from},
+                  {"to", v->to ? nlohmann::json(*v->to) : nlohmann::json(nullptr)},
+                  {"frames_read", v->frames_read},
+                  {"frames_failed", v->frames_failed}};
   j["done"] = r.done;
   j["skipped"] = static_cast<int>(plan.existing.size()) + r.skipped;
   nlohmann::json failed = nlohmann::json::array();

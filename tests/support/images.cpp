@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -70,6 +71,14 @@ cv::Mat write_noise_image(const std::string& jpeg_path, const std::string& png_p
   if (!jpeg_path.empty()) cv::imwrite(jpeg_path, im, {cv::IMWRITE_JPEG_QUALITY, 90});
   if (!png_path.empty()) cv::imwrite(png_path, im);
   return im;
+}
+
+void write_mjpeg_video(const std::string& path, const std::vector<cv::Mat>& frames, double fps) {
+  ASSERT_FALSE(frames.empty());
+  cv::VideoWriter writer(path, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+                         frames.front().size());
+  ASSERT_TRUE(writer.isOpened()) << path;
+  for (const cv::Mat& f : frames) writer.write(f);
 }
 
 }  // namespace radmatch::testing

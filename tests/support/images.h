@@ -31,6 +31,10 @@ void render_scene_pair(synth::SceneType type, uint64_t seed, const std::string& 
 // `png_path` when they are not empty. Returns the image.
 cv::Mat write_noise_image(const std::string& jpeg_path, const std::string& png_path, double blur_sigma);
 
+// Writes `frames` (8-bit BGR, one size) as a Motion-JPEG AVI (OpenCV's own writer, no FFmpeg
+// needed) at `fps`; fails the test if that is impossible.
+void write_mjpeg_video(const std::string& path, const std::vector<cv::Mat>& frames, double fps);
+
 // Every regular file under `dir` (recursively), as paths relative to it, sorted.
 std::vector<std::string> files_under(const std::string& dir);
 
