@@ -149,7 +149,7 @@ file(GLOB RADMATCH_BENCH_PROGRAMS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.
 foreach(bench_src ${RADMATCH_BENCH_PROGRAMS})
   get_filename_component(bench_name ${bench_src} NAME_WE)
   add_executable(bench_${bench_name} ${bench_src})
-  target_link_libraries(bench_${bench_name} PRIVATE radmatch_synth ${OpenCV_LIBS} radmatch_warnings radmatch_opt)
+  target_link_libraries(bench_${bench_name} PRIVATE radmatch_synth ${OpenCV_LIBS} opencv_videoio radmatch_warnings radmatch_opt)
   target_compile_definitions(bench_${bench_name} PRIVATE RADMATCH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endforeach()
 

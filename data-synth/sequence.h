@@ -13,9 +13,12 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "data-synth/render.h"
+
 namespace radmatch::synth {
 
-enum class SequenceMotion { Forward, Turn, Static };
+// Walk: forward and back along the room (legs of walk_leg frames), for clips of any length.
+enum class SequenceMotion { Forward, Turn, Static, Walk };
 
 struct SequenceParams {
   SequenceMotion motion = SequenceMotion::Forward;
@@ -25,6 +28,7 @@ struct SequenceParams {
   double focal_n = 0.9;      // focal length / s
   double step = 0.05;        // forward: scene units per frame (the room is 4.4 wide, 6.5 deep)
   double turn_deg = 1.0;     // turn: degrees per frame about the vertical axis
+  int walk_leg = 60;         // walk: frames per leg (forward, then back the same way)
   double noise_grey = 1.0;
   int supersample = 2;
   uint64_t seed = 1;
@@ -41,6 +45,18 @@ struct RenderedSequence {
 // turn: a rotation about the vertical axis through the camera centre (no translation); static:
 // the first frame every time (only the noise differs).
 RenderedSequence render_sequence(const SequenceParams& params);
+
+// The same one frame at a time (long clips: nothing kept): the scene once, then frame k of it,
+// with its camera pose.
+class SequenceRenderer {
+ public:
+  explicit SequenceRenderer(const SequenceParams& params);
+  cv::Mat frame(int k, Eigen::Matrix3d* to_world = nullptr, Eigen::Vector3d* centre = nullptr) const;
+
+ private:
+  SequenceParams params_;
+  std::vector<Surface> surfaces_;
+};
 
 // Writes DIR/frame_NNNN.png and DIR/truth.json (the parameters: lambda, focal_px, motion).
 void write_sequence(const std::string& dir, const SequenceParams& params, const RenderedSequence& sequence);

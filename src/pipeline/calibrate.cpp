@@ -332,6 +332,8 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
       advance = std::max(3, last_placed + 1);
       cw.placed = static_cast<int>(std::count(fit.rec.placed.begin(), fit.rec.placed.end(), true));
       cw.observations = static_cast<int>(fit.observations.size());
+      for (const auto& t : wt)
+        for (const auto& ob : t.observations) cw.track_observations += ob.view < advance;
       cw.lambda = fit.ba.state.lambda;
       cw.focal = fit.ba.state.focal;
       cw.rms_px = fit.ba.residual_sigma_px;
@@ -354,6 +356,7 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
         view.rms_px = n[v] ? std::sqrt(sum2[v] / n[v]) : 0.0;
       }
       r.observations += cw.observations;
+      r.track_observations += cw.track_observations;
     } else {
       cw.failure = fit.failure;
     }
@@ -437,6 +440,12 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
     if (r.reason.empty()) r.reason = "no standard deviation of lambda";
   } else if (!half_a || !half_b) {
     r.reason = "too few views to compare the two halves of the input";
+  } else if (r.observations < o.min_explained * r.track_observations) {
+    // A model that explains few of the tracks fits some of them by accident (on a rendered walk
+    // with large steps the rotation model kept 8842 of 39000 observations, λ +0.26 ± 0.005
+    // against −0.3): its covariance describes that subset, not the camera.
+    r.reason = "the adjustment explains only " + fixed(100.0 * r.observations / r.track_observations, 0) +
+               " % of the tracks' observations (the motion or the scene is not what the model assumes)";
   } else if (*r.lambda_sigma > o.max_lambda_sigma) {
     r.reason = "sigma(lambda) " + fixed(*r.lambda_sigma, 4) + " > " + fixed(o.max_lambda_sigma, 2) +
                ": the views do not fix the distortion";

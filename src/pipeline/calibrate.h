@@ -44,6 +44,7 @@ struct CalibrateOptions {
   int window_views = 100;                       // views per bundle adjustment
   double outlier_px = 3.0;                      // observations beyond this leave the adjustment
   double min_motion_px = 2.0;                   // median track motion below this: a static camera
+  double min_explained = 0.5;                   // share of the tracks' observations the adjustment must keep
   double lambda_min = -1.0, lambda_max = 0.5;   // λ's bounds in the adjustment
   // Called after each matched pair and each adjusted window: stage, done, total (total 0: unknown).
   std::function<void(const std::string&, int, int)> progress;
@@ -62,6 +63,7 @@ struct CalibrateView {
 
 struct CalibrateWindow {
   int first_view = 0, views = 0, placed = 0, tracks = 0, observations = 0;
+  int track_observations = 0;  // of the window's tracks in its views: what the adjustment could have kept
   double lambda = 0.0, focal = 0.0, rms_px = 0.0;
   std::optional<double> lambda_sigma;
   bool rotation_only = false;  // the camera only turned: the rotation model was chosen
@@ -78,6 +80,7 @@ struct CalibrateResult {
   std::vector<CalibrateWindow> windows;
   int pairs_verified = 0, pairs_failed = 0;
   int tracks = 0, observations = 0;  // tracks of ≥ min_track_views views, their observations used
+  int track_observations = 0;        // the windows' tracks' observations (observations: those kept)
   double median_motion_px = 0.0;
 
   bool found = false;     // an adjustment converged

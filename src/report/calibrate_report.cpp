@@ -28,6 +28,7 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
   j["pairs_failed"] = r.pairs_failed;
   j["tracks"] = r.tracks;
   j["observations"] = r.observations;
+  j["track_observations"] = r.track_observations;
   j["median_track_motion_px"] = r.median_motion_px;
   j["found"] = r.found;
   if (!r.found) j["failure"] = r.failure;
@@ -54,7 +55,8 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
   j["windows"] = nlohmann::json::array();
   for (const auto& w : r.windows) {
     nlohmann::json jw = {{"first_view", w.first_view}, {"views", w.views},   {"placed", w.placed},
-                         {"tracks", w.tracks},         {"observations", w.observations}};
+                         {"tracks", w.tracks},         {"observations", w.observations},
+                         {"track_observations", w.track_observations}};
     if (w.failure.empty()) {
       jw["lambda"] = w.lambda;
       jw["lambda_sigma"] = optional_number(w.lambda_sigma);
