@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <iostream>
 #include <thread>
 
@@ -56,9 +57,10 @@ DistortionSource resolve_distortion(const WarpOptions& o) {
 }
 
 // Writes the exports and prints what was written, with the fit of the exported model.
-void write_exports(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan) {
-  LensExportRequest r{o.exports.opencv, o.exports.colmap, o.exports.opencv_model, o.exports.colmap_model, o.focal,
-                      std::nullopt};
+// Without --size, `size` (a video's), else the report's or the first input's.
+void write_exports(const WarpOptions& o, const DistortionSource& d, const BatchPlan& plan,
+                   std::optional<std::array<int, 2>> size = std::nullopt) {
+  LensExportRequest r{o.exports.opencv, o.exports.colmap, o.exports.opencv_model, o.exports.colmap_model, o.focal, size};
   int w = 0, h = 0;
   if (parse_size(o.size, w, h)) r.size = std::array<int, 2>{w, h};
   print_lens_exports(write_lens_exports(r, d, plan));
@@ -122,6 +124,39 @@ std::optional<FolderLambda> estimate_lambda(const WarpOptions& o, const BatchPla
   return folder;
 }
 
+// The warp run (`run`, under Ctrl-C handling, with a progress bar), then the sidecar, the
+// summary and the exit code.
+int run_and_report(const char* command, WarpRunOptions wo, const DistortionSource& distortion, const BatchPlan& plan,
+                   const std::string& out, const std::function<WarpRun(const WarpRunOptions&)>& run_fn) {
+  ProgressBar progress(command);
+  wo.batch.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
+  wo.batch.on_progress = [&](int finished, int total) { progress.update(finished, total); };
+  wo.batch.describe_error = cli_message;
+  TempFileRegistry temps;
+  WarpRun run;
+  {
+    InterruptGuard guard(&temps);
+    wo.batch.stop = &InterruptGuard::stop_flag();
+    wo.batch.temps = &temps;
+    run = run_fn(wo);
+    progress.finish();
+  }
+  bool sidecar_failed = false;
+  try {
+    write_warp_sidecar(wo, distortion, plan, run);
+  } catch (const IoError& e) {
+    std::cerr << "radmatch: " << e.what() << "\n";
+    sidecar_failed = true;
+  }
+  print_summary(command, plan, run.batch, out);
+  if (run.video && run.video->frames_failed > 0)
+    std::printf("%s: %d frames failed to decode and were skipped\n", run.video->path.c_str(), run.video->frames_failed);
+  if (run.batch.interrupted) return kInterruptedExit;
+  if (sidecar_failed || run.output_failed()) return kIoFailure;
+  if (run.input_failed(plan)) return kBadInput;
+  return kOk;
+}
+
 // calibrate's result when it determined λ (printed), else none and why on stderr; `what` names
 // the views ("the 63 images", "the video's frames"), `then` what is tried next.
 std::optional<CalibrateResult> determined_calibration(std::optional<CalibrateResult> r, const std::string& what,
@@ -170,51 +205,18 @@ int run_video_command(const char* command, const WarpOptions& o, DistortionSourc
     distortion.lambda = distortion.calibrated->lambda;
   }
   if (!o.exports.opencv.empty() || !o.exports.colmap.empty()) {
-    LensExportRequest r{o.exports.opencv, o.exports.colmap, o.exports.opencv_model, o.exports.colmap_model, o.focal,
-                        std::nullopt};
-    int w = 0, h = 0;
-    if (!parse_size(o.size, w, h)) {
-      // The video's own size: calibrate's frames', else its first frame's.
-      if (distortion.calibrated) {
-        w = distortion.calibrated->frame.width;
-        h = distortion.calibrated->frame.height;
-      } else if (const auto first = open_frames(video, frames)->next()) {
-        w = first->colour.cols;
-        h = first->colour.rows;
-      }
-    }
-    if (w > 0) r.size = std::array<int, 2>{w, h};
-    print_lens_exports(write_lens_exports(r, distortion, BatchPlan{}));
+    // The video's own size: calibrate's frames', else its first frame's.
+    std::optional<std::array<int, 2>> size;
+    if (distortion.calibrated)
+      size = std::array<int, 2>{distortion.calibrated->frame.width, distortion.calibrated->frame.height};
+    else if (const auto first = open_frames(video, frames)->next())
+      size = std::array<int, 2>{first->colour.cols, first->colour.rows};
+    write_exports(o, distortion, BatchPlan{}, size);
   }
 
-  WarpRunOptions wo = base;
-  ProgressBar progress(command);
-  wo.batch.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
-  wo.batch.on_progress = [&](int finished, int total) { progress.update(finished, total); };
-  wo.batch.describe_error = cli_message;
-  TempFileRegistry temps;
-  WarpRun run;
-  {
-    InterruptGuard guard(&temps);
-    wo.batch.stop = &InterruptGuard::stop_flag();
-    wo.batch.temps = &temps;
-    run = run_video_warp(video, frames, o.frame_format, distortion, wo);
-    progress.finish();
-  }
-  bool sidecar_failed = false;
-  try {
-    write_warp_sidecar(wo, distortion, BatchPlan{}, run);
-  } catch (const IoError& e) {
-    std::cerr << "radmatch: " << e.what() << "\n";
-    sidecar_failed = true;
-  }
-  print_summary(command, BatchPlan{}, run.batch, o.out);
-  if (run.video->frames_failed > 0)
-    std::printf("%s: %d frames failed to decode and were skipped\n", video.c_str(), run.video->frames_failed);
-  if (run.batch.interrupted) return kInterruptedExit;
-  if (sidecar_failed || run.output_failed()) return kIoFailure;
-  if (run.input_failed(BatchPlan{})) return kBadInput;
-  return kOk;
+  return run_and_report(command, base, distortion, BatchPlan{}, o.out, [&](const WarpRunOptions& wo) {
+    return run_video_warp(video, frames, o.frame_format, distortion, wo);
+  });
 }
 
 // The first input named as a video (by its extension), or null.
@@ -280,32 +282,8 @@ int run_warp_command(const char* command, WarpDirection direction, WarpOptions o
   write_exports(o, distortion, plan);
   if (o.inputs.empty()) return kOk;
 
-  ProgressBar progress(command);
-  bo.on_error = [&](const std::string& line) { progress.print_line("radmatch: " + line); };
-  bo.on_progress = [&](int finished, int total) { progress.update(finished, total); };
-  bo.describe_error = cli_message;
-  TempFileRegistry temps;
-  WarpRun run;
-  {
-    InterruptGuard guard(&temps);
-    bo.stop = &InterruptGuard::stop_flag();
-    bo.temps = &temps;
-    run = run_warp(plan, distortion, wo);
-    progress.finish();
-  }
-
-  bool sidecar_failed = false;
-  try {
-    write_warp_sidecar(wo, distortion, plan, run);
-  } catch (const IoError& e) {
-    std::cerr << "radmatch: " << e.what() << "\n";
-    sidecar_failed = true;
-  }
-  print_summary(command, plan, run.batch, o.out);
-  if (run.batch.interrupted) return kInterruptedExit;
-  if (sidecar_failed || run.output_failed()) return kIoFailure;
-  if (run.input_failed(plan)) return kBadInput;
-  return kOk;
+  return run_and_report(command, wo, distortion, plan, o.out,
+                        [&](const WarpRunOptions& w) { return run_warp(plan, distortion, w); });
 }
 
 }  // namespace radmatch::cli
