@@ -33,9 +33,16 @@ void print_calibration(std::ostream& out, const CalibrateResult& r) {
   }
   char sigma[32] = "?";
   if (r.lambda_sigma) std::snprintf(sigma, sizeof sigma, "%.2g", *r.lambda_sigma);
-  std::snprintf(line, sizeof line, "lambda %.5f +- %s (lambda_px %.4g), focal %.1f px (%s), centre (%.1f, %.1f)%s, rms %.3f px\n",
+  char focal[96];
+  std::snprintf(focal, sizeof focal, "%.1f px (%s)", r.focal_px, r.focal_source.c_str());
+  if (!r.focal_determined && r.focal_sigma_px)
+    std::snprintf(focal, sizeof focal, "%.1f px (%s, not determined: sigma %.0f %%)", r.focal_px,
+                  r.focal_source.c_str(), 100.0 * *r.focal_sigma_px / r.focal_px);
+  else if (!r.focal_determined)
+    std::snprintf(focal, sizeof focal, "%.1f px (%s, not determined)", r.focal_px, r.focal_source.c_str());
+  std::snprintf(line, sizeof line, "lambda %.5f +- %s (lambda_px %.4g), focal %s, centre (%.1f, %.1f)%s, rms %.3f px\n",
                 r.lambda, sigma, r.lambda_px(),
-                r.focal_px, r.focal_source.c_str(), r.centre_px.x(), r.centre_px.y(), r.centre_fitted ? " fitted" : "",
+                focal, r.centre_px.x(), r.centre_px.y(), r.centre_fitted ? " fitted" : "",
                 r.rms_px);
   out << line;
   if (r.halves_lambda) {
@@ -115,7 +122,10 @@ void add_calibrate_command(CLI::App& app, Action& run) {
       return kNoModel;
     }
     const DivisionCamera camera = DivisionCamera::for_image(r.frame.width, r.frame.height, r.lambda, r.centre_px);
-    print_lens_exports(write_camera_exports(request, camera, r.focal_px, InputFiles({o->input})));
+    // An undetermined focal length is not exported as if it were known: the files carry the
+    // nominal one and say so.
+    print_lens_exports(write_camera_exports(request, camera, r.focal_determined ? std::optional<double>(r.focal_px) : std::nullopt,
+                                            InputFiles({o->input})));
     return kOk;
   };
 }

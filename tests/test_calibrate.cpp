@@ -131,6 +131,10 @@ TEST(Calibrate, ForwardMotionFindsLambdaOfARenderedSequence) {
   }
   EXPECT_GE(r.tracks, 100);
   EXPECT_EQ(r.frames_read, p.frames);
+  // Forward motion hardly fixes the focal length: a determined one must be right.
+  if (r.focal_determined) {
+    EXPECT_NEAR(r.focal_px, p.focal_n * 320.0, 3 * *r.focal_sigma_px);
+  }
 
   // undistort --estimate on the same folder takes calibrate's λ (the pairs alone cannot tell).
   const std::string out = make_temp_dir() + "/out";
@@ -228,6 +232,7 @@ TEST(CliCalibrate, ExportsTheDeterminedLensAndNothingOtherwise) {
   ASSERT_EQ(r.exit_code, 0) << r.err << r.out;
   const auto j = nlohmann::json::parse(testing::read_text(out + "/cal.json"));
   ASSERT_TRUE(j["lambda_determined"].get<bool>());
+  ASSERT_TRUE(j["focal_determined"].get<bool>());  // a turning camera fixes it (the H case)
   cv::FileStorage fs(out + "/cam.yml", cv::FileStorage::READ);
   ASSERT_TRUE(fs.isOpened());
   cv::Mat k;

@@ -388,10 +388,21 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
     r.lambda = p.value;
     r.lambda_sigma_covariance = p.sigma;
     r.lambda_sigma_fit = p.sigma;
-    std::vector<double> focals, rms;
-    for (const auto& f : fits)
-      if (f.ok) focals.push_back(f.ba.state.focal), rms.push_back(f.ba.residual_sigma_px);
-    r.focal_px = median(focals) * frame.scale;
+    std::vector<double> rms;
+    std::vector<std::pair<double, double>> focals;  // (f, σ) of the windows that gave a σ
+    for (const auto& f : fits) {
+      if (!f.ok) continue;
+      rms.push_back(f.ba.residual_sigma_px);
+      if (f.ba.focal_sigma) focals.emplace_back(f.ba.state.focal, *f.ba.focal_sigma);
+    }
+    if (!focals.empty()) {
+      const Pooled pf = pool(focals);
+      r.focal_px = pf.value * frame.scale;
+      r.focal_sigma_px = std::max(pf.sigma, pf.spread) * frame.scale;
+    } else {
+      for (const auto& f : fits)
+        if (f.ok) r.focal_px = f.ba.state.focal * frame.scale;
+    }
     r.centre_px = frame.center;
     r.rms_px = median(rms);
     if (window_lambdas.size() >= 2) r.lambda_sigma_spread = p.spread;
@@ -433,6 +444,11 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   if (r.lambda_sigma_covariance)
     r.lambda_sigma = single ? std::hypot(*r.lambda_sigma_covariance, r.lambda_sigma_spread.value_or(0.0))
                             : std::max(*r.lambda_sigma_covariance, r.lambda_sigma_spread.value_or(0.0));
+
+  // The focal length: a forward-moving camera hardly fixes it (on rendered forward sequences
+  // 112 ± 37 px against 288, while λ was within 0.003), so it is reported as determined only
+  // when its σ is at most max_focal_sigma of it.
+  r.focal_determined = r.focal_sigma_px && *r.focal_sigma_px <= o.max_focal_sigma * r.focal_px;
 
   // Determined?
   r.lambda_determined = false;

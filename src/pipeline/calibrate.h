@@ -39,6 +39,7 @@ struct CalibrateOptions {
   bool fit_centre = false;                      // estimate the centre
   double centre_sigma = 0.02;                   // held centre's uncertainty, normalised units
   double max_lambda_sigma = 0.02;
+  double max_focal_sigma = 0.05;                // the focal length is determined when σ ≤ this share of it
   int min_track_views = 3;
   int link_gap = 2;                             // each view is matched with the link_gap views before it
   int window_views = 100;                       // views per bundle adjustment
@@ -96,6 +97,7 @@ struct CalibrateResult {
   double focal_px = 0.0;
   std::optional<double> focal_sigma_px;
   std::string focal_source;  // "option", "exif_35mm" or "data"
+  bool focal_determined = false;  // its σ is at most max_focal_sigma of it
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
   std::optional<Eigen::Vector2d> centre_sigma_px;
   bool centre_fitted = false;

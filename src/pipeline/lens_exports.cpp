@@ -60,8 +60,9 @@ std::vector<LensExportWritten> write_lens_exports(const LensExportRequest& r, co
   if (!d.report_path.empty()) inputs.add(d.report_path);
   for (const auto* items : {&plan.todo, &plan.existing})
     for (const auto& item : *items) inputs.add(item.input);
-  // calibrate's focal length when it estimated λ (undistort --estimate), else nominal.
-  const std::optional<double> focal = d.calibrated ? std::optional<double>(d.calibrated->focal_px) : std::nullopt;
+  // calibrate's focal length when it estimated λ (undistort --estimate) and determined it, else nominal.
+  const std::optional<double> focal =
+      d.calibrated && d.calibrated->focal_determined ? std::optional<double>(d.calibrated->focal_px) : std::nullopt;
   return write_camera_exports(r, export_camera(r, d, plan), focal, inputs);
 }
 

@@ -47,6 +47,7 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
   j["focal_px"] = r.focal_px;
   j["focal_sigma_px"] = optional_number(r.focal_sigma_px);
   j["focal_source"] = r.focal_source;
+  j["focal_determined"] = r.focal_determined;
   j["center"] = {r.centre_px.x(), r.centre_px.y()};
   j["center_fitted"] = r.centre_fitted;
   j["center_sigma_px"] = r.centre_sigma_px ? nlohmann::json({r.centre_sigma_px->x(), r.centre_sigma_px->y()})

@@ -36,6 +36,7 @@ nlohmann::json distortion_json(const DistortionSource& d) {
     j["calibrated"] = {{"lambda", c->lambda},
                        {"lambda_sigma", c->lambda_sigma ? nlohmann::json(*c->lambda_sigma) : nlohmann::json(nullptr)},
                        {"focal_px", c->focal_px},
+                       {"focal_determined", c->focal_determined},
                        {"focal_source", c->focal_source},
                        {"views", c->frames_read},
                        {"tracks", c->tracks},
