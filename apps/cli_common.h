@@ -31,6 +31,7 @@ void add_calibrate_command(CLI::App& app, Action& run);
 // The robust-estimation options that estimate, pair and rank share.
 struct EstimateCliOptions {
   std::string model = "auto", distortion, solver, lambda_selection = "ransac", lambda_range = "-2,1", json;
+  std::string pinhole_search = "auto";
   std::optional<double> threshold;
   std::optional<double> focal, focal1, focal2;  // pixels
   bool no_refine = false, no_second_motion = false;

@@ -54,6 +54,11 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
       ->check(CLI::IsMember({"ransac", "voting"}))
       ->capture_default_str();
   cmd->add_option("--lambda-range", o->lambda_range, "Plausible λ range MIN,MAX (normalised units)")->capture_default_str();
+  cmd->add_option("--pinhole-search", o->pinhole_search,
+                  "auto | usac_magsac | radmatch: the robust search of the pinhole model (--distortion none, the "
+                  "distortion test's pinhole alternative); auto: per family as measured (README: Pinhole search)")
+      ->check(CLI::IsMember({"auto", "usac_magsac", "radmatch"}))
+      ->capture_default_str();
   cmd->add_flag("--no-refine", o->no_refine, "Skip the final LM refinement");
   cmd->add_flag("--no-second-motion", o->no_second_motion,
                 "Do not search an H among the other correspondences when the model does not determine lambda");
@@ -82,6 +87,7 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   o.solver = c.solver;
   if (c.threshold) o.threshold.f_px = o.threshold.h_px = *c.threshold;
   o.lambda_selection = c.lambda_selection == "voting" ? LambdaSelection::Voting : LambdaSelection::Ransac;
+  if (c.pinhole_search != "auto") o.pinhole_search.f = o.pinhole_search.h = parse_pinhole_search(c.pinhole_search);
   o.refinement.enabled = !c.no_refine;
   o.second_motion = !c.no_second_motion;
   double lo = 0, hi = 0;

@@ -17,7 +17,8 @@
 //   (DISTORTION none|shared|separate overrides the per-pair choice, GENERATORS default|minimal|
 //   sampled the hypothesis generator of each family (solvers/registry.h), for comparisons; an
 //   argument "-" keeps its default; RADMATCH_BENCH_DEGENSAC=0 in the environment turns DEGENSAC
-//   off, EstimateOptions::degeneracy_check, for the comparison)
+//   off, EstimateOptions::degeneracy_check, for the comparison; RADMATCH_BENCH_PINHOLE_F / _H
+//   choose the pinhole model's search, pinhole_search_env.h)
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
@@ -33,6 +34,7 @@
 #include "pipeline/estimate_pipeline.h"
 #include "refine/refine.h"
 #include "solvers/registry.h"
+#include "pinhole_search_env.h"
 #include "real_eval.h"
 
 using namespace radmatch;
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
     in.x2 = p.in2;
     EstimateOptions o;
     if (const char* dg = std::getenv("RADMATCH_BENCH_DEGENSAC")) o.degeneracy_check = std::string(dg) != "0";
+    apply_pinhole_search_env(o);
     if (given(2)) o.threshold.f_px = std::atof(argv[2]);
     if (given(3)) o.threshold.h_px = std::atof(argv[3]);
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;

@@ -7,7 +7,8 @@
 // the median |λ − λ_true| of the same refinement started at the true model on the true
 // inliers (an oracle search: what is left is the noise's), and the median σ(λ) the estimate
 // reports. A generator whose error is the oracle's has nothing left to gain from searching.
-//   usage: estimate_synthetic [seeds=50 [SOLVER]]   (SOLVER: only that generator's rows)
+//   usage: estimate_synthetic [seeds=50 [SOLVER]]   (SOLVER: only that generator's rows;
+//   RADMATCH_BENCH_PINHOLE_F / _H choose the pinhole model's search, pinhole_search_env.h)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include "pipeline/estimate_pipeline.h"
 #include "refine/refine.h"
 #include "solvers/registry.h"
+#include "pinhole_search_env.h"
 
 using namespace radmatch;
 
@@ -81,6 +83,7 @@ void run(const Config& c, DistortionMode mode, int seeds, const std::string& for
     }
     o.ransac.seed = static_cast<uint64_t>(seed);
     o.solver = forced_solver;
+    bench::apply_pinhole_search_env(o);
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     FamilyResult r;

@@ -11,6 +11,8 @@
 // RUNS = 0: accuracy only, issue 19's comparison of guided re-matching: the ground-truth error
 // of auto with guided re-matching (the default), of auto without it, and of the SIFT-only path
 // (--matcher sift --no-guided), no timing.
+// RADMATCH_BENCH_PINHOLE_F / _H in the environment choose the pinhole model's search
+// (pinhole_search_env.h), in-process and as --pinhole-search of the timed runs.
 //   usage: pair_real [DATA_DIR=<repo>/../shared/data/real [RUNS=5 [ONLY]]]  (ONLY: pairs whose path contains it)
 #include <unistd.h>
 
@@ -26,6 +28,7 @@
 
 #include "pipeline/pair_pipeline.h"
 #include "baseline/opencv_baseline.h"
+#include "pinhole_search_env.h"
 #include "real_eval.h"
 
 using namespace radmatch;
@@ -87,6 +90,7 @@ int main(int argc, char** argv) {
     o.guided = true;  // as `radmatch pair`
     o.estimate.model = is_f ? ModelRequest::F : ModelRequest::H;
     o.estimate.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
+    apply_pinhole_search_env(o.estimate);
     double rm_err = INFINITY, l1 = NAN, l2 = NAN;
     std::string used = "-";
     size_t putative = 0;
@@ -158,7 +162,11 @@ int main(int argc, char** argv) {
     }
 
     const std::string common = " pair " + quoted(a) + " " + quoted(b) + " --model " + p.kind + " --distortion " +
-                               (p.separate ? "separate" : "shared");
+                               (p.separate ? "separate" : "shared") +
+                               (std::getenv("RADMATCH_BENCH_PINHOLE_F") || std::getenv("RADMATCH_BENCH_PINHOLE_H")
+                                    ? std::string(" --pinhole-search ") + pinhole_search_name(o.estimate.pinhole_search.of(
+                                                                               is_f ? ModelKind::F : ModelKind::H))
+                                    : std::string());
     const double t_auto = median_ms_of(quoted(radmatch) + common, runs);
     const double t_ncc = median_ms_of(quoted(radmatch) + common + " --matcher ncc", runs);
     const double t_sift = median_ms_of(quoted(radmatch) + common + " --matcher sift", runs);

@@ -7,6 +7,7 @@
 
 #include "pipeline/family_stages.h"
 #include "pipeline/lambda_checks.h"
+#include "pipeline/usac_pinhole.h"
 
 namespace radmatch {
 namespace {
@@ -53,9 +54,11 @@ std::optional<PinholeAlternative> pinhole_alternative(const FamilyContext& c, in
   // finds few inliers and would otherwise run to the iteration cap for nothing.
   RansacOptions pin_ro = c.ransac;
   pin_ro.max_iterations = std::max(1, iterations);
-  const auto pin = ransac(pin_est, pin_ro);
+  const PinholeSearch search = c.focal ? PinholeSearch::Radmatch : o.pinhole_search.of(c.kind);
+  const auto pin = search == PinholeSearch::Usac ? usac_search(pin_est, c.data, c.kind, pin_ro) : ransac(pin_est, pin_ro);
   if (!pin.found || static_cast<int>(pin.inliers.size()) <= pin_est.sample_size()) return std::nullopt;
   PinholeAlternative a;
+  a.search = search;
   a.model = polish(c, pin.model, pin.inliers, DistortionMode::None);
   a.chance_fit =
       possible_chance_fit(static_cast<int>(a.model.inliers.size()), c.data.size(), pin_est.sample_size(), pin.iterations);

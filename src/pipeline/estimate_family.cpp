@@ -8,6 +8,7 @@
 #include "pipeline/degenerate_points.h"
 #include "pipeline/family_stages.h"
 #include "pipeline/lambda_checks.h"
+#include "pipeline/usac_pinhole.h"
 
 namespace radmatch {
 namespace {
@@ -22,6 +23,7 @@ void refine_family(const FamilyContext& c, FamilyResult& r, bool fixed_lambda, H
   Polished polished = polish(c, best, inliers, mode);
   std::optional<PinholeAlternative> pinhole;  // the refined pinhole model, for the distortion test
   if (mode != DistortionMode::None && !fixed_lambda) pinhole = pinhole_alternative(c, r.iterations, polished);
+  if (pinhole) r.pinhole_search = pinhole_search_name(pinhole->search);
   DistortionMode kept_mode = mode;
   // The separate model's certainty, also the result's when that model is kept.
   std::optional<LambdaCertainty> separate_certainty;
@@ -95,7 +97,13 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   set_degeneracy_check(settings, *sampler_solver, o);
   TwoViewEstimator est(*d, *sampler_solver, settings);
   const RansacOptions ro = family_ransac_options(kind, o, settings.threshold_px, subset, order, all.size());
-  const auto result = ransac(est, ro);
+  // A pinhole model's search (not the E family's, nor a λ fixed by voting): OpenCV's USAC
+  // where EstimateOptions::pinhole_search says so.
+  const bool usac = mode == DistortionMode::None && !focal && !settings.fixed_lambda &&
+                    o.pinhole_search.of(kind) == PinholeSearch::Usac;
+  const auto result = usac ? usac_search(est, *d, kind, ro) : ransac(est, ro);
+  if (mode == DistortionMode::None && !focal && !settings.fixed_lambda)
+    r.pinhole_search = pinhole_search_name(usac ? PinholeSearch::Usac : PinholeSearch::Radmatch);
   r.iterations = result.iterations;
   r.found_at = result.found_at;
   r.completions = result.completions;

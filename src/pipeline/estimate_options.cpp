@@ -10,6 +10,14 @@
 
 namespace radmatch {
 
+const char* pinhole_search_name(PinholeSearch s) { return s == PinholeSearch::Usac ? "usac_magsac" : "radmatch"; }
+
+PinholeSearch parse_pinhole_search(const std::string& name) {
+  if (name == "usac_magsac" || name == "usac") return PinholeSearch::Usac;
+  if (name == "radmatch") return PinholeSearch::Radmatch;
+  throw OptionError("pinhole-search", "unknown pinhole search '" + name + "' (usac_magsac or radmatch)");
+}
+
 DistortionMode default_distortion(const ImageInfo& a, const ImageInfo& b) {
   return a.width == b.width && a.height == b.height ? DistortionMode::Shared : DistortionMode::Separate;
 }

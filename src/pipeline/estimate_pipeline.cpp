@@ -60,6 +60,7 @@ ModelEstimate to_model_estimate(const FamilyResult& r, ModelKind kind, const Est
   m.lambda_px1 = a.lambda_px(r.model.lambda1);
   m.lambda_px2 = b.lambda_px(r.model.lambda2);
   m.solver = r.solver;
+  m.pinhole_search = r.pinhole_search;
   m.inliers = static_cast<int>(r.inliers.size());
   m.inlier_indices = r.inliers;
   m.influential_indices = r.influential;

@@ -36,6 +36,20 @@ struct SearchOptions {
   int h_min_inliers_of_interest = 0;
 };
 
+// The robust search of a pinhole model (λ = 0): the distortion test's pinhole alternative and
+// --distortion none. Radmatch: its own LO-RANSAC (robust/ransac.h); Usac: OpenCV's USAC with
+// MAGSAC++ scoring (usac_pinhole.h). Either model is then refined by radmatch's LM on the
+// inliers by radmatch's residuals. The E family (focal lengths) always uses radmatch's.
+enum class PinholeSearch { Radmatch, Usac };
+const char* pinhole_search_name(PinholeSearch s);  // "radmatch", "usac_magsac"
+PinholeSearch parse_pinhole_search(const std::string& name);  // throws OptionError
+// Per family, chosen by measurement (README.md, "Pinhole search").
+struct PinholeSearches {
+  PinholeSearch f = PinholeSearch::Usac;
+  PinholeSearch h = PinholeSearch::Usac;
+  PinholeSearch of(ModelKind kind) const { return kind == ModelKind::F ? f : h; }
+};
+
 // The final Levenberg–Marquardt refinement (refine/refine.h).
 struct RefinementOptions {
   bool enabled = true;
@@ -69,6 +83,7 @@ struct EstimateOptions {
   // With distortion estimated by RANSAC: keep λ only when it lowers the cost by more than the
   // BIC penalty for its extra parameters, else report the refined pinhole model (λ = 0).
   bool distortion_test = true;
+  PinholeSearches pinhole_search;
   // Fewer correspondences than this: no estimation at all ("too few matches"), e.g. radmatch
   // rank's pairs that could not reach --min-inliers anyway.
   int min_correspondences = 0;
@@ -163,6 +178,9 @@ struct FamilyResult {
   int inliers_initial = 0;
   bool refined = false;
   std::string solver;
+  // Which search gave the pinhole model (pinhole_search_name), empty when none ran: the main
+  // search's with --distortion none, the distortion test's pinhole alternative's otherwise.
+  std::string pinhole_search;
   std::optional<Eigen::Vector2d> voted_lambda;
   std::optional<DistortionTest> distortion_test;
   // Separate distortion: the shared-λ model against the separate one (pinhole_cost holds

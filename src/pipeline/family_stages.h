@@ -89,6 +89,7 @@ Polished polish(const FamilyContext& c, const Hypothesis& from, const std::vecto
 struct PinholeAlternative {
   Polished model;
   bool chance_fit = false;
+  PinholeSearch search = PinholeSearch::Radmatch;  // which search found it
 };
 // The pinhole search (no more samples than `iterations`, the main search's), refined without
 // λ; the distortion model refined from it replaces `polished` when its cost is lower. None when

@@ -81,6 +81,9 @@ struct ModelEstimate {
   double lambda1 = 0.0, lambda2 = 0.0;               // normalised units
   double lambda_px1 = 0.0, lambda_px2 = 0.0;         // λ / s²
   std::string solver;
+  // The robust search of the pinhole model, "radmatch" or "usac_magsac" (EstimateOptions::
+  // pinhole_search); empty when no pinhole search ran (E family, λ fixed by voting).
+  std::string pinhole_search;
   int inliers = 0;
   double rms_px = 0.0;                    // RMS inlier error, distorted pixels
   std::optional<double> rms_px_initial;   // before refinement, when refinement ran

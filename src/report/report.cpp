@@ -16,6 +16,7 @@ nlohmann::json model_json(const ModelEstimate& m) {
                        {"lambda", {m.lambda1, m.lambda2}},
                        {"lambda_px", {m.lambda_px1, m.lambda_px2}},
                        {"solver", m.solver},
+                       {"pinhole_search", m.pinhole_search.empty() ? nlohmann::json(nullptr) : nlohmann::json(m.pinhole_search)},
                        {"inliers", m.inliers},
                        {"rms_px", m.rms_px},
                        {"threshold_px", m.threshold_px},
