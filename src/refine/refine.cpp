@@ -1,7 +1,3 @@
-// The refinement of refine.h. Its Levenberg–Marquardt loop is dense_lm's (refine/dense_lm.h), Ceres's
-// steps without ceres::Problem: the model is small and refined thousands of times per estimate
-// (RANSAC's local optimisation, the λ checks); Ceres's manifolds and cost functions are used
-// directly.
 #include "refine/refine.h"
 
 #include <ceres/ceres.h>
@@ -18,7 +14,6 @@
 
 #include "geometry/matrix3.h"
 #include "geometry/pixel_error.h"
-#include "refine/dense_lm.h"
 
 namespace radmatch {
 namespace {
@@ -392,61 +387,58 @@ struct NormalEquations {
   }
 };
 
-// refine_model's problem for dense_lm (refine/dense_lm.h): the model block on its manifold
-// (tangent coordinates first) and the free λ's, the residuals of all correspondences through
-// Linearisation (the loss is Huber's or none, ρ'' ≤ 0: robustified residuals √ρ' r).
-class RefineProblem {
+// All correspondences as one Ceres residual block (four rows each), with the robust loss applied
+// per correspondence here instead of by Ceres: one residual block per correspondence cost
+// Ceres's per-block bookkeeping (evaluation preparation, the manifold's Jacobian product,
+// validity checks, the loss corrector) two to three times what the cost functions themselves
+// cost. A correspondence's rows are scaled so that the block's cost ½|r̃|² is Σ ½ρ(|r|²) and its
+// gradient J̃ᵀr̃ is Σ ρ' Jᵀr exactly, the objective and gradient of the per-correspondence
+// problem: r̃ = c r with c = √(ρ/|r|²), J̃ = (ρ'/c) J. Inside Huber's quadratic zone (every
+// inlier at the start of a refinement) c = ρ'/c = 1 and the rows are the plain ones; beyond it
+// the Gauss–Newton matrix (ρ'²|r|²/ρ) JᵀJ is between 1/2 and 1 of Ceres's ρ' JᵀJ (for Huber):
+// a different step, the same optimum.
+class AllCorrespondencesCost final : public ceres::CostFunction {
  public:
-  struct Point {
-    double cost = 0.0;
-    Eigen::VectorXd r;
-    Eigen::MatrixXd J;
-  };
-  RefineProblem(const std::vector<std::unique_ptr<ceres::CostFunction>>& costs, const ceres::LossFunction* loss,
-                const ceres::Manifold& manifold, double* model_block, double* lambda, int k, bool lambda_free)
-      : costs_(costs), loss_(loss), manifold_(manifold), h_(model_block), lambda_(lambda), k_(k),
-        free_k_(lambda_free ? k : 0) {}
+  AllCorrespondencesCost(const std::vector<std::unique_ptr<ceres::CostFunction>>& costs,
+                         const ceres::LossFunction* loss, int k)
+      : costs_(costs), loss_(loss), k_(k) {
+    set_num_residuals(4 * static_cast<int>(costs.size()));
+    mutable_parameter_block_sizes()->assign({9, k});
+  }
 
-  std::optional<Point> linearise(bool jacobian) const {
-    const auto L = Linearisation::at(costs_, loss_, manifold_, h_, lambda_, k_, jacobian);
-    if (!L) return std::nullopt;
-    Point p;
-    p.cost = L->cost;
-    if (!jacobian) return p;
-    p.r = Eigen::Map<const Eigen::VectorXd>(L->r.data(), static_cast<Eigen::Index>(L->r.size()));
-    for (size_t q = 0; q < L->weight.size(); ++q) p.r.segment<4>(4 * static_cast<Eigen::Index>(q)) *= L->weight[q];
-    p.J = L->J.leftCols(manifold_.TangentSize() + free_k_);
-    return p;
-  }
-  bool try_step(const Eigen::VectorXd& delta) {
-    std::copy(h_, h_ + 9, saved_h_);
-    std::copy(lambda_, lambda_ + 2, saved_lambda_);
-    double moved[9];
-    if (!manifold_.Plus(h_, delta.data(), moved)) return false;
-    std::copy(moved, moved + 9, h_);
-    for (int j = 0; j < free_k_; ++j) lambda_[j] += delta[manifold_.TangentSize() + j];
-    return std::all_of(h_, h_ + 9, [](double v) { return std::isfinite(v); }) && std::isfinite(lambda_[0]) &&
-           std::isfinite(lambda_[1]);
-  }
-  void undo() {
-    std::copy(saved_h_, saved_h_ + 9, h_);
-    std::copy(saved_lambda_, saved_lambda_ + 2, lambda_);
-  }
-  double norm() const {
-    double sq = 0.0;
-    for (int j = 0; j < 9; ++j) sq += h_[j] * h_[j];
-    for (int j = 0; j < free_k_; ++j) sq += lambda_[j] * lambda_[j];
-    return std::sqrt(sq);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    double JM[36], Jl[8];
+    double* one[2] = {JM, Jl};
+    const bool want = jacobians && (jacobians[0] || jacobians[1]);
+    for (size_t q = 0; q < costs_.size(); ++q) {
+      double* r = residuals + 4 * q;
+      if (!costs_[q]->Evaluate(parameters, r, want ? one : nullptr)) return false;
+      double c = 1.0, d = 1.0;
+      if (loss_) {
+        const double sq = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
+        double rho[3];
+        loss_->Evaluate(sq, rho);
+        if (sq > 0.0 && rho[0] != sq) {
+          c = std::sqrt(std::max(0.0, rho[0]) / sq);
+          d = c > 0.0 ? rho[1] / c : 0.0;
+        } else {
+          d = rho[1];  // ρ(s) = s here: c = 1
+        }
+        for (int j = 0; j < 4; ++j) r[j] *= c;
+      }
+      if (!want) continue;
+      if (jacobians[0])
+        for (int j = 0; j < 36; ++j) jacobians[0][36 * q + j] = d * JM[j];
+      if (jacobians[1])
+        for (int j = 0; j < 4 * k_; ++j) jacobians[1][4 * k_ * q + j] = d * Jl[j];
+    }
+    return true;
   }
 
  private:
   const std::vector<std::unique_ptr<ceres::CostFunction>>& costs_;
   const ceres::LossFunction* loss_;
-  const ceres::Manifold& manifold_;
-  double* h_;
-  double* lambda_;
-  int k_, free_k_;
-  double saved_h_[9] = {}, saved_lambda_[2] = {};
+  int k_;
 };
 
 }  // namespace
@@ -505,17 +497,41 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   costs.reserve(indices.size());
   for (int i : indices) costs.emplace_back(make_cost(data.x1[i], data.x2[i]));
   const int k = separate ? 2 : 1;
+  // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain) as an
+  // ERROR line on stderr (through glog); here that is an answer, not an error of the user's
+  // run. Set once, before the first solve.
+  static const bool quiet = [] {
+    FLAGS_minloglevel = std::max<int>(FLAGS_minloglevel, google::GLOG_FATAL);
+    return true;
+  }();
+  (void)quiet;
+
   if (opt.max_iterations > 0) {
-    // No bounds on λ (or on s2/s1, which may change sign freely): a result outside the plausible
+    ceres::Problem::Options popt;
+    popt.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    popt.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    popt.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(popt);
+    AllCorrespondencesCost all(costs, loss.get(), k);
+    problem.AddResidualBlock(&all, nullptr, h, lambda);
+    problem.SetManifold(h, manifold.get());
+    // No bounds on λ (or on s2/s1, which may change sign freely): bounds make Ceres project
+    // every step with a line search, a third of the time here. A result outside the plausible
     // λ range is refused below instead.
-    RefineProblem problem(costs, loss.get(), *manifold, h, lambda, k, opt.distortion != DistortionMode::None);
-    DenseLmOptions lo;
-    lo.max_iterations = opt.max_iterations;
-    const DenseLmSummary s = dense_lm(problem, lo);
+    if (opt.distortion == DistortionMode::None) problem.SetParameterBlockConstant(lambda);
+
+    ceres::Solver::Options sopt;
+    sopt.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // 10 or fewer parameters: JᵀJ is tiny
+    sopt.max_num_iterations = opt.max_iterations;
+    sopt.num_threads = 1;
+    sopt.logging_type = ceres::SILENT;
+    sopt.minimizer_progress_to_stdout = false;
+    ceres::Solver::Summary s;
+    ceres::Solve(sopt, &problem, &s);
     sum.initial_cost = s.initial_cost;
     sum.final_cost = s.final_cost;
-    sum.iterations = s.iterations;
-    if (!s.usable) return model;
+    sum.iterations = static_cast<int>(s.iterations.size());
+    if (!s.IsSolutionUsable()) return model;
   }
   // The residuals (and with lambda_sigma their Jacobian) at the result; with no iterations
   // asked for, at the start, without a solver: what a zero-iteration Solve would report.
