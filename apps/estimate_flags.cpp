@@ -87,7 +87,8 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   o.solver = c.solver;
   if (c.threshold) o.threshold.f_px = o.threshold.h_px = *c.threshold;
   o.lambda_selection = c.lambda_selection == "voting" ? LambdaSelection::Voting : LambdaSelection::Ransac;
-  if (c.pinhole_search != "auto") o.pinhole_search.f = o.pinhole_search.h = parse_pinhole_search(c.pinhole_search);
+  if (c.pinhole_search != "auto")
+    for (const ModelKind kind : {ModelKind::F, ModelKind::H}) o.pinhole_search.set(kind, parse_pinhole_search(c.pinhole_search));
   o.refinement.enabled = !c.no_refine;
   o.second_motion = !c.no_second_motion;
   double lo = 0, hi = 0;

@@ -165,7 +165,8 @@ int main(int argc, char** argv) {
                                (p.separate ? "separate" : "shared") +
                                (std::getenv("RADMATCH_BENCH_PINHOLE_F") || std::getenv("RADMATCH_BENCH_PINHOLE_H")
                                     ? std::string(" --pinhole-search ") + pinhole_search_name(o.estimate.pinhole_search.of(
-                                                                               is_f ? ModelKind::F : ModelKind::H))
+                                                                               is_f ? ModelKind::F : ModelKind::H,
+                                                                               *o.estimate.distortion))
                                     : std::string());
     const double t_auto = median_ms_of(quoted(radmatch) + common, runs);
     const double t_ncc = median_ms_of(quoted(radmatch) + common + " --matcher ncc", runs);

@@ -147,7 +147,7 @@ TEST(UsacPinhole, EstimateReportsWhichPinholeSearchRan) {
   o.distortion = DistortionMode::None;
   o.ransac.seed = 6;
   for (const PinholeSearch search : {PinholeSearch::Usac, PinholeSearch::Radmatch}) {
-    o.pinhole_search.h = search;
+    o.pinhole_search.set(ModelKind::H, search);
     const TwoViewEstimate e = estimate_two_view(s.input, o);
     ASSERT_TRUE(e.found);
     const ModelEstimate& m = e.models.at(ModelKind::H);
@@ -158,7 +158,7 @@ TEST(UsacPinhole, EstimateReportsWhichPinholeSearchRan) {
   }
   // With λ estimated the distortion test's pinhole alternative is the one reported.
   o.distortion = DistortionMode::Shared;
-  o.pinhole_search.h = PinholeSearch::Usac;
+  o.pinhole_search.set(ModelKind::H, PinholeSearch::Usac);
   const TwoViewEstimate shared = estimate_two_view(s.input, o);
   ASSERT_TRUE(shared.found);
   EXPECT_EQ(shared.models.at(ModelKind::H).pinhole_search, "usac_magsac");

@@ -54,7 +54,7 @@ std::optional<PinholeAlternative> pinhole_alternative(const FamilyContext& c, in
   // finds few inliers and would otherwise run to the iteration cap for nothing.
   RansacOptions pin_ro = c.ransac;
   pin_ro.max_iterations = std::max(1, iterations);
-  const PinholeSearch search = c.focal ? PinholeSearch::Radmatch : o.pinhole_search.of(c.kind);
+  const PinholeSearch search = c.focal ? PinholeSearch::Radmatch : o.pinhole_search.of(c.kind, c.mode);
   const auto pin = search == PinholeSearch::Usac ? usac_search(pin_est, c.data, c.kind, pin_ro) : ransac(pin_est, pin_ro);
   if (!pin.found || static_cast<int>(pin.inliers.size()) <= pin_est.sample_size()) return std::nullopt;
   PinholeAlternative a;

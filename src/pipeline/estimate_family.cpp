@@ -100,7 +100,7 @@ FamilyResult estimate_family(const TwoViewData& all, const std::vector<int>& sub
   // A pinhole model's search (not the E family's, nor a λ fixed by voting): OpenCV's USAC
   // where EstimateOptions::pinhole_search says so.
   const bool usac = mode == DistortionMode::None && !focal && !settings.fixed_lambda &&
-                    o.pinhole_search.of(kind) == PinholeSearch::Usac;
+                    o.pinhole_search.of(kind, mode) == PinholeSearch::Usac;
   const auto result = usac ? usac_search(est, *d, kind, ro) : ransac(est, ro);
   if (mode == DistortionMode::None && !focal && !settings.fixed_lambda)
     r.pinhole_search = pinhole_search_name(usac ? PinholeSearch::Usac : PinholeSearch::Radmatch);

@@ -43,11 +43,19 @@ struct SearchOptions {
 enum class PinholeSearch { Radmatch, Usac };
 const char* pinhole_search_name(PinholeSearch s);  // "radmatch", "usac_magsac"
 PinholeSearch parse_pinhole_search(const std::string& name);  // throws OptionError
-// Per family, chosen by measurement (README.md, "Pinhole search").
+// Per family and use, chosen by measurement (README.md, "Pinhole search").
 struct PinholeSearches {
-  PinholeSearch f = PinholeSearch::Usac;
-  PinholeSearch h = PinholeSearch::Usac;
-  PinholeSearch of(ModelKind kind) const { return kind == ModelKind::F ? f : h; }
+  // --distortion none: the family's own search.
+  PinholeSearch f_none = PinholeSearch::Usac, h_none = PinholeSearch::Usac;
+  // With λ estimated: the distortion test's pinhole alternative (also a second start of the
+  // distortion model).
+  PinholeSearch f_test = PinholeSearch::Radmatch, h_test = PinholeSearch::Radmatch;
+  PinholeSearch of(ModelKind kind, DistortionMode mode) const {
+    if (mode == DistortionMode::None) return kind == ModelKind::F ? f_none : h_none;
+    return kind == ModelKind::F ? f_test : h_test;
+  }
+  // Both uses of one family.
+  void set(ModelKind kind, PinholeSearch s) { (kind == ModelKind::F ? f_none : h_none) = (kind == ModelKind::F ? f_test : h_test) = s; }
 };
 
 // The final Levenberg–Marquardt refinement (refine/refine.h).
