@@ -391,3 +391,30 @@ TEST_F(CliEstimate, TooFewCorrespondencesForTheSolverAreBadUsageNamingIt) {
   EXPECT_EQ(h.exit_code, 2) << h.err;
   EXPECT_NE(h.err.find("fewer than the 6 that H with solver h4l_sampled needs"), std::string::npos) << h.err;
 }
+
+// The report says which search gave the pinhole model (EstimateOptions::pinhole_search), and
+// --pinhole-search chooses it: USAC by default for --distortion none, radmatch's own for the
+// distortion test's pinhole alternative; null when none ran (λ fixed by kernel voting).
+TEST_F(CliEstimate, ReportsWhichSearchGaveThePinholeModel) {
+  radmatch::synth::SceneParams p;
+  p.scene = radmatch::synth::SceneType::Plane;
+  p.noise_px = 0.3;
+  p.outlier_fraction = 0.3;
+  p.n = 200;
+  p.seed = 5;
+  std::ostringstream text;
+  radmatch::synth::write_matches(text, radmatch::synth::generate(p));
+  const std::string path = write("m.txt", text.str());
+  const std::string base = "estimate '" + path + "' --size1 1000x1000 --size2 1000x1000 --model H --json - --seed 2";
+  auto searched = [&](const std::string& flags) {
+    const auto r = run_radmatch(base + " " + flags);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out).at("models").at("H").at("pinhole_search");
+  };
+  EXPECT_EQ(searched("--distortion none"), "usac_magsac");
+  EXPECT_EQ(searched("--distortion none --pinhole-search radmatch"), "radmatch");
+  EXPECT_EQ(searched("--distortion shared"), "radmatch");
+  EXPECT_EQ(searched("--distortion shared --pinhole-search usac_magsac"), "usac_magsac");
+  EXPECT_TRUE(searched("--distortion shared --lambda-selection voting").is_null());
+  EXPECT_NE(run_radmatch(base + " --pinhole-search lmeds").exit_code, 0);
+}

@@ -43,10 +43,16 @@ struct SearchOptions {
 enum class PinholeSearch { Radmatch, Usac };
 const char* pinhole_search_name(PinholeSearch s);  // "radmatch", "usac_magsac"
 PinholeSearch parse_pinhole_search(const std::string& name);  // throws OptionError
-// Per family and use, chosen by measurement (README.md, "Pinhole search").
+// Per family and use, chosen by measurement (README.md, "Pinhole search"; bench_estimate_real,
+// the clean pairs against USAC's own error). --distortion none: USAC for H (the same errors as
+// radmatch's, BruggeTower 4.63 -> 3.67 px, in about half the time); radmatch's own for F
+// (USAC's start ends on booksh 1.28 -> 2.97 px and kampa 1.84 -> 16.1 px after the same
+// refinement: 4 -> 2 of 6 no worse than USAC). The distortion test: radmatch's own for both
+// (USAC's starts: clean booksh 1.28 -> 2.97 px, adam's shared copy 1.52 -> 2.56 px; clean
+// pairs no worse than USAC 9 -> 8 of 11).
 struct PinholeSearches {
   // --distortion none: the family's own search.
-  PinholeSearch f_none = PinholeSearch::Usac, h_none = PinholeSearch::Usac;
+  PinholeSearch f_none = PinholeSearch::Radmatch, h_none = PinholeSearch::Usac;
   // With λ estimated: the distortion test's pinhole alternative (also a second start of the
   // distortion model).
   PinholeSearch f_test = PinholeSearch::Radmatch, h_test = PinholeSearch::Radmatch;

@@ -73,27 +73,6 @@ RansacResult<Hypothesis> usac_search(const TwoViewEstimator& est, const TwoViewD
   r.inliers = inliers_of(est, r.model, ro.threshold);
   r.cost = msac_cost(est, r.model, ro.threshold);
   r.found = !r.inliers.empty();
-  // radmatch's final local optimisation from USAC's model (robust/ransac.h's final steps): MAGSAC++
-  // weighs the points by its σ-marginalised score, not by radmatch's truncated cost, and its
-  // model can sit beside the one with the most inliers at radmatch's threshold (clean kampa,
-  // 84 matches: 58–64 inliers against radmatch's own search's 64–68 on 5 seeds).
-  std::vector<Hypothesis> candidates;
-  const int sample = kind == ModelKind::H ? 4 : 7;
-  for (int step = 0; step < ro.final_local_steps && static_cast<int>(r.inliers.size()) > sample; ++step) {
-    est.local_optimize_final(r.model, r.inliers, &candidates);
-    ++r.local_optimizations;
-    bool improved = false;
-    for (const Hypothesis& h : candidates) {
-      const double c = msac_cost(est, h, ro.threshold);
-      if (c < r.cost) {
-        r.cost = c;
-        r.model = h;
-        improved = true;
-      }
-    }
-    if (!improved) break;
-    r.inliers = inliers_of(est, r.model, ro.threshold);
-  }
   const int m = kind == ModelKind::H ? 4 : 7;
   r.iterations = ransac_iterations_needed(static_cast<int>(r.inliers.size()), d.size(), m, ro.confidence,
                                           ro.max_iterations);

@@ -24,11 +24,12 @@ std::optional<TwoViewModel> usac_pinhole_model(const TwoViewData& d, ModelKind k
                                                double confidence, int max_iterations, uint64_t seed);
 
 // The search's result as RANSAC's (robust/ransac.h) from usac_pinhole_model with ro's
-// threshold, confidence, cap and seed, then radmatch's final local optimisation from it
-// (ro.final_local_steps, each kept if it lowers the cost): the inliers and MSAC cost by `est`'s
-// residuals (the ones radmatch refines and compares with), and as `iterations` the samples the adaptive termination
+// threshold, confidence, cap and seed: the inliers and MSAC cost by `est`'s residuals (the ones
+// radmatch refines and compares with), and as `iterations` the samples the adaptive termination
 // asks for at that inlier ratio, k = log(1 − confidence) / log(1 − wᵐ) within the cap, the
 // count USAC stops at (possible_chance_fit reads it). found: a model with at least one inlier.
+// (radmatch's final local optimisation from USAC's model, tried: bench_estimate_real with
+// --distortion none, clean H BruggeTower 3.67 -> 4.77 px and twice the time for F; not kept.)
 RansacResult<Hypothesis> usac_search(const TwoViewEstimator& est, const TwoViewData& d, ModelKind kind,
                                      const RansacOptions& ro);
 
