@@ -36,6 +36,34 @@ struct SearchOptions {
   int h_min_inliers_of_interest = 0;
 };
 
+// The robust search of a pinhole model (λ = 0): the distortion test's pinhole alternative and
+// --distortion none. Radmatch: its own LO-RANSAC (robust/ransac.h); Usac: OpenCV's USAC with
+// MAGSAC++ scoring (usac_pinhole.h). Either model is then refined by radmatch's LM on the
+// inliers by radmatch's residuals. The E family (focal lengths) always uses radmatch's.
+enum class PinholeSearch { Radmatch, Usac };
+const char* pinhole_search_name(PinholeSearch s);  // "radmatch", "usac_magsac"
+PinholeSearch parse_pinhole_search(const std::string& name);  // throws OptionError
+// Per family and use, chosen by measurement (README.md, "Pinhole search"; bench_estimate_real,
+// the clean pairs against USAC's own error). --distortion none: USAC for H (the same errors as
+// radmatch's, BruggeTower 4.63 -> 3.67 px, in about half the time); radmatch's own for F
+// (USAC's start ends on booksh 1.28 -> 2.97 px and kampa 1.84 -> 16.1 px after the same
+// refinement: 4 -> 2 of 6 no worse than USAC). The distortion test: radmatch's own for both
+// (USAC's starts: clean booksh 1.28 -> 2.97 px, adam's shared copy 1.52 -> 2.56 px; clean
+// pairs no worse than USAC 9 -> 8 of 11).
+struct PinholeSearches {
+  // --distortion none: the family's own search.
+  PinholeSearch f_none = PinholeSearch::Radmatch, h_none = PinholeSearch::Usac;
+  // With λ estimated: the distortion test's pinhole alternative (also a second start of the
+  // distortion model).
+  PinholeSearch f_test = PinholeSearch::Radmatch, h_test = PinholeSearch::Radmatch;
+  PinholeSearch of(ModelKind kind, DistortionMode mode) const {
+    if (mode == DistortionMode::None) return kind == ModelKind::F ? f_none : h_none;
+    return kind == ModelKind::F ? f_test : h_test;
+  }
+  // Both uses of one family.
+  void set(ModelKind kind, PinholeSearch s) { (kind == ModelKind::F ? f_none : h_none) = (kind == ModelKind::F ? f_test : h_test) = s; }
+};
+
 // The final Levenberg–Marquardt refinement (refine/refine.h).
 struct RefinementOptions {
   bool enabled = true;
@@ -69,6 +97,7 @@ struct EstimateOptions {
   // With distortion estimated by RANSAC: keep λ only when it lowers the cost by more than the
   // BIC penalty for its extra parameters, else report the refined pinhole model (λ = 0).
   bool distortion_test = true;
+  PinholeSearches pinhole_search;
   // Fewer correspondences than this: no estimation at all ("too few matches"), e.g. radmatch
   // rank's pairs that could not reach --min-inliers anyway.
   int min_correspondences = 0;
@@ -163,6 +192,9 @@ struct FamilyResult {
   int inliers_initial = 0;
   bool refined = false;
   std::string solver;
+  // Which search gave the pinhole model (pinhole_search_name), empty when none ran: the main
+  // search's with --distortion none, the distortion test's pinhole alternative's otherwise.
+  std::string pinhole_search;
   std::optional<Eigen::Vector2d> voted_lambda;
   std::optional<DistortionTest> distortion_test;
   // Separate distortion: the shared-λ model against the separate one (pinhole_cost holds
