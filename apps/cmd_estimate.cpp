@@ -52,8 +52,8 @@ void add_estimate_command(CLI::App& app, Action& run) {
   s1->excludes(i1);
   s2->excludes(i2);
   cmd->add_option("--center1", opt->center1,
-                  "Distortion centre of image 1 X,Y in pixels (default: image centre; given for both images, taken "
-                  "as exact in lambda's sigma)")
+                  "Distortion centre of image 1 X,Y in pixels (default: image centre; given, it is taken as exact "
+                  "in lambda's sigma)")
       ->check(point_validator());
   cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)")
       ->check(point_validator());
@@ -72,8 +72,12 @@ void add_estimate_command(CLI::App& app, Action& run) {
     if (!opt->image1.empty()) read_image_size(opt->image1, &w1, &h1); else parse_size(opt->size1, w1, h1);
     if (!opt->image2.empty()) read_image_size(opt->image2, &w2, &h2); else parse_size(opt->size2, w2, h2);
     EstimateOptions eo = to_estimate_options(opt->est);
-    // Both distortion centres given: taken as known exactly (no centre part in λ's σ).
-    if (!opt->center1.empty() && !opt->center2.empty()) eo.center_sigma = 0.0;
+    // A distortion centre given is taken as known exactly (no centre part for it in λ's σ).
+    for (int i = 0; i < 2; ++i) {
+      const std::string& text = i == 0 ? opt->center1 : opt->center2;
+      Eigen::Vector2d c;
+      if (!text.empty() && parse_point(text, &c)) eo.centers[i] = c;
+    }
     if (opt->est.json != "-")
       refuse_overwriting_input(opt->est.json, {opt->matches, opt->image1, opt->image2}, "--json " + opt->est.json);
     MatchesFile m = read_matches_file(opt->matches, opt->score_column);

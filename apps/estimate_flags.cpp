@@ -59,6 +59,12 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
                   "distortion test's pinhole alternative); auto: per family as measured (README: Pinhole search)")
       ->check(CLI::IsMember({"auto", "usac_magsac", "radmatch"}))
       ->capture_default_str();
+  cmd->add_flag("--same-camera", o->est.same_camera,
+                "The two images come from one camera, so one distortion centre for both: lambda's sigma moves "
+                "both centres together (default: each image's centre on its own, as for a stereo rig)");
+  cmd->add_flag("--no-misfit-sigma", o->no_misfit_sigma,
+                "Leave the model-misfit part (lambda of the inner against the outer half of the inliers) out of "
+                "lambda's sigma");
   cmd->add_flag("--no-refine", o->no_refine, "Skip the final LM refinement");
   cmd->add_flag("--no-second-motion", o->no_second_motion,
                 "Do not search an H among the other correspondences when the model does not determine lambda");
@@ -91,6 +97,7 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
     for (const ModelKind kind : {ModelKind::F, ModelKind::H}) o.pinhole_search.set(kind, parse_pinhole_search(c.pinhole_search));
   o.refinement.enabled = !c.no_refine;
   o.second_motion = !c.no_second_motion;
+  o.misfit_sigma = !c.no_misfit_sigma;
   double lo = 0, hi = 0;
   char rest = 0;
   if (std::sscanf(c.lambda_range.c_str(), "%lf,%lf%c", &lo, &hi, &rest) != 2 || !(lo < hi))

@@ -24,9 +24,21 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
     if (const auto& s = m.lambda_certainty.sigma; s && m.lambda_certainty.determined) {
       std::snprintf(line, sizeof line, "%s: lambda sigma %.2g %.2g", name, s->x(), s->y());
       out << line;
-      if (const auto& c = m.lambda_certainty.sigma_center) {
-        std::snprintf(line, sizeof line, " (of which the distortion centre %.2g)", c->x());
-        out << line;
+      const auto& c = m.lambda_certainty.sigma_center;
+      const auto& f = m.lambda_certainty.sigma_misfit;
+      const bool misfit = f && f->maxCoeff() > 0.0;
+      if (c || misfit) {
+        out << " (of which";
+        if (c) {
+          std::snprintf(line, sizeof line, " the distortion centre%s %.2g", m.lambda_certainty.sigma_center_images ? "s" : "",
+                        c->maxCoeff());
+          out << line;
+        }
+        if (misfit) {
+          std::snprintf(line, sizeof line, "%s the model's misfit %.2g", c ? "," : "", f->maxCoeff());
+          out << line;
+        }
+        out << ")";
       }
       out << "\n";
     }

@@ -6,7 +6,7 @@ truth.json. Prints per pair the reported model, λ, its σ and whether it is det
 why not, or the λ of the second motion when that determines it: lens_lambda in the report), and per camera how many pairs were determined, how many of those are off the
 calibration by more than 0.05 (the cases a user must never see), and the reasons given.
 
-  usage: bench/lens_pairs.py [--all] [RADMATCH=build/radmatch [LENS_DIR=../shared/data/lens]]
+  usage: bench/lens_pairs.py [--all] [RADMATCH=build/radmatch [LENS_DIR=../shared/data/lens]] [-- PAIR OPTIONS]
 """
 import collections
 import itertools
@@ -20,6 +20,10 @@ import tempfile
 here = os.path.dirname(os.path.abspath(__file__))
 all_pairs = "--all" in sys.argv[1:]
 sys.argv = [a for a in sys.argv if a != "--all"]
+extra = []  # after "--": more options for every `radmatch pair` (e.g. --same-camera)
+if "--" in sys.argv:
+    extra = sys.argv[sys.argv.index("--") + 1:]
+    sys.argv = sys.argv[:sys.argv.index("--")]
 radmatch = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "build", "radmatch")
 lens = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "..", "..", "shared", "data", "lens")
 CAMERAS = [("udacity-carnd", "H"), ("xinningshen-fisheye", "auto")]
@@ -37,7 +41,7 @@ with tempfile.TemporaryDirectory() as tmp:
         for a, b in pairs:
             tried += 1
             r = subprocess.run([radmatch, "pair", os.path.join(d, a), os.path.join(d, b), "--model", model,
-                                "--distortion", "shared", "--json", report], capture_output=True, text=True)
+                                "--distortion", "shared", "--json", report] + extra, capture_output=True, text=True)
             if r.returncode not in (0, 1):
                 print(f"{a} {b}: {r.stderr.strip()}")
                 continue

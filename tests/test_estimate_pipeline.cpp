@@ -843,14 +843,17 @@ TEST(EstimatePipeline, DegenerateFOrELambdaIsNotDetermined) {
 }
 
 // A shared λ's σ includes its dependence on the distortion centre (EstimateOptions::
-// center_sigma): moving both images' centre by center_sigma along x and along y changes the
-// estimated λ by what sigma_center says (noise-free correspondences on a patch right of the
-// centre, as a chessboard held there, so that the change is the centre's alone).
+// center_sigma): for one camera (same_camera), moving both images' centre by center_sigma
+// along x and along y changes the estimated λ by what sigma_center says (noise-free
+// correspondences on a patch right of the centre, as a chessboard held there, so that the
+// change is the centre's alone). Each image's centre on its own: test_stereo_rig_sigma.cpp.
 TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
   int compared = 0;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const Data d = make(synth::SceneType::Plane, -0.4, -0.4, 0.0, seed, 2000, 0.0);
-    const EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
+    EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
+    o.same_camera = true;
+    o.misfit_sigma = false;  // the centre's part alone
     EstimateInput patch = d.input;
     patch.x1.clear();
     patch.x2.clear();
@@ -867,6 +870,7 @@ TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
     const LambdaCertainty& c = h.lambda_certainty;
     ASSERT_TRUE(c.sigma && c.sigma_center && c.sigma_fit);
     EXPECT_NEAR(c.sigma->x(), std::hypot(c.sigma_fit->x(), c.sigma_center->x()), 1e-12);
+    EXPECT_FALSE(c.sigma_center_images.has_value());
     double moved2 = 0.0;
     for (int axis = 0; axis < 2; ++axis) {
       EstimateInput shifted = patch;  // the centre moved by +shift: every pixel by −shift

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -108,6 +109,21 @@ struct EstimateOptions {
   // centre may lie from the assumed one: its effect on λ is part of λ's σ
   // (LambdaCertainty::sigma_center). 0: the centre is known exactly.
   double center_sigma = 0.02;
+  // The distortion centres of image 1 and 2 in pixels, when the user knows them
+  // (--center1/--center2): `pair` and `rank` put them in the ImageInfo of the input they build
+  // from the images, and `estimate` in its input; a given centre is exact in λ's σ, only an
+  // image whose centre is not given has a centre part.
+  std::array<std::optional<Eigen::Vector2d>, 2> centers;
+  // How the centres that are not given move in λ's σ. false (the default): each image's centre
+  // on its own, independent shifts of center_sigma along x and y — two cameras' principal
+  // points lie off the image centre independently, and the two images of a pair may come from
+  // two cameras (a stereo rig). true: both together, one lens whose centre is the same in both
+  // images (--same-camera; the σ before issue 37). Applies to separate λ's too (see
+  // lambda_checks.cpp).
+  bool same_camera = false;
+  // The model-misfit part of λ's σ (lambda_checks.cpp): λ's move when a second radial term
+  // μ r⁴ is freed, where the residuals show such structure, adds in quadrature.
+  bool misfit_sigma = true;
   // DEGENSAC for F from 7-point samples (the default generators, robust/degeneracy.h): samples
   // dominated by a plane are completed by plane and parallax. Off: the search as before it.
   bool degeneracy_check = true;

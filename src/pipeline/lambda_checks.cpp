@@ -45,6 +45,16 @@ int largest_fan(const TwoViewData& d, const std::vector<int>& inliers) {
 
 constexpr double kHalvesTolerance = 0.05;
 
+// μ of the second radial term beyond this many of its standard deviations: the residuals show
+// radial structure (lambda_certainty's misfit term).
+constexpr double kMisfitSignificance = 3.0;
+
+// The fewest inliers a half may have to be refitted and compared: twice the points that
+// determine a model of the family (not the generator's sample), at least 15.
+size_t min_half_of(ModelKind kind, DistortionMode mode) {
+  return std::max<size_t>(15, 2 * static_cast<size_t>(minimal_solver(kind, mode).sample_size));
+}
+
 // Do the two halves of the inliers agree about λ? The covariance assumes the model is right;
 // a model that fits the wrong geometry (an F across a moving object and its background, an H
 // across two planes) bends λ differently in different parts of the image. Each split — left
@@ -157,7 +167,20 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   // image, each image's centre trades almost freely with its λ and the H or F (a rendered
   // plane at 400 × 300, λ −0.2 / −0.4, recovered within 0.005: image 1's centre moved by 4 px
   // moves λ1 by 0.057), so no separate λ would be determined.
-  if (mode == DistortionMode::Shared) so.center_shift = o.center_sigma;
+  // Issue 37: a stereo rig's two cameras have their own principal points (EuRoC's lie (−8.3,
+  // +8.9) and (+4.5, +15.7) px from the image centre): moving both centres together barely
+  // changes a near-identity stereo geometry, moving them apart does, and the shared shift had
+  // left λ −0.12 ± 0.005 "determined" against a calibrated −0.219. So each image's centre is
+  // its own nuisance (independent shifts, in quadrature) unless the user says the two images
+  // share one camera (EstimateOptions::same_camera); a centre the user gave is exact.
+  so.center_shift = o.center_sigma;
+  so.center_nuisance = o.same_camera ? RefineOptions::CenterNuisance::Shared : RefineOptions::CenterNuisance::PerImage;
+  so.center_known = {o.centers[0].has_value(), o.centers[1].has_value()};
+  if (o.same_camera && o.centers[0] && o.centers[1]) so.center_shift = 0.0;
+  // Separate λ's too, each image's λ against its own centre (what the shared shift left out:
+  // it moved both λ's alike); with same_camera, the σ from before issue 37 (none for them).
+  so.center_separate = !o.same_camera;
+  so.radial_misfit = o.misfit_sigma;
   RefineSummary ss;
   refine_model(model, d, inliers, so, &ss);
   if (!ss.lambda_sigma) return c;
@@ -165,7 +188,21 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   c.sigma_fit = sl;
   if (ss.lambda_center_sigma) {
     c.sigma_center = *ss.lambda_center_sigma;
+    c.sigma_center_images = ss.lambda_center_sigma_images;
     sl = (sl.cwiseAbs2() + c.sigma_center->cwiseAbs2()).cwiseSqrt();
+  }
+  // The model's misfit of the lens: a second radial term μ r⁴ freed at the optimum
+  // (refine.h, RefineSummary::radial_misfit). When the residuals hold radial structure one λ
+  // cannot fit (μ beyond kMisfitSignificance of its σ), λ's move is the misfit term: the
+  // whole image's λ is a compromise over the radii the inliers cover, and another set of
+  // radii (other inliers, a crop, the user's undistortion) would give another.
+  if (ss.radial_misfit) {
+    const RefineSummary::RadialMisfit& m = *ss.radial_misfit;
+    c.radial_mu = m.mu;
+    c.radial_mu_sigma = m.mu_sigma;
+    const bool structure = std::abs(m.mu) > kMisfitSignificance * m.mu_sigma;
+    c.sigma_misfit = structure ? Eigen::Vector2d(m.lambda_move.cwiseAbs()) : Eigen::Vector2d::Zero();
+    sl = (sl.cwiseAbs2() + c.sigma_misfit->cwiseAbs2()).cwiseSqrt();
   }
   c.sigma = sl;
   c.fitted = Eigen::Vector2d(model.lambda1, model.lambda2);
@@ -215,9 +252,8 @@ std::optional<std::string> lambda_doubt(const TwoViewModel& model, const TwoView
                   fan, n);
     return std::string(why);
   }
-  // Twice the points that determine a model of the family (not the generator's sample).
-  const size_t min_half = std::max<size_t>(15, 2 * static_cast<size_t>(minimal_solver(kind, mode).sample_size));
-  if (auto halves = halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half)) return halves;
+  if (auto halves = halves_disagree(model, d, inliers, kind, mode, threshold_px, o, min_half_of(kind, mode)))
+    return halves;
   if (mode == DistortionMode::Shared) return distortions_differ(model, d, inliers, kind, threshold_px, o);
   return std::nullopt;
 }

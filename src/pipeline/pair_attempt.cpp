@@ -7,7 +7,10 @@
 namespace radmatch {
 
 void estimate_attempt(PairAttempt* at, const LoadedImage& a, const LoadedImage& b, const EstimateOptions& eo) {
-  at->estimate = estimate_two_view(estimate_input(*at, image_info_for(a), image_info_for(b)), eo);
+  ImageInfo ia = image_info_for(a), ib = image_info_for(b);
+  if (eo.centers[0]) ia.center = *eo.centers[0];  // --center1/--center2
+  if (eo.centers[1]) ib.center = *eo.centers[1];
+  at->estimate = estimate_two_view(estimate_input(*at, ia, ib), eo);
 }
 
 std::optional<CoarseMotion> coarse_motion_of(const ImageFeatures& fa, const ImageFeatures& fb, const PairOptions& o) {

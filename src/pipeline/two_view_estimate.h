@@ -37,7 +37,7 @@ struct DistortionTest {
 
 // How sure a model's λ is. sigma: standard deviations of (λ1, λ2) from the final refinement
 // (refine/refine.h: the covariance at the optimum scaled by the residual variance; infinite
-// when the data do not fix λ at all), combined in quadrature with sigma_center; absent for the
+// when the data do not fix λ at all), combined in quadrature with sigma_center and sigma_misfit; absent for the
 // pinhole family or without refinement.
 // sigma_center: shared λ only, the part of sigma that comes from the distortion centre, which
 // radmatch fixes at the image centre while a real lens's lies near it
@@ -53,6 +53,13 @@ struct LambdaCertainty {
   std::optional<Eigen::Vector2d> sigma;
   std::optional<Eigen::Vector2d> sigma_fit;
   std::optional<Eigen::Vector2d> sigma_center;
+  // sigma_center_images: the centre part per image (row i: image i + 1's centre; columns λ1,
+  // λ2), when each image's centre is its own nuisance (EstimateOptions::same_camera false).
+  std::optional<Eigen::Matrix2d> sigma_center_images;
+  // sigma_misfit: the model-misfit part of sigma (lambda_checks.cpp): λ's move when a second
+  // radial term μ r⁴ is freed, when μ is significant (radial_mu against radial_mu_sigma), else 0.
+  std::optional<Eigen::Vector2d> sigma_misfit;
+  double radial_mu = 0.0, radial_mu_sigma = 0.0;
   std::optional<Eigen::Vector2d> fitted;
   std::optional<double> sigma_difference;  // separate λ's: σ(λ1 − λ2) by the fit, with its covariance
   bool determined = true;

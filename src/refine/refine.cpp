@@ -567,6 +567,48 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
     const int residuals = dof_per_match * static_cast<int>(indices.size());
     const double inf = std::numeric_limits<double>::infinity();
     Eigen::Vector2d sigma_l(inf, inf);
+    // RefineSummary::radial_misfit. J_μ from the separate-λ residuals' Jacobian at (λ1, λ2),
+    // robustified as J's rows (√ρ'; Huber's ρ'' = 0 needs no more).
+    auto radial_misfit_of = [&](const Linearisation& L, double var) -> std::optional<RefineSummary::RadialMisfit> {
+      const size_t n = indices.size();
+      const int p = static_cast<int>(L.J.cols());
+      const double lam2[2] = {lambda[0], separate ? lambda[1] : lambda[0]};
+      const double* blocks2[2] = {h, lam2};
+      Eigen::MatrixXd A(4 * n, p + 1);
+      A.leftCols(p) = L.J;
+      Eigen::VectorXd rw(4 * n);
+      for (size_t q = 0; q < n; ++q) {
+        const Eigen::Vector2d &x1 = data.x1[indices[q]], &x2 = data.x2[indices[q]];
+        std::unique_ptr<ceres::CostFunction> cost;
+        if (essential) cost = std::make_unique<ECost<2>>(x1, x2, data.s1, data.s2, *opt.focal);
+        else if (opt.kind == ModelKind::F) cost = std::make_unique<FCost<2>>(x1, x2, data.s1, data.s2);
+        else cost = std::make_unique<HCost<2>>(x1, x2, data.s1, data.s2);
+        double r[4], Jl[8];
+        double* jac[2] = {nullptr, Jl};
+        if (!cost->Evaluate(blocks2, r, jac)) return std::nullopt;
+        for (int j = 0; j < 4; ++j) {
+          A(4 * q + j, p) = L.weight[q] * (x1.squaredNorm() * Jl[2 * j] + x2.squaredNorm() * Jl[2 * j + 1]);
+          rw(4 * q + j) = L.weight[q] * L.r[4 * q + j];
+        }
+      }
+      if (!A.allFinite() || !rw.allFinite()) return std::nullopt;
+      Eigen::MatrixXd N = Eigen::MatrixXd::Zero(p + 1, p + 1);
+      N.selfadjointView<Eigen::Lower>().rankUpdate(A.transpose());
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(N);
+      if (es.info() != Eigen::Success) return std::nullopt;
+      const Eigen::VectorXd ev = es.eigenvalues();
+      if (!(ev(p) > 0.0) || !(ev(0) >= 1e-14 * ev(p))) return std::nullopt;
+      const Eigen::MatrixXd inverse = es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+      const Eigen::VectorXd step = -(inverse * (A.transpose() * rw));
+      RefineSummary::RadialMisfit m;
+      m.mu = step(p);
+      m.mu_sigma = std::sqrt(std::max(0.0, inverse(p, p) * var));
+      const int t = p - k;
+      m.lambda_move.x() = step(t);
+      m.lambda_move.y() = separate ? step(t + 1) : step(t);
+      if (!(std::isfinite(m.mu) && std::isfinite(m.mu_sigma) && m.lambda_move.allFinite())) return std::nullopt;
+      return m;
+    };
     if (residuals > params) {
       const double variance = 2.0 * sum.final_cost / (residuals - params);
       const auto ne = at_result ? NormalEquations::of(*at_result, k) : std::nullopt;
@@ -581,30 +623,40 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
           if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
       }
       if (ne && opt.lambda_influence) sum.lambda_influence = ne->lambda_influence(*at_result);
-      if (ne && opt.center_shift > 0.0 && opt.distortion == DistortionMode::Shared) {
-        // The distortion centre of both images moved by center_shift along x, then along y,
-        // moves every normalised point by −center_shift: the residuals' change (robustified by
-        // the loss's weight at the solution, as Ceres's corrector weighs J) moves the optimum
-        // by −(JᵀJ)⁻¹ Jᵀ Δr.
+      if (ne && opt.center_shift > 0.0 && (opt.distortion == DistortionMode::Shared || opt.center_separate)) {
+        // A distortion centre moved by center_shift along x, then along y, moves that image's
+        // normalised points by −center_shift: the residuals' change (robustified by the loss's
+        // weight at the solution, as Ceres's corrector weighs J) moves the optimum by
+        // −(JᵀJ)⁻¹ Jᵀ Δr. Shared: both centres move together; PerImage: image 1's alone, then
+        // image 2's alone, and the moves add in quadrature (independent nuisances).
         const double* blocks[2] = {h, lambda};
         const size_t n = indices.size();
         const std::vector<double>& r0 = at_result->r;
         std::vector<double> dr(4 * n);
-        Eigen::Vector2d moved2 = Eigen::Vector2d::Zero();
-        for (int axis = 0; axis < 2; ++axis) {
-          const Eigen::Vector2d step = opt.center_shift * Eigen::Vector2d::Unit(axis);
-          for (size_t q = 0; q < n; ++q) {
-            const std::unique_ptr<ceres::CostFunction> cost(
-                make_cost(data.x1[indices[q]] - step, data.x2[indices[q]] - step));
-            double r[4];
-            cost->Evaluate(blocks, r, nullptr);
-            for (int j = 0; j < 4; ++j) dr[4 * q + j] = at_result->weight[q] * (r[j] - r0[4 * q + j]);
+        const bool per_image = opt.center_nuisance == RefineOptions::CenterNuisance::PerImage;
+        Eigen::Matrix2d moved2 = Eigen::Matrix2d::Zero();  // row: which centre moved; column: λ1, λ2
+        for (int image = 0; image < (per_image ? 2 : 1); ++image)
+          for (int axis = 0; axis < 2 && !(per_image && opt.center_known[image]); ++axis) {
+            const Eigen::Vector2d step = opt.center_shift * Eigen::Vector2d::Unit(axis);
+            const Eigen::Vector2d step1 = per_image && image == 1 ? Eigen::Vector2d::Zero() : step;
+            const Eigen::Vector2d step2 = per_image && image == 0 ? Eigen::Vector2d::Zero() : step;
+            for (size_t q = 0; q < n; ++q) {
+              const std::unique_ptr<ceres::CostFunction> cost(
+                  make_cost(data.x1[indices[q]] - step1, data.x2[indices[q]] - step2));
+              double r[4];
+              cost->Evaluate(blocks, r, nullptr);
+              for (int j = 0; j < 4; ++j) dr[4 * q + j] = at_result->weight[q] * (r[j] - r0[4 * q + j]);
+            }
+            moved2.row(image) += ne->lambda_change(dr).cwiseAbs2().transpose();
           }
-          moved2 += ne->lambda_change(dr).cwiseAbs2();
+        const Eigen::Vector2d centre = moved2.colwise().sum().transpose().cwiseSqrt();
+        if (per_image) {
+          const Eigen::Matrix2d parts = moved2.cwiseSqrt();
+          sum.lambda_center_sigma_images = parts.allFinite() ? parts : Eigen::Matrix2d::Constant(inf);
         }
-        const Eigen::Vector2d centre = moved2.cwiseSqrt();
         sum.lambda_center_sigma = centre.allFinite() ? centre : Eigen::Vector2d::Constant(inf);
       }
+      if (ne && opt.radial_misfit) sum.radial_misfit = radial_misfit_of(*at_result, variance);
     }
     sum.lambda_sigma = sigma_l;
   }

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <span>
 #include <vector>
@@ -27,10 +28,24 @@ struct RefineOptions {
   LambdaRange lambda_range;
   // Also the standard deviation of λ at the result (RefineSummary::lambda_sigma).
   bool lambda_sigma = false;
-  // With lambda_sigma and a shared λ: also λ's linearised change when the distortion centre of
-  // both images moves by this much (normalised units) along x and along y
-  // (RefineSummary::lambda_center_sigma). 0: not computed.
+  // With lambda_sigma: also λ's linearised change when a distortion centre moves by this much
+  // (normalised units) along x and along y (RefineSummary::lambda_center_sigma). 0: not
+  // computed. Which centres move is center_nuisance's.
   double center_shift = 0.0;
+  // PerImage: image 1's centre alone, then image 2's alone (four moves): each image's centre is
+  // its own nuisance, as two cameras' principal points lie off the image centre independently
+  // (the EuRoC rig: (−8.3, +8.9) and (+4.5, +15.7) px). Shared: both centres together (two
+  // moves), one lens whose centre is the same in both images. Shared λ only unless
+  // center_separate.
+  enum class CenterNuisance { Shared, PerImage };
+  CenterNuisance center_nuisance = CenterNuisance::PerImage;
+  // PerImage: which images' centres are known exactly (not moved).
+  std::array<bool, 2> center_known{false, false};
+  // Also for separate λ's (else their centre part is not computed).
+  bool center_separate = false;
+  // With lambda_sigma: also how far λ moves when the distortion gets a second radial term
+  // (RefineSummary::radial_misfit), the test of a lens the one-parameter model misfits.
+  bool radial_misfit = false;
   // The E family (kind F): the focal lengths (f1, f2) in normalised units. The model's M is
   // still the F of the lifted points, but it is refined as F = K2⁻ᵀ E K1⁻¹ (K = diag(f, f, 1))
   // with E on the manifold of essential matrices (five parameters) and the result is an F
@@ -68,6 +83,20 @@ struct RefineSummary {
   // With RefineOptions::center_shift: the two changes of λ (along x, along y) combined in
   // quadrature, (JᵀJ)⁻¹ Jᵀ Δr for the residuals' change Δr; infinite when not finite.
   std::optional<Eigen::Vector2d> lambda_center_sigma;
+  // With CenterNuisance::PerImage: the part of each image's centre (row i: image i + 1's centre,
+  // its x and y moves in quadrature; columns λ1, λ2).
+  std::optional<Eigen::Matrix2d> lambda_center_sigma_images;
+  // With RefineOptions::radial_misfit: the division model with a second term,
+  // p = x / (1 + λ r² + μ r⁴), linearised at the result (μ = 0): ∂r/∂μ = Σ_images r_i² ∂r/∂λ_i
+  // exactly (μ r⁴ acts on a point as λ + μ r² does), the Gauss–Newton step of all parameters
+  // with μ free, −(AᵀA)⁻¹Aᵀr̃ for A = [J, J_μ], and μ's standard deviation from the same
+  // (AᵀA)⁻¹ scaled by the residual variance. lambda_move: that step's change of (λ1, λ2), how
+  // much of λ was the radial structure one λ cannot fit.
+  struct RadialMisfit {
+    double mu = 0.0, mu_sigma = 0.0;
+    Eigen::Vector2d lambda_move = Eigen::Vector2d::Zero();
+  };
+  std::optional<RadialMisfit> radial_misfit;
   // With RefineOptions::lambda_influence and distortion: for each of the indices (in their
   // order), how far (λ1, λ2) move when that correspondence alone is left out (for a shared λ
   // both the same): Δθ = (JᵀJ)⁻¹ J_qᵀ (I − J_q (JᵀJ)⁻¹ J_qᵀ)⁻¹ r_q, the exact leave-one-out

@@ -41,6 +41,13 @@ nlohmann::json model_json(const ModelEstimate& m) {
   if (c.sigma_center)
     mj["lambda_sigma_center"] =
         nlohmann::json::array({finite_or_null(c.sigma_center->x()), finite_or_null(c.sigma_center->y())});
+  auto pair_json = [&](const Eigen::Vector2d& v) { return nlohmann::json::array({finite_or_null(v.x()), finite_or_null(v.y())}); };
+  if (c.sigma_fit) mj["lambda_sigma_fit"] = pair_json(*c.sigma_fit);
+  if (c.sigma_center_images)
+    mj["lambda_sigma_center_images"] = nlohmann::json::array(
+        {pair_json(c.sigma_center_images->row(0).transpose()), pair_json(c.sigma_center_images->row(1).transpose())});
+  if (c.sigma_misfit) mj["lambda_sigma_misfit"] = pair_json(*c.sigma_misfit);
+  if (c.sigma_misfit) mj["lambda_radial_term"] = {{"mu", c.radial_mu}, {"mu_sigma", c.radial_mu_sigma}};
   mj["lambda_determined"] = c.determined;
   if (!c.determined) mj["lambda_not_determined_because"] = c.reason;
   if (m.distortion_test)
