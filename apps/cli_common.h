@@ -34,7 +34,7 @@ struct EstimateCliOptions {
   std::string pinhole_search = "auto";
   std::optional<double> threshold;
   std::optional<double> focal, focal1, focal2;  // pixels
-  bool no_refine = false, no_second_motion = false, no_misfit_sigma = false;
+  bool no_refine = false, no_second_motion = false, no_misfit_sigma = false, rig = false;
   EstimateOptions est;
 };
 void add_estimate_options(CLI::App* cmd, EstimateCliOptions* options);

@@ -59,9 +59,14 @@ void add_estimate_options(CLI::App* cmd, EstimateCliOptions* o) {
                   "distortion test's pinhole alternative); auto: per family as measured (README: Pinhole search)")
       ->check(CLI::IsMember({"auto", "usac_magsac", "radmatch"}))
       ->capture_default_str();
-  cmd->add_flag("--same-camera", o->est.same_camera,
-                "The two images come from one camera, so one distortion centre for both: lambda's sigma moves "
-                "both centres together (default: each image's centre on its own, as for a stereo rig)");
+  auto* same = cmd->add_flag("--same-camera", o->est.same_camera,
+                             "The two images come from one camera, so one distortion centre for both: lambda's sigma "
+                             "moves both centres together (default: also each image's centre on its own by 1 % of the "
+                             "larger side, in case they come from two cameras)");
+  cmd->add_flag("--rig", o->rig,
+                "The two images come from two cameras (a stereo rig): each distortion centre on its own in lambda's "
+                "sigma (2 % of the larger side each), and the summary says when one lambda is assumed for both")
+      ->excludes(same);
   cmd->add_flag("--no-misfit-sigma", o->no_misfit_sigma,
                 "Leave the model-misfit part (lambda of the inner against the outer half of the inliers) out of "
                 "lambda's sigma");
@@ -98,6 +103,11 @@ EstimateOptions to_estimate_options(const EstimateCliOptions& c) {
   o.refinement.enabled = !c.no_refine;
   o.second_motion = !c.no_second_motion;
   o.misfit_sigma = !c.no_misfit_sigma;
+  if (c.rig) {  // two cameras: no common part, each centre its own (EstimateOptions::center_sigma_own)
+    o.rig = true;
+    o.center_sigma_own = o.center_sigma;
+    o.center_sigma = 0.0;
+  }
   double lo = 0, hi = 0;
   char rest = 0;
   if (std::sscanf(c.lambda_range.c_str(), "%lf,%lf%c", &lo, &hi, &rest) != 2 || !(lo < hi))

@@ -11,6 +11,8 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
   std::snprintf(line, sizeof line, "%d correspondences, distortion %s%s\n", n_matches,
                 distortion_mode_name(rep.distortion), rep.sampling == Sampling::Prosac ? ", PROSAC sampling" : "");
   out << line;
+  if (rep.rig && rep.distortion == DistortionMode::Shared)
+    out << "rig: two cameras, one lambda assumed for both lenses (--distortion separate measures each)\n";
   for (const auto& [kind, m] : rep.models) {
     const char* name = rep.kind_name(kind);
     std::snprintf(line, sizeof line, "%s: %d inliers (%.1f%%), lambda1 %.5f lambda2 %.5f, rms %.3f px", name,

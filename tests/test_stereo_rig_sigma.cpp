@@ -16,7 +16,7 @@ using radmatch::testing::StereoRig;
 namespace {
 
 EstimateInput input_of(const StereoRig& rig) {
-  const testing::RigMatches m = render(rig);
+  const radmatch::testing::RigMatches m = render(rig);
   EstimateInput in;
   for (ImageInfo* im : {&in.image1, &in.image2}) static_cast<ImageFrame&>(*im) = ImageFrame::for_image(rig.width, rig.height);
   in.x1 = m.x1;
@@ -89,9 +89,9 @@ TEST(StereoRigSigma, OffCentrePrincipalPointsAreCoveredOrNotDetermined) {
   EXPECT_GE(determined_given, 2);
 }
 
-// Each image's centre on its own: image 1's part is λ's change when image 1's centre alone moves
-// by center_sigma along x and along y (in quadrature), and image 2's likewise; a given centre
-// has no part. Noise-free correspondences of a plane on one side of the image (as a chessboard
+// Each image's own part: image 1's is λ's change when image 1's centre alone moves by
+// center_sigma_own along x and along y (in quadrature), and image 2's likewise; a given centre
+// has no part, and --same-camera none at all. Noise-free correspondences of a plane on one side of the image (as a chessboard
 // held there), H with a shared λ, as test_estimate_pipeline's shared-shift test.
 TEST(StereoRigSigma, EachImagesCentrePartIsItsOwnCentresMove) {
   synth::SceneParams p;
@@ -119,12 +119,13 @@ TEST(StereoRigSigma, EachImagesCentrePartIsItsOwnCentresMove) {
   const ModelEstimate& h = base.models.at(ModelKind::H);
   const LambdaCertainty& c = h.lambda_certainty;
   ASSERT_TRUE(c.sigma_center && c.sigma_center_images);
-  EXPECT_NEAR(c.sigma_center->x(), c.sigma_center_images->col(0).norm(), 1e-12);
+  // The whole centre part: the common move's and each image's own in quadrature.
+  EXPECT_GT(c.sigma_center->x(), c.sigma_center_images->col(0).norm());
   for (int image = 0; image < 2; ++image) {
     double moved2 = 0.0;
     for (int axis = 0; axis < 2; ++axis) {
       EstimateInput shifted = patch;  // the centre moved by +shift: every pixel of that image by −shift
-      for (Eigen::Vector2d& x : image == 0 ? shifted.x1 : shifted.x2) x[axis] -= o.center_sigma * patch.image1.scale;
+      for (Eigen::Vector2d& x : image == 0 ? shifted.x1 : shifted.x2) x[axis] -= o.center_sigma_own * patch.image1.scale;
       const auto r = estimate_two_view(shifted, o);
       ASSERT_TRUE(r.found) << r.failure;
       moved2 += std::pow(r.models.at(ModelKind::H).lambda1 - h.lambda1, 2);
@@ -140,7 +141,13 @@ TEST(StereoRigSigma, EachImagesCentrePartIsItsOwnCentresMove) {
   const LambdaCertainty& kc = k.models.at(ModelKind::H).lambda_certainty;
   ASSERT_TRUE(kc.sigma_center_images.has_value());
   EXPECT_EQ((*kc.sigma_center_images)(0, 0), 0.0);
-  EXPECT_NEAR(kc.sigma_center->x(), (*c.sigma_center_images)(1, 0), 1e-9);
+  EXPECT_NEAR((*kc.sigma_center_images)(1, 0), (*c.sigma_center_images)(1, 0), 1e-9);
+  // --same-camera: no own parts.
+  EstimateOptions one = o;
+  one.same_camera = true;
+  const auto s = estimate_two_view(patch, one);
+  ASSERT_TRUE(s.found) << s.failure;
+  EXPECT_FALSE(s.models.at(ModelKind::H).lambda_certainty.sigma_center_images.has_value());
 }
 
 // The model-misfit term: a lens with OpenCV's k1 + k2 (the EuRoC lens's, about the image

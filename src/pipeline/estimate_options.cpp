@@ -99,6 +99,8 @@ void EstimateOptions::check() const {
   if (!(max_lambda_sigma > 0.0)) throw OptionError("max_lambda_sigma", "must be positive");
   if (!(center_sigma >= 0.0 && std::isfinite(center_sigma)))
     throw OptionError("center_sigma", "must be finite and not negative");
+  if (!(center_sigma_own >= 0.0 && std::isfinite(center_sigma_own)))
+    throw OptionError("center_sigma_own", "must be finite and not negative");
   if (focal1_px && !positive(*focal1_px)) throw OptionError("focal1", "must be a positive number of pixels");
   if (focal2_px && !positive(*focal2_px)) throw OptionError("focal2", "must be a positive number of pixels");
   if (focal1_px.has_value() != focal2_px.has_value())

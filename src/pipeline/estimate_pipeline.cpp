@@ -115,6 +115,7 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
   for (size_t i = 0; i < in.x1.size(); ++i) rep.matches.push_back({in.x1[i], in.x2[i]});
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
   rep.distortion = mode;
+  rep.rig = o.rig;
   rep.lambda_selection = o.lambda_selection;
   if (!in.scores.empty() && in.scores.size() != in.x1.size())
     throw InputError("EstimateInput: " + std::to_string(in.scores.size()) + " scores for " +

@@ -114,13 +114,18 @@ struct EstimateOptions {
   // from the images, and `estimate` in its input; a given centre is exact in λ's σ, only an
   // image whose centre is not given has a centre part.
   std::array<std::optional<Eigen::Vector2d>, 2> centers;
-  // How the centres that are not given move in λ's σ. false (the default): each image's centre
-  // on its own, independent shifts of center_sigma along x and y — two cameras' principal
-  // points lie off the image centre independently, and the two images of a pair may come from
-  // two cameras (a stereo rig). true: both together, one lens whose centre is the same in both
-  // images (--same-camera; the σ before issue 37). Applies to separate λ's too (see
-  // lambda_checks.cpp).
+  // Each image's own centre uncertainty on top of center_sigma's common one (normalised
+  // units): the two images of a pair may come from two cameras (a stereo rig), whose
+  // principal points differ (the EuRoC rig's by (12.8, 6.9) px = (0.034, 0.018) s), and on a
+  // rig's near-identity geometry λ trades against that difference, not against a common
+  // shift. `--rig` (two cameras, each centre on its own): center_sigma 0 and this 0.02; the
+  // default, not knowing, 0.01; same_camera (`--same-camera`, one camera: the σ before issue
+  // 37): none.
+  double center_sigma_own = 0.01;
   bool same_camera = false;
+  // The user said the two images come from two cameras (`--rig`): the report says when one λ
+  // is assumed for both (TwoViewEstimate::rig).
+  bool rig = false;
   // The model-misfit part of λ's σ (lambda_checks.cpp): λ's move when a second radial term
   // μ r⁴ is freed, where the residuals show such structure, adds in quadrature.
   bool misfit_sigma = true;

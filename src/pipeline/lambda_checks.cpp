@@ -171,12 +171,12 @@ LambdaCertainty lambda_certainty(const TwoViewModel& model, const TwoViewData& d
   // +8.9) and (+4.5, +15.7) px from the image centre): moving both centres together barely
   // changes a near-identity stereo geometry, moving them apart does, and the shared shift had
   // left λ −0.12 ± 0.005 "determined" against a calibrated −0.219. So each image's centre is
-  // its own nuisance (independent shifts, in quadrature) unless the user says the two images
-  // share one camera (EstimateOptions::same_camera); a centre the user gave is exact.
+  // its own nuisance too (EstimateOptions::center_sigma_own, independent shifts in quadrature
+  // with the common one) unless the user says the two images share one camera
+  // (EstimateOptions::same_camera); a centre the user gave is exact.
   so.center_shift = o.center_sigma;
-  so.center_nuisance = o.same_camera ? RefineOptions::CenterNuisance::Shared : RefineOptions::CenterNuisance::PerImage;
+  so.center_shift_own = o.same_camera ? 0.0 : o.center_sigma_own;
   so.center_known = {o.centers[0].has_value(), o.centers[1].has_value()};
-  if (o.same_camera && o.centers[0] && o.centers[1]) so.center_shift = 0.0;
   // Separate λ's too, each image's λ against its own centre (what the shared shift left out:
   // it moved both λ's alike); with same_camera, the σ from before issue 37 (none for them).
   so.center_separate = !o.same_camera;
@@ -297,8 +297,14 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_scor
                   (*cf.fitted)[k], (*sf)[k], (*ch.fitted)[k], (*sh)[k], diff / sd);
     const bool f_refused = !cf.determined && seed_score >= kDominantPlane && seed_score < cutoff;
     const bool doubt_h = !f_refused && (seed_score < cutoff || diff > kDegenerateFWander);
+    // Likewise below the cutoff, an H whose λ its own checks refused is no evidence against
+    // F's (issue 37: EuRoC stereo frames at seed scores 0.52-0.67 with the calibrated centres
+    // given, F −0.231 … −0.243 against a calibrated −0.219, H's 0.004 … −0.372 with σ
+    // 0.03 … 0.14 once its misfit term counts the parallax a plane cannot fit).
+    const bool h_refused = !ch.determined && seed_score < cutoff;
+    const bool doubt_f_here = doubt_f && !h_refused;
     for (ModelEstimate* m : {&h, &f})
-      if (m->lambda_certainty.determined && (m == &h ? doubt_h : doubt_f)) {
+      if (m->lambda_certainty.determined && (m == &h ? doubt_h : doubt_f_here)) {
         m->lambda_certainty.determined = false;
         m->lambda_certainty.reason = why;
       }

@@ -156,6 +156,7 @@ struct LensLambda {
 struct TwoViewEstimate {
   std::vector<ImageInfo> images;  // the two images
   DistortionMode distortion = DistortionMode::Shared;
+  bool rig = false;  // EstimateOptions::rig: two cameras (the report says when one λ is assumed for both)
   LambdaSelection lambda_selection = LambdaSelection::Ransac;
   Sampling sampling = Sampling::Uniform;  // of every RANSAC of the estimate
   std::map<ModelKind, ModelEstimate> models;

@@ -623,23 +623,27 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
           if (!std::isfinite(sigma_l[j])) sigma_l[j] = inf;
       }
       if (ne && opt.lambda_influence) sum.lambda_influence = ne->lambda_influence(*at_result);
-      if (ne && opt.center_shift > 0.0 && (opt.distortion == DistortionMode::Shared || opt.center_separate)) {
-        // A distortion centre moved by center_shift along x, then along y, moves that image's
-        // normalised points by −center_shift: the residuals' change (robustified by the loss's
-        // weight at the solution, as Ceres's corrector weighs J) moves the optimum by
-        // −(JᵀJ)⁻¹ Jᵀ Δr. Shared: both centres move together; PerImage: image 1's alone, then
-        // image 2's alone, and the moves add in quadrature (independent nuisances).
+      if (ne && (opt.center_shift > 0.0 || opt.center_shift_own > 0.0) &&
+          (opt.distortion == DistortionMode::Shared || opt.center_separate)) {
+        // A distortion centre moved by δ along x, then along y, moves that image's normalised
+        // points by −δ: the residuals' change (robustified by the loss's weight at the
+        // solution, as Ceres's corrector weighs J) moves the optimum by −(JᵀJ)⁻¹ Jᵀ Δr. Move 0:
+        // both centres together by center_shift (the common part); moves 1 and 2: image 1's,
+        // then image 2's alone by center_shift_own. Independent nuisances: in quadrature.
         const double* blocks[2] = {h, lambda};
         const size_t n = indices.size();
         const std::vector<double>& r0 = at_result->r;
         std::vector<double> dr(4 * n);
-        const bool per_image = opt.center_nuisance == RefineOptions::CenterNuisance::PerImage;
-        Eigen::Matrix2d moved2 = Eigen::Matrix2d::Zero();  // row: which centre moved; column: λ1, λ2
-        for (int image = 0; image < (per_image ? 2 : 1); ++image)
-          for (int axis = 0; axis < 2 && !(per_image && opt.center_known[image]); ++axis) {
-            const Eigen::Vector2d step = opt.center_shift * Eigen::Vector2d::Unit(axis);
-            const Eigen::Vector2d step1 = per_image && image == 1 ? Eigen::Vector2d::Zero() : step;
-            const Eigen::Vector2d step2 = per_image && image == 0 ? Eigen::Vector2d::Zero() : step;
+        Eigen::Matrix<double, 3, 2> moved2 = Eigen::Matrix<double, 3, 2>::Zero();  // row: move; column: λ1, λ2
+        for (int move = 0; move < 3; ++move) {
+          const double shift = move == 0 ? opt.center_shift : opt.center_shift_own;
+          const bool moves1 = (move == 0 || move == 1) && !opt.center_known[0];
+          const bool moves2 = (move == 0 || move == 2) && !opt.center_known[1];
+          if (!(shift > 0.0) || !(moves1 || moves2)) continue;
+          for (int axis = 0; axis < 2; ++axis) {
+            const Eigen::Vector2d step = shift * Eigen::Vector2d::Unit(axis);
+            const Eigen::Vector2d step1 = moves1 ? step : Eigen::Vector2d::Zero();
+            const Eigen::Vector2d step2 = moves2 ? step : Eigen::Vector2d::Zero();
             for (size_t q = 0; q < n; ++q) {
               const std::unique_ptr<ceres::CostFunction> cost(
                   make_cost(data.x1[indices[q]] - step1, data.x2[indices[q]] - step2));
@@ -647,11 +651,12 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
               cost->Evaluate(blocks, r, nullptr);
               for (int j = 0; j < 4; ++j) dr[4 * q + j] = at_result->weight[q] * (r[j] - r0[4 * q + j]);
             }
-            moved2.row(image) += ne->lambda_change(dr).cwiseAbs2().transpose();
+            moved2.row(move) += ne->lambda_change(dr).cwiseAbs2().transpose();
           }
+        }
         const Eigen::Vector2d centre = moved2.colwise().sum().transpose().cwiseSqrt();
-        if (per_image) {
-          const Eigen::Matrix2d parts = moved2.cwiseSqrt();
+        if (opt.center_shift_own > 0.0) {
+          const Eigen::Matrix2d parts = moved2.bottomRows(2).cwiseSqrt();
           sum.lambda_center_sigma_images = parts.allFinite() ? parts : Eigen::Matrix2d::Constant(inf);
         }
         sum.lambda_center_sigma = centre.allFinite() ? centre : Eigen::Vector2d::Constant(inf);

@@ -28,18 +28,14 @@ struct RefineOptions {
   LambdaRange lambda_range;
   // Also the standard deviation of λ at the result (RefineSummary::lambda_sigma).
   bool lambda_sigma = false;
-  // With lambda_sigma: also λ's linearised change when a distortion centre moves by this much
-  // (normalised units) along x and along y (RefineSummary::lambda_center_sigma). 0: not
-  // computed. Which centres move is center_nuisance's.
+  // With lambda_sigma: also λ's linearised change when the distortion centres move
+  // (RefineSummary::lambda_center_sigma), in normalised units, along x and along y, in
+  // quadrature: center_shift both centres together (the common part: one lens's centre off
+  // the image centre, the same in both images), center_shift_own each image's centre alone
+  // (its own part: two cameras' principal points differ, EuRoC's rig's by (12.8, 6.9) px).
+  // 0: that part not computed. A centre in center_known does not move.
   double center_shift = 0.0;
-  // PerImage: image 1's centre alone, then image 2's alone (four moves): each image's centre is
-  // its own nuisance, as two cameras' principal points lie off the image centre independently
-  // (the EuRoC rig: (−8.3, +8.9) and (+4.5, +15.7) px). Shared: both centres together (two
-  // moves), one lens whose centre is the same in both images. Shared λ only unless
-  // center_separate.
-  enum class CenterNuisance { Shared, PerImage };
-  CenterNuisance center_nuisance = CenterNuisance::PerImage;
-  // PerImage: which images' centres are known exactly (not moved).
+  double center_shift_own = 0.0;
   std::array<bool, 2> center_known{false, false};
   // Also for separate λ's (else their centre part is not computed).
   bool center_separate = false;
@@ -83,8 +79,8 @@ struct RefineSummary {
   // With RefineOptions::center_shift: the two changes of λ (along x, along y) combined in
   // quadrature, (JᵀJ)⁻¹ Jᵀ Δr for the residuals' change Δr; infinite when not finite.
   std::optional<Eigen::Vector2d> lambda_center_sigma;
-  // With CenterNuisance::PerImage: the part of each image's centre (row i: image i + 1's centre,
-  // its x and y moves in quadrature; columns λ1, λ2).
+  // With center_shift_own: each image's own part (row i: image i + 1's centre alone, its x and
+  // y moves in quadrature; columns λ1, λ2), included in lambda_center_sigma.
   std::optional<Eigen::Matrix2d> lambda_center_sigma_images;
   // With RefineOptions::radial_misfit: the division model with a second term,
   // p = x / (1 + λ r² + μ r⁴), linearised at the result (μ = 0): ∂r/∂μ = Σ_images r_i² ∂r/∂λ_i

@@ -98,6 +98,8 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
                            {"center", {im.center.x(), im.center.y()}},
                            {"scale", im.scale}});
   j["distortion"] = distortion_mode_name(e.distortion);
+  // --rig: two cameras; with a shared λ, one λ is assumed for both.
+  if (e.rig) j["rig"] = {{"cameras", 2}, {"shared_lambda_assumed", e.distortion == DistortionMode::Shared}};
   j["lambda_selection"] = lambda_selection_name(e.lambda_selection);
   j["sampling"] = sampling_name(e.sampling);
   j["models"] = nlohmann::json::object();
