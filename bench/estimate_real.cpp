@@ -18,7 +18,8 @@
 //   sampled the hypothesis generator of each family (solvers/registry.h), for comparisons; an
 //   argument "-" keeps its default; RADMATCH_BENCH_DEGENSAC=0 in the environment turns DEGENSAC
 //   off, EstimateOptions::degeneracy_check, for the comparison; RADMATCH_BENCH_PINHOLE_F / _H
-//   choose the pinhole model's search, pinhole_search_env.h)
+//   choose the pinhole model's search, pinhole_search_env.h; RADMATCH_BENCH_SIGMA=before λ's σ
+//   as before issue 37: EstimateOptions::same_camera, no misfit part)
 #include <opencv2/calib3d.hpp>
 
 #include <algorithm>
@@ -77,6 +78,12 @@ int main(int argc, char** argv) {
     o.model = kind == ModelKind::F ? ModelRequest::F : ModelRequest::H;
     o.distortion = p.separate ? DistortionMode::Separate : DistortionMode::Shared;
     if (given(4)) o.distortion = parse_distortion_mode(argv[4]);
+    // RADMATCH_BENCH_SIGMA=before: λ's σ as before issue 37 (one centre for both images, no
+    // misfit part), for the comparison.
+    if (const char* e = std::getenv("RADMATCH_BENCH_SIGMA"); e && std::string(e) == "before") {
+      o.same_camera = true;
+      o.misfit_sigma = false;
+    }
     if (generators != "default" && *o.distortion != DistortionMode::None) {
       for (const SolverInfo& s : all_solvers())
         if (s.kind == kind && s.distortion == *o.distortion && s.sampled_lambda == (generators == "sampled")) {

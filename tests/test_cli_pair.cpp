@@ -307,3 +307,33 @@ TEST_F(CliPair, UniformOrTooSmallForTheWindowIsNoModel) {
     EXPECT_NE(r.out.find("no model"), std::string::npos) << r.out;
   }
 }
+
+// --center1/--center2 (issue 37): the given principal points are the images' centres in the
+// report, exact in λ's σ (no own centre part for them); a centre outside its image is a one-line
+// error naming the file (exit 2). --rig says in the report that one λ is assumed for two cameras.
+TEST_F(CliPair, GivenCentresAreExactAndRigIsReported) {
+  render(synth::SceneType::General, -0.3, -0.3, 2);
+  auto r = run_radmatch("pair " + images() + " --model F --json - --seed 1 --center1 236.5,181 --center2 243,178.5");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("images").at(0).at("center"), nlohmann::json({236.5, 181.0}));
+  EXPECT_EQ(j.at("images").at(1).at("center"), nlohmann::json({243.0, 178.5}));
+  const auto& F = j.at("models").at("F");
+  ASSERT_TRUE(F.contains("lambda_sigma_center_images")) << F.dump();
+  EXPECT_EQ(F.at("lambda_sigma_center_images"), nlohmann::json({{0.0, 0.0}, {0.0, 0.0}}));
+  EXPECT_EQ(F.at("lambda_sigma_center").at(0).get<double>(), 0.0);
+  EXPECT_FALSE(j.contains("rig"));
+  // Not given: each image has its own part.
+  r = run_radmatch("pair " + images() + " --model F --json - --seed 1 --rig");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j.at("models").at("F").at("lambda_sigma_center_images").at(0).at(0).get<double>(), 0.0);
+  EXPECT_EQ(j.at("rig"), nlohmann::json({{"cameras", 2}, {"shared_lambda_assumed", true}}));
+  EXPECT_NE(r.err.find("one lambda assumed for both lenses"), std::string::npos) << r.err;
+  r = run_radmatch("pair " + images() + " --center2 480,10");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("image2.jpg: --center2 480,10 lies outside the 480x360 image"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  r = run_radmatch("pair " + images() + " --rig --same-camera");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+}
