@@ -121,7 +121,7 @@ struct EstimateOptions {
   // shift. `--rig` (two cameras, each centre on its own): center_sigma 0 and this 0.02; the
   // default, not knowing, 0.01; same_camera (`--same-camera`, one camera: the σ before issue
   // 37): none.
-  double center_sigma_own = 0.01;
+  double center_sigma_own = 0.0075;
   bool same_camera = false;
   // The user said the two images come from two cameras (`--rig`): the report says when one λ
   // is assumed for both (TwoViewEstimate::rig).
