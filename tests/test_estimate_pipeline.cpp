@@ -347,6 +347,9 @@ TEST(EstimatePipeline, SecondMotionDeterminesLambdaBehindAStaticBackground) {
     d.input.x2.insert(d.input.x2.end(), object.input.x2.begin(), object.input.x2.end());
     EstimateOptions o;
     o.ransac.seed = seed;
+    // One camera's two frames: its centre is the same in both (without it, each image's own
+    // centre part leaves the object's H, 120 points on a patch, not determined).
+    o.same_camera = true;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
     const ModelEstimate* reported = r.reported_model();
@@ -456,7 +459,9 @@ TEST(EstimatePipeline, SharedLambdaOverTwoLensesIsNotDetermined) {
     ASSERT_TRUE(two.found) << two.failure;
     const LambdaCertainty& c2 = two.models.at(ModelKind::H).lambda_certainty;
     EXPECT_FALSE(c2.determined) << "seed " << seed;
-    named += c2.reason.find("distortions differ") != std::string::npos;
+    // Since issue 37 the compromise's σ (each image's centre, the misfit of one λ for two
+    // lenses) often refuses it before the separate refit is tried.
+    named += c2.reason.find("distortions differ") != std::string::npos || c2.reason.find("sigma(lambda)") != std::string::npos;
     const auto one = estimate_two_view(make(synth::SceneType::Plane, -0.2, -0.2, 0.3, seed).input, o);
     ASSERT_TRUE(one.found) << one.failure;
     const LambdaCertainty& c1 = one.models.at(ModelKind::H).lambda_certainty;
@@ -829,7 +834,10 @@ TEST(EstimatePipeline, DegenerateFOrELambdaIsNotDetermined) {
     ASSERT_TRUE(r.found) << r.failure;
     const ModelEstimate& f = r.models.at(ModelKind::F);
     EXPECT_FALSE(f.lambda_certainty.determined);
-    EXPECT_NE(f.lambda_certainty.reason.find("degenerate"), std::string::npos) << f.lambda_certainty.reason;
+    // Degenerate, or (since issue 37, each image's centre a nuisance) its σ refuses it first.
+    EXPECT_TRUE(f.lambda_certainty.reason.find("degenerate") != std::string::npos ||
+                f.lambda_certainty.reason.find("sigma(lambda)") != std::string::npos)
+        << f.lambda_certainty.reason;
     EXPECT_EQ(r.models.count(ModelKind::H), request == ModelRequest::FH ? 1u : 0u);
   }
   const Data general = make(synth::SceneType::General, -0.3, -0.3, 0.5, 32);
