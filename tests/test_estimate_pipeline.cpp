@@ -347,6 +347,9 @@ TEST(EstimatePipeline, SecondMotionDeterminesLambdaBehindAStaticBackground) {
     d.input.x2.insert(d.input.x2.end(), object.input.x2.begin(), object.input.x2.end());
     EstimateOptions o;
     o.ransac.seed = seed;
+    // One camera's two frames: its centre is the same in both (without it, each image's own
+    // centre part leaves the object's H, 120 points on a patch, not determined).
+    o.same_camera = true;
     const auto r = estimate_two_view(d.input, o);
     ASSERT_TRUE(r.found) << r.failure;
     const ModelEstimate* reported = r.reported_model();
@@ -456,7 +459,9 @@ TEST(EstimatePipeline, SharedLambdaOverTwoLensesIsNotDetermined) {
     ASSERT_TRUE(two.found) << two.failure;
     const LambdaCertainty& c2 = two.models.at(ModelKind::H).lambda_certainty;
     EXPECT_FALSE(c2.determined) << "seed " << seed;
-    named += c2.reason.find("distortions differ") != std::string::npos;
+    // Since issue 37 the compromise's σ (each image's centre, the misfit of one λ for two
+    // lenses) often refuses it before the separate refit is tried.
+    named += c2.reason.find("distortions differ") != std::string::npos || c2.reason.find("sigma(lambda)") != std::string::npos;
     const auto one = estimate_two_view(make(synth::SceneType::Plane, -0.2, -0.2, 0.3, seed).input, o);
     ASSERT_TRUE(one.found) << one.failure;
     const LambdaCertainty& c1 = one.models.at(ModelKind::H).lambda_certainty;
@@ -829,7 +834,10 @@ TEST(EstimatePipeline, DegenerateFOrELambdaIsNotDetermined) {
     ASSERT_TRUE(r.found) << r.failure;
     const ModelEstimate& f = r.models.at(ModelKind::F);
     EXPECT_FALSE(f.lambda_certainty.determined);
-    EXPECT_NE(f.lambda_certainty.reason.find("degenerate"), std::string::npos) << f.lambda_certainty.reason;
+    // Degenerate, or (since issue 37, each image's centre a nuisance) its σ refuses it first.
+    EXPECT_TRUE(f.lambda_certainty.reason.find("degenerate") != std::string::npos ||
+                f.lambda_certainty.reason.find("sigma(lambda)") != std::string::npos)
+        << f.lambda_certainty.reason;
     EXPECT_EQ(r.models.count(ModelKind::H), request == ModelRequest::FH ? 1u : 0u);
   }
   const Data general = make(synth::SceneType::General, -0.3, -0.3, 0.5, 32);
@@ -843,14 +851,17 @@ TEST(EstimatePipeline, DegenerateFOrELambdaIsNotDetermined) {
 }
 
 // A shared λ's σ includes its dependence on the distortion centre (EstimateOptions::
-// center_sigma): moving both images' centre by center_sigma along x and along y changes the
-// estimated λ by what sigma_center says (noise-free correspondences on a patch right of the
-// centre, as a chessboard held there, so that the change is the centre's alone).
+// center_sigma): for one camera (same_camera), moving both images' centre by center_sigma
+// along x and along y changes the estimated λ by what sigma_center says (noise-free
+// correspondences on a patch right of the centre, as a chessboard held there, so that the
+// change is the centre's alone). Each image's centre on its own: test_stereo_rig_sigma.cpp.
 TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
   int compared = 0;
   for (uint64_t seed = 1; seed <= 4; ++seed) {
     const Data d = make(synth::SceneType::Plane, -0.4, -0.4, 0.0, seed, 2000, 0.0);
-    const EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
+    EstimateOptions o = options_for(ModelRequest::H, DistortionMode::Shared, seed);
+    o.same_camera = true;
+    o.misfit_sigma = false;  // the centre's part alone
     EstimateInput patch = d.input;
     patch.x1.clear();
     patch.x2.clear();
@@ -867,6 +878,7 @@ TEST(EstimatePipeline, LambdaSigmaIncludesTheDistortionCentre) {
     const LambdaCertainty& c = h.lambda_certainty;
     ASSERT_TRUE(c.sigma && c.sigma_center && c.sigma_fit);
     EXPECT_NEAR(c.sigma->x(), std::hypot(c.sigma_fit->x(), c.sigma_center->x()), 1e-12);
+    EXPECT_FALSE(c.sigma_center_images.has_value());
     double moved2 = 0.0;
     for (int axis = 0; axis < 2; ++axis) {
       EstimateInput shifted = patch;  // the centre moved by +shift: every pixel by −shift

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -108,6 +109,26 @@ struct EstimateOptions {
   // centre may lie from the assumed one: its effect on λ is part of λ's σ
   // (LambdaCertainty::sigma_center). 0: the centre is known exactly.
   double center_sigma = 0.02;
+  // The distortion centres of image 1 and 2 in pixels, when the user knows them
+  // (--center1/--center2): `pair` and `rank` put them in the ImageInfo of the input they build
+  // from the images, and `estimate` in its input; a given centre is exact in λ's σ, only an
+  // image whose centre is not given has a centre part.
+  std::array<std::optional<Eigen::Vector2d>, 2> centers;
+  // Each image's own centre uncertainty on top of center_sigma's common one (normalised
+  // units): the two images of a pair may come from two cameras (a stereo rig), whose
+  // principal points differ (the EuRoC rig's by (12.8, 6.9) px = (0.034, 0.018) s), and on a
+  // rig's near-identity geometry λ trades against that difference, not against a common
+  // shift. `--rig` (two cameras, each centre on its own): center_sigma 0 and this 0.02; the
+  // default, not knowing, 0.01; same_camera (`--same-camera`, one camera: the σ before issue
+  // 37): none.
+  double center_sigma_own = 0.0075;
+  bool same_camera = false;
+  // The user said the two images come from two cameras (`--rig`): the report says when one λ
+  // is assumed for both (TwoViewEstimate::rig).
+  bool rig = false;
+  // The model-misfit part of λ's σ (lambda_checks.cpp): λ's move when a second radial term
+  // μ r⁴ is freed, where the residuals show such structure, adds in quadrature.
+  bool misfit_sigma = true;
   // DEGENSAC for F from 7-point samples (the default generators, robust/degeneracy.h): samples
   // dominated by a plane are completed by plane and parallax. Off: the search as before it.
   bool degeneracy_check = true;

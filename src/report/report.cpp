@@ -41,6 +41,13 @@ nlohmann::json model_json(const ModelEstimate& m) {
   if (c.sigma_center)
     mj["lambda_sigma_center"] =
         nlohmann::json::array({finite_or_null(c.sigma_center->x()), finite_or_null(c.sigma_center->y())});
+  auto pair_json = [&](const Eigen::Vector2d& v) { return nlohmann::json::array({finite_or_null(v.x()), finite_or_null(v.y())}); };
+  if (c.sigma_fit) mj["lambda_sigma_fit"] = pair_json(*c.sigma_fit);
+  if (c.sigma_center_images)
+    mj["lambda_sigma_center_images"] = nlohmann::json::array(
+        {pair_json(c.sigma_center_images->row(0).transpose()), pair_json(c.sigma_center_images->row(1).transpose())});
+  if (c.sigma_misfit) mj["lambda_sigma_misfit"] = pair_json(*c.sigma_misfit);
+  if (c.sigma_misfit) mj["lambda_radial_term"] = {{"mu", c.radial_mu}, {"mu_sigma", c.radial_mu_sigma}};
   mj["lambda_determined"] = c.determined;
   if (!c.determined) mj["lambda_not_determined_because"] = c.reason;
   if (m.distortion_test)
@@ -91,6 +98,8 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
                            {"center", {im.center.x(), im.center.y()}},
                            {"scale", im.scale}});
   j["distortion"] = distortion_mode_name(e.distortion);
+  // --rig: two cameras; with a shared λ, one λ is assumed for both.
+  if (e.rig) j["rig"] = {{"cameras", 2}, {"shared_lambda_assumed", e.distortion == DistortionMode::Shared}};
   j["lambda_selection"] = lambda_selection_name(e.lambda_selection);
   j["sampling"] = sampling_name(e.sampling);
   j["models"] = nlohmann::json::object();
