@@ -109,6 +109,23 @@ bool parse_frames(const std::string& text, FrameSelection* s) {
   return !(a.empty() && b.empty());
 }
 
+void CenterFlags::add_to(CLI::App* cmd) {
+  cmd->add_option("--center1", center1,
+                  "Distortion centre of image 1 X,Y in pixels, e.g. a calibration's principal point (default: the "
+                  "image centre; given, it is taken as exact in lambda's sigma)")
+      ->check(point_validator());
+  cmd->add_option("--center2", center2, "Distortion centre of image 2 X,Y in pixels (default: the image centre)")
+      ->check(point_validator());
+}
+
+void CenterFlags::apply(EstimateOptions* options) const {
+  for (int i = 0; i < 2; ++i) {
+    const std::string& text = i == 0 ? center1 : center2;
+    Eigen::Vector2d c;
+    if (!text.empty() && parse_point(text, &c)) options->centers[i] = c;  // checked at parsing
+  }
+}
+
 bool parse_point(const std::string& text, Eigen::Vector2d* point) {
   double x = 0, y = 0;
   char rest = 0;

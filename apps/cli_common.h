@@ -60,6 +60,13 @@ CLI::Validator unsigned_64();
 // "FROM:TO", "FROM:" or ":TO" (frame numbers, 0-based, TO inclusive) into s->from and s->to;
 // false for anything else.
 bool parse_frames(const std::string& text, FrameSelection* s);
+// --center1/--center2 (`pair`, `estimate`): each image's distortion centre, taken as exact in
+// λ's σ when given (EstimateOptions::centers).
+struct CenterFlags {
+  std::string center1, center2;
+  void add_to(CLI::App* cmd);
+  void apply(EstimateOptions* options) const;  // the given centres into options->centers
+};
 // "X,Y" → a finite point; false for anything else.
 bool parse_point(const std::string& text, Eigen::Vector2d* point);
 // A validator for an X,Y option (a distortion centre): refused at parsing, so the message names

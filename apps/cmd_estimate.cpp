@@ -38,7 +38,8 @@ void read_image_size(const std::string& path, int* w, int* h) {
 void add_estimate_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("estimate", "Robust F (E with --focal) and/or H with radial distortion from a correspondence file");
   struct Options {
-    std::string matches, size1, size2, image1, image2, center1, center2;
+    std::string matches, size1, size2, image1, image2;
+    CenterFlags centers;
     bool strict = false;
     int score_column = 0;
     EstimateCliOptions est;
@@ -51,12 +52,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
   auto* i2 = cmd->add_option("--image2", opt->image2, "Image 2 (its size is read)");
   s1->excludes(i1);
   s2->excludes(i2);
-  cmd->add_option("--center1", opt->center1,
-                  "Distortion centre of image 1 X,Y in pixels (default: image centre; given, it is taken as exact "
-                  "in lambda's sigma)")
-      ->check(point_validator());
-  cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: image centre)")
-      ->check(point_validator());
+  opt->centers.add_to(cmd);
   cmd->add_flag("--strict", opt->strict,
                 "Refuse a correspondence with a point outside its image (default: keep those within 2 px of the "
                 "border, drop farther ones with a warning)");
@@ -73,11 +69,7 @@ void add_estimate_command(CLI::App& app, Action& run) {
     if (!opt->image2.empty()) read_image_size(opt->image2, &w2, &h2); else parse_size(opt->size2, w2, h2);
     EstimateOptions eo = to_estimate_options(opt->est);
     // A distortion centre given is taken as known exactly (no centre part for it in λ's σ).
-    for (int i = 0; i < 2; ++i) {
-      const std::string& text = i == 0 ? opt->center1 : opt->center2;
-      Eigen::Vector2d c;
-      if (!text.empty() && parse_point(text, &c)) eo.centers[i] = c;
-    }
+    opt->centers.apply(&eo);
     if (opt->est.json != "-")
       refuse_overwriting_input(opt->est.json, {opt->matches, opt->image1, opt->image2}, "--json " + opt->est.json);
     MatchesFile m = read_matches_file(opt->matches, opt->score_column);
@@ -91,8 +83,8 @@ void add_estimate_command(CLI::App& app, Action& run) {
       std::cerr << warn.str();
     }
     EstimateInput in;
-    in.image1 = image_info(opt->image1, w1, h1, opt->center1);
-    in.image2 = image_info(opt->image2, w2, h2, opt->center2);
+    in.image1 = image_info(opt->image1, w1, h1, opt->centers.center1);
+    in.image2 = image_info(opt->image2, w2, h2, opt->centers.center2);
     in.x1 = m.x1;
     in.x2 = m.x2;
     in.scores = m.scores;

@@ -52,7 +52,8 @@ DivisionCamera camera_of(const ImageInfo& im, double lambda) {
 void add_pair_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand("pair", "Match two photos: verified matches, F and/or H, and the lens distortion");
   struct Options {
-    std::string a, b, matcher = "auto", window, draw, draw_undistorted, undistort_dir, center1, center2;
+    std::string a, b, matcher = "auto", window, draw, draw_undistorted, undistort_dir;
+    CenterFlags centers;
     PairOptions pair;
     EstimateCliOptions est;
     int candidates = 1;
@@ -89,12 +90,7 @@ void add_pair_command(CLI::App& app, Action& run) {
       ->check(integer_range(0, 1000000))
       ->capture_default_str();
   add_estimate_options(cmd, &opt->est);
-  cmd->add_option("--center1", opt->center1,
-                  "Distortion centre of image 1 X,Y in pixels, e.g. a calibration's principal point (default: the "
-                  "image centre; given, it is taken as exact in lambda's sigma)")
-      ->check(point_validator());
-  cmd->add_option("--center2", opt->center2, "Distortion centre of image 2 X,Y in pixels (default: the image centre)")
-      ->check(point_validator());
+  opt->centers.add_to(cmd);
   cmd->add_flag("--exif-focal", opt->exif_focal,
                 "Estimate E with the focal lengths from both photos' EXIF (35 mm equivalent), when no --focal is given");
   cmd->add_option("--draw", opt->draw, "Write the images side by side with inliers (green) and outliers (red)");
@@ -121,11 +117,7 @@ void add_pair_command(CLI::App& app, Action& run) {
       }
     }
     po.estimate = to_estimate_options(opt->est);
-    for (int i = 0; i < 2; ++i) {
-      const std::string& text = i == 0 ? opt->center1 : opt->center2;
-      Eigen::Vector2d c;
-      if (!text.empty() && parse_point(text, &c)) po.estimate.centers[i] = c;
-    }
+    opt->centers.apply(&po.estimate);
     check_output_image(opt->draw, "--draw", {opt->a, opt->b});
     check_output_image(opt->draw_undistorted, "--draw-undistorted", {opt->a, opt->b});
     if (opt->est.json != "-") refuse_overwriting_input(opt->est.json, {opt->a, opt->b}, "--json " + opt->est.json);
