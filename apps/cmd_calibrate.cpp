@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "io/errors.h"
+#include "features/board_corners.h"
 #include "io/paths.h"
 #include "lens_export_flags.h"
 #include "pipeline/calibrate.h"
@@ -24,8 +25,18 @@ void print_calibration(std::ostream& out, const CalibrateResult& r) {
                 r.input.c_str(), r.frames_read, r.video ? "video" : "folder", r.every, r.frames_failed,
                 r.pairs_verified, r.pairs_verified + r.pairs_failed);
   out << line;
-  std::snprintf(line, sizeof line, "tracks over 3 or more views: %d; %d observations adjusted; median track motion %.1f px\n",
-                r.tracks, r.observations, r.median_motion_px);
+  if (r.method == "board") {
+    int boards = 0;
+    for (const auto& v : r.views) boards += v.board_corners > 0 ? 1 : 0;
+    std::snprintf(line, sizeof line, "board found in %d of %d views; %d views pooled (each its own H from the board), %d corners\n",
+                  boards, r.frames_read, r.pooled ? r.pooled->pairs_used : 0, r.observations);
+  } else if (r.method == "pooled_pairs") {
+    std::snprintf(line, sizeof line, "tracks did not determine lambda; %d verified neighbour pairs pooled, %d inliers\n",
+                  r.pooled ? r.pooled->pairs_used : 0, r.observations);
+  } else {
+    std::snprintf(line, sizeof line, "tracks over 3 or more views: %d; %d observations adjusted; median track motion %.1f px\n",
+                  r.tracks, r.observations, r.median_motion_px);
+  }
   out << line;
   if (!r.found) {
     out << "no calibration: " << r.failure << "\n";
@@ -35,7 +46,9 @@ void print_calibration(std::ostream& out, const CalibrateResult& r) {
   if (r.lambda_sigma) std::snprintf(sigma, sizeof sigma, "%.2g", *r.lambda_sigma);
   char focal[96];
   std::snprintf(focal, sizeof focal, "%.1f px (%s)", r.focal_px, r.focal_source.c_str());
-  if (!r.focal_determined && r.focal_sigma_px)
+  if (r.method != "tracks")
+    std::snprintf(focal, sizeof focal, "not estimated (pairs' models)");
+  else if (!r.focal_determined && r.focal_sigma_px)
     std::snprintf(focal, sizeof focal, "%.1f px (%s, not determined: sigma %.0f %%)", r.focal_px,
                   r.focal_source.c_str(), 100.0 * *r.focal_sigma_px / r.focal_px);
   else if (!r.focal_determined)
@@ -61,7 +74,7 @@ void add_calibrate_command(CLI::App& app, Action& run) {
   auto* cmd = app.add_subcommand(
       "calibrate", "The lens of one camera from a video or a folder of its images: one lambda over many views");
   struct Options {
-    std::string input, frames, center, matcher = "auto", json;
+    std::string input, frames, center, matcher = "auto", json, board;
     CalibrateOptions cal;
     LensExportFlags exports;
     std::optional<double> focal;
@@ -79,6 +92,9 @@ void add_calibrate_command(CLI::App& app, Action& run) {
   cmd->add_option("--center", o->center, "X,Y: the distortion centre in pixels (default: the image centre)")
       ->check(point_validator());
   cmd->add_flag("--fit-center,--fit-centre", o->cal.fit_centre, "Estimate the distortion centre too");
+  cmd->add_option("--board", o->board,
+                  "COLSxROWS: the views show a chessboard of this many inner corners (e.g. 9x6); lambda from its corners, "
+                  "each view's board a homography of the board's grid, all pooled with one lambda");
   cmd->add_option("--matcher", o->matcher, "Neighbouring views' matcher: auto (correlation, else SIFT), ncc, sift")
       ->check(CLI::IsMember({"auto", "ncc", "sift"}));
   cmd->add_option("--window", o->cal.window_views, "Views per bundle adjustment (longer inputs: several, pooled)")
@@ -101,6 +117,10 @@ void add_calibrate_command(CLI::App& app, Action& run) {
       cal.centre_px = c;
     }
     cal.focal_px = o->focal;
+    if (!o->board.empty()) {
+      cal.board = parse_board_size(o->board);
+      if (!cal.board) throw OptionError("board", "'" + o->board + "' is not COLSxROWS (inner corners, each at least 2)");
+    }
     cal.pair.matcher = o->matcher == "ncc" ? MatcherKind::Ncc : o->matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
     cal.pair.estimate.ransac.seed = o->seed;
     if (!o->json.empty() && o->json != "-") refuse_overwriting_input(o->json, {o->input}, "--json " + o->json);

@@ -46,13 +46,18 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   cmd->add_flag("--sync", o->batch.sync, "fsync every output before it is renamed into place (survives power loss)");
   if (undistort) {
     auto* est = cmd->add_flag("--estimate", o->estimate,
-                              "Estimate λ from the inputs: radmatch pair on neighbouring images, consensus by kernel voting");
+                              "Estimate λ from the inputs: radmatch calibrate over them (a video, or three or more images); "
+                              "where that cannot tell, radmatch pair on neighbouring images, consensus by kernel voting");
     // The pair estimates assume the image centre as the distortion centre.
     est->excludes(l)->excludes(lp)->excludes(from)->excludes(center);
     cmd->add_option("--estimate-pairs", o->estimate_pairs, "With --estimate: pairs tried at most (neighbours first, then pairs further apart while there is no consensus)")
         ->check(integer_range(1, 100000))
         ->needs(est)
         ->capture_default_str();
+    cmd->add_option("--board", o->board,
+                    "With --estimate: COLSxROWS, the inputs show a chessboard of this many inner corners (e.g. 9x6): "
+                    "lambda from its corners (as radmatch calibrate --board)")
+        ->needs(est);
   }
   cmd->add_option("--every", o->every, "A video input: warp every Nth frame")->check(integer_range(1, 1000000))
       ->capture_default_str();

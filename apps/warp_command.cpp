@@ -167,22 +167,35 @@ std::optional<CalibrateResult> determined_calibration(std::optional<CalibrateRes
               << (r->found ? r->reason : r->failure) << ")" << then << "\n";
     return std::nullopt;
   }
-  std::printf("estimated lambda %.6g (sigma %.2g; calibrate: %d views, %d tracks, focal %.1f px)\n", r->lambda,
-              r->lambda_sigma.value_or(0.0), r->frames_read, r->tracks, r->focal_px);
+  if (r->method == "tracks")
+    std::printf("estimated lambda %.6g (sigma %.2g; calibrate: %d views, %d tracks, focal %.1f px)\n", r->lambda,
+                r->lambda_sigma.value_or(0.0), r->frames_read, r->tracks, r->focal_px);
+  else
+    std::printf("estimated lambda %.6g (sigma %.2g; calibrate, %s: %d of %d views pooled)\n", r->lambda,
+                r->lambda_sigma.value_or(0.0), r->method.c_str(), r->pooled ? r->pooled->pairs_used : 0, r->frames_read);
   return r;
 }
 
 // --estimate on three or more images of one size: calibrate over them in the order of their paths
 // (one λ of all views, pipeline/calibrate.h); none when it does not determine λ (it says why on
 // stderr, and the pairs' consensus is tried).
-std::optional<CalibrateResult> calibrate_estimate(const BatchPlan& plan) {
+// With a chessboard (--board), the board's corners alone (calibrate_pooled.h), and no pairs after.
+std::optional<CalibrateResult> calibrate_estimate(const BatchPlan& plan, std::optional<BoardSize> board) {
   const std::vector<std::string> images = images_by_path(plan);
-  if (images.size() < 3) return std::nullopt;
+  if (images.size() < (board ? 2u : 3u)) return std::nullopt;
   ProgressBar progress("calibrate");
-  auto r = calibrate_inputs(images, [&](int done, int total) { progress.update(done, total); });
+  auto r = calibrate_inputs(images, board, [&](int done, int total) { progress.update(done, total); });
   progress.finish();
   return determined_calibration(std::move(r), "the " + std::to_string(images.size()) + " images",
-                                "; trying pairs of them");
+                                board ? ": give it with --lambda" : "; trying pairs of them");
+}
+
+// --board's size, or none without it; throws OptionError when it does not parse.
+std::optional<BoardSize> board_option(const WarpOptions& o) {
+  if (o.board.empty()) return std::nullopt;
+  const auto b = parse_board_size(o.board);
+  if (!b) throw OptionError("board", "'" + o.board + "' is not COLSxROWS (inner corners, each at least 2)");
+  return b;
 }
 
 // One video in: its frames out as images (pipeline/undistort_run.h), λ given or calibrated over
@@ -197,6 +210,7 @@ int run_video_command(const char* command, const WarpOptions& o, DistortionSourc
   if (o.estimate) {
     ProgressBar progress("calibrate");
     CalibrateOptions co;
+    co.board = board_option(o);
     co.progress = [&](const std::string&, int done, int total) { progress.update(done, total); };
     auto r = calibrate(video, co);
     progress.finish();
@@ -270,9 +284,12 @@ int run_warp_command(const char* command, WarpDirection direction, WarpOptions o
   const BatchPlan plan = plan_inputs(command, o);
   if (o.estimate) {
     if (o.inputs.empty()) throw InputError("--estimate: give the images to estimate λ from");
-    distortion.calibrated = calibrate_estimate(plan);
+    const auto board = board_option(o);
+    distortion.calibrated = calibrate_estimate(plan, board);
     if (distortion.calibrated) {
       distortion.lambda = distortion.calibrated->lambda;
+    } else if (board) {
+      return kNoModel;
     } else {
       distortion.estimated = estimate_lambda(o, plan, distortion.estimate_images);
       if (!distortion.estimated) return kNoModel;

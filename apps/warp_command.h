@@ -24,7 +24,8 @@ struct WarpOptions {
   imaging::BatchOptions batch;  // jobs, encoding, overwrite, sync: set by the flags directly
   LensExportFlags exports;
   std::optional<double> focal;
-  bool estimate = false;  // λ from the folder itself (pairs of neighbouring images)
+  bool estimate = false;  // λ from the inputs themselves (calibrate over them, else pairs of neighbouring images)
+  std::string board;      // with estimate: COLSxROWS, the inner corners of a chessboard in the inputs
   // A video input (its only input): which frames, and the frames' image format.
   int every = 1;
   std::string frames, frame_format = "png";

@@ -11,6 +11,7 @@
 #include "imaging/exif.h"
 #include "io/errors.h"
 #include "pipeline/calibrate_init.h"
+#include "pipeline/calibrate_pooled.h"
 #include "refine/bundle_adjustment.h"
 
 namespace radmatch {
@@ -256,6 +257,21 @@ Pooled pool(const std::vector<std::pair<double, double>>& estimates) {
 // The verified matches of a pair (its reported attempt's, and those of a correlation attempt that
 // SIFT replaced: its corners continue the tracks of the pairs before and after) into the tracks;
 // the reported attempt's count.
+// The reported model's inliers of a verified pair, in pixels: one pair of the pooled fallback.
+std::optional<PooledPairInput> pooled_pair(const PairOutcome& outcome, int view_a, int view_b) {
+  const PairAttempt& at = outcome.result;
+  const auto kind = at.estimate.found ? at.estimate.reported_kind() : std::nullopt;
+  const ModelEstimate* model = kind ? at.estimate.model(*kind) : nullptr;
+  if (!model) return std::nullopt;
+  PooledPairInput p{view_a, view_b, {}, {}, *kind};
+  for (int i : model->inlier_indices) {
+    const PutativeMatch& m = at.putative[i];
+    p.x1.push_back(at.k1[m.i1].px);
+    p.x2.push_back(at.k2[m.i2].px);
+  }
+  return p;
+}
+
 int add_verified_matches(const PairOutcome& outcome, int view_a, int view_b, TrackBuilder* builder) {
   int verified = 0;
   std::vector<const PairAttempt*> attempts = {&outcome.result};
@@ -482,6 +498,7 @@ CalibrateResult calibrate(const std::string& input, const CalibrateOptions& opti
 
 CalibrateResult calibrate(FrameSource& source, const std::string& input, const CalibrateOptions& options) {
   options.check();
+  if (options.board) return calibrate_board(source, input, options);
   const auto t0 = Clock::now();
   CalibrateResult r;
   r.input = input;
@@ -493,6 +510,7 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
   po.estimate.second_motion = false;
   po.guided = false;
   TrackBuilder builder;
+  std::vector<PooledPairInput> neighbour_pairs;  // the pooled fallback's
   std::vector<std::unique_ptr<ImageFeatures>> recent;  // the last link_gap views
   std::optional<double> exif_focal;
   double match_ms = 0.0;
@@ -523,6 +541,8 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
       if (gap == 1) {
         r.views[v - 1].matches_next = verified;
         ++(verified > 0 ? r.pairs_verified : r.pairs_failed);
+        if (!r.video && options.pooled_fallback)
+          if (auto p = pooled_pair(outcome, v - 1, v)) neighbour_pairs.push_back(std::move(*p));
       }
     }
     builder.forget_views_before(v - options.link_gap);
@@ -541,6 +561,22 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
     r.focal_source = focal ? "option" : exif_focal ? "exif_35mm" : "data";
     if (!focal) focal = exif_focal;
     calibrate_from_tracks(builder.tracks(options.min_track_views), static_cast<int>(r.views.size()), focal, options, &r);
+  }
+  // A folder (unordered, or too few shared points for tracks) whose tracks do not determine λ:
+  // its verified neighbour pairs pooled, each with its own model and one λ.
+  if (!r.video && options.pooled_fallback && !(r.found && r.lambda_determined) && neighbour_pairs.size() >= 2) {
+    const auto tp = Clock::now();
+    const double threshold = std::max(po.estimate.threshold.f_px, po.estimate.threshold.h_px);
+    const PooledLambda p = estimate_pooled_lambda(neighbour_pairs, r.frame, pooled_options(options, threshold));
+    r.timing_ms.emplace_back("pooled", ms_since(tp));
+    if (p.lambda_determined) {
+      apply_pooled(p, "pooled_pairs", &r);
+    } else {
+      r.pooled = p;
+      const std::string why = p.found ? p.reason : p.failure;
+      if (r.found) r.reason += "; pooled pairs: " + why;
+      else r.failure += "; pooled pairs: " + why;
+    }
   }
   r.timing_ms.emplace_back("total", ms_since(t0));
   return r;

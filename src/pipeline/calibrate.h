@@ -21,10 +21,12 @@
 #include <string>
 #include <vector>
 
+#include "features/board_corners.h"
 #include "features/frame_source.h"
 #include "io/errors.h"
 #include "geometry/image_frame.h"
 #include "pipeline/pair_pipeline.h"
+#include "pipeline/pooled_lambda.h"
 #include "pipeline/tracks.h"
 #include "pipeline/two_view_estimate.h"
 
@@ -47,6 +49,13 @@ struct CalibrateOptions {
   double min_motion_px = 2.0;                   // median track motion below this: a static camera
   double min_explained = 0.5;                   // share of the tracks' observations the adjustment must keep
   double lambda_min = -1.0, lambda_max = 0.5;   // λ's bounds in the adjustment
+  // A chessboard of this many inner corners in the views: λ from the board's corners instead of
+  // tracks (calibrate_pooled.h), each pair of consecutive views with the whole board an H, all
+  // with one λ.
+  std::optional<BoardSize> board;
+  // A folder whose tracks do not determine λ: the pooled estimate over its verified neighbour
+  // pairs (each its own F, one λ; pooled_lambda.h) is tried, and reported when it determines λ.
+  bool pooled_fallback = true;
   // Called after each matched pair and each adjusted window: stage, done, total (total 0: unknown).
   std::function<void(const std::string&, int, int)> progress;
 
@@ -60,6 +69,7 @@ struct CalibrateView {
   double rms_px = 0.0;
   bool used = false;    // placed in an adjustment
   int matches_next = 0;  // verified matches with the next view
+  int board_corners = 0;  // with CalibrateOptions::board: the board's corners found (0: no board)
 };
 
 struct CalibrateWindow {
@@ -73,6 +83,10 @@ struct CalibrateWindow {
 
 struct CalibrateResult {
   std::string input;
+  // How λ was estimated: "tracks" (the bundle adjustment), "board" (a chessboard's
+  // corners, pairs pooled) or "pooled_pairs" (the verified neighbour pairs, pooled).
+  std::string method = "tracks";
+  std::optional<PooledLambda> pooled;  // the pooled estimate, when one ran
   bool video = false;
   int every = 1;  // the step between the frames used
   ImageFrame frame;

@@ -43,9 +43,10 @@ std::vector<std::string> images_by_path(const imaging::BatchPlan& plan) {
   return images;
 }
 
-std::optional<CalibrateResult> calibrate_inputs(const std::vector<std::string>& images,
+std::optional<CalibrateResult> calibrate_inputs(const std::vector<std::string>& images, std::optional<BoardSize> board,
                                                 const std::function<void(int done, int total)>& on_progress) {
   CalibrateOptions o;
+  o.board = board;
   if (on_progress) o.progress = [&](const std::string&, int done, int total) { on_progress(done, total); };
   const auto source = open_image_list(images, o.frames);
   try {

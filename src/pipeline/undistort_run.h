@@ -56,7 +56,7 @@ struct InputsLambdaOptions {
 
 // calibrate (calibrate.h) over `images` in this order: one λ of many views. Views of different
 // sizes: none (the pair consensus then pools per-image λ's).
-std::optional<CalibrateResult> calibrate_inputs(const std::vector<std::string>& images,
+std::optional<CalibrateResult> calibrate_inputs(const std::vector<std::string>& images, std::optional<BoardSize> board,
                                                 const std::function<void(int done, int total)>& on_progress);
 
 // The consensus λ of neighbouring pairs of `images` (radmatch pair, one λ for both images),

@@ -22,6 +22,7 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
                 {"center", {r.frame.center.x(), r.frame.center.y()}},
                 {"scale", r.frame.scale}};
   j["every"] = r.every;
+  j["method"] = r.method;
   j["frames_read"] = r.frames_read;
   j["frames_failed"] = r.frames_failed;
   j["pairs_verified"] = r.pairs_verified;
@@ -76,7 +77,38 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
                           {"used", v.used},
                           {"observations", v.observations},
                           {"rms_px", v.rms_px},
-                          {"matches_next", v.matches_next}});
+                          {"matches_next", v.matches_next},
+                          {"board_corners", v.board_corners}});
+  j["pooled"] = nlohmann::json();
+  if (r.pooled) {
+    const PooledLambda& p = *r.pooled;
+    nlohmann::json jp = {{"found", p.found},
+                         {"lambda", p.lambda},
+                         {"lambda_sigma", optional_number(p.lambda_sigma)},
+                         {"lambda_sigma_parts",
+                          {{"fit", optional_number(p.lambda_sigma_fit)},
+                           {"center", optional_number(p.lambda_sigma_centre)},
+                           {"spread", optional_number(p.lambda_sigma_spread)}}},
+                         {"lambda_determined", p.lambda_determined},
+                         {"pairs_used", p.pairs_used},
+                         {"correspondences", p.correspondences},
+                         {"rms_px", p.rms_px}};
+    if (!p.found) jp["failure"] = p.failure;
+    else if (!p.lambda_determined) jp["lambda_reason"] = p.reason;
+    jp["pairs"] = nlohmann::json::array();
+    for (const auto& pe : p.pairs) {
+      nlohmann::json q = {{"views", {pe.view1, pe.view2}},
+                          {"model", model_kind_name(pe.kind)},
+                          {"correspondences", pe.correspondences},
+                          {"inliers", pe.inliers},
+                          {"lambda_alone", optional_number(pe.lambda_alone)},
+                          {"lambda_sigma_alone", optional_number(pe.lambda_sigma_alone)},
+                          {"used", pe.used}};
+      if (!pe.used) q["failure"] = pe.failure;
+      jp["pairs"].push_back(q);
+    }
+    j["pooled"] = jp;
+  }
   j["timing_ms"] = timing_json(r.timing_ms);
   return j;
 }

@@ -1,0 +1,79 @@
+// The pooled estimate of one camera's λ from many pairs of its views (issue 36, item 5): every
+// pair keeps its own F or H, all share one λ, refined jointly (refine/pooled_refinement.h). For
+// folders whose views share too few points for tracks, unordered or not: chessboard photos,
+// where each pair's board is one plane (an H) and one pair alone leaves λ loose when its board
+// is small or central, while the pairs together fix it.
+//
+// How sure λ is, as calibrate says it (calibrate.h): σ from the joint covariance; the distortion
+// centre as a nuisance (both centres of every pair move together: one camera); and the spread of
+// two independent halves of the pairs. Not determined when σ > max_lambda_sigma, when the halves
+// disagree beyond their σ's, or when fewer than two pairs are usable.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "geometry/image_frame.h"
+#include "geometry/lambda_range.h"
+#include "geometry/model_kind.h"
+
+namespace radmatch {
+
+// One pair of views: its correspondences in pixels (of two views of one size) and the kind of
+// model that relates them (H for a plane or a turning camera, F otherwise). plane_to_image: x1
+// are not a view's pixels but points of a known plane in its own units (a chessboard's grid,
+// corner (i, j) at (i, j)), view1 is −1, and the pair is that plane's H to view2, whose lens
+// alone bends it: Zhang's calibration by a planar target (2000) with the division model.
+struct PooledPairInput {
+  int view1 = 0, view2 = 0;
+  std::vector<Eigen::Vector2d> x1, x2;
+  ModelKind kind = ModelKind::H;
+  bool plane_to_image = false;
+};
+
+struct PooledLambdaOptions {
+  double threshold_px = 3.0;       // each pair's inlier threshold (distorted pixels)
+  int min_inliers = 8;             // a pair with fewer inliers is left out
+  double max_lambda_sigma = 0.02;  // normalised units
+  double centre_sigma = 0.02;      // the lens centre's distance from the image centre, 1 σ, normalised
+  LambdaRange lambda_range{-1.0, 0.5};
+  uint64_t seed = 0;
+
+  void check() const;  // throws OptionError naming the option
+};
+
+struct PooledPairEstimate {
+  int view1 = 0, view2 = 0;
+  ModelKind kind = ModelKind::H;
+  int correspondences = 0, inliers = 0;  // inliers: at the pooled λ (or the pair's own, when not used)
+  // The pair's own estimate with λ (the distortion model, however weakly it fixes λ).
+  std::optional<double> lambda_alone, lambda_sigma_alone;
+  bool used = false;
+  std::string failure;  // why not used
+};
+
+struct PooledLambda {
+  bool found = false;    // the joint refinement converged on at least two pairs
+  std::string failure;   // why not
+  double lambda = 0.0;
+  std::optional<double> lambda_sigma;          // reported: fit, centre and spread in quadrature
+  std::optional<double> lambda_sigma_fit;      // the joint covariance's, centre held exactly
+  std::optional<double> lambda_sigma_centre;   // λ's move when the centre moves by centre_sigma (x, y in quadrature)
+  std::optional<double> lambda_sigma_spread;   // the halves' difference beyond their σ's
+  std::optional<std::array<double, 2>> halves_lambda, halves_sigma;
+  bool lambda_determined = false;
+  std::string reason;  // when not determined
+  int pairs_used = 0, correspondences = 0;
+  double rms_px = 0.0;
+  std::vector<PooledPairEstimate> pairs;
+};
+
+// `frame`: the views' size and distortion centre (all views of one camera).
+PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& pairs, const ImageFrame& frame,
+                                    const PooledLambdaOptions& options);
+
+}  // namespace radmatch
