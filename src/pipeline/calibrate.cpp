@@ -264,6 +264,7 @@ std::optional<PooledPairInput> pooled_pair(const PairOutcome& outcome, int view_
   const ModelEstimate* model = kind ? at.estimate.model(*kind) : nullptr;
   if (!model) return std::nullopt;
   PooledPairInput p{view_a, view_b, {}, {}, *kind};
+  p.choose_kind = true;  // calibrate's pairs estimate F alone
   for (int i : model->inlier_indices) {
     const PutativeMatch& m = at.putative[i];
     p.x1.push_back(at.k1[m.i1].px);

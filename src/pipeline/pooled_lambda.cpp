@@ -22,6 +22,7 @@ void PooledLambdaOptions::check() const {
     throw OptionError("max_lambda_sigma", "must be positive");
   if (!(centre_sigma >= 0 && std::isfinite(centre_sigma))) throw OptionError("centre_sigma", "must be 0 or more");
   if (!lambda_range.valid()) throw OptionError("lambda_range", "must be MIN < MAX, both finite");
+  if (!(seed_score_cutoff >= 0 && seed_score_cutoff <= 1)) throw OptionError("seed_score_cutoff", "must be in [0, 1]");
 }
 
 namespace {
@@ -164,9 +165,18 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
     c.all = c.plane ? plane_data(in, frame) : normalised_data(ei);
     // A plane pair's robust start is its pinhole H (its λ is the view's alone, then refined);
     // a pair of views', its H or F with λ.
-    const FamilyResult f = c.all.size() == 0 ? FamilyResult{}
-                                            : estimate_family(c.all, {}, in.kind,
-                                                              c.plane ? DistortionMode::None : DistortionMode::Shared, eo);
+    FamilyResult f = c.all.size() == 0 ? FamilyResult{}
+                                      : estimate_family(c.all, {}, in.kind,
+                                                        c.plane ? DistortionMode::None : DistortionMode::Shared, eo);
+    if (in.choose_kind && !c.plane) {
+      const ModelKind other = in.kind == ModelKind::F ? ModelKind::H : ModelKind::F;
+      FamilyResult g = estimate_family(c.all, {}, other, DistortionMode::Shared, eo);
+      FamilyResult& fr = in.kind == ModelKind::F ? f : g;
+      FamilyResult& hr = in.kind == ModelKind::F ? g : f;
+      const bool h = hr.found && (!fr.found || hr.inliers.size() >= o.seed_score_cutoff * fr.inliers.size());
+      c.kind = pe.kind = h ? ModelKind::H : ModelKind::F;
+      if (c.kind != in.kind) f = std::move(g);
+    }
     if (!f.found) {
       pe.failure = f.failure.empty() ? "no model" : f.failure;
       r.pairs.push_back(pe);
@@ -239,6 +249,23 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
   r.found = true;
   r.lambda = fit.lambda;
   r.lambda_sigma_fit = *fit.lambda_sigma;
+  {
+    // The Birge ratio of the used pairs' own λ's about the pooled λ (PooledLambda::scatter_ratio).
+    double chi2 = 0.0;
+    int k = 0;
+    for (const Candidate& c : cands) {
+      const PooledPairEstimate& pe = r.pairs[c.input];
+      if (c.inliers.empty() || !pe.lambda_alone || !pe.lambda_sigma_alone || !std::isfinite(*pe.lambda_sigma_alone))
+        continue;
+      const double z = (*pe.lambda_alone - fit.lambda) / std::max(*pe.lambda_sigma_alone, 1e-12);
+      chi2 += z * z;
+      ++k;
+    }
+    if (k >= 3) {
+      r.scatter_ratio = std::sqrt(chi2 / (k - 1));
+      if (*r.scatter_ratio > 1.0) r.lambda_sigma_fit = *r.lambda_sigma_fit * *r.scatter_ratio;
+    }
+  }
   r.rms_px = fit.rms_px;
   r.correspondences = fit.correspondences;
   for (size_t j = 0; j < cands.size(); ++j) {
@@ -281,13 +308,15 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
       if (p.usable && p.lambda_sigma && std::isfinite(*p.lambda_sigma)) half[h] = p;
     }
     if (half[0] && half[1]) {
+      // Each half's covariance σ scaled by the whole set's scatter ratio, as the whole's is.
+      const double scale = std::max(1.0, r.scatter_ratio.value_or(1.0));
+      const double sa = scale * *half[0]->lambda_sigma, sb = scale * *half[1]->lambda_sigma;
       r.halves_lambda = std::array<double, 2>{half[0]->lambda, half[1]->lambda};
-      r.halves_sigma = std::array<double, 2>{*half[0]->lambda_sigma, *half[1]->lambda_sigma};
+      r.halves_sigma = std::array<double, 2>{sa, sb};
       // As calibrate: the halves' difference beyond their σ's is an error the covariance does
       // not see (a lens the one-parameter model misfits, a board that is not flat); the whole
       // estimate's share of it, m²/2 = (Δ² − σa² − σb²)/4.
       const double d = half[0]->lambda - half[1]->lambda;
-      const double sa = *half[0]->lambda_sigma, sb = *half[1]->lambda_sigma;
       r.lambda_sigma_spread = 0.5 * std::sqrt(std::max(0.0, d * d - sa * sa - sb * sb));
     }
   }

@@ -4,9 +4,10 @@
 // where each pair's board is one plane (an H) and one pair alone leaves λ loose when its board
 // is small or central, while the pairs together fix it.
 //
-// How sure λ is, as calibrate says it (calibrate.h): σ from the joint covariance; the distortion
-// centre as a nuisance (both centres of every pair move together: one camera); and the spread of
-// two independent halves of the pairs. Not determined when σ > max_lambda_sigma, when the halves
+// How sure λ is, as calibrate says it (calibrate.h): σ from the joint covariance, scaled up when
+// the pairs' own λ's scatter more than their σ's allow; the distortion centre as a nuisance (both
+// centres of every pair move together: one camera); and the spread of two independent halves of
+// the pairs. Not determined when σ > max_lambda_sigma, when the halves
 // disagree beyond their σ's, or when fewer than two pairs are usable.
 #pragma once
 
@@ -33,6 +34,10 @@ struct PooledPairInput {
   std::vector<Eigen::Vector2d> x1, x2;
   ModelKind kind = ModelKind::H;
   bool plane_to_image = false;
+  // Views' pairs: F or H chosen by the seed score instead of `kind` (H when its inliers reach
+  // PooledLambdaOptions::seed_score_cutoff of F's, as `pair` chooses): an F fitted where a
+  // homography explains the points (a turning camera, one plane) is degenerate and absorbs λ.
+  bool choose_kind = false;
 };
 
 struct PooledLambdaOptions {
@@ -41,6 +46,7 @@ struct PooledLambdaOptions {
   double max_lambda_sigma = 0.02;  // normalised units
   double centre_sigma = 0.02;      // the lens centre's distance from the image centre, 1 σ, normalised
   LambdaRange lambda_range{-1.0, 0.5};
+  double seed_score_cutoff = 0.8;  // PooledPairInput::choose_kind
   uint64_t seed = 0;
 
   void check() const;  // throws OptionError naming the option
@@ -61,7 +67,12 @@ struct PooledLambda {
   std::string failure;   // why not
   double lambda = 0.0;
   std::optional<double> lambda_sigma;          // reported: fit, centre and spread in quadrature
-  std::optional<double> lambda_sigma_fit;      // the joint covariance's, centre held exactly
+  std::optional<double> lambda_sigma_fit;      // the joint covariance's, centre held exactly, times scatter_ratio
+  // The pairs' own λ's about the pooled one, √(χ²/(k − 1)) over the k used pairs with a σ of
+  // their own (the Birge ratio; with k ≥ 3). Above 1 the pairs disagree more than their σ's say
+  // (a lens the one-parameter model misfits: a board near the edge prefers a stronger λ than
+  // one at the centre; or a pair whose model does not hold): the covariance's σ is scaled by it.
+  std::optional<double> scatter_ratio;
   std::optional<double> lambda_sigma_centre;   // λ's move when the centre moves by centre_sigma (x, y in quadrature)
   std::optional<double> lambda_sigma_spread;   // the halves' difference beyond their σ's
   std::optional<std::array<double, 2>> halves_lambda, halves_sigma;

@@ -89,6 +89,7 @@ nlohmann::json calibrate_report_json(const CalibrateResult& r) {
                           {{"fit", optional_number(p.lambda_sigma_fit)},
                            {"center", optional_number(p.lambda_sigma_centre)},
                            {"spread", optional_number(p.lambda_sigma_spread)}}},
+                         {"scatter_ratio", optional_number(p.scatter_ratio)},
                          {"lambda_determined", p.lambda_determined},
                          {"pairs_used", p.pairs_used},
                          {"correspondences", p.correspondences},
