@@ -13,7 +13,12 @@ Chart render_checkerboard(const ChartParams& p) {
   const DivisionCamera& cam = chart.camera;
   const double x0 = cam.center.x() - 0.5 * p.squares_x * p.square_px;
   const double y0 = cam.center.y() - 0.5 * p.squares_y * p.square_px;
-  auto ideal_value = [&](const Eigen::Vector2d& q) {
+  const Eigen::Matrix3d H = p.homography.value_or(Eigen::Matrix3d::Identity());
+  const Eigen::Matrix3d Hinv = H.inverse();
+  auto ideal_value = [&](const Eigen::Vector2d& undistorted) {
+    const Eigen::Vector3d b = Hinv * undistorted.homogeneous();
+    if (!(b.z() > 0)) return 1.0;  // behind the board's plane
+    const Eigen::Vector2d q = b.hnormalized();
     const double u = (q.x() - x0) / p.square_px, v = (q.y() - y0) / p.square_px;
     if (u < 0 || v < 0 || u >= p.squares_x || v >= p.squares_y) return 1.0;
     return ((static_cast<int>(u) + static_cast<int>(v)) % 2 == 0) ? 0.0 : 1.0;
@@ -34,7 +39,7 @@ Chart render_checkerboard(const ChartParams& p) {
   chart.pattern = cv::Size(p.squares_x - 1, p.squares_y - 1);
   for (int j = 1; j < p.squares_y; ++j)
     for (int i = 1; i < p.squares_x; ++i) {
-      const Eigen::Vector2d ideal(x0 + i * p.square_px, y0 + j * p.square_px);
+      const Eigen::Vector2d ideal = (H * Eigen::Vector3d(x0 + i * p.square_px, y0 + j * p.square_px, 1.0)).hnormalized();
       chart.ideal_corners.push_back(ideal);
       chart.distorted_corners.push_back(cam.distort_px(ideal).value_or(Eigen::Vector2d(NAN, NAN)));
     }

@@ -22,12 +22,16 @@ struct ChartParams {
   double lambda = 0.0;                // normalised units of the image
   std::optional<Eigen::Vector2d> center;
   int supersample = 4;                // n×n samples a pixel
+  // The board's pose: a homography from the ideal image above (the board centred and square to
+  // the camera) to the undistorted image, as a board turned and moved in front of the lens
+  // (calibration views). None: the identity.
+  std::optional<Eigen::Matrix3d> homography;
 };
 
 struct Chart {
   cv::Mat image;                                   // CV_8UC1, white around the board
   cv::Size pattern;                                // inner corners (squares − 1 each way)
-  std::vector<Eigen::Vector2d> ideal_corners;      // row-major, pixels of the ideal image
+  std::vector<Eigen::Vector2d> ideal_corners;      // row-major, pixels of the undistorted image (after the homography)
   std::vector<Eigen::Vector2d> distorted_corners;  // the same corners in the rendered image
   DivisionCamera camera;
 };

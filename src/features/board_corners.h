@@ -22,9 +22,9 @@ struct BoardSize {
 std::optional<BoardSize> parse_board_size(std::string_view text);
 std::string board_size_name(BoardSize size);  // "9x6"
 
-// The whole board's inner corners in an 8-bit grey image, row by row in OpenCV's order
-// (cv::findChessboardCornersSB, which finds boards bent by a strong lens and refines the
-// corners to subpixels), in pixels; none when the whole board is not found. The order may be
+// The whole board's inner corners in an 8-bit grey image, row by row in OpenCV's order, in
+// pixels (cv::findChessboardCorners refined by cv::cornerSubPix; where it finds no board,
+// cv::findChessboardCornersSB); none when the whole board is not found. The order may be
 // the board turned by 180° from one image to the next: for a planar board that is still a
 // homography between the two views (a point reflection of the grid is an affine map of its
 // plane), so a pair's H + λ is the same lens either way.
