@@ -21,13 +21,15 @@ class CliUndistortEstimate : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   std::string p(const std::string& name) const { return dir_ + "/" + name; }
 
-  // shot_K1.png, shot_K2.png for seeds 1..scenes, into photos/.
-  void render_folder(int scenes) {
+  // shot_K1.png, shot_K2.png for seeds 1..scenes, into photos/. mixed_sizes: scene 2 at 400x300,
+  // the others at 480x360 (not one camera's frames: calibrate does not run, the pairs do).
+  void render_folder(int scenes, bool mixed_sizes = false) {
     fs::create_directories(p("photos"));
     for (int k = 1; k <= scenes; ++k) {
       const std::string out = p("synth" + std::to_string(k));
-      const RunResult r = run_radmatch("synth --render --scene general --lambda1 -0.3 --lambda2 -0.3 --size1 480x360 "
-                                       "--size2 480x360 --seed " + std::to_string(k) + " --out '" + out + "'");
+      const std::string size = mixed_sizes && k == 2 ? "400x300" : "480x360";
+      const RunResult r = run_radmatch("synth --render --scene general --lambda1 -0.3 --lambda2 -0.3 --size1 " + size +
+                                       " --size2 " + size + " --seed " + std::to_string(k) + " --out '" + out + "'");
       ASSERT_EQ(r.exit_code, 0) << r.err;
       for (int i = 1; i <= 2; ++i)
         fs::copy_file(out + "/image" + std::to_string(i) + ".png",
@@ -37,8 +39,26 @@ class CliUndistortEstimate : public ::testing::Test {
   std::string dir_;
 };
 
-TEST_F(CliUndistortEstimate, RecoversTheLambdaOfTheFolderAndRecordsIt) {
+// One camera's folder of three scenes: calibrate's tracks cannot tell (three views per scene at
+// most), its pooled neighbour pairs can: the two same-scene pairs each keep their F, the pairs
+// across scenes (no model, or one whose own checks refuse its λ) stay out.
+TEST_F(CliUndistortEstimate, PooledPairsCalibrateAFolderOfUnrelatedPairs) {
   render_folder(3);
+  const RunResult r = run_radmatch("undistort --estimate '" + p("photos") + "' --out '" + p("out") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("calibrate, pooled_pairs:"), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(read_text(p("out/radmatch-undistort.json")));
+  const auto& cal = j.at("distortion").at("calibrated");
+  EXPECT_EQ(cal.at("method"), "pooled_pairs");
+  const double lambda = cal.at("lambda").get<double>();
+  EXPECT_NEAR(lambda, -0.3, 0.01);
+  EXPECT_LE(std::abs(lambda + 0.3), 3.0 * cal.at("lambda_sigma").get<double>());
+  EXPECT_DOUBLE_EQ(j.at("distortion").at("lambda").get<double>(), lambda);  // what the warp used
+  EXPECT_FALSE(j.at("distortion").contains("estimated"));
+}
+
+TEST_F(CliUndistortEstimate, RecoversTheLambdaOfTheFolderAndRecordsIt) {
+  render_folder(3, true);
   const RunResult r = run_radmatch("undistort --estimate '" + p("photos") + "' --out '" + p("out") + "'");
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("estimated lambda"), std::string::npos) << r.out;

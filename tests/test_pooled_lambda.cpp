@@ -5,8 +5,6 @@
 // are not determined.
 #include <gtest/gtest.h>
 
-#include <opencv2/imgproc.hpp>
-
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -17,12 +15,12 @@
 #include <nlohmann/json.hpp>
 
 #include "camera/division_model.h"
-#include "data-synth/chart.h"
 #include "features/board_corners.h"
 #include "features/image_io.h"
 #include "pipeline/calibrate.h"
 #include "pipeline/pooled_lambda.h"
 #include "refine/pooled_refinement.h"
+#include "support/board_views.h"
 
 namespace fs = std::filesystem;
 using namespace radmatch;
@@ -60,44 +58,6 @@ PooledPairInput random_plane_pair(std::mt19937_64& rng, double lambda, int n, do
     p.x2.push_back(*b + Eigen::Vector2d(noise(rng), noise(rng)));
   }
   return p;
-}
-
-// A rendered chessboard view (9 × 6 inner corners) through the lens, the board moved and turned
-// by a homography of the ideal image: its corners as OpenCV finds them.
-std::optional<std::vector<Eigen::Vector2d>> board_view(double lambda, const Eigen::Matrix3d& pose) {
-  synth::ChartParams cp;
-  cp.width = kWidth;
-  cp.height = kHeight;
-  cp.squares_x = 10;
-  cp.squares_y = 7;
-  cp.square_px = 30.0;
-  cp.lambda = lambda;
-  cp.supersample = 3;
-  cp.homography = pose;
-  const synth::Chart chart = synth::render_checkerboard(cp);
-  cv::Mat blurred;
-  cv::GaussianBlur(chart.image, blurred, cv::Size(0, 0), 0.7);
-  return find_board_corners(blurred, BoardSize{9, 6});
-}
-
-// Board poses over the image: shifted towards its corners and edges, turned and tilted.
-std::vector<Eigen::Matrix3d> board_poses() {
-  const Eigen::Vector2d c((kWidth - 1) / 2.0, (kHeight - 1) / 2.0);
-  std::vector<Eigen::Matrix3d> poses;
-  const double shifts[][2] = {{0, 0}, {-150, -100}, {150, -100}, {-150, 100}, {150, 100}, {0, -120}, {0, 120}, {-170, 0}};
-  for (int k = 0; k < 8; ++k) {
-    Eigen::Matrix3d T = Eigen::Matrix3d::Identity(), C = Eigen::Matrix3d::Identity(), Cinv = Eigen::Matrix3d::Identity();
-    C.topRightCorner<2, 1>() = c;
-    Cinv.topRightCorner<2, 1>() = -c;
-    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-    R.topLeftCorner<2, 2>() = Eigen::Rotation2Dd(0.2 * (k % 3) - 0.2).toRotationMatrix() * (0.75 + 0.05 * (k % 2));
-    R(2, 0) = 3e-4 * ((k % 4) - 1.5);
-    R(2, 1) = 2e-4 * ((k % 3) - 1.0);
-    T(0, 2) = shifts[k][0];
-    T(1, 2) = shifts[k][1];
-    poses.push_back(T * C * R * Cinv);
-  }
-  return poses;
 }
 
 }  // namespace
@@ -165,8 +125,8 @@ TEST(PooledLambda, RenderedBoardViewsGiveTheLens) {
     std::vector<Eigen::Vector2d> grid;
     for (int k = 0; k < 54; ++k) grid.emplace_back(k % 9, k / 9);
     int v = 0;
-    for (const Eigen::Matrix3d& pose : board_poses()) {
-      const auto corners = board_view(lambda, pose);
+    for (const Eigen::Matrix3d& pose : radmatch::testing::board_poses()) {
+      const auto corners = find_board_corners(radmatch::testing::render_board_view(lambda, pose), BoardSize{9, 6});
       if (corners) views.push_back({-1, v, grid, *corners, ModelKind::H, true});
       ++v;
     }

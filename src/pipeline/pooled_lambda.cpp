@@ -81,6 +81,20 @@ TwoViewData plane_data(const PooledPairInput& in, const ImageFrame& frame) {
   return d;
 }
 
+// F and H of one pair disagreeing about λ beyond 3 σ of their difference and beyond
+// max_difference (as `pair` checks them, lambda_checks.h): one of the two absorbs what the other
+// fits (parallax, a plane's flow), and the pair is no evidence for either λ.
+std::optional<std::string> families_disagree(const FamilyResult& f, const FamilyResult& h, double max_difference) {
+  if (!f.found || !h.found) return std::nullopt;
+  const auto& sf = f.lambda.sigma_fit ? f.lambda.sigma_fit : f.lambda.sigma;
+  const auto& sh = h.lambda.sigma_fit ? h.lambda.sigma_fit : h.lambda.sigma;
+  if (!sf || !sh) return std::nullopt;
+  const double diff = std::abs(f.model.lambda1 - h.model.lambda1), sd = std::hypot(sf->x(), sh->x());
+  if (!(diff > 3.0 * sd && diff > max_difference)) return std::nullopt;
+  return "F and H disagree about lambda: " + fixed(f.model.lambda1, 3) + " +- " + fixed(sf->x(), 3) + " against " +
+         fixed(h.model.lambda1, 3) + " +- " + fixed(sh->x(), 3);
+}
+
 PooledPair subset(const Candidate& c, const Eigen::Vector2d& shift = Eigen::Vector2d::Zero()) {
   PooledPair p;
   p.kind = c.kind;
@@ -134,7 +148,7 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
   eo.second_motion = false;
   eo.center_sigma = 0.0;       // the pooled estimate moves the centre itself
   eo.center_sigma_own = 0.0;
-  eo.misfit_sigma = false;
+  eo.misfit_sigma = true;      // the pairs' radial misfit test (lambda_checks.cpp) refuses a pair below
   eo.pinhole_search.set(ModelKind::H, PinholeSearch::Radmatch);  // a plane pair's start, on its own units
 
   // 1. Each pair alone: its robust model with λ and its inliers.
@@ -168,17 +182,40 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
     FamilyResult f = c.all.size() == 0 ? FamilyResult{}
                                       : estimate_family(c.all, {}, in.kind,
                                                         c.plane ? DistortionMode::None : DistortionMode::Shared, eo);
+    std::optional<std::string> refused;  // why the pair's own checks refuse its λ as evidence
     if (in.choose_kind && !c.plane) {
       const ModelKind other = in.kind == ModelKind::F ? ModelKind::H : ModelKind::F;
       FamilyResult g = estimate_family(c.all, {}, other, DistortionMode::Shared, eo);
-      FamilyResult& fr = in.kind == ModelKind::F ? f : g;
-      FamilyResult& hr = in.kind == ModelKind::F ? g : f;
+      const FamilyResult& fr = in.kind == ModelKind::F ? f : g;
+      const FamilyResult& hr = in.kind == ModelKind::F ? g : f;
       const bool h = hr.found && (!fr.found || hr.inliers.size() >= o.seed_score_cutoff * fr.inliers.size());
+      refused = families_disagree(fr, hr, o.max_lambda_sigma);
       c.kind = pe.kind = h ? ModelKind::H : ModelKind::F;
       if (c.kind != in.kind) f = std::move(g);
     }
     if (!f.found) {
       pe.failure = f.failure.empty() ? "no model" : f.failure;
+      r.pairs.push_back(pe);
+      continue;
+    }
+    // A pair whose own checks refuse its λ for anything but looseness (its inliers' halves
+    // disagree, F and H disagree, its samples were unlikely to be clean) is not a measurement of
+    // the lens at all, however weakly: pooled, it pulls λ where its misfit goes (on rendered
+    // forward motion three such pairs gave +0.161 ± 0.004 against −0.3). A loose λ (σ above the
+    // limit, nothing else wrong) is what pooling is for.
+    if (!c.plane && !f.lambda.determined && f.lambda.sigma && f.lambda.sigma->maxCoeff() <= o.max_lambda_sigma)
+      refused = f.lambda.reason;
+    // Radial structure in the residuals that one λ cannot fit (a second term μ r⁴ significant):
+    // the pair's λ absorbs something else, typically the radial flow of a camera moving forward,
+    // which an H with λ takes for a zoom and a lens (rendered forward motion, seed score 1.0: H
+    // λ +0.164 ± 0.007 by its fit, ± 0.43 with its misfit part, against −0.3).
+    if (!c.plane && !refused && f.lambda.sigma_misfit && f.lambda.sigma_misfit->maxCoeff() > 0)
+      refused = "radial structure in its residuals that one lambda cannot fit (mu " + fixed(f.lambda.radial_mu, 3) +
+                " +- " + fixed(f.lambda.radial_mu_sigma, 3) + ")";
+    if (refused) {
+      pe.inliers = static_cast<int>(f.inliers.size());
+      pe.lambda_alone = f.model.lambda1;
+      pe.failure = "its own lambda is refused: " + *refused;
       r.pairs.push_back(pe);
       continue;
     }
@@ -212,7 +249,8 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
   }
   if (cands.size() < 2) {
     r.failure = std::to_string(cands.size()) + " of " + std::to_string(inputs.size()) +
-                " pairs gave a model with enough inliers; the pooled estimate needs two";
+                " pairs are usable (a model with enough inliers whose lambda its own checks do not refuse); the pooled "
+                "estimate needs two";
     return r;
   }
 

@@ -33,7 +33,8 @@ nlohmann::json distortion_json(const DistortionSource& d) {
     j["estimated"]["pairs"] = std::move(pairs);
   }
   if (const auto& c = d.calibrated)
-    j["calibrated"] = {{"lambda", c->lambda},
+    j["calibrated"] = {{"method", c->method},
+                       {"lambda", c->lambda},
                        {"lambda_sigma", c->lambda_sigma ? nlohmann::json(*c->lambda_sigma) : nlohmann::json(nullptr)},
                        {"focal_px", c->focal_px},
                        {"focal_determined", c->focal_determined},
