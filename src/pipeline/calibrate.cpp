@@ -254,9 +254,6 @@ Pooled pool(const std::vector<std::pair<double, double>>& estimates) {
   return p;
 }
 
-// The verified matches of a pair (its reported attempt's, and those of a correlation attempt that
-// SIFT replaced: its corners continue the tracks of the pairs before and after) into the tracks;
-// the reported attempt's count.
 // The reported model's inliers of a verified pair, in pixels: one pair of the pooled fallback.
 std::optional<PooledPairInput> pooled_pair(const PairOutcome& outcome, int view_a, int view_b) {
   const PairAttempt& at = outcome.result;
@@ -273,6 +270,9 @@ std::optional<PooledPairInput> pooled_pair(const PairOutcome& outcome, int view_
   return p;
 }
 
+// The verified matches of a pair (its reported attempt's, and those of a correlation attempt that
+// SIFT replaced: its corners continue the tracks of the pairs before and after) into the tracks;
+// the reported attempt's count.
 int add_verified_matches(const PairOutcome& outcome, int view_a, int view_b, TrackBuilder* builder) {
   int verified = 0;
   std::vector<const PairAttempt*> attempts = {&outcome.result};
@@ -491,6 +491,13 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   }
 }
 
+void require_first_view_size(const LoadedImage& image, const ImageFrame& first) {
+  if (image.grey.cols == first.width && image.grey.rows == first.height) return;
+  throw MixedSizesError(image.path + ": " + std::to_string(image.grey.cols) + "x" + std::to_string(image.grey.rows) +
+                        ", not the " + std::to_string(first.width) + "x" + std::to_string(first.height) +
+                        " of the first view: calibrate takes the views of one camera");
+}
+
 CalibrateResult calibrate(const std::string& input, const CalibrateOptions& options) {
   options.check();
   const auto source = open_frames(input, options.frames);
@@ -522,10 +529,8 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
     if (v == 0) {
       r.frame = ImageFrame::for_image(image->grey.cols, image->grey.rows, options.centre_px);
       if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
-    } else if (image->grey.cols != r.frame.width || image->grey.rows != r.frame.height) {
-      throw MixedSizesError(image->path + ": " + std::to_string(image->grey.cols) + "x" + std::to_string(image->grey.rows) +
-                       ", not the " + std::to_string(r.frame.width) + "x" + std::to_string(r.frame.height) +
-                       " of the first view: calibrate takes the views of one camera");
+    } else {
+      require_first_view_size(*image, r.frame);
     }
     CalibrateView view;
     view.name = image->path;

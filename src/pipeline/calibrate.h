@@ -126,6 +126,9 @@ struct MixedSizesError : InputError {
   using InputError::InputError;
 };
 
+// Throws MixedSizesError naming the image when its size is not the first view's.
+void require_first_view_size(const LoadedImage& image, const ImageFrame& first);
+
 // Throws InputError/IoError for input that cannot be read (see open_frames), MixedSizesError for
 // views of different sizes.
 CalibrateResult calibrate(const std::string& input, const CalibrateOptions& options);

@@ -70,10 +70,8 @@ CalibrateResult calibrate_board(FrameSource& source, const std::string& input, c
     if (r.views.empty()) {
       r.frame = ImageFrame::for_image(image->grey.cols, image->grey.rows, o.centre_px);
       if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
-    } else if (image->grey.cols != r.frame.width || image->grey.rows != r.frame.height) {
-      throw MixedSizesError(image->path + ": " + std::to_string(image->grey.cols) + "x" +
-                            std::to_string(image->grey.rows) + ", not the " + std::to_string(r.frame.width) + "x" +
-                            std::to_string(r.frame.height) + " of the first view: calibrate takes the views of one camera");
+    } else {
+      require_first_view_size(*image, r.frame);
     }
     CalibrateView view;
     view.name = image->path;
