@@ -4,8 +4,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <limits>
+
+#include "imaging/camera_calibration.h"
+#include "io/errors.h"
 
 namespace radmatch::cli {
 
@@ -109,20 +113,47 @@ bool parse_frames(const std::string& text, FrameSelection* s) {
   return !(a.empty() && b.empty());
 }
 
+GivenCenter parse_given_center(const std::string& text) {
+  GivenCenter g;
+  if (parse_point(text, &g.center)) return g;
+  if (!std::filesystem::is_regular_file(text))
+    throw InputError("'" + text + "' is neither X,Y in pixels nor a calibration file");
+  const imaging::CameraCalibration c = imaging::read_camera_calibration(text);
+  g.center = c.principal_point;
+  g.size = c.size;
+  return g;
+}
+
+CLI::Validator center_validator() {
+  return CLI::Validator(
+      [](std::string& text) {
+        try {
+          parse_given_center(text);
+          return std::string();
+        } catch (const InputError& e) {
+          return std::string(e.what());
+        }
+      },
+      "X,Y|FILE");
+}
+
 void CenterFlags::add_to(CLI::App* cmd) {
   cmd->add_option("--center1", center1,
-                  "Distortion centre of image 1 X,Y in pixels, e.g. a calibration's principal point (default: the "
-                  "image centre; given, it is taken as exact in lambda's sigma)")
-      ->check(point_validator());
-  cmd->add_option("--center2", center2, "Distortion centre of image 2 X,Y in pixels (default: the image centre)")
-      ->check(point_validator());
+                  "Distortion centre of image 1: X,Y in pixels, or a calibration file whose principal point it is "
+                  "(OpenCV camera_matrix, Kalibr/EuRoC intrinsics, COLMAP cameras.txt). Default: the image centre; "
+                  "given, it is taken as exact in lambda's sigma")
+      ->check(center_validator());
+  cmd->add_option("--center2", center2, "Distortion centre of image 2: X,Y or a calibration file (default: the image centre)")
+      ->check(center_validator());
 }
 
 void CenterFlags::apply(EstimateOptions* options) const {
   for (int i = 0; i < 2; ++i) {
     const std::string& text = i == 0 ? center1 : center2;
-    Eigen::Vector2d c;
-    if (!text.empty() && parse_point(text, &c)) options->centers[i] = c;  // checked at parsing
+    if (text.empty()) continue;
+    const GivenCenter g = parse_given_center(text);  // checked at parsing
+    options->centers[i] = g.center;
+    options->center_sizes[i] = g.size;
   }
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <array>
 #include <functional>
 #include <iosfwd>
 #include <optional>
@@ -62,10 +63,25 @@ CLI::Validator unsigned_64();
 bool parse_frames(const std::string& text, FrameSelection* s);
 // --center1/--center2 (`pair`, `estimate`): each image's distortion centre, taken as exact in
 // λ's σ when given (EstimateOptions::centers).
+// A distortion centre as the user gives it: "X,Y" in pixels, or a calibration file whose
+// principal point it is (imaging/camera_calibration.h: OpenCV, Kalibr/EuRoC or COLMAP), with the
+// image size the file names.
+struct GivenCenter {
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();
+  std::optional<std::array<int, 2>> size;
+};
+// Throws InputError naming the file when `text` is neither X,Y nor a calibration it can read.
+GivenCenter parse_given_center(const std::string& text);
+// A validator for such an option: a malformed point or an unreadable calibration is refused at
+// parsing, the message naming the option.
+CLI::Validator center_validator();
+
 struct CenterFlags {
   std::string center1, center2;
   void add_to(CLI::App* cmd);
-  void apply(EstimateOptions* options) const;  // the given centres into options->centers
+  // The given centres into options->centers (and a calibration's image size into
+  // options->center_sizes).
+  void apply(EstimateOptions* options) const;
 };
 // "X,Y" → a finite point; false for anything else.
 bool parse_point(const std::string& text, Eigen::Vector2d* point);

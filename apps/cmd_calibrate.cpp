@@ -89,8 +89,10 @@ void add_calibrate_command(CLI::App& app, Action& run) {
   cmd->add_option("--frames", o->frames, "FROM:TO, the frames to use (0-based, TO included; FROM: or :TO)");
   cmd->add_option("--focal", o->focal, "The focal length in pixels, when known (default: EXIF, else estimated)")
       ->check(finite_range(1e-9, 1e9));
-  cmd->add_option("--center", o->center, "X,Y: the distortion centre in pixels (default: the image centre)")
-      ->check(point_validator());
+  cmd->add_option("--center", o->center,
+                  "The distortion centre: X,Y in pixels, or a calibration file whose principal point it is (OpenCV "
+                  "camera_matrix, Kalibr/EuRoC intrinsics, COLMAP cameras.txt; default: the image centre)")
+      ->check(center_validator());
   cmd->add_flag("--fit-center,--fit-centre", o->cal.fit_centre, "Estimate the distortion centre too");
   cmd->add_option("--board", o->board,
                   "COLSxROWS: the views show a chessboard of this many inner corners (e.g. 9x6); lambda from its corners, "
@@ -112,9 +114,9 @@ void add_calibrate_command(CLI::App& app, Action& run) {
     if (!o->frames.empty() && !parse_frames(o->frames, &cal.frames))
       throw OptionError("frames", "'" + o->frames + "' is not FROM:TO");
     if (!o->center.empty()) {
-      Eigen::Vector2d c;
-      if (!parse_point(o->center, &c)) throw OptionError("center", "'" + o->center + "' is not X,Y");
-      cal.centre_px = c;
+      const GivenCenter g = parse_given_center(o->center);  // checked at parsing (center_validator)
+      cal.centre_px = g.center;
+      cal.centre_size = g.size;
     }
     cal.focal_px = o->focal;
     if (!o->board.empty()) {

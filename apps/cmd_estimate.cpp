@@ -18,11 +18,10 @@ namespace radmatch::cli {
 namespace {
 
 // `center`: the --center1/--center2 text, checked at parsing (point_validator).
-ImageInfo image_info(const std::string& path, int width, int height, const std::string& center) {
+ImageInfo image_info(const std::string& path, int width, int height, const std::optional<Eigen::Vector2d>& center) {
   ImageInfo im;
-  static_cast<ImageFrame&>(im) = ImageFrame::for_image(width, height);
+  static_cast<ImageFrame&>(im) = ImageFrame::for_image(width, height, center);
   im.path = path;
-  if (!center.empty()) parse_point(center, &im.center);
   return im;
 }
 
@@ -83,8 +82,10 @@ void add_estimate_command(CLI::App& app, Action& run) {
       std::cerr << warn.str();
     }
     EstimateInput in;
-    in.image1 = image_info(opt->image1, w1, h1, opt->centers.center1);
-    in.image2 = image_info(opt->image2, w2, h2, opt->centers.center2);
+    check_given_center(opt->image1.empty() ? "image 1" : opt->image1, w1, h1, eo, 1);
+    check_given_center(opt->image2.empty() ? "image 2" : opt->image2, w2, h2, eo, 2);
+    in.image1 = image_info(opt->image1, w1, h1, eo.centers[0]);
+    in.image2 = image_info(opt->image2, w2, h2, eo.centers[1]);
     in.x1 = m.x1;
     in.x2 = m.x2;
     in.scores = m.scores;

@@ -29,8 +29,11 @@ void add_warp_command(CLI::App& app, Action& run, const char* name, WarpDirectio
   lp->excludes(from);
   cmd->add_option("--image", o->image, "With --from: whose distortion, image 1 or 2")->check(integer_range(1, 2))
       ->needs(from)->capture_default_str();
-  auto* center = cmd->add_option("--center", o->center, "Distortion centre X,Y in pixels (default: the image centre)")
-                     ->check(point_validator())
+  auto* center = cmd->add_option("--center", o->center,
+                                 "Distortion centre: X,Y in pixels, or a calibration file whose principal point it is "
+                                 "(OpenCV camera_matrix, Kalibr/EuRoC intrinsics, COLMAP cameras.txt; default: the "
+                                 "image centre)")
+                     ->check(center_validator())
                      ->excludes(from);
   cmd->add_option("--fit", o->fit, "crop (largest rectangle without empty pixels) | full (every source pixel) | same (source size)")
       ->check(CLI::IsMember({"crop", "full", "same"}))

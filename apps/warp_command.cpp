@@ -44,9 +44,9 @@ DistortionSource resolve_distortion(const WarpOptions& o) {
   d.lambda = o.lambda;
   d.lambda_px = o.lambda_px;
   if (!o.center.empty()) {
-    Eigen::Vector2d c;
-    parse_point(o.center, &c);  // checked at parsing (point_validator)
-    d.center = c;
+    const GivenCenter g = parse_given_center(o.center);  // checked at parsing (center_validator)
+    d.center = g.center;
+    d.center_size = g.size;
   }
   if (!o.from.empty()) {
     d.report = read_report_distortion(o.from, o.image);

@@ -1,7 +1,8 @@
 // calibrate on long rendered clips (data-synth/sequence.h: a camera walking forward and back
 // through the room, λ −0.3, 640×480, Motion-JPEG at 30 fps): for each length, the radmatch
-// executable's wall time and peak memory (GNU time's maximum resident set), per frame and per
-// view, and at the end the time per frame of the longest clip over the shortest's (1: linear).
+// executable's wall time, CPU time (user + system) and peak memory (GNU time's maximum resident
+// set), per frame, and at the end the time per frame of the longest clip over the shortest's
+// (1: linear), in wall time and in CPU time (which a busy machine disturbs less).
 // The clip is written one frame at a time (a walk's distinct frames held, 300 of them).
 // A measurement: exits 0 whatever the numbers (2 for bad usage).
 //   usage: calibrate_long [FRAMES...]   (default 500 1000 2000 5000)
@@ -72,9 +73,9 @@ int main(int argc, char** argv) {
   const fs::path root = fs::temp_directory_path() / "radmatch-calibrate-long";
   fs::create_directories(root);
   const std::string radmatch = std::string(RADMATCH_SOURCE_DIR) + "/build/radmatch";
-  std::printf("%7s %6s %9s %10s %10s %9s %8s  %s\n", "frames", "views", "write s", "calibrate s", "ms/frame",
-              "peak MB", "lambda", "sigma / determined");
-  double first_per_frame = 0, last_per_frame = 0;
+  std::printf("%7s %6s %9s %10s %10s %10s %9s %8s  %s\n", "frames", "views", "write s", "calibrate s", "ms/frame",
+              "CPU ms/fr", "peak MB", "lambda", "sigma / determined");
+  double first_per_frame = 0, last_per_frame = 0, first_cpu = 0, last_cpu = 0;
   auto t0 = std::chrono::steady_clock::now();
   const std::vector<cv::Mat> cycle = render_cycle();
   std::printf("rendered the walk's %zu distinct frames in %.1f s\n", cycle.size(), seconds_since(t0));
@@ -87,12 +88,14 @@ int main(int argc, char** argv) {
     }
     const double write_s = seconds_since(t0);
     const fs::path json = root / ("walk-" + std::to_string(n) + ".json"), mem = root / "time.txt";
-    const std::string cmd = "/usr/bin/time -f %M -o '" + mem.string() + "' '" + radmatch + "' calibrate '" + clip +
+    const std::string cmd = "/usr/bin/time -f '%M %U %S' -o '" + mem.string() + "' '" + radmatch + "' calibrate '" + clip +
                             "' --seed 1 --json '" + json.string() + "' > /dev/null 2>&1";
     const auto t1 = std::chrono::steady_clock::now();
     const int rc = std::system(cmd.c_str());
     const double cal_s = seconds_since(t1);
-    const double peak_mb = std::atof(read_all(mem).c_str()) / 1024.0;
+    double peak_kb = 0, user_s = 0, system_s = 0;
+    if (std::sscanf(read_all(mem).c_str(), "%lf %lf %lf", &peak_kb, &user_s, &system_s) != 3) peak_kb = user_s = 0;
+    const double peak_mb = peak_kb / 1024.0, cpu_per_frame = 1000.0 * (user_s + system_s) / n;
     // The report's few fields, read without a JSON library (the benchmark links none).
     const std::string report = read_all(json);
     auto field = [&](const std::string& name) -> std::string {
@@ -104,12 +107,14 @@ int main(int argc, char** argv) {
     const double per_frame = 1000.0 * cal_s / n;
     if (first_per_frame == 0) first_per_frame = per_frame;
     last_per_frame = per_frame;
-    std::printf("%7d %6s %9.1f %10.1f %10.1f %9.0f %8s  %s / %s (exit %d)\n", n, field("frames_read").c_str(),
-                write_s, cal_s, per_frame, peak_mb, field("lambda").c_str(), field("lambda_sigma").c_str(),
+    if (first_cpu == 0) first_cpu = cpu_per_frame;
+    last_cpu = cpu_per_frame;
+    std::printf("%7d %6s %9.1f %10.1f %10.1f %10.1f %9.0f %8s  %s / %s (exit %d)\n", n, field("frames_read").c_str(),
+                write_s, cal_s, per_frame, cpu_per_frame, peak_mb, field("lambda").c_str(), field("lambda_sigma").c_str(),
                 field("lambda_determined").c_str(), WEXITSTATUS(rc));
     std::fflush(stdout);
   }
-  std::printf("time per frame, longest clip / shortest: %.2f (1: linear in the number of frames)\n",
-              last_per_frame / first_per_frame);
+  std::printf("time per frame, longest clip / shortest: %.2f wall, %.2f CPU (1: linear in the number of frames)\n",
+              last_per_frame / first_per_frame, first_cpu > 0 ? last_cpu / first_cpu : 0.0);
   return 0;
 }

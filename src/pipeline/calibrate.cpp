@@ -491,6 +491,14 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   }
 }
 
+ImageFrame first_view_frame(const LoadedImage& image, const CalibrateOptions& o) {
+  const int w = image.grey.cols, h = image.grey.rows;
+  if (o.centre_px && o.centre_size && ((*o.centre_size)[0] != w || (*o.centre_size)[1] != h))
+    throw InputError(image.path + ": " + std::to_string(w) + "x" + std::to_string(h) + ", but --center's calibration is of " +
+                     std::to_string((*o.centre_size)[0]) + "x" + std::to_string((*o.centre_size)[1]) + " images");
+  return ImageFrame::for_image(w, h, o.centre_px);
+}
+
 void require_first_view_size(const LoadedImage& image, const ImageFrame& first) {
   if (image.grey.cols == first.width && image.grey.rows == first.height) return;
   throw MixedSizesError(image.path + ": " + std::to_string(image.grey.cols) + "x" + std::to_string(image.grey.rows) +
@@ -527,7 +535,7 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
   while (auto image = source.next()) {
     const int v = static_cast<int>(r.views.size());
     if (v == 0) {
-      r.frame = ImageFrame::for_image(image->grey.cols, image->grey.rows, options.centre_px);
+      r.frame = first_view_frame(*image, options);
       if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
     } else {
       require_first_view_size(*image, r.frame);

@@ -38,6 +38,7 @@ struct CalibrateOptions {
   PairOptions pair;                             // the neighbouring views' front end and F estimate
   std::optional<double> focal_px;               // a known focal length (pixels); else EXIF, else the data
   std::optional<Eigen::Vector2d> centre_px;     // the distortion centre (default: the image centre)
+  std::optional<std::array<int, 2>> centre_size;  // the image size of centre_px's calibration, when from one
   bool fit_centre = false;                      // estimate the centre
   double centre_sigma = 0.02;                   // held centre's uncertainty, normalised units
   double max_lambda_sigma = 0.02;
@@ -128,6 +129,9 @@ struct MixedSizesError : InputError {
 
 // Throws MixedSizesError naming the image when its size is not the first view's.
 void require_first_view_size(const LoadedImage& image, const ImageFrame& first);
+// The first view's frame (its size, the centre given or the image centre); throws InputError
+// naming it when the centre came from a calibration of another size (CalibrateOptions::centre_size).
+ImageFrame first_view_frame(const LoadedImage& image, const CalibrateOptions& options);
 
 // Throws InputError/IoError for input that cannot be read (see open_frames), MixedSizesError for
 // views of different sizes.

@@ -68,7 +68,7 @@ CalibrateResult calibrate_board(FrameSource& source, const std::string& input, c
       source.frame_count() ? (*source.frame_count() - o.frames.from + source.every() - 1) / source.every() : 0;
   while (auto image = source.next()) {
     if (r.views.empty()) {
-      r.frame = ImageFrame::for_image(image->grey.cols, image->grey.rows, o.centre_px);
+      r.frame = first_view_frame(*image, o);
       if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
     } else {
       require_first_view_size(*image, r.frame);

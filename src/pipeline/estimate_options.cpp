@@ -2,6 +2,7 @@
 // what a family's search needs (estimate_pipeline.h).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -61,6 +62,22 @@ FamilySampleSizes family_sample_sizes(ModelKind kind, DistortionMode mode, const
     if (!focal) z.solver = voter.name;
   }
   return z;
+}
+
+void check_given_center(const std::string& image, int width, int height, const EstimateOptions& o, int which) {
+  const auto& c = o.centers[which - 1];
+  const auto& size = o.center_sizes[which - 1];
+  if (!c) return;
+  const std::string option = "--center" + std::to_string(which);
+  if (size && ((*size)[0] != width || (*size)[1] != height))
+    throw InputError(image + ": " + std::to_string(width) + "x" + std::to_string(height) + ", but " + option +
+                     "'s calibration is of " + std::to_string((*size)[0]) + "x" + std::to_string((*size)[1]) +
+                     " images");
+  if (c->x() >= 0 && c->y() >= 0 && c->x() <= width - 1 && c->y() <= height - 1) return;
+  char why[200];
+  std::snprintf(why, sizeof why, ": %s %g,%g lies outside the %dx%d image", option.c_str(), c->x(), c->y(), width,
+                height);
+  throw InputError(image + why);
 }
 
 void require_minimal_sample(const EstimateInput& in, const EstimateOptions& o, const std::string& source) {

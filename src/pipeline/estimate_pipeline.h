@@ -114,6 +114,9 @@ struct EstimateOptions {
   // from the images, and `estimate` in its input; a given centre is exact in λ's σ, only an
   // image whose centre is not given has a centre part.
   std::array<std::optional<Eigen::Vector2d>, 2> centers;
+  // The image sizes those centres belong to, when they came from a calibration file
+  // (`--center1 FILE`, imaging/camera_calibration.h): an image of another size is refused.
+  std::array<std::optional<std::array<int, 2>>, 2> center_sizes;
   // Each image's own centre uncertainty on top of center_sigma's common one (normalised
   // units): the two images of a pair may come from two cameras (a stereo rig), whose
   // principal points differ (the EuRoC rig's by (12.8, 6.9) px = (0.034, 0.018) s), and on a
@@ -188,6 +191,10 @@ FamilySampleSizes family_sample_sizes(ModelKind kind, DistortionMode mode, const
 // bad input, not "no model". Throws InputError("SOURCE: N correspondences, fewer than the M
 // that F with solver NAME needs (...)").
 void require_minimal_sample(const EstimateInput& input, const EstimateOptions& options, const std::string& source);
+
+// Throws InputError naming the image when a given centre (EstimateOptions::centers[which − 1])
+// lies outside its width × height image, or came from a calibration of another size.
+void check_given_center(const std::string& image, int width, int height, const EstimateOptions& options, int which);
 
 TwoViewEstimate estimate_two_view(const EstimateInput& input, const EstimateOptions& options);
 

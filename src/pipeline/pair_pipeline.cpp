@@ -26,15 +26,6 @@ void check_workable(const LoadedImage& im) {
                      " pair needs");
 }
 
-// A given distortion centre (EstimateOptions::centers) must lie inside its image.
-void check_center(const LoadedImage& im, const std::optional<Eigen::Vector2d>& c, int which) {
-  if (!c || (c->x() >= 0 && c->y() >= 0 && c->x() <= im.grey.cols - 1 && c->y() <= im.grey.rows - 1)) return;
-  char why[160];
-  std::snprintf(why, sizeof why, ": --center%d %g,%g lies outside the %dx%d image", which, c->x(), c->y(), im.grey.cols,
-                im.grey.rows);
-  throw InputError(im.path + why);
-}
-
 }  // namespace
 
 const char* matcher_name(MatcherKind kind) {
@@ -123,8 +114,8 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
   const PairOptions o = with_exif_focal(options, a, b);
   check_workable(a);
   check_workable(b);
-  check_center(a, o.estimate.centers[0], 1);
-  check_center(b, o.estimate.centers[1], 2);
+  check_given_center(a.path, a.grey.cols, a.grey.rows, o.estimate, 1);
+  check_given_center(b.path, b.grey.cols, b.grey.rows, o.estimate, 2);
   if (a.grey.size() == b.grey.size() && cv::norm(a.grey, b.grey, cv::NORM_INF) == 0.0)
     throw InputError(a.path + " and " + b.path + ": the two images are identical, there is no motion to estimate");
 

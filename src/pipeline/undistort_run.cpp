@@ -14,6 +14,10 @@ namespace fs = std::filesystem;
 namespace radmatch {
 
 DivisionCamera DistortionSource::camera_for(int width, int height) const {
+  if (center && center_size && ((*center_size)[0] != width || (*center_size)[1] != height))
+    throw InputError("size " + std::to_string(width) + "x" + std::to_string(height) + " differs from the " +
+                     std::to_string((*center_size)[0]) + "x" + std::to_string((*center_size)[1]) +
+                     " of --center's calibration");
   DivisionCamera cam = DivisionCamera::for_image(width, height, 0.0, center);
   if (report) {
     if (width != report->width || height != report->height)

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <functional>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,6 +34,7 @@ struct DistortionSource {
   std::optional<double> lambda;     // normalised units of each image (also the estimated λ)
   std::optional<double> lambda_px;  // pixels
   std::optional<Eigen::Vector2d> center;  // default: the image centre (not with a report)
+  std::optional<std::array<int, 2>> center_size;  // the calibration's image size, when the centre came from one
   std::optional<ReportDistortion> report;
   std::string report_path;
   int report_image = 1;
@@ -40,7 +42,8 @@ struct DistortionSource {
   std::optional<CalibrateResult> calibrated;  // or λ is calibrate's over the inputs (determined)
   std::vector<std::string> estimate_images;  // what its pair indices refer to
 
-  // Throws InputError for a size other than the report's image or a centre outside the image.
+  // Throws InputError for a size other than the report's image or the centre's calibration, or a
+  // centre outside the image.
   DivisionCamera camera_for(int width, int height) const;
 };
 
