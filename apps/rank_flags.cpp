@@ -78,6 +78,11 @@ void add_rank_flags(CLI::App* cmd, RankCliOptions* o) {
       ->capture_default_str();
   cmd->add_option("--lambda-range", o->lambda_range, "Plausible λ range MIN,MAX (normalised units)")->capture_default_str();
   cmd->add_flag("--no-refine", o->no_refine, "Skip the LM refinement");
+  cmd->add_option("--center", o->center,
+                  "The images come from one camera with this distortion centre: X,Y in pixels, or its calibration "
+                  "file (OpenCV camera_matrix, Kalibr/EuRoC intrinsics, COLMAP cameras.txt); taken as exact in "
+                  "lambda's sigma. An image of another size than the calibration's fails its pairs")
+      ->check(center_validator());
 }
 
 RankOptions to_rank_options(const RankCliOptions& o) {
@@ -100,6 +105,11 @@ RankOptions to_rank_options(const RankCliOptions& o) {
   // A pair with fewer matches than --min-inliers cannot rank among the seeds: not estimated.
   po.estimate.min_correspondences = o.min_inliers;
   po.estimate.ransac.f_min_inliers_of_interest = o.min_inliers;
+  if (!o.center.empty()) {
+    const GivenCenter g = parse_given_center(o.center);  // checked at parsing (center_validator)
+    po.estimate.centers = {g.center, g.center};
+    po.estimate.center_sizes = {g.size, g.size};
+  }
   po.matcher = o.matcher == "ncc" ? MatcherKind::Ncc : o.matcher == "sift" ? MatcherKind::Sift : MatcherKind::Auto;
   ro.min_inliers = o.min_inliers;
   ro.jobs = o.jobs;

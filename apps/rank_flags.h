@@ -17,6 +17,7 @@ struct RankCliOptions {
   std::string shard, shortlist_out;
   std::string pairs_file, json, cache_dir, matcher = "auto", distortion = "separate", lambda_range = "-2,1",
                                 lambda_selection = "ransac";
+  std::string center;  // one camera's distortion centre for every image: X,Y or a calibration file
   int window = 0, top = 0, min_inliers = 50, jobs = 0, shortlist = 0, shortlist_words = 64;
   bool header = false, pinhole = false, no_refine = false, no_feature_cache = false, timing = false,
        no_lambda_estimate = false;

@@ -132,6 +132,16 @@ TEST_F(CameraCalibrationFiles, CliCentresFromFilesEqualTheNumbers) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.err.find("--center2"), std::string::npos) << bad.err;
 
+  // rank --center FILE: one camera's centre for every image; a calibration of another size fails
+  // the pair, saying why.
+  const RunResult ranked = run_radmatch("rank '" + p("a.png") + "' '" + p("b.png") + "' --min-inliers 10 --center '" +
+                                        p("cam1.yml") + "'");
+  EXPECT_EQ(ranked.exit_code, 0) << ranked.err;
+  const RunResult refused = run_radmatch("rank '" + p("a.png") + "' '" + p("b.png") + "' --min-inliers 10 --center '" +
+                                         p("other.txt") + "'");
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.err.find("752x480"), std::string::npos) << refused.err;
+
   // undistort --center FILE: the same pixels as the numbers.
   ASSERT_EQ(run_radmatch("undistort '" + p("a.png") + "' --lambda -0.2 --center 205.5,146.25 --out '" + p("n") + "'").exit_code, 0);
   ASSERT_EQ(run_radmatch("undistort '" + p("a.png") + "' --lambda -0.2 --center '" + p("cam1.yml") + "' --out '" + p("f") + "'").exit_code, 0);
