@@ -11,6 +11,8 @@ void print_summary(std::ostream& out, const TwoViewEstimate& rep, int n_matches,
   std::snprintf(line, sizeof line, "%d correspondences, distortion %s%s\n", n_matches,
                 distortion_mode_name(rep.distortion), rep.sampling == Sampling::Prosac ? ", PROSAC sampling" : "");
   out << line;
+  if (!rep.cameras_evidence.empty())
+    out << (rep.rig ? "two cameras by " : "one camera by ") << rep.cameras_evidence << "\n";
   if (rep.rig && rep.distortion == DistortionMode::Shared)
     out << "rig: two cameras, one lambda assumed for both lenses (--distortion separate measures each)\n";
   for (const auto& [kind, m] : rep.models) {

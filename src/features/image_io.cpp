@@ -35,6 +35,7 @@ LoadedImage load_image(const std::string& path) {
   im.path = path;
   im.exif_orientation = exif_orientation(bytes.data(), bytes.size());
   im.focal_35mm = exif_focal_35mm(bytes.data(), bytes.size());
+  im.exif_camera = exif_camera(bytes.data(), bytes.size());
   // Empty, truncated (JPEG, PNG, BMP) and undecodable data throw there.
   const cv::Mat raw = imaging::decode_image(bytes, path, /*apply_exif_orientation=*/true);
   if (raw.cols < 1 || raw.rows < 1) throw InputError(path + ": empty image");

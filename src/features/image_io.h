@@ -19,6 +19,7 @@ struct LoadedImage {
   int source_channels = 3;
   int exif_orientation = 1;     // 1–8 (1: none or no EXIF); already applied to the pixels
   std::optional<double> focal_35mm;  // EXIF FocalLengthIn35mmFilm in mm, when the file has it
+  std::optional<ExifCamera> exif_camera;  // EXIF make, model, serial, when the file has any
 };
 
 // Throws InputError: missing file, not an image, truncated data, an empty image (the

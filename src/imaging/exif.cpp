@@ -38,6 +38,25 @@ struct Tiff {
     }
     return std::nullopt;
   }
+  // The ASCII value of `tag` in the IFD at offset `ifd` (inline up to 4 bytes, else at its
+  // offset), trailing NULs and spaces removed; empty when absent or malformed.
+  std::string ascii(unsigned long ifd, unsigned tag) const {
+    if (ifd + 2 > n) return {};
+    const unsigned count = read16(t + ifd, big);
+    for (unsigned k = 0; k < count; ++k) {
+      const unsigned long e = ifd + 2 + 12ul * k;
+      if (e + 12 > n) return {};
+      if (read16(t + e, big) != tag) continue;
+      if (read16(t + e + 2, big) != 2) return {};  // not ASCII
+      const unsigned long len = read32(t + e + 4, big);
+      const unsigned long at = len <= 4 ? e + 8 : read32(t + e + 8, big);
+      if (len > 256 || at + len > n) return {};
+      std::string v(reinterpret_cast<const char*>(t + at), len);
+      while (!v.empty() && (v.back() == '\0' || v.back() == ' ')) v.pop_back();
+      return v;
+    }
+    return {};
+  }
   unsigned long ifd0() const { return read32(t + 4, big); }
 };
 
@@ -81,6 +100,30 @@ std::optional<double> exif_focal_35mm(const unsigned char* d, size_t n) {
   const std::optional<unsigned long> f = tiff->value(*sub, 0xA405);  // FocalLengthIn35mmFilm
   if (!f || *f == 0) return std::nullopt;
   return static_cast<double>(*f);
+}
+
+std::string ExifCamera::name() const {
+  std::string s = make;
+  if (!model.empty()) s += (s.empty() ? "" : " ") + model;
+  if (!serial.empty()) s += (s.empty() ? "#" : " #") + serial;
+  return s;
+}
+
+std::optional<ExifCamera> exif_camera(const unsigned char* d, size_t n) {
+  const std::optional<Tiff> tiff = exif_tiff(d, n);
+  if (!tiff) return std::nullopt;
+  ExifCamera c;
+  c.make = tiff->ascii(tiff->ifd0(), 0x010F);
+  c.model = tiff->ascii(tiff->ifd0(), 0x0110);
+  if (const auto sub = tiff->value(tiff->ifd0(), 0x8769)) c.serial = tiff->ascii(*sub, 0xA431);  // BodySerialNumber
+  if (c.make.empty() && c.model.empty() && c.serial.empty()) return std::nullopt;
+  return c;
+}
+
+std::optional<bool> exif_two_cameras(const ExifCamera& a, const ExifCamera& b) {
+  if (!a.serial.empty() && !b.serial.empty()) return a.serial != b.serial || a.make != b.make || a.model != b.model;
+  if (a.make != b.make || a.model != b.model) return true;
+  return std::nullopt;
 }
 
 double focal_px_from_35mm(double focal_35mm, int width, int height) {

@@ -1,4 +1,5 @@
-// The EXIF tags radmatch uses from a JPEG (Orientation, the 35 mm equivalent focal length),
+// The EXIF tags radmatch uses from a JPEG (Orientation, the 35 mm equivalent focal length, the
+// camera's make, model and serial),
 // and applying the orientation the way OpenCV's imread does.
 #pragma once
 
@@ -6,6 +7,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <string>
 
 namespace radmatch {
 
@@ -16,6 +18,18 @@ int exif_orientation(const unsigned char* data, size_t size);
 // The FocalLengthIn35mmFilm tag (0xA405 of the Exif sub-IFD) in millimetres, when present and
 // non-zero (0 means unknown in EXIF 2.3).
 std::optional<double> exif_focal_35mm(const unsigned char* data, size_t size);
+
+// Which camera took a JPEG: EXIF Make (0x010F) and Model (0x0110) of IFD0, BodySerialNumber
+// (0xA431) of the Exif sub-IFD, each trimmed of trailing NULs and spaces; none when all three are
+// absent. Two photos with different serials, or a different make or model, come from two
+// cameras (a stereo rig); with one serial, from one.
+struct ExifCamera {
+  std::string make, model, serial;
+  std::string name() const;  // "MAKE MODEL #SERIAL", the parts present
+};
+std::optional<ExifCamera> exif_camera(const unsigned char* data, size_t size);
+// Two cameras (true), one (false), or cannot tell (none: no serials and the same make and model).
+std::optional<bool> exif_two_cameras(const ExifCamera& a, const ExifCamera& b);
 
 // A focal length in pixels from a 35 mm equivalent one: the equivalent focal length is the
 // one giving the same diagonal field of view on a 36 × 24 mm frame (CIPA DC-008 / EXIF 2.3),

@@ -116,6 +116,8 @@ TwoViewEstimate estimate_two_view(const EstimateInput& in, const EstimateOptions
   const DistortionMode mode = o.distortion.value_or(default_distortion(in.image1, in.image2));
   rep.distortion = mode;
   rep.rig = o.rig;
+  rep.same_camera = o.same_camera;
+  rep.cameras_evidence = o.cameras_evidence;
   rep.lambda_selection = o.lambda_selection;
   if (!in.scores.empty() && in.scores.size() != in.x1.size())
     throw InputError("EstimateInput: " + std::to_string(in.scores.size()) + " scores for " +

@@ -129,6 +129,10 @@ struct EstimateOptions {
   // The user said the two images come from two cameras (`--rig`): the report says when one λ
   // is assumed for both (TwoViewEstimate::rig).
   bool rig = false;
+  // Why the options say one camera or two when EXIF decided it (pair_pipeline.cpp: the two
+  // photos' make, model and serial), e.g. "EXIF: Canon EOS 5D #123 and Canon EOS 5D #456"; empty
+  // when the user said so (--rig, --same-camera) or nothing decided it.
+  std::string cameras_evidence;
   // The model-misfit part of λ's σ (lambda_checks.cpp): λ's move when a second radial term
   // μ r⁴ is freed, where the residuals show such structure, adds in quadrature.
   bool misfit_sigma = true;

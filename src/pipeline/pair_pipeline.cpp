@@ -80,6 +80,27 @@ PairOptions with_exif_focal(const PairOptions& o, const LoadedImage& a, const Lo
   return r;
 }
 
+// One camera or two by the photos' EXIF (imaging/exif.h: make, model, serial), when the user
+// said neither (--rig, --same-camera): two cameras get --rig's σ (each centre its own nuisance,
+// no common part) and the report's rig record; one camera (the same serial) --same-camera's.
+PairOptions with_exif_cameras(const PairOptions& o, const LoadedImage& a, const LoadedImage& b) {
+  PairOptions r = o;
+  EstimateOptions& e = r.estimate;
+  if (e.rig || e.same_camera || !a.exif_camera || !b.exif_camera) return r;
+  const std::optional<bool> two = exif_two_cameras(*a.exif_camera, *b.exif_camera);
+  if (!two) return r;
+  e.cameras_evidence = "EXIF: " + a.exif_camera->name() + (*two ? " and " : " in both, ") +
+                       (*two ? b.exif_camera->name() : std::string("the same serial"));
+  if (*two) {
+    e.rig = true;
+    e.center_sigma_own = e.center_sigma;
+    e.center_sigma = 0.0;
+  } else {
+    e.same_camera = true;
+  }
+  return r;
+}
+
 }  // namespace
 
 void PairOptions::check() const {
@@ -111,7 +132,7 @@ PairOutcome match_pair(const ImageFeatures& fa, const ImageFeatures& fb, const P
   const auto start = PairClock::now();
   const LoadedImage& a = fa.image();
   const LoadedImage& b = fb.image();
-  const PairOptions o = with_exif_focal(options, a, b);
+  const PairOptions o = with_exif_cameras(with_exif_focal(options, a, b), a, b);
   check_workable(a);
   check_workable(b);
   check_given_center(a.path, a.grey.cols, a.grey.rows, o.estimate, 1);

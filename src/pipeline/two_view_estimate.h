@@ -157,6 +157,8 @@ struct TwoViewEstimate {
   std::vector<ImageInfo> images;  // the two images
   DistortionMode distortion = DistortionMode::Shared;
   bool rig = false;  // EstimateOptions::rig: two cameras (the report says when one λ is assumed for both)
+  bool same_camera = false;       // EstimateOptions::same_camera
+  std::string cameras_evidence;   // EstimateOptions::cameras_evidence
   LambdaSelection lambda_selection = LambdaSelection::Ransac;
   Sampling sampling = Sampling::Uniform;  // of every RANSAC of the estimate
   std::map<ModelKind, ModelEstimate> models;

@@ -99,7 +99,13 @@ nlohmann::json estimate_report_json(const TwoViewEstimate& e, const ReportContex
                            {"scale", im.scale}});
   j["distortion"] = distortion_mode_name(e.distortion);
   // --rig: two cameras; with a shared λ, one λ is assumed for both.
-  if (e.rig) j["rig"] = {{"cameras", 2}, {"shared_lambda_assumed", e.distortion == DistortionMode::Shared}};
+  if (e.rig)
+    j["rig"] = {{"cameras", 2},
+                {"shared_lambda_assumed", e.distortion == DistortionMode::Shared},
+                {"source", e.cameras_evidence.empty() ? "option" : "exif"}};
+  // One camera or two, when EXIF decided it: what it said.
+  if (!e.cameras_evidence.empty())
+    j["cameras"] = {{"count", e.rig ? 2 : 1}, {"source", "exif"}, {"evidence", e.cameras_evidence}};
   j["lambda_selection"] = lambda_selection_name(e.lambda_selection);
   j["sampling"] = sampling_name(e.sampling);
   j["models"] = nlohmann::json::object();

@@ -1,10 +1,13 @@
-// Test images: JPEGs carrying EXIF tags (Orientation, FocalLengthIn35mmFilm).
+// Test images: JPEGs carrying EXIF tags (Orientation, FocalLengthIn35mmFilm, Make, Model,
+// BodySerialNumber).
 #pragma once
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace radmatch::testing {
@@ -55,6 +58,64 @@ inline std::vector<uchar> jpeg_with_exif(const cv::Mat& img, int orientation, in
     entry(0xA405, 3, static_cast<uint32_t>(focal_35mm));
     put32(0);
   }
+  std::vector<uchar> jpg;
+  cv::imencode(".jpg", img, jpg);
+  std::vector<uchar> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
+  app1.insert(app1.end(), tiff.begin(), tiff.end());
+  const size_t len = app1.size() - 2;
+  app1[2] = static_cast<uchar>(len >> 8);
+  app1[3] = static_cast<uchar>(len & 0xFF);
+  jpg.insert(jpg.begin() + 2, app1.begin(), app1.end());
+  return jpg;
+}
+
+// A JPEG whose Exif APP1 segment names its camera: Make and Model (ASCII, IFD0) and
+// BodySerialNumber (ASCII, the Exif sub-IFD), each written when not empty (big-endian).
+inline std::vector<uchar> jpeg_with_camera(const cv::Mat& img, const std::string& make, const std::string& model,
+                                           const std::string& serial) {
+  std::vector<uchar> tiff = {'M', 'M', 0, 42, 0, 0, 0, 8};
+  auto put16 = [&](unsigned v) {
+    tiff.push_back(static_cast<uchar>(v >> 8));
+    tiff.push_back(static_cast<uchar>(v & 0xFF));
+  };
+  auto put32 = [&](uint32_t v) {
+    put16(v >> 16);
+    put16(v & 0xFFFF);
+  };
+  const unsigned n0 = (make.empty() ? 0 : 1) + (model.empty() ? 0 : 1) + (serial.empty() ? 0 : 1);
+  const uint32_t sub_at = 8 + 2 + 12 * n0 + 4, data_at = sub_at + (serial.empty() ? 0 : 18);
+  std::vector<uchar> data;  // the strings longer than 4 bytes, after the IFDs
+  // An ASCII entry: inline when it fits 4 bytes with its NUL, else at the data area's offset.
+  auto ascii = [&](unsigned tag, const std::string& v) {
+    put16(tag);
+    put16(2);
+    put32(static_cast<uint32_t>(v.size() + 1));
+    if (v.size() + 1 <= 4) {
+      std::array<uchar, 4> b{};
+      std::copy(v.begin(), v.end(), b.begin());
+      tiff.insert(tiff.end(), b.begin(), b.end());
+    } else {
+      put32(data_at + static_cast<uint32_t>(data.size()));
+      data.insert(data.end(), v.begin(), v.end());
+      data.push_back(0);
+    }
+  };
+  put16(n0);
+  if (!make.empty()) ascii(0x010F, make);
+  if (!model.empty()) ascii(0x0110, model);
+  if (!serial.empty()) {
+    put16(0x8769);
+    put16(4);
+    put32(1);
+    put32(sub_at);
+  }
+  put32(0);
+  if (!serial.empty()) {
+    put16(1);
+    ascii(0xA431, serial);
+    put32(0);
+  }
+  tiff.insert(tiff.end(), data.begin(), data.end());
   std::vector<uchar> jpg;
   cv::imencode(".jpg", img, jpg);
   std::vector<uchar> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
