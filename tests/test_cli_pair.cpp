@@ -328,7 +328,7 @@ TEST_F(CliPair, GivenCentresAreExactAndRigIsReported) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   j = nlohmann::json::parse(r.out);
   EXPECT_GT(j.at("models").at("F").at("lambda_sigma_center_images").at(0).at(0).get<double>(), 0.0);
-  EXPECT_EQ(j.at("rig"), nlohmann::json({{"cameras", 2}, {"shared_lambda_assumed", true}}));
+  EXPECT_EQ(j.at("rig"), nlohmann::json({{"cameras", 2}, {"shared_lambda_assumed", true}, {"source", "option"}}));
   EXPECT_NE(r.err.find("one lambda assumed for both lenses"), std::string::npos) << r.err;
   r = run_radmatch("pair " + images() + " --center2 480,10");
   EXPECT_EQ(r.exit_code, 2);
