@@ -46,7 +46,7 @@ void print_calibration(std::ostream& out, const CalibrateResult& r) {
   if (r.lambda_sigma) std::snprintf(sigma, sizeof sigma, "%.2g", *r.lambda_sigma);
   char focal[96];
   std::snprintf(focal, sizeof focal, "%.1f px (%s)", r.focal_px, r.focal_source.c_str());
-  if (r.method != "tracks")
+  if (r.method == "pooled_pairs" || (r.method == "board" && r.focal_source == "none"))
     std::snprintf(focal, sizeof focal, "not estimated (pairs' models)");
   else if (!r.focal_determined && r.focal_sigma_px)
     std::snprintf(focal, sizeof focal, "%.1f px (%s, not determined: sigma %.0f %%)", r.focal_px,

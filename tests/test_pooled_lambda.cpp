@@ -17,6 +17,7 @@
 #include "camera/division_model.h"
 #include "features/board_corners.h"
 #include "features/image_io.h"
+#include "pipeline/board_focal.h"
 #include "pipeline/calibrate.h"
 #include "pipeline/pooled_lambda.h"
 #include "refine/pooled_refinement.h"
@@ -158,9 +159,53 @@ TEST(PooledLambda, RealChessboardCamerasWithinTheirCalibration) {
     EXPECT_NEAR(r.lambda, truth, 0.01) << name;
     ASSERT_TRUE(r.lambda_sigma);
     EXPECT_LE(std::abs(r.lambda - truth), 3.0 * *r.lambda_sigma) << name;
-    std::printf("%s: lambda %.4f +- %.4f (calibration %.4f), %d views\n", name, r.lambda, *r.lambda_sigma, truth,
+    // The focal length from the boards against OpenCV's calibration of the same corners (its
+    // own lens model, so within 2 %).
+    std::ifstream again(dir / "truth.json");
+    const double fx = nlohmann::json::parse(again).at("opencv_calibration").at("K").at(0).at(0).get<double>();
+    EXPECT_EQ(r.focal_source, "board") << name;
+    EXPECT_TRUE(r.focal_determined) << name;
+    EXPECT_NEAR(r.focal_px, fx, 0.02 * fx) << name;
+    std::printf("%s: lambda %.4f +- %.4f (calibration %.4f), focal %.1f +- %.1f px (OpenCV %.1f), %d views\n", name,
+                r.lambda, *r.lambda_sigma, truth, r.focal_px, r.focal_sigma_px.value_or(-1.0), fx,
                 r.pooled ? r.pooled->pairs_used : 0);
   }
+}
+
+TEST(BoardFocal, ZhangsClosedFormRecoversTheFocalLength) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  const double f = 1.2;  // normalised units
+  const Eigen::Matrix3d K = Eigen::Vector3d(f, f, 1.0).asDiagonal();
+  std::vector<Eigen::Matrix3d> exact, noisy, square;
+  for (int v = 0; v < 8; ++v) {
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.5 * u(rng), Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(0.5 * u(rng), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(u(rng), Eigen::Vector3d::UnitZ()))
+                                  .toRotationMatrix();
+    Eigen::Matrix3d Rt;
+    Rt << R.col(0), R.col(1), Eigen::Vector3d(0.3 * u(rng), 0.3 * u(rng), 3.0 + u(rng));
+    exact.push_back(K * Rt * (0.7 + 0.5 * std::abs(u(rng))));  // any scale
+    Eigen::Matrix3d H = exact.back() / exact.back().norm();
+    for (int i = 0; i < 9; ++i) H(i) += noise(rng);
+    noisy.push_back(H);
+    Eigen::Matrix3d Sq;  // square to the camera: only a turn about the optical axis
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(u(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    Sq << Rz.col(0), Rz.col(1), Eigen::Vector3d(0.2, -0.1, 3.0);
+    square.push_back(K * Sq);
+  }
+  const auto e = board_focal(exact);
+  ASSERT_TRUE(e);
+  EXPECT_NEAR(e->focal, f, 1e-9);
+  ASSERT_TRUE(e->sigma);
+  EXPECT_LT(*e->sigma, 1e-9);
+  const auto n = board_focal(noisy);
+  ASSERT_TRUE(n && n->sigma);
+  EXPECT_NEAR(n->focal, f, 0.01 * f);
+  EXPECT_LE(std::abs(n->focal - f), 4.0 * *n->sigma + 1e-6);
+  EXPECT_FALSE(board_focal(square));  // boards square to the camera leave f free
+  EXPECT_FALSE(board_focal({exact.front()}));  // one view is too few
 }
 
 TEST(BoardCorners, SizeParsing) {

@@ -5,6 +5,7 @@
 #include <optional>
 
 #include "imaging/exif.h"
+#include "pipeline/board_focal.h"
 
 namespace radmatch {
 
@@ -102,8 +103,20 @@ CalibrateResult calibrate_board(FrameSource& source, const std::string& input, c
   apply_pooled(p, "board", &r);
   r.pairs_verified = p.pairs_used;
   r.pairs_failed = static_cast<int>(pairs.size()) - p.pairs_used;
+  std::vector<Eigen::Matrix3d> boards;  // the used views' board-to-view H's
   for (const PooledPairEstimate& pe : p.pairs)
-    if (pe.used) r.views[pe.view2].used = true;
+    if (pe.used) {
+      r.views[pe.view2].used = true;
+      if (pe.model) boards.push_back(*pe.model);
+    }
+  // The focal length from the boards (board_focal.h), unless given; determined as for tracks.
+  if (!o.focal_px && p.found)
+    if (const auto f = board_focal(boards)) {
+      r.focal_px = f->focal * r.frame.scale;
+      r.focal_source = "board";
+      if (f->sigma) r.focal_sigma_px = *f->sigma * r.frame.scale;
+      r.focal_determined = r.focal_sigma_px && *r.focal_sigma_px <= o.max_focal_sigma * r.focal_px;
+    }
   if (!r.found && r.frames_read < 2) r.failure = r.reason = "fewer than two views";
   r.timing_ms.emplace_back("total", ms_since(t0));
   return r;

@@ -311,6 +311,7 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
     PooledPairEstimate& pe = r.pairs[cands[j].input];
     pe.inliers = static_cast<int>(cands[j].inliers.size());
     pe.used = !cands[j].inliers.empty();
+    if (pe.used) pe.model = fit.models[j];
     if (!pe.used) pe.failure = "fewer than " + std::to_string(o.min_inliers) + " inliers at the pooled lambda";
     r.pairs_used += pe.used ? 1 : 0;
   }

@@ -60,6 +60,10 @@ struct PooledPairEstimate {
   std::optional<double> lambda_alone, lambda_sigma_alone;
   bool used = false;
   std::string failure;  // why not used
+  // A used pair's model at the pooled λ (unit norm) on normalised points: image 2's, and image
+  // 1's or, for a plane, the plane's points centred on their mean and scaled to an RMS radius of
+  // 1/√2. For a plane that is the board-to-view H of Zhang's calibration (board_focal below).
+  std::optional<Eigen::Matrix3d> model;
 };
 
 struct PooledLambda {
