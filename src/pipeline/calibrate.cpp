@@ -491,19 +491,30 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   }
 }
 
-ImageFrame first_view_frame(const LoadedImage& image, const CalibrateOptions& o) {
+CalibrateView& add_view(const LoadedImage& image, const FrameSource& source, const CalibrateOptions& o,
+                        CalibrateResult* r, std::optional<double>* exif_focal) {
   const int w = image.grey.cols, h = image.grey.rows;
-  if (o.centre_px && o.centre_size && ((*o.centre_size)[0] != w || (*o.centre_size)[1] != h))
-    throw InputError(image.path + ": " + std::to_string(w) + "x" + std::to_string(h) + ", but --center's calibration is of " +
-                     std::to_string((*o.centre_size)[0]) + "x" + std::to_string((*o.centre_size)[1]) + " images");
-  return ImageFrame::for_image(w, h, o.centre_px);
+  if (r->views.empty()) {
+    if (o.centre_px && o.centre_size && ((*o.centre_size)[0] != w || (*o.centre_size)[1] != h))
+      throw InputError(image.path + ": " + std::to_string(w) + "x" + std::to_string(h) +
+                       ", but --center's calibration is of " + std::to_string((*o.centre_size)[0]) + "x" +
+                       std::to_string((*o.centre_size)[1]) + " images");
+    r->frame = ImageFrame::for_image(w, h, o.centre_px);
+    if (image.focal_35mm) *exif_focal = focal_px_from_35mm(*image.focal_35mm, w, h);
+  } else if (w != r->frame.width || h != r->frame.height) {
+    throw MixedSizesError(image.path + ": " + std::to_string(w) + "x" + std::to_string(h) + ", not the " +
+                          std::to_string(r->frame.width) + "x" + std::to_string(r->frame.height) +
+                          " of the first view: calibrate takes the views of one camera");
+  }
+  CalibrateView view;
+  view.name = image.path;
+  view.frame = source.index();
+  r->views.push_back(view);
+  return r->views.back();
 }
 
-void require_first_view_size(const LoadedImage& image, const ImageFrame& first) {
-  if (image.grey.cols == first.width && image.grey.rows == first.height) return;
-  throw MixedSizesError(image.path + ": " + std::to_string(image.grey.cols) + "x" + std::to_string(image.grey.rows) +
-                        ", not the " + std::to_string(first.width) + "x" + std::to_string(first.height) +
-                        " of the first view: calibrate takes the views of one camera");
+int expected_views(const FrameSource& source, const CalibrateOptions& o) {
+  return source.frame_count() ? (*source.frame_count() - o.frames.from + source.every() - 1) / source.every() : 0;
 }
 
 CalibrateResult calibrate(const std::string& input, const CalibrateOptions& options) {
@@ -530,20 +541,10 @@ CalibrateResult calibrate(FrameSource& source, const std::string& input, const C
   std::vector<std::unique_ptr<ImageFeatures>> recent;  // the last link_gap views
   std::optional<double> exif_focal;
   double match_ms = 0.0;
-  const int total =
-      source.frame_count() ? (*source.frame_count() - options.frames.from + source.every() - 1) / source.every() : 0;
+  const int total = expected_views(source, options);
   while (auto image = source.next()) {
     const int v = static_cast<int>(r.views.size());
-    if (v == 0) {
-      r.frame = first_view_frame(*image, options);
-      if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
-    } else {
-      require_first_view_size(*image, r.frame);
-    }
-    CalibrateView view;
-    view.name = image->path;
-    view.frame = source.index();
-    r.views.push_back(view);
+    add_view(*image, source, options, &r, &exif_focal);
     auto current = std::make_unique<ImageFeatures>(std::move(*image), po);
     // The view before (its verified matches make the tracks) and, with link_gap 2, the one
     // before that (bridging a pair that failed, and lengthening the tracks).

@@ -127,11 +127,15 @@ struct MixedSizesError : InputError {
   using InputError::InputError;
 };
 
-// Throws MixedSizesError naming the image when its size is not the first view's.
-void require_first_view_size(const LoadedImage& image, const ImageFrame& first);
-// The first view's frame (its size, the centre given or the image centre); throws InputError
-// naming it when the centre came from a calibration of another size (CalibrateOptions::centre_size).
-ImageFrame first_view_frame(const LoadedImage& image, const CalibrateOptions& options);
+// The next view of `source` into result->views (its name and frame number): the first sets
+// result->frame (its size, the centre given or the image centre) and `exif_focal` (pixels, from
+// its EXIF 35 mm focal length, when it has one). Throws InputError naming the image when the
+// centre came from a calibration of another size (CalibrateOptions::centre_size), and
+// MixedSizesError when a later view's size is not the first's.
+CalibrateView& add_view(const LoadedImage& image, const FrameSource& source, const CalibrateOptions& options,
+                        CalibrateResult* result, std::optional<double>* exif_focal);
+// The views `source` will give (0: unknown), for progress.
+int expected_views(const FrameSource& source, const CalibrateOptions& options);
 
 // Throws InputError/IoError for input that cannot be read (see open_frames), MixedSizesError for
 // views of different sizes.

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <optional>
 
-#include "imaging/exif.h"
 #include "pipeline/board_focal.h"
 
 namespace radmatch {
@@ -65,21 +64,11 @@ CalibrateResult calibrate_board(FrameSource& source, const std::string& input, c
   r.method = "board";
   std::optional<double> exif_focal;
   std::vector<std::optional<std::vector<Eigen::Vector2d>>> corners;
-  const int total =
-      source.frame_count() ? (*source.frame_count() - o.frames.from + source.every() - 1) / source.every() : 0;
+  const int total = expected_views(source, o);
   while (auto image = source.next()) {
-    if (r.views.empty()) {
-      r.frame = first_view_frame(*image, o);
-      if (image->focal_35mm) exif_focal = focal_px_from_35mm(*image->focal_35mm, image->grey.cols, image->grey.rows);
-    } else {
-      require_first_view_size(*image, r.frame);
-    }
-    CalibrateView view;
-    view.name = image->path;
-    view.frame = source.index();
+    CalibrateView& view = add_view(*image, source, o, &r, &exif_focal);
     corners.push_back(find_board_corners(image->grey, *o.board));
     view.board_corners = corners.back() ? o.board->corners() : 0;
-    r.views.push_back(view);
     if (o.progress) o.progress("board", static_cast<int>(r.views.size()), total);
   }
   r.frames_read = static_cast<int>(r.views.size());

@@ -12,6 +12,20 @@
 
 namespace radmatch::testing {
 
+// `img` as a JPEG with an Exif APP1 segment holding `tiff` (a TIFF header and its IFDs), right
+// after the start-of-image marker.
+inline std::vector<uchar> jpeg_with_tiff(const cv::Mat& img, const std::vector<uchar>& tiff) {
+  std::vector<uchar> jpg;
+  cv::imencode(".jpg", img, jpg);
+  std::vector<uchar> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
+  app1.insert(app1.end(), tiff.begin(), tiff.end());
+  const size_t len = app1.size() - 2;
+  app1[2] = static_cast<uchar>(len >> 8);
+  app1[3] = static_cast<uchar>(len & 0xFF);
+  jpg.insert(jpg.begin() + 2, app1.begin(), app1.end());
+  return jpg;
+}
+
 // A JPEG with an Exif APP1 segment: IFD0 holds the Orientation tag (when orientation > 0) and,
 // when focal_35mm > 0, the pointer to an Exif sub-IFD with FocalLengthIn35mmFilm (SHORT).
 // Byte order big-endian ("MM") or little-endian ("II").
@@ -58,15 +72,7 @@ inline std::vector<uchar> jpeg_with_exif(const cv::Mat& img, int orientation, in
     entry(0xA405, 3, static_cast<uint32_t>(focal_35mm));
     put32(0);
   }
-  std::vector<uchar> jpg;
-  cv::imencode(".jpg", img, jpg);
-  std::vector<uchar> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
-  app1.insert(app1.end(), tiff.begin(), tiff.end());
-  const size_t len = app1.size() - 2;
-  app1[2] = static_cast<uchar>(len >> 8);
-  app1[3] = static_cast<uchar>(len & 0xFF);
-  jpg.insert(jpg.begin() + 2, app1.begin(), app1.end());
-  return jpg;
+  return jpeg_with_tiff(img, tiff);
 }
 
 // A JPEG whose Exif APP1 segment names its camera: Make and Model (ASCII, IFD0) and
@@ -116,15 +122,7 @@ inline std::vector<uchar> jpeg_with_camera(const cv::Mat& img, const std::string
     put32(0);
   }
   tiff.insert(tiff.end(), data.begin(), data.end());
-  std::vector<uchar> jpg;
-  cv::imencode(".jpg", img, jpg);
-  std::vector<uchar> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
-  app1.insert(app1.end(), tiff.begin(), tiff.end());
-  const size_t len = app1.size() - 2;
-  app1[2] = static_cast<uchar>(len >> 8);
-  app1[3] = static_cast<uchar>(len & 0xFF);
-  jpg.insert(jpg.begin() + 2, app1.begin(), app1.end());
-  return jpg;
+  return jpeg_with_tiff(img, tiff);
 }
 
 // A JPEG with an Exif APP1 segment carrying the Orientation tag.
