@@ -21,7 +21,7 @@ void on_signal(int) {
     [[maybe_unused]] const ssize_t n = ::write(STDERR_FILENO, msg, sizeof msg - 1);
     return;
   }
-  if (g_temps) g_temps->unlink_all();
+  if (g_temps) g_temps->abort_and_unlink_all();
   ::_exit(kInterruptedExit);
 }
 

@@ -4,8 +4,12 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <thread>
+#include <vector>
 
 #include "data-synth/chart.h"
 #include "imaging/batch.h"
@@ -161,6 +165,46 @@ TEST_F(TempDir, RegistryUnlinksRegisteredTemporaryFiles) {
   reg.unlink_all();
   EXPECT_FALSE(fs::exists(a));
   EXPECT_TRUE(fs::exists(b));
+}
+
+// The abort (a second Ctrl-C) leaves no temporary file: a creation under way is waited for
+// and then unlinked, and none starts after it. Writers racing the abort from other threads end
+// with no temporary file in the folder, whichever side of the abort they fall on.
+TEST_F(TempDir, AbortWaitsForCreationsAndRefusesNewOnes) {
+  TempFileRegistry reg;
+  ASSERT_TRUE(reg.begin_create());
+  const std::string a = path(std::string(".a") + kTempMarker + "1");
+  const int slot = reg.add(a);
+  std::thread aborter([&] { reg.abort_and_unlink_all(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::ofstream(a) << "x";  // created while the abort waits
+  reg.end_create();
+  aborter.join();
+  EXPECT_FALSE(fs::exists(a));
+  reg.remove(slot);
+  EXPECT_FALSE(reg.begin_create());
+  // Writers against an abort: every written file is a finished output, no temporary remains.
+  TempFileRegistry race;
+  std::vector<std::thread> writers;
+  const std::vector<unsigned char> bytes(1000, 7);
+  for (int t = 0; t < 4; ++t)
+    writers.emplace_back([&, t] {
+      WriteOptions o;
+      o.temps = &race;
+      for (int k = 0; k < 50; ++k) {
+        char name[32];
+        std::snprintf(name, sizeof name, "w%d_%d.bin", t, k);
+        try {
+          write_output_atomically(path(name), bytes, o);
+        } catch (const IoError&) {
+        }
+      }
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  race.abort_and_unlink_all();
+  for (auto& w : writers) w.join();
+  for (const auto& e : fs::directory_iterator(dir_))
+    EXPECT_EQ(e.path().filename().string().find(kTempMarker), std::string::npos) << e.path();
 }
 
 TEST_F(TempDir, PlanMirrorsTheTreeAndSkipsHiddenAndNonImages) {

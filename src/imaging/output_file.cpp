@@ -1,5 +1,7 @@
 #include "imaging/output_file.h"
 
+#include <time.h>
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -31,6 +33,22 @@ void TempFileRegistry::unlink_all() noexcept {
     if (s.state.load(std::memory_order_acquire) == 2) ::unlink(s.path);
 }
 
+bool TempFileRegistry::begin_create() noexcept {
+  creating_.fetch_add(1);  // before the check: an abort that sees 0 here sees no creation to come
+  if (!aborted_.load()) return true;
+  creating_.fetch_sub(1);
+  return false;
+}
+
+void TempFileRegistry::end_create() noexcept { creating_.fetch_sub(1); }
+
+void TempFileRegistry::abort_and_unlink_all() noexcept {
+  aborted_.store(true);
+  const struct timespec ms = {0, 1000000};
+  for (int k = 0; k < 500 && creating_.load() > 0; ++k) ::nanosleep(&ms, nullptr);
+  unlink_all();
+}
+
 namespace {
 
 bool unavailable(int e) { return e == ENOSPC || e == EDQUOT || e == EROFS; }
@@ -52,10 +70,14 @@ std::string temp_name_for(const std::filesystem::path& target) {
   return (target.parent_path() / name).string();
 }
 
-// Writes all bytes to a new file; returns 0 or the errno of the failure.
-int write_new_file(const std::string& tmp, std::span<const unsigned char> bytes, bool sync) {
+// Writes all bytes to a new file; returns 0 or the errno of the failure (EINTR: the run was
+// aborted, TempFileRegistry::abort_and_unlink_all, and no file was created).
+int write_new_file(const std::string& tmp, std::span<const unsigned char> bytes, bool sync, TempFileRegistry* temps) {
+  if (temps && !temps->begin_create()) return EINTR;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) return errno;
+  const int open_error = errno;
+  if (temps) temps->end_create();
+  if (fd < 0) return open_error;
   size_t done = 0;
   int error = 0;
   while (done < bytes.size()) {
@@ -107,7 +129,7 @@ WriteOutcome write_output_atomically(const std::string& path, std::span<const un
     }
   } cleanup{options.temps, slot, tmp};
 
-  if (const int e = write_new_file(tmp, bytes, options.sync)) fail(path, "cannot write", e);
+  if (const int e = write_new_file(tmp, bytes, options.sync, options.temps)) fail(path, "cannot write", e);
   if (options.overwrite) {
     if (::rename(tmp.c_str(), path.c_str()) != 0) fail(path, "cannot write", errno);
   } else {

@@ -30,8 +30,18 @@ class TempFileRegistry {
   void remove(int slot);
   // Unlinks every registered path. Async-signal-safe.
   void unlink_all() noexcept;
+  // The abort (a second Ctrl-C): from now on no temporary file is created (begin_create refuses),
+  // those being created are waited for (at most about half a second), then every registered
+  // path is unlinked. A file created after unlink_all alone had scanned its slot would
+  // otherwise stay behind. Async-signal-safe.
+  void abort_and_unlink_all() noexcept;
+  // Around the creation of a registered temporary file: false once aborted (do not create it).
+  bool begin_create() noexcept;
+  void end_create() noexcept;
 
  private:
+  std::atomic<bool> aborted_{false};
+  std::atomic<int> creating_{0};
   struct Slot {
     std::atomic<int> state{0};  // 0 free, 1 being filled, 2 holds a path
     char path[kPathMax];
