@@ -63,6 +63,10 @@ void add_synth_command(CLI::App& app, Action& run) {
                   "plane_parallax: the share of the inliers on the plane, in [0, 1]")
       ->check(finite_range(0.0, 1.0))
       ->capture_default_str();
+  cmd->add_option("--zoom", opt->params.zoom,
+                  "Camera 2's focal length as a multiple of camera 1's (0: each drawn on its own)")
+      ->check(finite_range(0.0, 100.0))
+      ->capture_default_str();
   cmd->add_option("--size1", opt->size1, "Image 1 size")->check(size_validator())->capture_default_str();
   cmd->add_option("--size2", opt->size2, "Image 2 size")->check(size_validator())->capture_default_str();
   cmd->add_option("--lambda1", opt->params.lambda1, "Division-model λ of image 1, normalised units")->check(finite_range(-10, 10))->capture_default_str();

@@ -91,13 +91,15 @@ int main(int argc, char** argv) {
           break;
         }
     }
-    // Five RANSAC seeds: the error, λ and time reported are the medians over the seeds (one seed
-    // alone decides too much on the low-inlier pairs).
+    // Five RANSAC seeds (RADMATCH_BENCH_SEEDS=N for more): the error, λ and time reported are the
+    // medians over the seeds (one seed alone decides too much on the low-inlier pairs).
+    const char* seeds_env = std::getenv("RADMATCH_BENCH_SEEDS");
+    const uint64_t seeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : 5;
     std::vector<double> errs, times, lam1, lam2;
     int determined = 0;  // seeds whose estimate says λ is determined
     std::optional<TwoViewEstimate> first;  // seed 0's, for the refinement floor
     try {
-      for (uint64_t seed = 0; seed < 5; ++seed) {
+      for (uint64_t seed = 0; seed < seeds; ++seed) {
         o.ransac.seed = seed;
         TwoViewEstimate r;
         times.push_back(median_ms([&] { r = estimate_two_view(in, o); }, 1));

@@ -139,6 +139,7 @@ Scene generate(const SceneParams& p) {
     throw std::invalid_argument("the noise must be a finite non-negative number of pixels");
   if (!std::isfinite(p.lambda1) || !std::isfinite(p.lambda2))
     throw std::invalid_argument("lambda must be finite");
+  if (!(p.zoom >= 0.0) || !std::isfinite(p.zoom)) throw std::invalid_argument("the zoom must be finite and >= 0");
   if (p.scene == SceneType::PlaneParallax && !(p.plane_fraction >= 0.0 && p.plane_fraction <= 1.0))
     throw std::invalid_argument("the plane fraction must be in [0, 1]");
 
@@ -151,6 +152,7 @@ Scene generate(const SceneParams& p) {
   const double f1 = random_focal_n(rng);
   double f2 = random_focal_n(rng);
   if (p.scene == SceneType::Static) f2 = f1;  // the same camera, barely moved
+  if (p.zoom > 0.0) f2 = p.zoom * f1;
   truth.focal1_px = f1 * truth.cam1.scale;
   truth.focal2_px = f2 * truth.cam2.scale;
   const Eigen::Matrix3d K1 = Eigen::Vector3d(f1, f1, 1.0).asDiagonal();
@@ -293,6 +295,7 @@ nlohmann::json truth_to_json(const SceneTruth& t) {
     j["plane_fraction"] = p.plane_fraction;
     j["off_plane"] = t.off_plane;
   }
+  if (p.zoom > 0.0) j["zoom"] = p.zoom;
   j["noise_px"] = p.noise_px;
   j["outlier_fraction"] = p.outlier_fraction;
   j["n"] = p.n;

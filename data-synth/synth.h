@@ -44,6 +44,9 @@ struct SceneParams {
   int n = 200;                          // correspondences in all
   uint64_t seed = 1;
   double plane_fraction = 0.85;         // plane_parallax: the share of the inliers on the plane
+  // > 0: camera 2's focal length is this many times camera 1's (a zoom; rotation and plane
+  // scenes), instead of drawn on its own.
+  double zoom = 0.0;
 };
 
 struct Correspondence {

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -288,7 +289,7 @@ inline double f_distance2(const Eigen::Matrix3d& F, double lambda1, double lambd
 namespace pixel_error_detail {
 
 // transfer<double> written out, for RANSAC's hot loop (the template, not inlined there, took
-// 60 % of an H search). h_distance2 and h_distance2_below both use it, so that the bounded
+// 60 % of an H search). h_transfer_distance2 and its bounded form both use it, so that the bounded
 // distance is the full one to the bit.
 inline bool transfer_scalar(const Eigen::Matrix3d& H, double x, double y, double lambda_from, double lambda_to,
                             double* ox, double* oy) {
@@ -309,8 +310,9 @@ inline bool transfer_scalar(const Eigen::Matrix3d& H, double x, double y, double
 
 }  // namespace pixel_error_detail
 
-// ½ of the four residuals' squares (h_residuals), by transfer_scalar as h_distance2_below.
-inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
+// ½ of the four residuals' squares (h_residuals): the symmetric transfer distance², by
+// transfer_scalar as h_transfer_distance2_below.
+inline double h_transfer_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
                           const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) {
   namespace d = pixel_error_detail;
   double yx, yy, zx, zy;
@@ -321,11 +323,11 @@ inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv,
   return 0.5 * (f0 * f0 + f1 * f1 + b0 * b0 + b1 * b1);
 }
 
-// h_distance2 where it is below `bound`; where it is not, some value ≥ bound: the backward
+// h_transfer_distance2 where it is below `bound`; where it is not, some value ≥ bound: the backward
 // transfer is skipped once the forward one alone reaches the bound (an inlier test and a
 // truncated score need no more, and most points of most hypotheses are outliers). Exact: the
 // sum of the forward terms never exceeds the sum of all four, rounding included.
-inline double h_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
+inline double h_transfer_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
                                 const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,
                                 double bound) {
   namespace d = pixel_error_detail;
@@ -336,7 +338,71 @@ inline double h_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d&
   if (0.5 * forward >= bound) return 0.5 * forward;
   if (!d::transfer_scalar(Hinv, x2.x(), x2.y(), lambda2, lambda1, &yx, &yy)) return std::numeric_limits<double>::infinity();
   const double b0 = s1 * (yx - x1.x()), b1 = s1 * (yy - x1.y());
-  return 0.5 * (forward + b0 * b0 + b1 * b1);  // h_distance2's sum, in its order
+  return 0.5 * (forward + b0 * b0 + b1 * b1);  // h_transfer_distance2's sum, in its order
+}
+
+namespace pixel_error_detail {
+
+// One direction of h_distance2: 2 eᵀ (I + J Jᵀ)⁻¹ e for the transfer x → undistort(λ_from) → M
+// → distort(λ_to), e = s_to (T(x) − y), J = ∂(s_to T)/∂(s_from x) (transfer_jacobian's factors
+// with respect to x, p = x/(1 + λ|x|²)); infinite outside the model's domain.
+inline double geometric_distance2(const Eigen::Matrix3d& M, double lambda_from, double lambda_to,
+                                  const Eigen::Vector2d& x, const Eigen::Vector2d& y, double s_from, double s_to) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double r = x.squaredNorm(), d = 1.0 + lambda_from * r;
+  if (!(d > 0.0) || (lambda_from > 0.0 && lambda_from * r > 1.0)) return kInf;
+  const Eigen::Vector3d q = M * Eigen::Vector3d(x.x() / d, x.y() / d, 1.0);
+  if (!(std::abs(q.z()) > 1e-12 * (std::abs(q.x()) + std::abs(q.y())))) return kInf;
+  const Eigen::Vector2d u(q.x() / q.z(), q.y() / q.z());
+  const double disc = 1.0 - 4.0 * lambda_to * u.squaredNorm();
+  if (!(disc > 0.0)) return kInf;
+  const double w = std::sqrt(disc), c = 2.0 / (1.0 + w), k = 1.0 / (w * (1.0 + w) * (1.0 + w));
+  const Eigen::Vector2d e = s_to * (c * u - y);
+  const Eigen::Matrix2d dy_du = c * Eigen::Matrix2d::Identity() + u * (8.0 * lambda_to * k * u).transpose();
+  Eigen::Matrix<double, 2, 3> du_dq;
+  du_dq << 1.0 / q.z(), 0.0, -u.x() / q.z(), 0.0, 1.0 / q.z(), -u.y() / q.z();
+  const Eigen::Matrix2d dp_dx = (d * Eigen::Matrix2d::Identity() - 2.0 * lambda_from * x * x.transpose()) / (d * d);
+  const Eigen::Matrix2d J = (s_to / s_from) * (dy_du * (du_dq * M.leftCols<2>()) * dp_dx);
+  const Eigen::Matrix2d A = Eigen::Matrix2d::Identity() + J * J.transpose();  // det ≥ 1
+  return 2.0 * (A(1, 1) * e.x() * e.x() - 2.0 * A(0, 1) * e.x() * e.y() + A(0, 0) * e.y() * e.y()) / A.determinant();
+}
+
+}  // namespace pixel_error_detail
+
+// The H inlier distance², in pixels: the first-order geometric (reprojection) error of Hartley
+// & Zisserman §4.2.6 (Sampson's for H), through the distortion. With e = s2 (T(x1) − x2) the
+// transfer error and J the transfer's local Jacobian in pixels, the smallest total move of the
+// two points that makes them consistent is, to first order, eᵀ (I + J Jᵀ)⁻¹ e; doubled, so that
+// near the identity (J = I) it is |e|², the ½(|forward|² + |backward|²) of h_residuals that
+// radmatch's H thresholds were set by. Where the transfer magnifies or shrinks (a zoom, strong
+// perspective, the edge of a strongly distorted image) the transfer errors grow with the
+// magnification and this does not: with 1 px of noise per coordinate in each image the
+// symmetric transfer distance is 2.0 px RMS without a zoom and 6.2 px at a 6× zoom, this
+// 2.0 px at both. The larger of the forward (H) and backward (H⁻¹) linearisations: they agree
+// to first order, but near the line H sends to infinity the forward map magnifies without
+// bound and its linearisation would call any point consistent (random points in a 100-pixel
+// image: one at a magnification of 9·10⁴ passed at 0.5 px), where the backward one is smooth.
+// (The refinement still minimises h_residuals, whose least squares are consistent; this is the
+// test of which points are consistent.) Infinite outside the model's domain.
+inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
+                          const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) {
+  namespace d = pixel_error_detail;
+  const double forward = d::geometric_distance2(H, lambda1, lambda2, x1, x2, s1, s2);
+  if (!std::isfinite(forward)) return forward;
+  return std::max(forward, d::geometric_distance2(Hinv, lambda2, lambda1, x2, x1, s2, s1));
+}
+
+// h_distance2 where it is below `bound`; where it is not, some value ≥ bound: the backward
+// linearisation is skipped once the forward one alone reaches the bound (an inlier test and a
+// truncated score need no more, and most points of most hypotheses are outliers). Exact: the
+// maximum is never below the forward term.
+inline double h_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
+                                const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,
+                                double bound) {
+  namespace d = pixel_error_detail;
+  const double forward = d::geometric_distance2(H, lambda1, lambda2, x1, x2, s1, s2);
+  if (!(forward < bound)) return forward;
+  return std::max(forward, d::geometric_distance2(Hinv, lambda2, lambda1, x2, x1, s2, s1));
 }
 
 }  // namespace radmatch

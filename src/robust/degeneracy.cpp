@@ -99,7 +99,7 @@ std::optional<SamplePlane> find_sample_plane(const TwoViewModel& f, std::span<co
     const Eigen::Matrix3d Hinv = lu.inverse();
     int consistent = 0;
     for (int i = 0; i < 7; ++i)
-      if (h_distance2(*H, Hinv, f.lambda1, f.lambda2, x1[i], x2[i], s1, s2) < t2) ++consistent;
+      if (h_transfer_distance2(*H, Hinv, f.lambda1, f.lambda2, x1[i], x2[i], s1, s2) < t2) ++consistent;
     if (consistent >= 5 && (!best || consistent > best->consistent)) best = SamplePlane{*H, Hinv, consistent, k};
     if (best && best->consistent == 7) break;
   }
@@ -139,7 +139,7 @@ std::optional<TwoViewModel> complete_by_parallax(const Eigen::Matrix3d& H, const
     on.clear();
     for (int i = 0; i < data.size(); ++i) {
       if (!lifted(data.x1[i], lambda1, &p1) || !lifted(data.x2[i], lambda2, &p2)) continue;
-      if (h_distance2(Hp, Hp_inv, lambda1, lambda2, data.x1[i], data.x2[i], data.s1, data.s2) < th2)
+      if (h_transfer_distance2(Hp, Hp_inv, lambda1, lambda2, data.x1[i], data.x2[i], data.s1, data.s2) < th2)
         on.push_back(i);
       else
         off.push_back(i);
