@@ -81,6 +81,89 @@ TEST(PixelError, HomographyTransferIsInPixels) {
   EXPECT_NEAR(std::sqrt(h_distance2(I, I, -0.3, -0.3, a, b, s, s)), 5.0, 1e-9);
 }
 
+// The H distance is the first-order geometric error (doubled): under σ = 1 px of noise per
+// coordinate in each image its mean is 4σ² whatever the zoom, where the symmetric transfer
+// distance grows with it (≈ ½(1 + z²)(1 + 1/z²) · 2σ², 38σ² at z = 6).
+TEST(PixelError, HomographyDistanceDoesNotGrowWithTheZoom) {
+  const double s = 500.0;
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  std::normal_distribution<double> noise(0.0, 1.0 / s);  // 1 px
+  for (const double z : {1.0, 2.0, 6.0}) {
+    const Eigen::Matrix3d H = Eigen::Vector3d(z, z, 1.0).asDiagonal();
+    const Eigen::Matrix3d Hinv = H.inverse();
+    double geometric = 0.0, transfer = 0.0;
+    const int n = 4000;
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d p(u(rng), u(rng));
+      const Eigen::Vector2d a = p + Eigen::Vector2d(noise(rng), noise(rng));
+      const Eigen::Vector2d b = z * p + Eigen::Vector2d(noise(rng), noise(rng));
+      geometric += h_distance2(H, Hinv, 0.0, 0.0, a, b, s, s);
+      transfer += radmatch::h_transfer_distance2(H, Hinv, 0.0, 0.0, a, b, s, s);
+    }
+    EXPECT_NEAR(geometric / n, 4.0, 0.25) << z;
+    EXPECT_NEAR(transfer / n, 0.5 * (1 + z * z) * (1 + 1 / (z * z)) * 2.0, 0.1 * transfer / n) << z;
+  }
+}
+
+// Through strong distortion and perspective, h_distance2 is twice the smallest total move of
+// the two points (in pixels) that makes them consistent with H, to first order: compared with
+// that move found by Gauss–Newton on the exact transfer (finite differences).
+TEST(PixelError, HomographyDistanceIsTheReprojectionError) {
+  const auto sc = scene(SceneType::Plane, -0.2, -0.4, 0.0, 50, 11);
+  const auto& c1 = sc.truth.cam1;
+  const auto& c2 = sc.truth.cam2;
+  const Eigen::Matrix3d H = *sc.truth.H, Hinv = H.inverse();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.7);
+  auto T = [&](const Eigen::Vector2d& x1px, Eigen::Vector2d* x2px) {  // pixels to pixels
+    Eigen::Vector2d y;
+    if (!radmatch::pixel_error_detail::transfer<double>(H, c1.normalize(x1px), -0.2, -0.4, &y)) return false;
+    *x2px = c2.denormalize(y);
+    return true;
+  };
+  int compared = 0;
+  for (const auto& m : sc.matches) {
+    const Eigen::Vector2d x1 = m.x1 + Eigen::Vector2d(noise(rng), noise(rng));
+    const Eigen::Vector2d x2 = m.x2 + Eigen::Vector2d(noise(rng), noise(rng));
+    // min over x̂1 of |x1 − x̂1|² + |x2 − T(x̂1)|², from x̂1 = x1.
+    Eigen::Vector2d xh = x1;
+    double best = HUGE_VAL;
+    for (int it = 0; it < 20; ++it) {
+      Eigen::Vector2d t, tx, ty;
+      if (!T(xh, &t) || !T(xh + Eigen::Vector2d(1e-4, 0), &tx) || !T(xh + Eigen::Vector2d(0, 1e-4), &ty)) break;
+      const Eigen::Vector2d gx = (tx - t) / 1e-4, gy = (ty - t) / 1e-4;  // ∂T/∂x̂1's columns
+      Eigen::Matrix<double, 4, 2> J;
+      J << -1, 0, 0, -1, gx.x(), gy.x(), gx.y(), gy.y();
+      Eigen::Matrix<double, 4, 1> r;
+      r << x1 - xh, t - x2;
+      best = r.squaredNorm();
+      xh -= (J.transpose() * J).ldlt().solve(J.transpose() * r);
+    }
+    if (!std::isfinite(best)) continue;
+    const double d2 = h_distance2(H, Hinv, -0.2, -0.4, c1.normalize(x1), c2.normalize(x2), c1.scale, c2.scale);
+    EXPECT_NEAR(d2, 2.0 * best, 0.02 * 2.0 * best + 1e-9);
+    ++compared;
+  }
+  EXPECT_GT(compared, 40);
+}
+
+// Where H magnifies without bound (next to the line it sends to infinity) the linearisation
+// would accept any point: there the symmetric transfer distance judges.
+TEST(PixelError, HomographyDistanceNearTheHorizonIsTheTransferDistance) {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Identity();
+  H(2, 0) = -10.0;  // w = 1 − 10x, 0 at x = 0.1
+  const Eigen::Matrix3d Hinv = H.inverse();
+  const Eigen::Vector2d a(0.0999, 0.0), b(0.3, 0.2);
+  const double d2 = h_distance2(H, Hinv, 0.0, 0.0, a, b, 500, 500);
+  EXPECT_EQ(d2, radmatch::h_transfer_distance2(H, Hinv, 0.0, 0.0, a, b, 500, 500));
+  EXPECT_GT(d2, 1e6);
+  // Away from it, the geometric error.
+  const Eigen::Vector2d a2(0.01, 0.0), b2(0.0111, 0.0);
+  EXPECT_NE(h_distance2(H, Hinv, 0.0, 0.0, a2, b2, 500, 500),
+            radmatch::h_transfer_distance2(H, Hinv, 0.0, 0.0, a2, b2, 500, 500));
+}
+
 TEST(PixelError, UndefinedOutsideTheDomain) {
   const Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
   // λ = −1: the singular radius is 1; a point at radius 1.2 cannot be undistorted.

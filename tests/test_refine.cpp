@@ -55,10 +55,21 @@ Eigen::Matrix3d perturb(const Eigen::Matrix3d& M, double amount, uint64_t seed) 
 
 // H with separate λ's refined from the truth perturbed and both λ's at −0.3, Huber loss at 3 px.
 constexpr double kHuberPx = 3.0;
-TwoViewModel refine_h_separate(const Case& c, uint64_t seed, RefineSummary* sum) {
+TwoViewModel h_separate_start(const Case& c, uint64_t seed) {
   TwoViewModel start = c.truth;
   start.M = perturb(c.truth.M, 1e-3, seed);
   start.lambda1 = start.lambda2 = -0.3;
+  return start;
+}
+
+// The refinement's weight of correspondence i (h_geometric_weight at the starting model).
+double h_weight(const Case& c, uint64_t seed, int i) {
+  const TwoViewModel start = h_separate_start(c, seed);
+  return radmatch::h_geometric_weight(start.M, start.lambda1, start.lambda2, c.data.x1[i], c.data.s1, c.data.s2);
+}
+
+TwoViewModel refine_h_separate(const Case& c, uint64_t seed, RefineSummary* sum) {
+  const TwoViewModel start = h_separate_start(c, seed);
   RefineOptions opt;
   opt.kind = ModelKind::H;
   opt.distortion = DistortionMode::Separate;
@@ -107,9 +118,9 @@ TEST(Refine, HomographyWithSeparateDistortionConvergesUnderNoise) {
   EXPECT_LT(worst, 0.01);  // 300 points at σ = 0.5 px pin λ down to a few thousandths
 }
 
-// The Huber loss on each correspondence's four residuals: the final cost is ½ Σ ρ(|r|²) with
-// ρ(s) = s up to δ², 2δ√s − δ² beyond, and a fifth of the points moved 30 px off the plane do
-// not pull λ away.
+// The Huber loss on each correspondence's four residuals, weighted (h_geometric_weight): the
+// final cost is ½ Σ ρ(|w r|²) with ρ(s) = s up to δ², 2δ√s − δ² beyond, and a fifth of the
+// points moved 30 px off the plane do not pull λ away.
 TEST(Refine, HuberObjectiveResistsGrossOutliers) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     Case c = make_case(SceneType::Plane, -0.2, -0.4, 0.5, seed);
@@ -130,7 +141,8 @@ TEST(Refine, HuberObjectiveResistsGrossOutliers) {
     for (int i : c.all) {
       double res[4];
       ASSERT_TRUE(h_residuals(r.M, Hinv, r.lambda1, r.lambda2, c.data.x1[i], c.data.x2[i], c.data.s1, c.data.s2, res));
-      const double sq = res[0] * res[0] + res[1] * res[1] + res[2] * res[2] + res[3] * res[3];
+      const double w = h_weight(c, seed, i);
+      const double sq = w * w * (res[0] * res[0] + res[1] * res[1] + res[2] * res[2] + res[3] * res[3]);
       beyond += sq > d * d;
       expected += 0.5 * (sq <= d * d ? sq : 2.0 * d * std::sqrt(sq) - d * d);
     }
@@ -139,8 +151,8 @@ TEST(Refine, HuberObjectiveResistsGrossOutliers) {
   }
 }
 
-// The result is the minimum of that per-correspondence Huber objective, with a fifth of the
-// points beyond the loss scale: no change of λ1 or λ2 alone lowers it.
+// The result is the minimum of that per-correspondence weighted Huber objective, with a fifth
+// of the points beyond the loss scale: no change of λ1 or λ2 alone lowers it.
 TEST(Refine, HuberResultIsTheObjectivesMinimumInLambda) {
   for (uint64_t seed = 1; seed <= 3; ++seed) {
     Case c = make_case(SceneType::Plane, -0.2, -0.4, 0.5, seed);
@@ -156,7 +168,8 @@ TEST(Refine, HuberResultIsTheObjectivesMinimumInLambda) {
       for (int i : c.all) {
         double res[4];
         if (!h_residuals(r.M, Hinv, l1, l2, c.data.x1[i], c.data.x2[i], c.data.s1, c.data.s2, res)) return HUGE_VAL;
-        const double sq = res[0] * res[0] + res[1] * res[1] + res[2] * res[2] + res[3] * res[3];
+        const double w = h_weight(c, seed, i);
+        const double sq = w * w * (res[0] * res[0] + res[1] * res[1] + res[2] * res[2] + res[3] * res[3]);
         cost += 0.5 * (sq <= kHuberPx * kHuberPx ? sq : 2.0 * kHuberPx * std::sqrt(sq) - kHuberPx * kHuberPx);
       }
       return cost;

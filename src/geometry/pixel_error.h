@@ -343,27 +343,64 @@ inline double h_transfer_distance2_below(const Eigen::Matrix3d& H, const Eigen::
 
 namespace pixel_error_detail {
 
-// One direction of h_distance2: 2 eᵀ (I + J Jᵀ)⁻¹ e for the transfer x → undistort(λ_from) → M
-// → distort(λ_to), e = s_to (T(x) − y), J = ∂(s_to T)/∂(s_from x) (transfer_jacobian's factors
-// with respect to x, p = x/(1 + λ|x|²)); infinite outside the model's domain.
-inline double geometric_distance2(const Eigen::Matrix3d& M, double lambda_from, double lambda_to,
-                                  const Eigen::Vector2d& x, const Eigen::Vector2d& y, double s_from, double s_to) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  const double r = x.squaredNorm(), d = 1.0 + lambda_from * r;
-  if (!(d > 0.0) || (lambda_from > 0.0 && lambda_from * r > 1.0)) return kInf;
-  const Eigen::Vector3d q = M * Eigen::Vector3d(x.x() / d, x.y() / d, 1.0);
-  if (!(std::abs(q.z()) > 1e-12 * (std::abs(q.x()) + std::abs(q.y())))) return kInf;
-  const Eigen::Vector2d u(q.x() / q.z(), q.y() / q.z());
-  const double disc = 1.0 - 4.0 * lambda_to * u.squaredNorm();
-  if (!(disc > 0.0)) return kInf;
-  const double w = std::sqrt(disc), c = 2.0 / (1.0 + w), k = 1.0 / (w * (1.0 + w) * (1.0 + w));
-  const Eigen::Vector2d e = s_to * (c * u - y);
-  const Eigen::Matrix2d dy_du = c * Eigen::Matrix2d::Identity() + u * (8.0 * lambda_to * k * u).transpose();
+// The transfer x → undistort(λ_from) → M → distort(λ_to) in normalised coordinates, y = T(x),
+// with what its Jacobian needs (pixel_jacobian).
+struct ForwardTransfer {
+  double d = 1.0, w = 1.0, c = 1.0;  // 1 + λ_from|x|², √(1 − 4 λ_to |u|²), 2/(1 + w)
+  Eigen::Vector3d q;                  // M (p, 1)
+  Eigen::Vector2d u, y;               // q's projection, and y = c u
+};
+
+// False outside the model's domain.
+inline bool forward_transfer(const Eigen::Matrix3d& M, double lambda_from, double lambda_to, const Eigen::Vector2d& x,
+                             ForwardTransfer* t) {
+  const double r = x.squaredNorm();
+  t->d = 1.0 + lambda_from * r;
+  if (!(t->d > 0.0) || (lambda_from > 0.0 && lambda_from * r > 1.0)) return false;
+  t->q = M * Eigen::Vector3d(x.x() / t->d, x.y() / t->d, 1.0);
+  const Eigen::Vector3d& q = t->q;
+  if (!(std::abs(q.z()) > 1e-12 * (std::abs(q.x()) + std::abs(q.y())))) return false;
+  t->u = Eigen::Vector2d(q.x() / q.z(), q.y() / q.z());
+  const double disc = 1.0 - 4.0 * lambda_to * t->u.squaredNorm();
+  if (!(disc > 0.0)) return false;
+  t->w = std::sqrt(disc);
+  t->c = 2.0 / (1.0 + t->w);
+  t->y = t->c * t->u;
+  return true;
+}
+
+// J = ∂(s_to T)/∂(s_from x), the transfer's Jacobian in pixels at x (transfer_jacobian's
+// factors with respect to x, p = x/(1 + λ_from|x|²)).
+inline Eigen::Matrix2d pixel_jacobian(const ForwardTransfer& t, const Eigen::Matrix3d& M, double lambda_from,
+                                      double lambda_to, const Eigen::Vector2d& x, double s_from, double s_to) {
+  const double k = 1.0 / (t.w * (1.0 + t.w) * (1.0 + t.w));
+  const Eigen::Matrix2d dy_du = t.c * Eigen::Matrix2d::Identity() + t.u * (8.0 * lambda_to * k * t.u).transpose();
   Eigen::Matrix<double, 2, 3> du_dq;
-  du_dq << 1.0 / q.z(), 0.0, -u.x() / q.z(), 0.0, 1.0 / q.z(), -u.y() / q.z();
-  const Eigen::Matrix2d dp_dx = (d * Eigen::Matrix2d::Identity() - 2.0 * lambda_from * x * x.transpose()) / (d * d);
-  const Eigen::Matrix2d J = (s_to / s_from) * (dy_du * (du_dq * M.leftCols<2>()) * dp_dx);
+  du_dq << 1.0 / t.q.z(), 0.0, -t.u.x() / t.q.z(), 0.0, 1.0 / t.q.z(), -t.u.y() / t.q.z();
+  const Eigen::Matrix2d dp_dx =
+      (t.d * Eigen::Matrix2d::Identity() - 2.0 * lambda_from * x * x.transpose()) / (t.d * t.d);
+  return (s_to / s_from) * (dy_du * (du_dq * M.leftCols<2>()) * dp_dx);
+}
+
+}  // namespace pixel_error_detail
+
+// The largest local magnification of the transfer, σ_max(J), at which h_distance2 trusts its
+// first-order geometric error; beyond it, the symmetric transfer distance.
+inline constexpr double kGeometricMaxScale = 8.0;
+
+namespace pixel_error_detail {
+
+// h_distance2 from the forward transfer of x1.
+inline double h_distance2_from(const ForwardTransfer& t, const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv,
+                               double lambda1, double lambda2, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2,
+                               double s1, double s2) {
+  const double r2 = x2.squaredNorm();  // x2 within its own image's domain
+  if (!(1.0 + lambda2 * r2 > 0.0) || (lambda2 > 0.0 && lambda2 * r2 > 1.0)) return std::numeric_limits<double>::infinity();
+  const Eigen::Matrix2d J = pixel_jacobian(t, H, lambda1, lambda2, x1, s1, s2);
   const Eigen::Matrix2d A = Eigen::Matrix2d::Identity() + J * J.transpose();  // det ≥ 1
+  if (!(A.trace() - 2.0 <= 2.0 * kGeometricMaxScale * kGeometricMaxScale))
+    return h_transfer_distance2(H, Hinv, lambda1, lambda2, x1, x2, s1, s2);
+  const Eigen::Vector2d e = s2 * (t.y - x2);
   return 2.0 * (A(1, 1) * e.x() * e.x() - 2.0 * A(0, 1) * e.x() * e.y() + A(0, 0) * e.y() * e.y()) / A.determinant();
 }
 
@@ -378,31 +415,50 @@ inline double geometric_distance2(const Eigen::Matrix3d& M, double lambda_from, 
 // perspective, the edge of a strongly distorted image) the transfer errors grow with the
 // magnification and this does not: with 1 px of noise per coordinate in each image the
 // symmetric transfer distance is 2.0 px RMS without a zoom and 6.2 px at a 6× zoom, this
-// 2.0 px at both. The larger of the forward (H) and backward (H⁻¹) linearisations: they agree
-// to first order, but near the line H sends to infinity the forward map magnifies without
-// bound and its linearisation would call any point consistent (random points in a 100-pixel
-// image: one at a magnification of 9·10⁴ passed at 0.5 px), where the backward one is smooth.
-// (The refinement still minimises h_residuals, whose least squares are consistent; this is the
+// 2.0 px at both. Near the line that H sends to infinity the magnification has no bound and
+// the linearisation would call any point consistent (random points in a 100-pixel image: one
+// at a magnification of 9·10⁴ passed at 0.5 px): where J's squared singular values sum to
+// more than 2 kGeometricMaxScale², the symmetric transfer distance (h_transfer_distance2)
+// judges. (The refinement minimises h_residuals weighted by h_geometric_weight; this is the
 // test of which points are consistent.) Infinite outside the model's domain.
 inline double h_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
                           const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) {
   namespace d = pixel_error_detail;
-  const double forward = d::geometric_distance2(H, lambda1, lambda2, x1, x2, s1, s2);
-  if (!std::isfinite(forward)) return forward;
-  return std::max(forward, d::geometric_distance2(Hinv, lambda2, lambda1, x2, x1, s2, s1));
+  d::ForwardTransfer t;
+  if (!d::forward_transfer(H, lambda1, lambda2, x1, &t)) return std::numeric_limits<double>::infinity();
+  return d::h_distance2_from(t, H, Hinv, lambda1, lambda2, x1, x2, s1, s2);
 }
 
-// h_distance2 where it is below `bound`; where it is not, some value ≥ bound: the backward
-// linearisation is skipped once the forward one alone reaches the bound (an inlier test and a
-// truncated score need no more, and most points of most hypotheses are outliers). Exact: the
-// maximum is never below the forward term.
+// h_distance2 where it is below `bound`; where it is not, some value ≥ bound (RANSAC's inlier
+// test and truncated score need no more, and most points of most hypotheses are outliers). The
+// forward transfer error e alone bounds h_distance2 from below by |e|²/(1 + kGeometricMaxScale²):
+// the geometric error is at least 2|e|²/λ_max(I + J Jᵀ), and λ_max ≤ 1 + 2 kGeometricMaxScale²
+// where it judges; the transfer distance, where it does, at least ½|e|². Past the bound that is
+// returned, without J or the backward transfer.
 inline double h_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
                                 const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,
                                 double bound) {
   namespace d = pixel_error_detail;
-  const double forward = d::geometric_distance2(H, lambda1, lambda2, x1, x2, s1, s2);
-  if (!(forward < bound)) return forward;
-  return std::max(forward, d::geometric_distance2(Hinv, lambda2, lambda1, x2, x1, s2, s1));
+  d::ForwardTransfer t;
+  if (!d::forward_transfer(H, lambda1, lambda2, x1, &t)) return std::numeric_limits<double>::infinity();
+  const double lower = (s2 * s2) * (t.y - x2).squaredNorm() / (1.0 + kGeometricMaxScale * kGeometricMaxScale);
+  if (lower >= bound) return lower;
+  return d::h_distance2_from(t, H, Hinv, lambda1, lambda2, x1, x2, s1, s2);
+}
+
+// The weight that makes h_residuals' squares, ½(|forward|² + |backward|²), the geometric
+// distance² of h_distance2 where the transfer's local scale is z (J ≈ z R, z² = |det J|):
+// 2 z / (1 + z²), 1 at z = 1, 0.32 at a 6× zoom. The refinement weighs each correspondence's
+// residuals by it, taken at its starting model, so that it minimises what the inlier test
+// measures. 1 where the transfer is undefined.
+inline double h_geometric_weight(const Eigen::Matrix3d& H, double lambda1, double lambda2, const Eigen::Vector2d& x1,
+                                 double s1, double s2) {
+  namespace d = pixel_error_detail;
+  d::ForwardTransfer t;
+  if (!d::forward_transfer(H, lambda1, lambda2, x1, &t)) return 1.0;
+  const double z2 = std::abs(d::pixel_jacobian(t, H, lambda1, lambda2, x1, s1, s2).determinant());
+  if (!(z2 > 0.0) || !std::isfinite(z2)) return 1.0;
+  return 2.0 * std::sqrt(z2) / (1.0 + z2);
 }
 
 }  // namespace radmatch

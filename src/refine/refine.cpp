@@ -222,16 +222,24 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
 
   double h[9];
   const bool essential = opt.kind == ModelKind::F && opt.focal;
+  // H: each correspondence's residuals weighted by h_geometric_weight at the starting model, so
+  // that the symmetric transfer residuals measure what the inlier test does (the geometric
+  // distance) where H magnifies or shrinks; 1 near the identity.
+  std::vector<double> weights(indices.size(), 1.0);
+  if (opt.kind == ModelKind::H)
+    for (size_t q = 0; q < indices.size(); ++q)
+      weights[q] = h_geometric_weight(model.M, lambda[0], separate ? lambda[1] : lambda[0], data.x1[indices[q]],
+                                      data.s1, data.s2);
   // One correspondence's residuals (normalised points), owned by the caller.
-  auto make_cost = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2) -> ceres::CostFunction* {
+  auto make_cost = [&](const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double weight) -> ceres::CostFunction* {
     if (essential)
       return separate ? static_cast<ceres::CostFunction*>(new ECost<2>(x1, x2, data.s1, data.s2, *opt.focal))
                       : new ECost<1>(x1, x2, data.s1, data.s2, *opt.focal);
     if (opt.kind == ModelKind::F)
       return separate ? static_cast<ceres::CostFunction*>(new FCost<2>(x1, x2, data.s1, data.s2))
                       : new FCost<1>(x1, x2, data.s1, data.s2);
-    return separate ? static_cast<ceres::CostFunction*>(new HCost<2>(x1, x2, data.s1, data.s2))
-                    : new HCost<1>(x1, x2, data.s1, data.s2);
+    return separate ? static_cast<ceres::CostFunction*>(new HCost<2>(x1, x2, data.s1, data.s2, weight))
+                    : new HCost<1>(x1, x2, data.s1, data.s2, weight);
   };
   Eigen::Vector3d k1(1.0, 1.0, 1.0), k2(1.0, 1.0, 1.0);  // K's diagonals (the E family)
   std::unique_ptr<ceres::Manifold> manifold;              // the model block's
@@ -257,7 +265,8 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
   }
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   costs.reserve(indices.size());
-  for (int i : indices) costs.emplace_back(make_cost(data.x1[i], data.x2[i]));
+  for (size_t q = 0; q < indices.size(); ++q)
+    costs.emplace_back(make_cost(data.x1[indices[q]], data.x2[indices[q]], weights[q]));
   const int k = separate ? 2 : 1;
   // Ceres logs a Jacobian it cannot evaluate (a residual outside the distortion's domain) as an
   // ERROR line on stderr (through glog); here that is an answer, not an error of the user's
@@ -344,7 +353,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
         std::unique_ptr<ceres::CostFunction> cost;
         if (essential) cost = std::make_unique<ECost<2>>(x1, x2, data.s1, data.s2, *opt.focal);
         else if (opt.kind == ModelKind::F) cost = std::make_unique<FCost<2>>(x1, x2, data.s1, data.s2);
-        else cost = std::make_unique<HCost<2>>(x1, x2, data.s1, data.s2);
+        else cost = std::make_unique<HCost<2>>(x1, x2, data.s1, data.s2, weights[q]);
         double r[4], Jl[8];
         double* jac[2] = {nullptr, Jl};
         if (!cost->Evaluate(blocks2, r, jac)) return std::nullopt;
@@ -408,7 +417,7 @@ TwoViewModel refine_model(const TwoViewModel& model, const TwoViewData& data, st
             const Eigen::Vector2d step2 = moves2 ? step : Eigen::Vector2d::Zero();
             for (size_t q = 0; q < n; ++q) {
               const std::unique_ptr<ceres::CostFunction> cost(
-                  make_cost(data.x1[indices[q]] - step1, data.x2[indices[q]] - step2));
+                  make_cost(data.x1[indices[q]] - step1, data.x2[indices[q]] - step2, weights[q]));
               double r[4];
               cost->Evaluate(blocks, r, nullptr);
               for (int j = 0; j < 4; ++j) dr[4 * q + j] = at_result->weight[q] * (r[j] - r0[4 * q + j]);

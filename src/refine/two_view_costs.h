@@ -190,8 +190,9 @@ inline bool h_residuals_only(const Eigen::Matrix3d& H, double lambda1, double la
 template <int K, ResidualsWithJacobian Residuals, ResidualsOnly Values>
 class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
  public:
-  ClosedFormCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2)
-      : x1_(x1), x2_(x2), s1_(s1), s2_(s2) {}
+  // weight: a constant factor on the residuals and their Jacobian (h_geometric_weight for H).
+  ClosedFormCost(const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2, double weight = 1.0)
+      : x1_(x1), x2_(x2), s1_(s1), s2_(s2), weight_(weight) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const Eigen::Matrix3d M = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(parameters[0]);
@@ -200,6 +201,7 @@ class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
     if (!want) {
       if (!Values(M, lambda[0], K == 2 ? lambda[1] : lambda[0], x1_, x2_, s1_, s2_, residuals))
         std::fill(residuals, residuals + 4, 0.0);  // outside the domain: contributes nothing
+      scale(residuals, 4);
       return true;
     }
     double JM[36], Jl1[4], Jl2[4];
@@ -209,14 +211,23 @@ class ClosedFormCost final : public ceres::SizedCostFunction<4, 9, K> {
       std::fill(Jl1, Jl1 + 4, 0.0);
       std::fill(Jl2, Jl2 + 4, 0.0);
     }
+    scale(residuals, 4);
+    scale(JM, 36);
+    scale(Jl1, 4);
+    scale(Jl2, 4);
     if (jacobians[0]) std::copy(JM, JM + 36, jacobians[0]);
     if (jacobians[1]) lambda_jacobian<K>(Jl1, Jl2, jacobians[1]);
     return true;
   }
 
  private:
+  void scale(double* v, int n) const {
+    if (weight_ != 1.0)
+      for (int i = 0; i < n; ++i) v[i] *= weight_;
+  }
   Eigen::Vector2d x1_, x2_;
   double s1_, s2_;
+  double weight_;
 };
 template <int K>
 using FCost = ClosedFormCost<K, &f_residuals_jacobian, &f_residuals_only>;
