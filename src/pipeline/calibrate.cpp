@@ -12,6 +12,7 @@
 #include "io/errors.h"
 #include "pipeline/calibrate_init.h"
 #include "pipeline/calibrate_pooled.h"
+#include "pipeline/number_text.h"
 #include "refine/bundle_adjustment.h"
 
 namespace radmatch {
@@ -34,14 +35,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 // The tracks' observations in views [first, first + count), renumbered from 0; those with at
 // least min_views of them.
@@ -319,7 +312,7 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
   if (tracks.empty() || r.median_motion_px < o.min_motion_px) {
     r.failure = tracks.empty() ? "no point was tracked over " + std::to_string(o.min_track_views) + " views"
                                : "the camera does not move: the tracks' median motion is " +
-                                     fixed(r.median_motion_px, 2) + " px";
+                                     fixed_text(r.median_motion_px, 2) + " px";
     r.reason = r.failure;
     return;
   }
@@ -477,15 +470,15 @@ void calibrate_from_tracks(const std::vector<Track>& tracks, int n_views, std::o
     // A model that explains few of the tracks fits some of them by accident (on a rendered walk
     // with large steps the rotation model kept 8842 of 39000 observations, λ +0.26 ± 0.005
     // against −0.3): its covariance describes that subset, not the camera.
-    r.reason = "the adjustment explains only " + fixed(100.0 * r.observations / r.track_observations, 0) +
+    r.reason = "the adjustment explains only " + fixed_text(100.0 * r.observations / r.track_observations, 0) +
                " % of the tracks' observations (the motion or the scene is not what the model assumes)";
   } else if (*r.lambda_sigma > o.max_lambda_sigma) {
-    r.reason = "sigma(lambda) " + fixed(*r.lambda_sigma, 4) + " > " + fixed(o.max_lambda_sigma, 2) +
+    r.reason = "sigma(lambda) " + fixed_text(*r.lambda_sigma, 4) + " > " + fixed_text(o.max_lambda_sigma, 2) +
                ": the views do not fix the distortion";
   } else if (std::abs(half_a->first - half_b->first) >
              3.0 * std::hypot(half_a->second, half_b->second) + o.max_lambda_sigma) {
-    r.reason = "the first and second halves of the views disagree about lambda: " + fixed(half_a->first, 3) + " +- " +
-               fixed(half_a->second, 3) + " against " + fixed(half_b->first, 3) + " +- " + fixed(half_b->second, 3);
+    r.reason = "the first and second halves of the views disagree about lambda: " + fixed_text(half_a->first, 3) + " +- " +
+               fixed_text(half_a->second, 3) + " against " + fixed_text(half_b->first, 3) + " +- " + fixed_text(half_b->second, 3);
   } else {
     r.lambda_determined = true;
   }

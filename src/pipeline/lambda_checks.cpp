@@ -98,8 +98,8 @@ std::optional<std::string> halves_disagree(const TwoViewModel& model, const TwoV
     }
     if (!ok) continue;
     for (int k = 0; k < components; ++k) {
+      if (!lambdas_disagree(lam[0][k], sd[0][k], lam[1][k], sd[1][k], kHalvesTolerance)) continue;
       const double diff = std::abs(lam[0][k] - lam[1][k]), s = std::hypot(sd[0][k], sd[1][k]);
-      if (!(diff > 3.0 * s && diff > kHalvesTolerance)) continue;
       char why[240];
       std::snprintf(why, sizeof why,
                     "the %s halves of the inliers disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f "
@@ -288,9 +288,8 @@ void check_lambda_agreement(ModelEstimate& f, ModelEstimate& h, double seed_scor
   const auto &sf = cf.sigma_fit, &sh = ch.sigma_fit;
   if (!sf || !cf.fitted || !sh || !ch.fitted) return;
   for (int k = 0; k < 2; ++k) {
-    const double diff = std::abs((*cf.fitted)[k] - (*ch.fitted)[k]);
-    const double sd = std::hypot((*sf)[k], (*sh)[k]);
-    if (!(diff > 3.0 * sd && diff > max_difference)) continue;
+    if (!lambdas_disagree((*cf.fitted)[k], (*sf)[k], (*ch.fitted)[k], (*sh)[k], max_difference)) continue;
+    const double diff = std::abs((*cf.fitted)[k] - (*ch.fitted)[k]), sd = std::hypot((*sf)[k], (*sh)[k]);
     char why[240];
     std::snprintf(why, sizeof why,
                   "F and H disagree about lambda%d: %.3f +- %.3f against %.3f +- %.3f (%.1f standard deviations)", k + 1,

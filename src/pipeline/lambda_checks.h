@@ -5,6 +5,8 @@
 // reason, never the model.
 #pragma once
 
+#include <cmath>
+
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,6 +36,14 @@ inline constexpr double kChanceFitBelow = 0.5;
 // `sample_size`, is a possible chance fit (kChanceFitBelow).
 inline bool possible_chance_fit(int inliers, int data, int sample_size, int iterations) {
   return clean_sample_probability(inliers, data, sample_size, iterations) < kChanceFitBelow;
+}
+
+// Two estimates of one λ disagree: their difference is beyond three standard deviations of it
+// (σ_a, σ_b independent) and beyond `tolerance`, what the estimates' own conditioning can put
+// between them (the rule of every comparison of two λ's: halves, F and H, one λ per image).
+inline bool lambdas_disagree(double a, double sigma_a, double b, double sigma_b, double tolerance) {
+  const double diff = std::abs(a - b);
+  return diff > 3.0 * std::hypot(sigma_a, sigma_b) && diff > tolerance;
 }
 
 // Why a λ with a small σ is still not a measurement, if it is not: RANSAC's `iterations`

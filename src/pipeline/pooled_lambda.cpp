@@ -11,6 +11,8 @@
 #include "geometry/pixel_error.h"
 #include "io/errors.h"
 #include "pipeline/estimate_pipeline.h"
+#include "pipeline/lambda_checks.h"
+#include "pipeline/number_text.h"
 #include "refine/pooled_refinement.h"
 
 namespace radmatch {
@@ -26,12 +28,6 @@ void PooledLambdaOptions::check() const {
 }
 
 namespace {
-
-std::string fixed(double v, int digits) {
-  char b[64];
-  std::snprintf(b, sizeof b, "%.*f", digits, v);
-  return b;
-}
 
 // A correspondence's squared distance (compared with threshold²) under a model and one λ (image
 // 1's 0 when it is a plane).
@@ -89,10 +85,9 @@ std::optional<std::string> families_disagree(const FamilyResult& f, const Family
   const auto& sf = f.lambda.sigma_fit ? f.lambda.sigma_fit : f.lambda.sigma;
   const auto& sh = h.lambda.sigma_fit ? h.lambda.sigma_fit : h.lambda.sigma;
   if (!sf || !sh) return std::nullopt;
-  const double diff = std::abs(f.model.lambda1 - h.model.lambda1), sd = std::hypot(sf->x(), sh->x());
-  if (!(diff > 3.0 * sd && diff > max_difference)) return std::nullopt;
-  return "F and H disagree about lambda: " + fixed(f.model.lambda1, 3) + " +- " + fixed(sf->x(), 3) + " against " +
-         fixed(h.model.lambda1, 3) + " +- " + fixed(sh->x(), 3);
+  if (!lambdas_disagree(f.model.lambda1, sf->x(), h.model.lambda1, sh->x(), max_difference)) return std::nullopt;
+  return "F and H disagree about lambda: " + fixed_text(f.model.lambda1, 3) + " +- " + fixed_text(sf->x(), 3) + " against " +
+         fixed_text(h.model.lambda1, 3) + " +- " + fixed_text(sh->x(), 3);
 }
 
 PooledPair subset(const Candidate& c, const Eigen::Vector2d& shift = Eigen::Vector2d::Zero()) {
@@ -210,8 +205,8 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
     // which an H with λ takes for a zoom and a lens (rendered forward motion, seed score 1.0: H
     // λ +0.164 ± 0.007 by its fit, ± 0.43 with its misfit part, against −0.3).
     if (!c.plane && !refused && f.lambda.sigma_misfit && f.lambda.sigma_misfit->maxCoeff() > 0)
-      refused = "radial structure in its residuals that one lambda cannot fit (mu " + fixed(f.lambda.radial_mu, 3) +
-                " +- " + fixed(f.lambda.radial_mu_sigma, 3) + ")";
+      refused = "radial structure in its residuals that one lambda cannot fit (mu " + fixed_text(f.lambda.radial_mu, 3) +
+                " +- " + fixed_text(f.lambda.radial_mu_sigma, 3) + ")";
     if (refused) {
       pe.inliers = static_cast<int>(f.inliers.size());
       pe.lambda_alone = f.model.lambda1;
@@ -369,13 +364,13 @@ PooledLambda estimate_pooled_lambda(const std::vector<PooledPairInput>& inputs, 
   } else if (!r.halves_lambda) {
     r.reason = "too few pairs to compare two halves of them (" + std::to_string(r.pairs_used) + " used)";
   } else if (*r.lambda_sigma > o.max_lambda_sigma) {
-    r.reason = "sigma(lambda) " + fixed(*r.lambda_sigma, 4) + " > " + fixed(o.max_lambda_sigma, 2) + " from " +
+    r.reason = "sigma(lambda) " + fixed_text(*r.lambda_sigma, 4) + " > " + fixed_text(o.max_lambda_sigma, 2) + " from " +
                std::to_string(r.pairs_used) + " pairs: the pairs do not fix the distortion";
   } else if (std::abs((*r.halves_lambda)[0] - (*r.halves_lambda)[1]) >
              3.0 * std::hypot((*r.halves_sigma)[0], (*r.halves_sigma)[1]) + o.max_lambda_sigma) {
-    r.reason = "the two halves of the pairs disagree about lambda: " + fixed((*r.halves_lambda)[0], 3) + " +- " +
-               fixed((*r.halves_sigma)[0], 3) + " against " + fixed((*r.halves_lambda)[1], 3) + " +- " +
-               fixed((*r.halves_sigma)[1], 3);
+    r.reason = "the two halves of the pairs disagree about lambda: " + fixed_text((*r.halves_lambda)[0], 3) + " +- " +
+               fixed_text((*r.halves_sigma)[0], 3) + " against " + fixed_text((*r.halves_lambda)[1], 3) + " +- " +
+               fixed_text((*r.halves_sigma)[1], 3);
   } else {
     r.lambda_determined = true;
   }
