@@ -6,10 +6,11 @@
 // the first-order form at f_residuals). Undistorting alone and measuring there would be
 // wrong: a large positive λ would shrink every error.
 // H: transfer x1 → undistort λ1 → H → distort λ2, compared with x2, and back through H⁻¹:
-//   r = (s2(T(x1) − x2), s1(T⁻¹(x2) − x1)).
-// The distance compared with a user's threshold is √ε for F and √(ε/2) (the RMS of the two
-// transfer errors) for H. Points outside the model's domain (beyond the singular radius, the
-// fold, or mapped to infinity) have no residual: the functions return false.
+//   r = (s2(T(x1) − x2), s1(T⁻¹(x2) − x1)), the residuals the refinement minimises.
+// The distance compared with a user's threshold is √ε for F; for H the first-order geometric
+// error (h_distance2), which equals the RMS of the two transfer errors near the identity.
+// Points outside the model's domain (beyond the singular radius, the fold, or mapped to
+// infinity) have no residual: the functions return false.
 //
 // Templated on the scalar so that Ceres can differentiate the very same code.
 #pragma once

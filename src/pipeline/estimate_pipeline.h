@@ -22,7 +22,7 @@ enum class ModelRequest { F, H, FH, Auto, E };
 // Inlier thresholds in pixels of the distorted images (geometry/pixel_error.h).
 struct Thresholds {
   double f_px = 2.0;  // F: Sampson-corrected distance through distortion
-  double h_px = 3.0;  // H: RMS of the two transfer errors
+  double h_px = 3.0;  // H: the geometric error (h_distance2; near the identity the transfer RMS)
   double of(ModelKind kind) const { return kind == ModelKind::F ? f_px : h_px; }
 };
 

@@ -7,8 +7,9 @@
 //
 // All in radmatch's conventions: normalised distorted points x_n, lifted with the model's λ's
 // to p = (x_n, y_n, 1 + λ|x_n|²) on which F (p2ᵀ F p1 = 0) and H (p2 ~ H p1) act; consistency
-// with H is the H family's distance (geometry/pixel_error.h: the RMS of the two transfer
-// errors through the distortion, in distorted pixels), with F the F family's.
+// with H is the RMS of the two transfer errors through the distortion, in distorted pixels
+// (h_transfer_distance2, geometry/pixel_error.h; the H family's own test is the geometric
+// error, which here moved F on clean booksh from 1.28 to 5.44 px), with F the F family's.
 #pragma once
 
 #include <Eigen/Core>
@@ -47,7 +48,7 @@ struct SamplePlane {
 
 // DEGENSAC's test of a 7-point sample (x1, x2: its normalised distorted points) against the F
 // it gave (with that F's λ's): for each triplet the H of homography_from_fundamental, and the
-// sample points whose H distance (√(ε/2) of h_distance2, distorted pixels with scales s1, s2)
+// sample points whose H distance (h_transfer_distance2's root, distorted pixels with scales s1, s2)
 // is below threshold_px. The sample is H-degenerate when some H has ≥ 5 of the 7; that H (the
 // one with the most, the first triplet on ties) is returned, nullopt otherwise.
 std::optional<SamplePlane> find_sample_plane(const TwoViewModel& f, std::span<const Eigen::Vector2d> x1,
