@@ -289,61 +289,6 @@ inline double f_distance2(const Eigen::Matrix3d& F, double lambda1, double lambd
 
 namespace pixel_error_detail {
 
-// transfer<double> written out, for RANSAC's hot loop (the template, not inlined there, took
-// 60 % of an H search). h_transfer_distance2 and its bounded form both use it, so that the bounded
-// distance is the full one to the bit.
-inline bool transfer_scalar(const Eigen::Matrix3d& H, double x, double y, double lambda_from, double lambda_to,
-                            double* ox, double* oy) {
-  const double r2 = x * x + y * y, d = 1.0 + lambda_from * r2;
-  if (!(d > 0.0) || (lambda_from > 0.0 && lambda_from * r2 > 1.0)) return false;
-  const double px = x / d, py = y / d;
-  const double qx = H(0, 0) * px + H(0, 1) * py + H(0, 2), qy = H(1, 0) * px + H(1, 1) * py + H(1, 2),
-               qz = H(2, 0) * px + H(2, 1) * py + H(2, 2);
-  if (!(std::abs(qz) > 1e-12 * (std::abs(qx) + std::abs(qy)))) return false;
-  const double ux = qx / qz, uy = qy / qz;
-  const double disc = 1.0 - 4.0 * lambda_to * (ux * ux + uy * uy);
-  if (!(disc > 0.0)) return false;
-  const double c = 2.0 / (1.0 + std::sqrt(disc));
-  *ox = ux * c;
-  *oy = uy * c;
-  return true;
-}
-
-}  // namespace pixel_error_detail
-
-// ½ of the four residuals' squares (h_residuals): the symmetric transfer distance², by
-// transfer_scalar as h_transfer_distance2_below.
-inline double h_transfer_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
-                          const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2) {
-  namespace d = pixel_error_detail;
-  double yx, yy, zx, zy;
-  if (!d::transfer_scalar(H, x1.x(), x1.y(), lambda1, lambda2, &yx, &yy) ||
-      !d::transfer_scalar(Hinv, x2.x(), x2.y(), lambda2, lambda1, &zx, &zy))
-    return std::numeric_limits<double>::infinity();
-  const double f0 = s2 * (yx - x2.x()), f1 = s2 * (yy - x2.y()), b0 = s1 * (zx - x1.x()), b1 = s1 * (zy - x1.y());
-  return 0.5 * (f0 * f0 + f1 * f1 + b0 * b0 + b1 * b1);
-}
-
-// h_transfer_distance2 where it is below `bound`; where it is not, some value ≥ bound: the backward
-// transfer is skipped once the forward one alone reaches the bound (an inlier test and a
-// truncated score need no more, and most points of most hypotheses are outliers). Exact: the
-// sum of the forward terms never exceeds the sum of all four, rounding included.
-inline double h_transfer_distance2_below(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1, double lambda2,
-                                const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1, double s2,
-                                double bound) {
-  namespace d = pixel_error_detail;
-  double yx, yy;
-  if (!d::transfer_scalar(H, x1.x(), x1.y(), lambda1, lambda2, &yx, &yy)) return std::numeric_limits<double>::infinity();
-  const double f0 = s2 * (yx - x2.x()), f1 = s2 * (yy - x2.y());
-  const double forward = f0 * f0 + f1 * f1;
-  if (0.5 * forward >= bound) return 0.5 * forward;
-  if (!d::transfer_scalar(Hinv, x2.x(), x2.y(), lambda2, lambda1, &yx, &yy)) return std::numeric_limits<double>::infinity();
-  const double b0 = s1 * (yx - x1.x()), b1 = s1 * (yy - x1.y());
-  return 0.5 * (forward + b0 * b0 + b1 * b1);  // h_transfer_distance2's sum, in its order
-}
-
-namespace pixel_error_detail {
-
 // The transfer x → undistort(λ_from) → M → distort(λ_to) in normalised coordinates, y = T(x),
 // with what its Jacobian needs (pixel_jacobian).
 struct ForwardTransfer {
@@ -384,6 +329,18 @@ inline Eigen::Matrix2d pixel_jacobian(const ForwardTransfer& t, const Eigen::Mat
 }
 
 }  // namespace pixel_error_detail
+
+// ½ of the four residuals' squares (h_residuals): the symmetric transfer distance², in pixels.
+inline double h_transfer_distance2(const Eigen::Matrix3d& H, const Eigen::Matrix3d& Hinv, double lambda1,
+                                   double lambda2, const Eigen::Vector2d& x1, const Eigen::Vector2d& x2, double s1,
+                                   double s2) {
+  namespace d = pixel_error_detail;
+  d::ForwardTransfer forward, backward;
+  if (!d::forward_transfer(H, lambda1, lambda2, x1, &forward) ||
+      !d::forward_transfer(Hinv, lambda2, lambda1, x2, &backward))
+    return std::numeric_limits<double>::infinity();
+  return 0.5 * ((s2 * s2) * (forward.y - x2).squaredNorm() + (s1 * s1) * (backward.y - x1).squaredNorm());
+}
 
 // The largest local magnification of the transfer, σ_max(J), at which h_distance2 trusts its
 // first-order geometric error; beyond it, the symmetric transfer distance.

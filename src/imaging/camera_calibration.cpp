@@ -103,4 +103,11 @@ CameraCalibration read_camera_calibration(const std::string& path) {
   return *c;
 }
 
+std::optional<std::string> calibration_size_mismatch(const std::optional<std::array<int, 2>>& size, int width,
+                                                     int height) {
+  if (!size || ((*size)[0] == width && (*size)[1] == height)) return std::nullopt;
+  return std::to_string(width) + "x" + std::to_string(height) + ", but the calibration is of " +
+         std::to_string((*size)[0]) + "x" + std::to_string((*size)[1]) + " images";
+}
+
 }  // namespace radmatch::imaging

@@ -25,4 +25,10 @@ struct CameraCalibration {
 // Throws InputError naming the file: missing, unreadable, or with no principal point it knows.
 CameraCalibration read_camera_calibration(const std::string& path);
 
+// Why an image of width × height cannot take its distortion centre from a calibration of `size`
+// images, if it cannot ("752x480, but the calibration is of 640x480 images"); none when the
+// sizes agree or the calibration names none.
+std::optional<std::string> calibration_size_mismatch(const std::optional<std::array<int, 2>>& size, int width,
+                                                     int height);
+
 }  // namespace radmatch::imaging

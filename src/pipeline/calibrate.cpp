@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "geometry/rotation.h"
+#include "imaging/camera_calibration.h"
 #include "imaging/exif.h"
 #include "io/errors.h"
 #include "pipeline/calibrate_init.h"
@@ -488,10 +489,8 @@ CalibrateView& add_view(const LoadedImage& image, const FrameSource& source, con
                         CalibrateResult* r, std::optional<double>* exif_focal) {
   const int w = image.grey.cols, h = image.grey.rows;
   if (r->views.empty()) {
-    if (o.centre_px && o.centre_size && ((*o.centre_size)[0] != w || (*o.centre_size)[1] != h))
-      throw InputError(image.path + ": " + std::to_string(w) + "x" + std::to_string(h) +
-                       ", but --center's calibration is of " + std::to_string((*o.centre_size)[0]) + "x" +
-                       std::to_string((*o.centre_size)[1]) + " images");
+    if (const auto why = imaging::calibration_size_mismatch(o.centre_px ? o.centre_size : std::nullopt, w, h))
+      throw InputError(image.path + ": " + *why + " (--center)");
     r->frame = ImageFrame::for_image(w, h, o.centre_px);
     if (image.focal_35mm) *exif_focal = focal_px_from_35mm(*image.focal_35mm, w, h);
   } else if (w != r->frame.width || h != r->frame.height) {

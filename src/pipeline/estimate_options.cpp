@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 
+#include "imaging/camera_calibration.h"
 #include "io/errors.h"
 #include "pipeline/estimate_pipeline.h"
 
@@ -69,10 +70,8 @@ void check_given_center(const std::string& image, int width, int height, const E
   const auto& size = o.center_sizes[which - 1];
   if (!c) return;
   const std::string option = "--center" + std::to_string(which);
-  if (size && ((*size)[0] != width || (*size)[1] != height))
-    throw InputError(image + ": " + std::to_string(width) + "x" + std::to_string(height) +
-                     ", but the calibration its distortion centre comes from is of " + std::to_string((*size)[0]) +
-                     "x" + std::to_string((*size)[1]) + " images");
+  if (const auto why = imaging::calibration_size_mismatch(size, width, height))
+    throw InputError(image + ": " + *why + " (" + option + ")");
   if (c->x() >= 0 && c->y() >= 0 && c->x() <= width - 1 && c->y() <= height - 1) return;
   char why[200];
   std::snprintf(why, sizeof why, ": %s %g,%g lies outside the %dx%d image", option.c_str(), c->x(), c->y(), width,

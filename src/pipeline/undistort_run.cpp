@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "imaging/camera_calibration.h"
 #include "io/errors.h"
 #include "io/paths.h"
 #include "pipeline/folder_pair_lambda.h"
@@ -14,10 +15,8 @@ namespace fs = std::filesystem;
 namespace radmatch {
 
 DivisionCamera DistortionSource::camera_for(int width, int height) const {
-  if (center && center_size && ((*center_size)[0] != width || (*center_size)[1] != height))
-    throw InputError("size " + std::to_string(width) + "x" + std::to_string(height) + " differs from the " +
-                     std::to_string((*center_size)[0]) + "x" + std::to_string((*center_size)[1]) +
-                     " of --center's calibration");
+  if (const auto why = imaging::calibration_size_mismatch(center ? center_size : std::nullopt, width, height))
+    throw InputError("size " + *why + " (--center)");
   DivisionCamera cam = DivisionCamera::for_image(width, height, 0.0, center);
   if (report) {
     if (width != report->width || height != report->height)
